@@ -1,0 +1,99 @@
+cmake_minimum_required(VERSION 3.25)
+project(patchwork VERSION 0.1.0 LANGUAGES CXX)
+
+# ---------------------------------------------------------------------------------------------
+# Build settings. Determinism (DESIGN.md §2) needs -ffp-contract=off and no fast-math: FMA
+# contraction would let two builds of the same source round differently.
+# ---------------------------------------------------------------------------------------------
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -Wno-unused-parameter)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+option(PATCHWORK_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PATCHWORK_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+# ---------------------------------------------------------------------------------------------
+# Dependencies: all from Debian packages (scripts/setup.sh installs them).
+# ---------------------------------------------------------------------------------------------
+find_package(CGAL REQUIRED)
+find_package(glm REQUIRED)
+find_package(TBB REQUIRED COMPONENTS tbb tbbmalloc tbbmalloc_proxy)
+find_package(tomlplusplus REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+
+# ---------------------------------------------------------------------------------------------
+# Libraries, one per layer of DESIGN.md §3. Arrows point down: core <- world <- tile <- io <- app.
+# ---------------------------------------------------------------------------------------------
+add_library(patchwork_core STATIC
+  src/core/hash.cpp
+  src/core/det_math.cpp
+)
+target_include_directories(patchwork_core PUBLIC include)
+target_link_libraries(patchwork_core PUBLIC glm::glm)
+
+add_library(patchwork_world STATIC
+  src/world/world_params.cpp
+  src/world/world_params_toml.cpp
+  src/world/noise.cpp
+  src/world/terrain.cpp
+)
+target_link_libraries(patchwork_world PUBLIC patchwork_core PRIVATE tomlplusplus::tomlplusplus)
+
+# CGAL is included by src/tile/triangulate.cpp only.
+add_library(patchwork_tile STATIC
+  src/tile/build_context.cpp
+  src/tile/height_grid.cpp
+  src/tile/border.cpp
+  src/tile/point_selection.cpp
+  src/tile/triangulate.cpp
+  src/tile/color_mapper.cpp
+  src/tile/shade.cpp
+  src/tile/water.cpp
+  src/tile/mesh_error.cpp
+  src/tile/tile.cpp
+  src/tile/build_tile.cpp
+  src/tile/region.cpp
+  src/tile/grid_mesh.cpp
+)
+target_link_libraries(patchwork_tile PUBLIC patchwork_world TBB::tbb PRIVATE CGAL::CGAL)
+
+add_library(patchwork_io STATIC
+  src/io/atomic_file.cpp
+  src/io/obj.cpp
+  src/io/image_heightfield.cpp
+)
+target_link_libraries(patchwork_io PUBLIC patchwork_tile PRIVATE PkgConfig::STB)
+
+# The command-line tool. oneTBB's scalable allocator replaces malloc in the executables: fresh
+# memory is slow on this VM, and tbbmalloc reuses it per thread (measured ~2x on triangulation).
+add_executable(patchwork
+  src/app/main.cpp
+  src/app/cli_args.cpp
+  src/app/cmd_tile.cpp
+  src/app/cmd_export.cpp
+  src/app/cmd_heightfield.cpp
+)
+target_link_libraries(patchwork PRIVATE patchwork_io TBB::tbbmalloc_proxy)
+target_compile_definitions(patchwork PRIVATE
+  PATCHWORK_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data-files")
+
+if(PATCHWORK_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(PATCHWORK_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

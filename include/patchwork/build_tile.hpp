@@ -1,0 +1,32 @@
+// build_tile: the one driver of the tile pipeline, and the only code that knows the order of
+// the stages (DESIGN.md §1):
+//
+//   heights ─► border ─► points ─► mesh ─► shade ─► water ─► finish (stats, error)
+//
+// It is single-threaded and re-entrant: call it from any number of threads at once. Each
+// thread keeps its own scratch buffers between calls (fresh memory is slow on this VM).
+#pragma once
+
+#include "patchwork/build_context.hpp"
+#include "patchwork/terrain.hpp"
+#include "patchwork/tile.hpp"
+#include "patchwork/world_params.hpp"
+
+namespace patchwork {
+
+struct TileBuildOptions {
+    /// Measure the mesh's vertical error over all samples into stats (about 5% of a build).
+    bool measure_error = true;
+    /// Run CGAL's triangulation validity check; a failure throws (tests only: slow).
+    bool check_triangulation = false;
+};
+
+/// Builds tile `coord` of the world `terrain` describes.
+Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx,
+                const TileBuildOptions& options = {});
+
+/// Convenience: builds the Terrain (microseconds) and then the tile. params must be valid.
+Tile build_tile(const WorldParams& params, TileCoord coord, BuildContext& ctx,
+                const TileBuildOptions& options = {});
+
+} // namespace patchwork

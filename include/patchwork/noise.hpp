@@ -1,0 +1,75 @@
+// Gradient noise and fBm on the global sample lattice.
+//
+// Method: 2-D gradient noise (Perlin, "Improving Noise", SIGGRAPH 2002: quintic fade, gradients
+// at integer lattice points) summed over octaves as fractional Brownian motion (Musgrave, in
+// Ebert et al., "Texturing and Modeling: A Procedural Approach", 1994). Gradients are one of 16
+// unit directions picked by counter-based hashing of (seed, purpose, octave, lattice cell).
+//
+// Precision far from the origin (DESIGN.md §2): a position is an integer sample index plus a
+// fraction. Each octave's frequency is a 16.48 fixed-point number of lattice cells per sample,
+// so the lattice coordinate index*frequency is an exact 128-bit integer product: the lattice
+// cell is its integer part and only the offset inside the cell becomes floating point. Tile
+// (2^31, -2^31) gets exactly the same precision as tile (0, 0).
+//
+// Two paths give the same bits (tested): Fbm::at evaluates one position; Fbm::grid evaluates a
+// whole grid of samples, computing per-column and per-row lattice data once and each lattice
+// gradient once, then combining them with the same arithmetic in the same order.
+#pragma once
+
+#include "patchwork/hash.hpp"
+#include "patchwork/tile_coord.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace patchwork {
+
+/// Fractional bits of the fixed-point lattice frequency.
+inline constexpr int kLatticeFracBits = 48;
+
+/// One octave: its fixed-point frequency along x and z (lattice cells per sample, times
+/// 2^kLatticeFracBits), its amplitude and its gradient stream.
+struct NoiseOctave {
+    int64_t freq_x = 0;
+    int64_t freq_z = 0;
+    double amplitude = 1.0;
+    uint64_t seed = 0;
+};
+
+/// Scratch buffers for Fbm::grid, reused across calls to avoid fresh allocations.
+struct FbmScratch {
+    std::vector<int64_t> cell_x, cell_z;
+    std::vector<double> frac_x, frac_z, fade_x, fade_z;
+    std::vector<double> grad_x, grad_z;
+};
+
+/// fBm of gradient noise. The result is roughly in [-1, 1] (|value| <= 1 is not guaranteed).
+class Fbm {
+public:
+    Fbm() = default;
+
+    /// wavelength_x/z: wavelength of the first octave in samples (> 0). Each further octave
+    /// divides the wavelength by `lacunarity` and multiplies the amplitude by `gain`. Octaves
+    /// whose wavelength falls below 2 samples are dropped: they would only alias.
+    Fbm(uint64_t world_seed, HashPurpose purpose, int octaves, double wavelength_x,
+        double wavelength_z, double lacunarity, double gain);
+
+    /// The fBm at one position (the scalar path).
+    double at(const SamplePos& p) const;
+
+    /// The fBm at the samples [ix0, ix0+nx) × [iz0, iz0+nz), written row by row (z outer) to
+    /// out[0 .. nx*nz). Gives exactly the bits of at() at each sample.
+    void grid(int64_t ix0, int64_t iz0, int nx, int nz, double* out, FbmScratch& scratch) const;
+
+    const std::vector<NoiseOctave>& octaves() const { return octaves_; }
+
+private:
+    std::vector<NoiseOctave> octaves_;
+    double inv_norm_ = 1.0;  // 1 / sum of amplitudes
+};
+
+/// One octave of gradient noise in lattice cell (cx, cz) at offset (fx, fz) in [0, 1)^2.
+/// Roughly in [-1, 1].
+double gradient_noise(uint64_t seed, int64_t cx, int64_t cz, double fx, double fz);
+
+} // namespace patchwork

@@ -1,0 +1,17 @@
+// Stage 6, shade: one normal and one colour per triangle (flat shading, the paper's look).
+#pragma once
+
+#include "patchwork/build_context.hpp"
+#include "patchwork/color_mapper.hpp"
+#include "patchwork/tile_mesh.hpp"
+
+namespace patchwork {
+
+/// Fills mesh.face_normals (unit, y up) and mesh.face_colors from the triangles' centroid
+/// heights and normals.
+void shade(BuildContext& ctx, const ColorMapper& mapper, TileMesh& mesh);
+
+/// Unit normal of triangle (a, b, c): normalize((b-a)×(c-a)).
+glm::vec3 face_normal(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
+
+} // namespace patchwork

@@ -1,0 +1,63 @@
+// The height function h(x, z): a pure function of world position and WorldParams (DESIGN.md §1).
+// Tiles only sample it, which is why neighbouring tiles agree on every shared sample.
+//
+// The paper's recipe (after Amit Patel, "Making maps with noise functions", 2015):
+//   e = detail fBm mapped to [0, 1]             (octaves summed)
+//   b = biome-filter fBm mapped to [0, 1]       (same noise, much longer wavelength)
+//   hills     = hill_height * e
+//   mountains = mountain_height * e^redistribution   (pushes mid values towards the extremes)
+//   land      = land_base + lerp(hills, mountains, smoothstep around mountain_threshold of b)
+//   seabed    = -sea_depth * (0.4 + 0.6 (1 - e))
+//   h         = water_level + scale.y * lerp(seabed, land, smoothstep around water_threshold of b)
+// The power uses det_pow (no libm), so h is bit-identical on every machine.
+#pragma once
+
+#include "patchwork/noise.hpp"
+#include "patchwork/tile_coord.hpp"
+#include "patchwork/world_params.hpp"
+
+#include <vector>
+
+namespace patchwork {
+
+/// Bounds of h over the whole world, in metres (every sample lies inside).
+struct HeightRange {
+    double min_m = 0.0;
+    double max_m = 0.0;
+};
+
+/// Scratch buffers for Terrain::height_grid, reused across tiles.
+struct TerrainScratch {
+    FbmScratch fbm;
+    std::vector<double> detail, biome;
+};
+
+class Terrain {
+public:
+    /// Precomputes the octave lattices (microseconds). params must be valid.
+    explicit Terrain(const WorldParams& params);
+
+    /// h at one position, in metres (the scalar path).
+    double height_at(const SamplePos& p) const;
+
+    /// h at a global sample index, in metres.
+    double height_at_sample(int64_t ix, int64_t iz) const { return height_at(SamplePos{ix, iz, 0.0, 0.0}); }
+
+    /// h over the samples [ix0, ix0+nx) × [iz0, iz0+nz), row by row (z outer), rounded to float.
+    /// Bit-identical to float(height_at_sample(ix, iz)) at every sample (the batch path).
+    void height_grid(int64_t ix0, int64_t iz0, int nx, int nz, float* out, TerrainScratch& scratch) const;
+
+    /// Bounds of h over the world: used to normalise height colouring and error fractions.
+    HeightRange height_range() const;
+
+    const WorldParams& params() const { return params_; }
+
+private:
+    double shape(double detail, double biome) const;
+
+    WorldParams params_;
+    Fbm detail_;
+    Fbm biome_;
+};
+
+} // namespace patchwork

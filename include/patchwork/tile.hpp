@@ -1,0 +1,42 @@
+// Tile: the output of build_tile, and its canonical encoding and content hash.
+#pragma once
+
+#include "patchwork/build_context.hpp"
+#include "patchwork/tile_coord.hpp"
+#include "patchwork/tile_mesh.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace patchwork {
+
+/// Figures about one build. Not part of the content hash (times vary from run to run).
+struct TileStats {
+    uint32_t vertices = 0;
+    uint32_t triangles = 0;
+    uint32_t border_vertices = 0;
+    uint32_t water_triangles = 0;
+    double max_error_m = 0.0;      ///< vertical error of the terrain mesh over all samples
+    double rms_error_m = 0.0;
+    double height_min_m = 0.0;     ///< height range of the tile's samples
+    double height_max_m = 0.0;
+    std::array<double, kStageCount> stage_ms{};  ///< when built with BuildContext::timing
+};
+
+struct Tile {
+    TileCoord coord;
+    double size_m = 0.0;  ///< the tile's edge; its origin is (coord.x*size_m, 0, coord.z*size_m)
+    TileMesh terrain;     ///< flat-shaded terrain; border chain first
+    TileMesh water;       ///< water quads at the water level (may be empty)
+    TileStats stats;
+
+    /// The canonical little-endian encoding of everything that is tile content: coordinate,
+    /// size and both meshes, bit for bit (not the stats).
+    std::vector<uint8_t> canonical_encoding() const;
+
+    /// hash_bytes of the canonical encoding: equal tiles have equal hashes on every machine.
+    uint64_t content_hash() const;
+};
+
+} // namespace patchwork

@@ -1,0 +1,35 @@
+// TileMesh: a flat-shaded triangle mesh stored relative to its tile's origin.
+#pragma once
+
+#include <glm/vec3.hpp>
+#include <glm/gtc/type_precision.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace patchwork {
+
+struct TileMesh {
+    /// Vertex positions in metres relative to the tile origin (x, z in [0, tile size]); y up.
+    std::vector<glm::vec3> positions;
+    /// Three vertex indices per triangle. Front faces point up: (b-a)×(c-a) has positive y,
+    /// i.e. counter-clockwise seen from above (OpenGL's default front face).
+    std::vector<uint32_t> indices;
+    /// One unit normal per triangle (flat shading).
+    std::vector<glm::vec3> face_normals;
+    /// One sRGB colour per triangle.
+    std::vector<glm::u8vec3> face_colors;
+    /// The first border_vertex_count vertices are the border chain (terrain only; 0 for water).
+    uint32_t border_vertex_count = 0;
+
+    size_t triangle_count() const { return indices.size() / 3; }
+    void clear() {
+        positions.clear();
+        indices.clear();
+        face_normals.clear();
+        face_colors.clear();
+        border_vertex_count = 0;
+    }
+};
+
+} // namespace patchwork

@@ -1,0 +1,166 @@
+// WorldParams: everything that defines a world. A tile is a pure function of
+// (WorldParams, kGeneratorVersion, TileCoord) (DESIGN.md §2).
+//
+// Every parameter has a dotted key (as in the TOML file and in `--set key=value`), a unit, a
+// default and a valid range; `visit_params` below is the single list of them, and loading,
+// validation, the canonical TOML text and the parameter hash are all driven from it, so a new
+// parameter is added in exactly one place (plus its field).
+//
+// data-files/worlds/default.toml is the shipped default world; it holds the same values as the
+// defaults here.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace patchwork {
+
+/// Bumped whenever a change to the generator changes tile content for the same parameters.
+inline constexpr uint32_t kGeneratorVersion = 1;
+
+struct WorldParams {
+    int64_t seed = 1;  ///< world seed [0, 2^63-1]
+
+    struct Tile {
+        double size_m = 256.0;  ///< tile edge length [16, 4096] m
+        int64_t samples = 257;  ///< samples per tile edge [9, 2049]; spacing = size_m/(samples-1)
+    } tile;
+
+    /// The paper's X, Y, Z scaling. X and Z stretch the terrain horizontally (every wavelength
+    /// is multiplied by them); Y multiplies heights about the water level.
+    struct Scale {
+        double x = 1.0;  ///< [0.05, 20]
+        double y = 1.0;  ///< [0.05, 20]
+        double z = 1.0;  ///< [0.05, 20]
+    } scale;
+
+    /// The detail fBm (sum of gradient-noise octaves) that shapes hills and mountains.
+    struct Noise {
+        int64_t octaves = 8;          ///< [1, 16]
+        double lacunarity = 2.0;      ///< wavelength divisor per octave [1.5, 3]
+        double gain = 0.5;            ///< amplitude factor per octave [0.1, 0.9]
+        double wavelength_m = 1024.0; ///< wavelength of the first octave [16, 100000] m
+        double redistribution = 2.2;  ///< exponent applied to mountain noise [0.25, 8]
+    } noise;
+
+    /// The biome filter: a long-wavelength fBm in [0, 1]; below water_threshold is sea and
+    /// lakes, above mountain_threshold mountains, rolling hills in between, blended over
+    /// +-blend.
+    struct Biome {
+        double wavelength_m = 6144.0;    ///< [256, 1000000] m
+        int64_t octaves = 3;             ///< [1, 8]
+        double water_threshold = 0.40;   ///< [0, 1], below mountain_threshold
+        double mountain_threshold = 0.60;///< [0, 1]
+        double blend = 0.07;             ///< half-width of the biome transitions [0.005, 0.5]
+    } biome;
+
+    /// Heights of the biomes, in metres above the water level before scale.y.
+    struct Terrain {
+        double land_base_m = 2.0;        ///< lowest lowland above the water [0, 1000] m
+        double hill_height_m = 40.0;     ///< relief of the rolling hills [0, 2000] m
+        double mountain_height_m = 560.0;///< relief of the mountains [0, 10000] m
+        double sea_depth_m = 30.0;       ///< depth of open water [0, 2000] m
+    } terrain;
+
+    struct Water {
+        double level_m = 0.0;           ///< height of the water plane [-10000, 10000] m
+        int64_t cells_per_tile = 16;    ///< water quads per tile edge [1, 256]
+    } water;
+
+    /// Interior point selection (the paper's sampler): a budget of density × interior samples,
+    /// split between threshold, importance and random sampling by the three mix weights.
+    struct Sampling {
+        std::string mode = "paper";       ///< "paper"
+        double density = 0.04;            ///< fraction of interior samples kept [0.0005, 1]
+        double threshold = 0.0015;        ///< normal change (1 - cos angle) that counts as a feature [0, 2]
+        double mix_threshold = 0.55;      ///< share of the budget for threshold sampling [0, 1]
+        double mix_importance = 0.30;     ///< share for importance sampling (low-change samples) [0, 1]
+        double mix_random = 0.15;         ///< share for random sampling [0, 1]
+    } sampling;
+
+    /// Triangle colouring (ColorMapper).
+    struct Color {
+        std::string mode = "terrain";  ///< "terrain", "height" (grey, high = white) or "normal" (grey, steep = dark)
+        double snow_line_m = 360.0;    ///< height above the water where snow begins [0, 100000] m
+        double beach_height_m = 1.5;   ///< sand up to this height above the water [0, 100] m
+    } color;
+
+    /// Throws patchwork::Error naming the first bad parameter, its value and its range.
+    void validate() const;
+
+    /// Spacing between grid samples in metres: tile.size_m / (tile.samples - 1).
+    double sample_spacing_m() const { return tile.size_m / static_cast<double>(tile.samples - 1); }
+};
+
+/// Describes one parameter: its dotted key, unit, range and meaning. For string parameters
+/// `choices` lists the allowed values and min/max are unused.
+struct ParamInfo {
+    std::string_view key;
+    std::string_view unit;
+    std::string_view doc;
+    double min = 0.0;
+    double max = 0.0;
+    std::vector<std::string_view> choices = {};
+};
+
+/// Calls f(const ParamInfo&, field&) for every parameter, in a fixed order (the canonical
+/// order). field is int64_t&, double& or std::string& (const when P is const).
+template <class P, class F>
+void visit_params(P& p, F&& f) {
+    f(ParamInfo{"seed", "", "world seed", 0.0, 9223372036854775807.0}, p.seed);
+    f(ParamInfo{"tile.size_m", "m", "tile edge length", 16.0, 4096.0}, p.tile.size_m);
+    f(ParamInfo{"tile.samples", "samples", "samples per tile edge", 9.0, 2049.0}, p.tile.samples);
+    f(ParamInfo{"scale.x", "", "horizontal stretch along x", 0.05, 20.0}, p.scale.x);
+    f(ParamInfo{"scale.y", "", "vertical scale of heights", 0.05, 20.0}, p.scale.y);
+    f(ParamInfo{"scale.z", "", "horizontal stretch along z", 0.05, 20.0}, p.scale.z);
+    f(ParamInfo{"noise.octaves", "", "octaves of the detail fBm", 1.0, 16.0}, p.noise.octaves);
+    f(ParamInfo{"noise.lacunarity", "", "wavelength divisor per octave", 1.5, 3.0}, p.noise.lacunarity);
+    f(ParamInfo{"noise.gain", "", "amplitude factor per octave", 0.1, 0.9}, p.noise.gain);
+    f(ParamInfo{"noise.wavelength_m", "m", "wavelength of the first octave", 16.0, 100000.0}, p.noise.wavelength_m);
+    f(ParamInfo{"noise.redistribution", "", "exponent pushing mid values to the extremes", 0.25, 8.0}, p.noise.redistribution);
+    f(ParamInfo{"biome.wavelength_m", "m", "wavelength of the biome filter", 256.0, 1000000.0}, p.biome.wavelength_m);
+    f(ParamInfo{"biome.octaves", "", "octaves of the biome filter", 1.0, 8.0}, p.biome.octaves);
+    f(ParamInfo{"biome.water_threshold", "", "biome value below which there is water", 0.0, 1.0}, p.biome.water_threshold);
+    f(ParamInfo{"biome.mountain_threshold", "", "biome value above which there are mountains", 0.0, 1.0}, p.biome.mountain_threshold);
+    f(ParamInfo{"biome.blend", "", "half-width of biome transitions", 0.005, 0.5}, p.biome.blend);
+    f(ParamInfo{"terrain.land_base_m", "m", "lowest lowland above the water", 0.0, 1000.0}, p.terrain.land_base_m);
+    f(ParamInfo{"terrain.hill_height_m", "m", "relief of the rolling hills", 0.0, 2000.0}, p.terrain.hill_height_m);
+    f(ParamInfo{"terrain.mountain_height_m", "m", "relief of the mountains", 0.0, 10000.0}, p.terrain.mountain_height_m);
+    f(ParamInfo{"terrain.sea_depth_m", "m", "depth of open water", 0.0, 2000.0}, p.terrain.sea_depth_m);
+    f(ParamInfo{"water.level_m", "m", "height of the water plane", -10000.0, 10000.0}, p.water.level_m);
+    f(ParamInfo{"water.cells_per_tile", "", "water quads per tile edge", 1.0, 256.0}, p.water.cells_per_tile);
+    f(ParamInfo{"sampling.mode", "", "interior point sampler", 0.0, 0.0, {"paper"}}, p.sampling.mode);
+    f(ParamInfo{"sampling.density", "", "fraction of interior samples kept", 0.0005, 1.0}, p.sampling.density);
+    f(ParamInfo{"sampling.threshold", "", "normal change (1 - cos) counted as a feature", 0.0, 2.0}, p.sampling.threshold);
+    f(ParamInfo{"sampling.mix_threshold", "", "budget share of threshold sampling", 0.0, 1.0}, p.sampling.mix_threshold);
+    f(ParamInfo{"sampling.mix_importance", "", "budget share of importance sampling", 0.0, 1.0}, p.sampling.mix_importance);
+    f(ParamInfo{"sampling.mix_random", "", "budget share of random sampling", 0.0, 1.0}, p.sampling.mix_random);
+    f(ParamInfo{"color.mode", "", "triangle colouring", 0.0, 0.0, {"terrain", "height", "normal"}}, p.color.mode);
+    f(ParamInfo{"color.snow_line_m", "m", "height above the water where snow begins", 0.0, 100000.0}, p.color.snow_line_m);
+    f(ParamInfo{"color.beach_height_m", "m", "sand up to this height above the water", 0.0, 100.0}, p.color.beach_height_m);
+}
+
+/// Loads a world file. Keys not present keep their defaults; unknown keys, wrong types and
+/// unreadable or malformed files throw patchwork::Error naming the file, the key and the line.
+/// Does not validate ranges (call validate() after applying overrides).
+WorldParams load_world_file(const std::string& path);
+
+/// Parses TOML text (for tests and embedded worlds); `source` names it in messages.
+WorldParams parse_world_toml(std::string_view text, std::string_view source);
+
+/// Applies one `key=value` override (`--set`). Throws patchwork::Error for an unknown key, a
+/// missing '=', or a value of the wrong type.
+void apply_override(WorldParams& params, std::string_view assignment);
+
+/// The canonical TOML text of the parameters: every key in visit_params order, one
+/// `key = value` line each, numbers in shortest round-trip form. Loading it gives back equal
+/// parameters.
+std::string to_canonical_toml(const WorldParams& params);
+
+/// A stable 64-bit hash of the canonical TOML and the generator version: equal for equal
+/// worlds on every machine, and different when any parameter differs.
+uint64_t params_hash(const WorldParams& params);
+
+} // namespace patchwork

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian packages Patchwork needs to build and test. Idempotent: it asks apt-get
+# only for what is missing, and says nothing when everything is already there.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build ccache pkg-config
+  libcgal-dev libgmp-dev libmpfr-dev libboost-dev   # constrained Delaunay triangulation
+  libglm-dev                                          # vector math
+  libtbb-dev                                          # threads
+  libgtest-dev libgmock-dev libbenchmark-dev          # tests and benchmarks
+  libtomlplusplus-dev                                 # world files
+  libstb-dev                                          # PNG read/write
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "setup: installing ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,79 @@
+#include "cli_args.hpp"
+
+#include <algorithm>
+#include <charconv>
+
+namespace patchwork::cli {
+
+Args::Args(const std::string& command, const std::vector<std::string>& argv, std::vector<OptionSpec> specs)
+    : command_(command) {
+    specs.push_back({"world"});
+    specs.push_back({"seed"});
+    specs.push_back({"set", true, true});
+    for (size_t k = 0; k < argv.size(); ++k) {
+        const std::string& a = argv[k];
+        if (a.rfind("--", 0) != 0 || a.size() == 2)
+            throw UsageError("unexpected argument '" + a + "'");
+        std::string name = a.substr(2), value;
+        bool inline_value = false;
+        if (const size_t eq = name.find('='); eq != std::string::npos) {
+            value = name.substr(eq + 1);
+            name = name.substr(0, eq);
+            inline_value = true;
+        }
+        const auto spec = std::find_if(specs.begin(), specs.end(), [&](const OptionSpec& s) { return s.name == name; });
+        if (spec == specs.end()) throw UsageError("unknown option '--" + name + "' for '" + command + "'");
+        if (spec->takes_value && !inline_value) {
+            if (k + 1 >= argv.size()) throw UsageError("option '--" + name + "' needs a value");
+            value = argv[++k];
+        } else if (!spec->takes_value && inline_value) {
+            throw UsageError("option '--" + name + "' takes no value");
+        }
+        if (!spec->repeatable && has(name)) throw UsageError("option '--" + name + "' given twice");
+        values_.emplace_back(name, value);
+    }
+}
+
+bool Args::has(const std::string& name) const {
+    return std::any_of(values_.begin(), values_.end(), [&](const auto& v) { return v.first == name; });
+}
+
+std::optional<std::string> Args::get(const std::string& name) const {
+    for (const auto& [n, v] : values_)
+        if (n == name) return v;
+    return std::nullopt;
+}
+
+std::string Args::required(const std::string& name) const {
+    if (auto v = get(name)) return *v;
+    throw UsageError("'" + command_ + "' needs --" + name);
+}
+
+std::vector<std::string> Args::all(const std::string& name) const {
+    std::vector<std::string> out;
+    for (const auto& [n, v] : values_)
+        if (n == name) out.push_back(v);
+    return out;
+}
+
+std::optional<int64_t> Args::get_int(const std::string& name, int64_t lo, int64_t hi) const {
+    const auto v = get(name);
+    if (!v) return std::nullopt;
+    int64_t out = 0;
+    const auto res = std::from_chars(v->data(), v->data() + v->size(), out);
+    if (res.ec != std::errc() || res.ptr != v->data() + v->size() || v->empty())
+        throw UsageError("--" + name + " " + *v + ": expected an integer");
+    if (out < lo || out > hi)
+        throw UsageError("--" + name + " " + *v + ": out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return out;
+}
+
+WorldParams Args::world() const {
+    WorldParams p = has("world") ? load_world_file(*get("world")) : WorldParams{};
+    if (auto seed = get_int("seed", 0, INT64_MAX)) p.seed = *seed;
+    for (const std::string& s : all("set")) apply_override(p, s);
+    p.validate();
+    return p;
+}
+
+} // namespace patchwork::cli

@@ -1,0 +1,54 @@
+// Command-line parsing shared by every `patchwork` command.
+//
+// Arguments are `--name value` or `--name=value` options and `--flag` switches. Every command
+// takes the world options --world FILE, --seed N and --set key=value (repeatable).
+#pragma once
+
+#include "patchwork/error.hpp"
+#include "patchwork/world_params.hpp"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace patchwork::cli {
+
+/// A bad command line: main prints the message and the command's usage line, exits 2.
+class UsageError : public Error {
+public:
+    using Error::Error;
+};
+
+/// One option a command accepts.
+struct OptionSpec {
+    std::string name;      ///< without the dashes
+    bool takes_value = true;
+    bool repeatable = false;
+};
+
+/// Parsed arguments of one command.
+class Args {
+public:
+    /// Parses argv against `specs` (the world options are added automatically). Unknown
+    /// options, missing values and stray positional arguments throw UsageError.
+    Args(const std::string& command, const std::vector<std::string>& argv, std::vector<OptionSpec> specs);
+
+    bool has(const std::string& name) const;
+    /// The value of an option given once; nullopt when absent.
+    std::optional<std::string> get(const std::string& name) const;
+    /// The value of a required option; throws UsageError naming it when absent.
+    std::string required(const std::string& name) const;
+    /// All values of a repeatable option, in order.
+    std::vector<std::string> all(const std::string& name) const;
+    /// Integer option in [lo, hi]; throws UsageError for non-integers and out-of-range values.
+    std::optional<int64_t> get_int(const std::string& name, int64_t lo, int64_t hi) const;
+
+    /// --world FILE (or the built-in default world), then --seed, then each --set, then validate().
+    WorldParams world() const;
+
+private:
+    std::string command_;
+    std::vector<std::pair<std::string, std::string>> values_;
+};
+
+} // namespace patchwork::cli

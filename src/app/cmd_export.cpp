@@ -1,0 +1,100 @@
+// patchwork export: a region of tiles as OBJ/MTL files.
+#include "cli_args.hpp"
+#include "commands.hpp"
+
+#include "patchwork/atomic_file.hpp"
+#include "patchwork/obj.hpp"
+#include "patchwork/region.hpp"
+
+#include <cinttypes>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+namespace patchwork::cli {
+
+namespace {
+
+constexpr uint64_t kMaxExportTiles = 4096;
+
+struct ObjPair {
+    std::unique_ptr<AtomicFile> obj, mtl;
+    ObjWriteResult result;
+};
+
+ObjPair write_pair(const std::filesystem::path& dir, const std::string& stem, std::span<const PlacedMesh> meshes, bool glossy) {
+    ObjPair p;
+    p.obj = std::make_unique<AtomicFile>((dir / (stem + ".obj")).string());
+    p.mtl = std::make_unique<AtomicFile>((dir / (stem + ".mtl")).string());
+    ObjWriteOptions opt;
+    opt.mtl_file_name = stem + ".mtl";
+    opt.material_prefix = glossy ? "water_" : "c_";
+    opt.glossy = glossy;
+    p.result = write_obj(p.obj->stream(), p.mtl->stream(), meshes, opt);
+    return p;
+}
+
+} // namespace
+
+int run_export(const std::vector<std::string>& argv) {
+    const Args args("export", argv, {{"region"}, {"format"}, {"out"}, {"per-tile", false}, {"threads"}});
+    const TileRegion region = parse_region(args.required("region"));
+    const std::string format = args.get("format").value_or("obj");
+    if (format != "obj") throw UsageError("--format " + format + ": this build writes 'obj'");
+    const std::filesystem::path dir = args.required("out");
+    const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
+    const WorldParams params = args.world();
+    if (region.tile_count() > kMaxExportTiles)
+        throw Error("region " + args.required("region") + " has " + std::to_string(region.tile_count()) +
+                    " tiles; export writes at most " + std::to_string(kMaxExportTiles) + " at once");
+
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error("cannot create output directory '" + dir.string() + "': " + ec.message());
+
+    const std::vector<TileCoord> coords = region.coords();
+    TileBuildOptions opt;
+    opt.measure_error = false;
+    const std::vector<Tile> tiles = build_tiles(params, coords, threads, opt);
+
+    // Everything is written to temporary names first and renamed only once all files are
+    // complete, so a failure leaves no half-written file (and no mix of old and new files).
+    std::vector<ObjPair> outputs;
+    const auto offset_of = [&](const Tile& t) {
+        return glm::dvec3(static_cast<double>(t.coord.x - region.x0) * t.size_m, 0.0,
+                          static_cast<double>(t.coord.z - region.z0) * t.size_m);
+    };
+    if (args.has("per-tile")) {
+        for (const Tile& t : tiles) {
+            const std::string suffix = std::to_string(t.coord.x) + "_" + std::to_string(t.coord.z);
+            const PlacedMesh terrain{&t.terrain, offset_of(t)};
+            outputs.push_back(write_pair(dir, "tile_" + suffix, {&terrain, 1}, false));
+            if (!t.water.positions.empty()) {
+                const PlacedMesh water{&t.water, offset_of(t)};
+                outputs.push_back(write_pair(dir, "water_" + suffix, {&water, 1}, true));
+            }
+        }
+    } else {
+        std::vector<PlacedMesh> terrain, water;
+        for (const Tile& t : tiles) {
+            terrain.push_back({&t.terrain, offset_of(t)});
+            water.push_back({&t.water, offset_of(t)});
+        }
+        outputs.push_back(write_pair(dir, "heightfield", terrain, false));
+        outputs.push_back(write_pair(dir, "water", water, true));
+    }
+    for (ObjPair& p : outputs) p.obj->finish(), p.mtl->finish();
+    for (ObjPair& p : outputs) p.obj->commit(), p.mtl->commit();
+
+    size_t vertices = 0, triangles = 0;
+    for (const Tile& t : tiles) vertices += t.stats.vertices, triangles += t.stats.triangles;
+    std::printf("exported %" PRIu64 " tiles (%zu vertices, %zu triangles) of world %016" PRIx64 "\n",
+                region.tile_count(), vertices, triangles, params_hash(params));
+    for (const ObjPair& p : outputs)
+        std::printf("  %s  (%zu vertices, %zu triangles, %zu materials)\n", p.obj->path().c_str(),
+                    p.result.vertices, p.result.triangles, p.result.materials);
+    std::printf("wrote %zu files to %s\n", outputs.size() * 2, std::filesystem::absolute(dir).string().c_str());
+    return 0;
+}
+
+} // namespace patchwork::cli

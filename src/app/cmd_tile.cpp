@@ -1,0 +1,60 @@
+// patchwork tile: build one tile and report its figures.
+#include "cli_args.hpp"
+#include "commands.hpp"
+
+#include "patchwork/build_tile.hpp"
+
+#include <cinttypes>
+#include <cstdio>
+
+namespace patchwork::cli {
+
+int run_tile(const std::vector<std::string>& argv) {
+    const Args args("tile", argv, {{"x"}, {"z"}, {"json", false}});
+    // Tile coordinates times (samples - 1) must fit in int64 global sample indices.
+    constexpr int64_t kLimit = INT64_MAX / 4096;
+    if (!args.has("x") || !args.has("z")) throw UsageError("'tile' needs --x and --z");
+    const int64_t tx = *args.get_int("x", -kLimit, kLimit);
+    const int64_t tz = *args.get_int("z", -kLimit, kLimit);
+    const WorldParams params = args.world();
+
+    BuildContext ctx;
+    ctx.timing = true;
+    const Terrain terrain(params);
+    const Tile tile = build_tile(terrain, {tx, tz}, ctx);
+    const TileStats& s = tile.stats;
+    const double range = s.height_max_m - s.height_min_m;
+    const double max_frac = range > 0.0 ? s.max_error_m / range : 0.0;
+    const double rms_frac = range > 0.0 ? s.rms_error_m / range : 0.0;
+    double total = 0.0;
+    for (double ms : s.stage_ms) total += ms;
+    const uint64_t hash = tile.content_hash();
+
+    if (args.has("json")) {
+        std::printf("{\"x\": %" PRId64 ", \"z\": %" PRId64 ", \"vertices\": %u, \"triangles\": %u, "
+                    "\"border_vertices\": %u, \"water_triangles\": %u, \"max_error_m\": %.6g, "
+                    "\"rms_error_m\": %.6g, \"max_error_frac\": %.6g, \"rms_error_frac\": %.6g, "
+                    "\"height_min_m\": %.6g, \"height_max_m\": %.6g, \"stage_ms\": {",
+                    tx, tz, s.vertices, s.triangles, s.border_vertices, s.water_triangles, s.max_error_m,
+                    s.rms_error_m, max_frac, rms_frac, s.height_min_m, s.height_max_m);
+        for (int k = 0; k < kStageCount; ++k)
+            std::printf("%s\"%s\": %.4f", k ? ", " : "", stage_name(static_cast<Stage>(k)), s.stage_ms[k]);
+        std::printf("}, \"total_ms\": %.4f, \"hash\": \"%016" PRIx64 "\"}\n", total, hash);
+        return 0;
+    }
+    std::printf("tile (%" PRId64 ", %" PRId64 ")  world %016" PRIx64 "\n", tx, tz, params_hash(params));
+    std::printf("  vertices        %u (%u on the border)\n", s.vertices, s.border_vertices);
+    std::printf("  triangles       %u terrain, %u water\n", s.triangles, s.water_triangles);
+    std::printf("  heights         %.2f .. %.2f m\n", s.height_min_m, s.height_max_m);
+    std::printf("  max error       %.4f m  (%.5f of the tile's height range)\n", s.max_error_m, max_frac);
+    std::printf("  rms error       %.4f m  (%.5f)\n", s.rms_error_m, rms_frac);
+    std::printf("  stages\n");
+    for (int k = 0; k < kStageCount; ++k)
+        std::printf("    %-10s %8.3f ms %5.1f%%\n", stage_name(static_cast<Stage>(k)), s.stage_ms[k],
+                    total > 0.0 ? 100.0 * s.stage_ms[k] / total : 0.0);
+    std::printf("    %-10s %8.3f ms\n", "total", total);
+    std::printf("  hash            %016" PRIx64 "\n", hash);
+    return 0;
+}
+
+} // namespace patchwork::cli

@@ -1,0 +1,23 @@
+// The `patchwork` commands. Each takes the arguments after its name, returns the exit status,
+// and throws patchwork::Error (exit 1) or cli::UsageError (exit 2) on failure.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace patchwork::cli {
+
+struct Command {
+    const char* name;
+    const char* summary;
+    const char* usage;  ///< full --help text
+    int (*run)(const std::vector<std::string>& args);
+};
+
+int run_tile(const std::vector<std::string>& args);
+int run_export(const std::vector<std::string>& args);
+int run_heightfield(const std::vector<std::string>& args);
+
+extern const char* const kWorldOptionsHelp;
+
+} // namespace patchwork::cli

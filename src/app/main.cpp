@@ -1,0 +1,82 @@
+// patchwork: the command-line tool. `patchwork help` lists the commands.
+#include "cli_args.hpp"
+#include "commands.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+
+namespace patchwork::cli {
+
+const char* const kWorldOptionsHelp =
+    "World options (every command):\n"
+    "  --world FILE       world parameters (TOML); default: the built-in default world\n"
+    "                     (data-files/worlds/default.toml holds the same values)\n"
+    "  --seed N           world seed, 0 .. 2^63-1 (shorthand for --set seed=N)\n"
+    "  --set KEY=VALUE    override one parameter, dotted keys as in the TOML (repeatable)\n";
+
+namespace {
+
+const Command kCommands[] = {
+    {"tile", "build one tile and print its figures",
+     "usage: patchwork tile --x TX --z TZ [--json] [world options]\n"
+     "Builds tile (TX, TZ) and prints vertices, triangles, border vertices, the mesh's max and\n"
+     "RMS vertical error against every grid sample (metres and fraction of the tile's height\n"
+     "range), per-stage milliseconds and the content hash. --json prints one JSON object.\n",
+     run_tile},
+    {"export", "write a region of tiles as OBJ/MTL",
+     "usage: patchwork export --region X0:X1,Z0:Z1 --out DIR [--format obj] [--per-tile]\n"
+     "                        [--threads N] [world options]\n"
+     "Writes heightfield.obj/.mtl and water.obj/.mtl for the tiles X0..X1 × Z0..Z1 (inclusive)\n"
+     "into DIR (created if missing), in metres relative to the region's minimum corner. With\n"
+     "--per-tile, writes tile_<x>_<z>.obj/.mtl (and water_<x>_<z>.obj/.mtl) per tile instead.\n"
+     "--threads N: worker threads (default: one per core). At most 4096 tiles per export.\n",
+     run_export},
+    {"heightfield", "mesh a greyscale image as a flat-shaded heightfield OBJ",
+     "usage: patchwork heightfield --image FILE.png --out DIR [--scale X,Y,Z]\n"
+     "                             [--color terrain|height|normal]\n"
+     "Reads an 8- or 16-bit PNG, maps pixel (x, y) of value v in [0, 1] to (x*X, v*Y, y*Z)\n"
+     "metres (default scale 1,1,1), and writes DIR/heightfield.obj and heightfield.mtl:\n"
+     "two flat-shaded triangles per pixel cell, coloured by --color (default terrain).\n",
+     run_heightfield},
+};
+
+void print_help() {
+    std::printf("patchwork — an endless, stylized low-poly farmland world, one tile at a time\n\n"
+                "usage: patchwork COMMAND [options]   (patchwork COMMAND --help for details)\n\ncommands:\n");
+    for (const Command& c : kCommands) std::printf("  %-12s %s\n", c.name, c.summary);
+    std::printf("\n%s", kWorldOptionsHelp);
+}
+
+} // namespace
+} // namespace patchwork::cli
+
+int main(int argc, char** argv) {
+    using namespace patchwork::cli;
+    if (argc < 2 || !std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+        print_help();
+        return argc < 2 ? 2 : 0;
+    }
+    const Command* cmd = nullptr;
+    for (const Command& c : kCommands)
+        if (!std::strcmp(c.name, argv[1])) cmd = &c;
+    if (!cmd) {
+        std::fprintf(stderr, "patchwork: unknown command '%s' (try 'patchwork help')\n", argv[1]);
+        return 2;
+    }
+    std::vector<std::string> args(argv + 2, argv + argc);
+    for (const std::string& a : args)
+        if (a == "--help" || a == "-h") {
+            std::printf("%s\n%s", cmd->usage, kWorldOptionsHelp);
+            return 0;
+        }
+    try {
+        return cmd->run(args);
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "patchwork %s: %s\n(try 'patchwork %s --help')\n", cmd->name, e.what(), cmd->name);
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "patchwork %s: error: %s\n", cmd->name, e.what());
+        return 1;
+    }
+}

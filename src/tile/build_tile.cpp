@@ -1,0 +1,74 @@
+#include "patchwork/build_tile.hpp"
+
+#include "patchwork/border.hpp"
+#include "patchwork/color_mapper.hpp"
+#include "patchwork/error.hpp"
+#include "patchwork/height_grid.hpp"
+#include "patchwork/mesh_error.hpp"
+#include "patchwork/point_selection.hpp"
+#include "patchwork/shade.hpp"
+#include "patchwork/triangulate.hpp"
+#include "patchwork/water.hpp"
+
+namespace patchwork {
+
+namespace {
+
+// Buffers reused by every tile a thread builds.
+struct TileScratch {
+    TerrainScratch terrain;
+    HeightGrid grid;
+    SamplingScratch sampling;
+    BorderPoints border;
+    PointSet points;
+};
+
+} // namespace
+
+Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, const TileBuildOptions& options) {
+    thread_local TileScratch s;
+    const WorldParams& params = terrain.params();
+    Tile tile;
+    tile.coord = coord;
+    tile.size_m = params.tile.size_m;
+
+    sample_heights(ctx, terrain, coord, s.terrain, s.grid);
+    select_border(ctx, params, s.grid, s.sampling, s.border);
+    select_interior_points(ctx, params, s.grid, s.sampling, s.points);
+
+    TriangulateOptions topt;
+    topt.check_validity = options.check_triangulation;
+    TriangulationReport report;
+    triangulate(ctx, s.grid, s.border, s.points, tile.terrain, topt, &report);
+    if (report.checked && !report.valid)
+        throw Error("tile (" + std::to_string(coord.x) + ", " + std::to_string(coord.z) +
+                    "): CGAL reports an invalid triangulation");
+
+    shade(ctx, ColorMapper::for_world(params, terrain.height_range()), tile.terrain);
+    build_water(ctx, params, s.grid, tile.water);
+
+    {
+        ScopedStageTimer timer(ctx, Stage::Finish);
+        TileStats& st = tile.stats;
+        st.vertices = static_cast<uint32_t>(tile.terrain.positions.size());
+        st.triangles = static_cast<uint32_t>(tile.terrain.triangle_count());
+        st.border_vertices = tile.terrain.border_vertex_count;
+        st.water_triangles = static_cast<uint32_t>(tile.water.triangle_count());
+        st.height_min_m = s.grid.min_m;
+        st.height_max_m = s.grid.max_m;
+        if (options.measure_error) {
+            const MeshError e = measure_mesh_error(s.grid, tile.terrain);
+            st.max_error_m = e.max_m;
+            st.rms_error_m = e.rms_m;
+        }
+    }
+    tile.stats.stage_ms = ctx.stage_ms;
+    return tile;
+}
+
+Tile build_tile(const WorldParams& params, TileCoord coord, BuildContext& ctx, const TileBuildOptions& options) {
+    const Terrain terrain(params);
+    return build_tile(terrain, coord, ctx, options);
+}
+
+} // namespace patchwork

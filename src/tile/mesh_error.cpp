@@ -1,0 +1,57 @@
+#include "patchwork/mesh_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace patchwork {
+
+MeshError measure_mesh_error(const HeightGrid& g, const TileMesh& mesh, std::vector<float>* per_sample) {
+    const int n = g.samples;
+    std::vector<float> local;
+    std::vector<float>& err = per_sample ? *per_sample : local;
+    err.assign(static_cast<size_t>(n) * n, -1.0f);
+    const double inv = 1.0 / g.spacing_m;
+
+    for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+        const glm::vec3& a = mesh.positions[mesh.indices[3 * t]];
+        const glm::vec3& b = mesh.positions[mesh.indices[3 * t + 1]];
+        const glm::vec3& c = mesh.positions[mesh.indices[3 * t + 2]];
+        // In sample units.
+        const double ax = a.x * inv, az = a.z * inv, bx = b.x * inv, bz = b.z * inv, cx = c.x * inv, cz = c.z * inv;
+        const double area = (bx - ax) * (cz - az) - (bz - az) * (cx - ax);
+        if (area == 0.0) continue;
+        const double eps = 1e-7 * std::abs(area);
+        const int i0 = std::max(0, static_cast<int>(std::floor(std::min({ax, bx, cx}) - 1e-6)));
+        const int i1 = std::min(n - 1, static_cast<int>(std::ceil(std::max({ax, bx, cx}) + 1e-6)));
+        const int j0 = std::max(0, static_cast<int>(std::floor(std::min({az, bz, cz}) - 1e-6)));
+        const int j1 = std::min(n - 1, static_cast<int>(std::ceil(std::max({az, bz, cz}) + 1e-6)));
+        for (int j = j0; j <= j1; ++j)
+            for (int i = i0; i <= i1; ++i) {
+                float& e = err[static_cast<size_t>(j) * n + i];
+                if (e >= 0.0f) continue;
+                // Barycentric weights; the sign of `area` covers either winding.
+                const double wa = ((bx - i) * (cz - j) - (bz - j) * (cx - i)) / area;
+                const double wb = ((cx - i) * (az - j) - (cz - j) * (ax - i)) / area;
+                const double wc = 1.0 - wa - wb;
+                if (wa * std::abs(area) < -eps || wb * std::abs(area) < -eps || wc * std::abs(area) < -eps) continue;
+                const double h = wa * a.y + wb * b.y + wc * c.y;
+                e = static_cast<float>(std::abs(h - static_cast<double>(g.height(i, j))));
+            }
+    }
+
+    MeshError r;
+    double sum2 = 0.0;
+    for (float e : err) {
+        if (e < 0.0f) {
+            ++r.uncovered;
+            continue;
+        }
+        ++r.samples;
+        r.max_m = std::max(r.max_m, static_cast<double>(e));
+        sum2 += static_cast<double>(e) * e;
+    }
+    r.rms_m = r.samples ? std::sqrt(sum2 / static_cast<double>(r.samples)) : 0.0;
+    return r;
+}
+
+} // namespace patchwork

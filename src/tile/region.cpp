@@ -1,0 +1,64 @@
+#include "patchwork/region.hpp"
+
+#include "patchwork/error.hpp"
+
+#include <charconv>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+namespace patchwork {
+
+std::vector<TileCoord> TileRegion::coords() const {
+    std::vector<TileCoord> out;
+    out.reserve(static_cast<size_t>(tile_count()));
+    for (int64_t z = z0; z <= z1; ++z)
+        for (int64_t x = x0; x <= x1; ++x) out.push_back({x, z});
+    return out;
+}
+
+TileRegion parse_region(std::string_view text) {
+    const auto fail = [&](const std::string& why) -> TileRegion {
+        throw Error("bad region '" + std::string(text) + "': " + why + " (expected X0:X1,Z0:Z1, e.g. -1:1,-1:1)");
+    };
+    const size_t comma = text.find(',');
+    if (comma == std::string_view::npos) return fail("missing ','");
+    int64_t v[4];
+    const std::string_view parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
+    for (int a = 0; a < 2; ++a) {
+        const size_t colon = parts[a].find(':');
+        if (colon == std::string_view::npos) return fail("missing ':'");
+        const std::string_view nums[2] = {parts[a].substr(0, colon), parts[a].substr(colon + 1)};
+        for (int b = 0; b < 2; ++b) {
+            const auto res = std::from_chars(nums[b].data(), nums[b].data() + nums[b].size(), v[2 * a + b]);
+            if (res.ec != std::errc() || res.ptr != nums[b].data() + nums[b].size() || nums[b].empty())
+                return fail("'" + std::string(nums[b]) + "' is not a 64-bit integer");
+        }
+    }
+    TileRegion r{v[0], v[1], v[2], v[3]};
+    if (r.x0 > r.x1) return fail("X0 > X1");
+    if (r.z0 > r.z1) return fail("Z0 > Z1");
+    // x1 - x0 + 1 must not overflow.
+    if (static_cast<uint64_t>(r.x1) - static_cast<uint64_t>(r.x0) >= (uint64_t{1} << 32) ||
+        static_cast<uint64_t>(r.z1) - static_cast<uint64_t>(r.z0) >= (uint64_t{1} << 32))
+        return fail("more than 2^32 tiles along an axis");
+    return r;
+}
+
+std::vector<Tile> build_tiles(const WorldParams& params, std::span<const TileCoord> coords, int threads,
+                              const TileBuildOptions& options) {
+    const Terrain terrain(params);
+    std::vector<Tile> tiles(coords.size());
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    arena.execute([&] {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, coords.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t k = r.begin(); k != r.end(); ++k) {
+                BuildContext ctx;
+                tiles[k] = build_tile(terrain, coords[k], ctx, options);
+            }
+        });
+    });
+    return tiles;
+}
+
+} // namespace patchwork

@@ -1,0 +1,47 @@
+#include "patchwork/water.hpp"
+
+#include "patchwork/det_math.hpp"
+
+#include <algorithm>
+
+namespace patchwork {
+
+void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid& g, TileMesh& out) {
+    ScopedStageTimer timer(ctx, Stage::Water);
+    out.clear();
+    const float level = static_cast<float>(params.water.level_m);
+    if (g.min_m >= level) return;
+
+    const int n = g.samples;
+    const int cells = static_cast<int>(std::min<int64_t>(params.water.cells_per_tile, n - 1));
+    std::vector<int> edge(static_cast<size_t>(cells) + 1);
+    for (int c = 0; c <= cells; ++c) edge[c] = static_cast<int>(static_cast<int64_t>(c) * (n - 1) / cells);
+
+    for (int b = 0; b < cells; ++b)
+        for (int a = 0; a < cells; ++a) {
+            float lowest = g.height(edge[a], edge[b]);
+            for (int j = edge[b]; j <= edge[b + 1]; ++j)
+                for (int i = edge[a]; i <= edge[a + 1]; ++i) lowest = std::min(lowest, g.height(i, j));
+            if (!(lowest < level)) continue;
+
+            const auto base = static_cast<uint32_t>(out.positions.size());
+            const float x0 = g.local_coord(edge[a]), x1 = g.local_coord(edge[a + 1]);
+            const float z0 = g.local_coord(edge[b]), z1 = g.local_coord(edge[b + 1]);
+            out.positions.insert(out.positions.end(), {{x0, level, z0}, {x1, level, z0}, {x1, level, z1}, {x0, level, z1}});
+            // Front faces up: (x0,z0) → (x0,z1) → (x1,z1) is counter-clockwise seen from above.
+            out.indices.insert(out.indices.end(), {base, base + 3, base + 2, base, base + 2, base + 1});
+
+            const double depth = static_cast<double>(level) - lowest;
+            const double t = smoothstep(0.0, 15.0 * params.scale.y, depth);
+            const auto shade = [&](double shallow, double deep) {
+                return static_cast<uint8_t>(lerp(shallow, deep, t) * 255.0 + 0.5);
+            };
+            const glm::u8vec3 color{shade(0.30, 0.10), shade(0.64, 0.32), shade(0.78, 0.56)};
+            for (int k = 0; k < 2; ++k) {
+                out.face_normals.emplace_back(0.0f, 1.0f, 0.0f);
+                out.face_colors.push_back(color);
+            }
+        }
+}
+
+} // namespace patchwork

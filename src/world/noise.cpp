@@ -1,0 +1,148 @@
+// Gradient noise and fBm; see noise.hpp for the method and the precision scheme.
+#include "patchwork/noise.hpp"
+
+#include <cassert>
+#include <cmath>
+
+namespace patchwork {
+
+namespace {
+
+// 16 unit gradient directions, k * 22.5 degrees, as exact literals (no sin/cos at run time).
+constexpr double kC = 0.92387953251128674;  // cos 22.5°
+constexpr double kS = 0.38268343236508978;  // sin 22.5°
+constexpr double kR = 0.70710678118654752;  // cos 45°
+constexpr double kGradX[16] = {1, kC, kR, kS, 0, -kS, -kR, -kC, -1, -kC, -kR, -kS, 0, kS, kR, kC};
+constexpr double kGradZ[16] = {0, kS, kR, kC, 1, kC, kR, kS, 0, -kS, -kR, -kC, -1, -kC, -kR, -kS};
+
+// The largest value 2-D gradient noise with unit gradients reaches is sqrt(2)/2; scale to ~[-1,1].
+constexpr double kNoiseScale = 1.41421356237309505;
+
+constexpr int64_t kFracMask = (int64_t{1} << kLatticeFracBits) - 1;
+constexpr double kFracUnit = 1.0 / static_cast<double>(int64_t{1} << kLatticeFracBits);
+
+inline int gradient_index(uint64_t seed, int64_t cx, int64_t cz) {
+    return static_cast<int>(hash_coords(seed, HashPurpose::DetailGradient, cx, cz) >> 60);
+}
+
+// Perlin's quintic fade 6t^5 - 15t^4 + 10t^3.
+inline double fade(double t) { return t * t * t * (t * (t * 6.0 - 15.0) + 10.0); }
+
+// Splits the lattice coordinate (index + frac) * freq into cell and offset, exactly.
+inline void lattice_coord(int64_t index, double frac, int64_t freq, int64_t& cell, double& offset) {
+    __int128 p = static_cast<__int128>(index) * freq;
+    if (frac != 0.0) p += static_cast<int64_t>(frac * static_cast<double>(freq));
+    cell = static_cast<int64_t>(p >> kLatticeFracBits);  // arithmetic shift: floor
+    offset = static_cast<double>(static_cast<int64_t>(p & kFracMask)) * kFracUnit;
+}
+
+// The one place where corner gradients become a noise value: both paths call it, so they
+// agree to the bit.
+inline double combine(double g00x, double g00z, double g10x, double g10z, double g01x,
+                      double g01z, double g11x, double g11z, double fx, double fz, double u,
+                      double v) {
+    const double fx1 = fx - 1.0;
+    const double fz1 = fz - 1.0;
+    const double d00 = g00x * fx + g00z * fz;
+    const double d10 = g10x * fx1 + g10z * fz;
+    const double d01 = g01x * fx + g01z * fz1;
+    const double d11 = g11x * fx1 + g11z * fz1;
+    const double a = d00 + u * (d10 - d00);
+    const double b = d01 + u * (d11 - d01);
+    return (a + v * (b - a)) * kNoiseScale;
+}
+
+} // namespace
+
+double gradient_noise(uint64_t seed, int64_t cx, int64_t cz, double fx, double fz) {
+    const int i00 = gradient_index(seed, cx, cz);
+    const int i10 = gradient_index(seed, cx + 1, cz);
+    const int i01 = gradient_index(seed, cx, cz + 1);
+    const int i11 = gradient_index(seed, cx + 1, cz + 1);
+    return combine(kGradX[i00], kGradZ[i00], kGradX[i10], kGradZ[i10], kGradX[i01], kGradZ[i01],
+                   kGradX[i11], kGradZ[i11], fx, fz, fade(fx), fade(fz));
+}
+
+Fbm::Fbm(uint64_t world_seed, HashPurpose purpose, int octaves, double wavelength_x,
+         double wavelength_z, double lacunarity, double gain) {
+    assert(octaves >= 1 && wavelength_x > 0.0 && wavelength_z > 0.0 && "Fbm: bad octave set-up");
+    double wx = wavelength_x, wz = wavelength_z, amp = 1.0, norm = 0.0;
+    for (int o = 0; o < octaves; ++o) {
+        if (o > 0 && (wx < 2.0 || wz < 2.0)) break;
+        NoiseOctave oct;
+        // Rounding the frequency to 48 fractional bits is exact and the same everywhere.
+        oct.freq_x = std::llround(static_cast<double>(int64_t{1} << kLatticeFracBits) / wx);
+        oct.freq_z = std::llround(static_cast<double>(int64_t{1} << kLatticeFracBits) / wz);
+        oct.amplitude = amp;
+        oct.seed = hash_coords(world_seed, purpose, o);
+        octaves_.push_back(oct);
+        norm += amp;
+        wx /= lacunarity;
+        wz /= lacunarity;
+        amp *= gain;
+    }
+    inv_norm_ = 1.0 / norm;
+}
+
+double Fbm::at(const SamplePos& p) const {
+    double sum = 0.0;
+    for (const NoiseOctave& o : octaves_) {
+        int64_t cx, cz;
+        double fx, fz;
+        lattice_coord(p.ix, p.fx, o.freq_x, cx, fx);
+        lattice_coord(p.iz, p.fz, o.freq_z, cz, fz);
+        sum += o.amplitude * gradient_noise(o.seed, cx, cz, fx, fz);
+    }
+    return sum * inv_norm_;
+}
+
+void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, double* out, FbmScratch& s) const {
+    const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(nz);
+    for (size_t k = 0; k < count; ++k) out[k] = 0.0;
+    s.cell_x.resize(nx), s.frac_x.resize(nx), s.fade_x.resize(nx);
+    s.cell_z.resize(nz), s.frac_z.resize(nz), s.fade_z.resize(nz);
+
+    for (const NoiseOctave& o : octaves_) {
+        for (int j = 0; j < nx; ++j) {
+            lattice_coord(ix0 + j, 0.0, o.freq_x, s.cell_x[j], s.frac_x[j]);
+            s.fade_x[j] = fade(s.frac_x[j]);
+        }
+        for (int i = 0; i < nz; ++i) {
+            lattice_coord(iz0 + i, 0.0, o.freq_z, s.cell_z[i], s.frac_z[i]);
+            s.fade_z[i] = fade(s.frac_z[i]);
+        }
+        // Frequencies are positive, so cells grow with the index: the lattice points the grid
+        // touches are the rectangle [cell_x[0], cell_x[nx-1]+1] × [cell_z[0], cell_z[nz-1]+1].
+        const int64_t cx0 = s.cell_x[0], cz0 = s.cell_z[0];
+        const int gw = static_cast<int>(s.cell_x[nx - 1] - cx0) + 2;
+        const int gh = static_cast<int>(s.cell_z[nz - 1] - cz0) + 2;
+        s.grad_x.resize(static_cast<size_t>(gw) * gh);
+        s.grad_z.resize(static_cast<size_t>(gw) * gh);
+        for (int b = 0; b < gh; ++b)
+            for (int a = 0; a < gw; ++a) {
+                const int g = gradient_index(o.seed, cx0 + a, cz0 + b);
+                s.grad_x[static_cast<size_t>(b) * gw + a] = kGradX[g];
+                s.grad_z[static_cast<size_t>(b) * gw + a] = kGradZ[g];
+            }
+
+        const double amp = o.amplitude;
+        for (int i = 0; i < nz; ++i) {
+            const size_t row0 = static_cast<size_t>(s.cell_z[i] - cz0) * gw;
+            const size_t row1 = row0 + gw;
+            const double fz = s.frac_z[i], v = s.fade_z[i];
+            double* dst = out + static_cast<size_t>(i) * nx;
+            for (int j = 0; j < nx; ++j) {
+                const size_t a = static_cast<size_t>(s.cell_x[j] - cx0);
+                const double n = combine(s.grad_x[row0 + a], s.grad_z[row0 + a],
+                                         s.grad_x[row0 + a + 1], s.grad_z[row0 + a + 1],
+                                         s.grad_x[row1 + a], s.grad_z[row1 + a],
+                                         s.grad_x[row1 + a + 1], s.grad_z[row1 + a + 1],
+                                         s.frac_x[j], fz, s.fade_x[j], v);
+                dst[j] += amp * n;
+            }
+        }
+    }
+    for (size_t k = 0; k < count; ++k) out[k] *= inv_norm_;
+}
+
+} // namespace patchwork

@@ -1,0 +1,67 @@
+#include "patchwork/terrain.hpp"
+
+#include "patchwork/det_math.hpp"
+
+namespace patchwork {
+
+namespace {
+// fBm values cluster around 0 (a sum of independent octaves); these stretch the usual range
+// to about [-1, 1] before mapping to [0, 1], so the biome thresholds and the exponent act on a
+// well-spread value. Chosen by looking at histograms of the default world.
+constexpr double kDetailStretch = 1.5;
+constexpr double kBiomeStretch = 1.7;
+} // namespace
+
+Terrain::Terrain(const WorldParams& params) : params_(params) {
+    const double spacing = params.sample_spacing_m();
+    const double wx = params.noise.wavelength_m * params.scale.x / spacing;
+    const double wz = params.noise.wavelength_m * params.scale.z / spacing;
+    detail_ = Fbm(static_cast<uint64_t>(params.seed), HashPurpose::DetailGradient,
+                  static_cast<int>(params.noise.octaves), wx, wz, params.noise.lacunarity,
+                  params.noise.gain);
+    const double bx = params.biome.wavelength_m * params.scale.x / spacing;
+    const double bz = params.biome.wavelength_m * params.scale.z / spacing;
+    biome_ = Fbm(static_cast<uint64_t>(params.seed), HashPurpose::BiomeGradient,
+                 static_cast<int>(params.biome.octaves), bx, bz, 2.0, 0.5);
+}
+
+// The one place where the two noise fields become a height: both paths call it.
+double Terrain::shape(double detail, double biome) const {
+    const WorldParams::Terrain& t = params_.terrain;
+    const WorldParams::Biome& bp = params_.biome;
+    const double e = clamp01(0.5 + 0.5 * kDetailStretch * detail);
+    const double b = clamp01(0.5 + 0.5 * kBiomeStretch * biome);
+
+    const double hills = t.hill_height_m * e;
+    const double wm = smoothstep(bp.mountain_threshold - bp.blend, bp.mountain_threshold + bp.blend, b);
+    // Only mountain ground pays for the power.
+    const double mountains = wm > 0.0 ? t.mountain_height_m * det_pow(e, params_.noise.redistribution) : 0.0;
+    const double land = t.land_base_m + lerp(hills, mountains, wm);
+
+    const double ws = smoothstep(bp.water_threshold - bp.blend, bp.water_threshold + bp.blend, b);
+    const double seabed = -t.sea_depth_m * (0.4 + 0.6 * (1.0 - e));
+    return params_.water.level_m + params_.scale.y * lerp(seabed, land, ws);
+}
+
+double Terrain::height_at(const SamplePos& p) const {
+    return shape(detail_.at(p), biome_.at(p));
+}
+
+void Terrain::height_grid(int64_t ix0, int64_t iz0, int nx, int nz, float* out,
+                          TerrainScratch& s) const {
+    const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(nz);
+    s.detail.resize(count);
+    s.biome.resize(count);
+    detail_.grid(ix0, iz0, nx, nz, s.detail.data(), s.fbm);
+    biome_.grid(ix0, iz0, nx, nz, s.biome.data(), s.fbm);
+    for (size_t k = 0; k < count; ++k) out[k] = static_cast<float>(shape(s.detail[k], s.biome[k]));
+}
+
+HeightRange Terrain::height_range() const {
+    const WorldParams::Terrain& t = params_.terrain;
+    const double top = t.land_base_m + (t.hill_height_m > t.mountain_height_m ? t.hill_height_m : t.mountain_height_m);
+    return {params_.water.level_m - params_.scale.y * t.sea_depth_m,
+            params_.water.level_m + params_.scale.y * top};
+}
+
+} // namespace patchwork

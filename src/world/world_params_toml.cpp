@@ -1,0 +1,73 @@
+// Loading WorldParams from TOML with toml++. Every leaf of the document must be a known
+// parameter of the right type; anything else is reported with its file, line and key.
+#include "patchwork/error.hpp"
+#include "patchwork/world_params.hpp"
+
+#include <fstream>
+#include <sstream>
+#include <type_traits>
+
+#include <toml++/toml.h>
+
+namespace patchwork {
+
+namespace {
+
+std::string where(std::string_view source, const toml::node& node) {
+    const auto& src = node.source();
+    return std::string(source) + ":" + std::to_string(src.begin.line);
+}
+
+void apply_table(WorldParams& params, const toml::table& table, const std::string& prefix,
+                 std::string_view source) {
+    for (const auto& [k, node] : table) {
+        const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+        if (const auto* sub = node.as_table()) {
+            apply_table(params, *sub, key, source);
+            continue;
+        }
+        bool found = false;
+        visit_params(params, [&](const ParamInfo& info, auto& field) {
+            if (info.key != key) return;
+            found = true;
+            using T = std::decay_t<decltype(field)>;
+            if constexpr (std::is_same_v<T, int64_t>) {
+                if (auto v = node.value_exact<int64_t>()) field = *v;
+                else throw Error(where(source, node) + ": " + key + " must be an integer");
+            } else if constexpr (std::is_same_v<T, double>) {
+                if (auto v = node.value<double>(); v && (node.is_floating_point() || node.is_integer())) field = *v;
+                else throw Error(where(source, node) + ": " + key + " must be a number");
+            } else {
+                if (auto v = node.value_exact<std::string>()) field = *v;
+                else throw Error(where(source, node) + ": " + key + " must be a string");
+            }
+        });
+        if (!found) throw Error(where(source, node) + ": unknown parameter '" + key + "'");
+    }
+}
+
+} // namespace
+
+WorldParams parse_world_toml(std::string_view text, std::string_view source) {
+    toml::table table;
+    try {
+        table = toml::parse(text, source);
+    } catch (const toml::parse_error& e) {
+        throw Error(std::string(source) + ":" + std::to_string(e.source().begin.line) + ": " +
+                    std::string(e.description()));
+    }
+    WorldParams params;
+    apply_table(params, table, "", source);
+    return params;
+}
+
+WorldParams load_world_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error("cannot read world file '" + path + "'");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) throw Error("cannot read world file '" + path + "'");
+    return parse_world_toml(ss.str(), path);
+}
+
+} // namespace patchwork

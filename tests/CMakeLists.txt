@@ -1,0 +1,17 @@
+add_executable(patchwork_tests
+  test_world_params.cpp
+  test_noise.cpp
+  test_determinism.cpp
+  test_seams.cpp
+  test_triangulation.cpp
+  test_io.cpp
+  test_cli.cpp
+  test_support.cpp
+)
+target_link_libraries(patchwork_tests PRIVATE patchwork_io GTest::gtest_main PkgConfig::STB)
+target_compile_definitions(patchwork_tests PRIVATE
+  PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PATCHWORK_BINARY="$<TARGET_FILE:patchwork>")
+add_dependencies(patchwork_tests patchwork)
+include(GoogleTest)
+gtest_discover_tests(patchwork_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,91 @@
+// The patchwork command line: outputs, exit codes and messages for bad input.
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+using namespace patchwork;
+
+TEST(Cli, TileJsonHasTheDocumentedKeys) {
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("tile --x 0 --z 0 --json", out), 0) << out;
+    for (const char* key : {"\"x\"", "\"z\"", "\"vertices\"", "\"triangles\"", "\"border_vertices\"", "\"max_error_m\"",
+                            "\"rms_error_m\"", "\"stage_ms\"", "\"hash\"", "\"heights\"", "\"mesh\""})
+        EXPECT_NE(out.find(key), std::string::npos) << key << " missing in " << out;
+}
+
+TEST(Cli, ExportWritesTheRegionFilesAndNoTemporaries) {
+    test::TempDir dir;
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("export --region 0:1,0:0 --format obj --out '" + dir.path().string() + "' --set tile.samples=65 --set tile.size_m=64", out), 0) << out;
+    for (const char* f : {"heightfield.obj", "heightfield.mtl", "water.obj", "water.mtl"})
+        EXPECT_TRUE(std::filesystem::exists(dir.path() / f)) << f;
+    for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+        EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+    EXPECT_NE(out.find(dir.path().string()), std::string::npos) << "export prints where it wrote";
+}
+
+TEST(Cli, PerTileExportWritesOneFilePerTile) {
+    test::TempDir dir;
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("export --region -1:0,2:2 --out '" + dir.path().string() + "' --per-tile --threads 2 --set tile.samples=33", out), 0) << out;
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / "tile_-1_2.obj"));
+    EXPECT_TRUE(std::filesystem::exists(dir.path() / "tile_0_2.mtl"));
+}
+
+TEST(Cli, BadArgumentsGiveAOneLineReasonAndExitStatus2) {
+    std::string out;
+    EXPECT_EQ(test::run_patchwork("tile --x 0", out), 2);
+    EXPECT_NE(out.find("--x and --z"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("tile --x zero --z 0", out), 2);
+    EXPECT_NE(out.find("expected an integer"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("export --region 1:0,0:0 --out /tmp/x", out), 1);
+    EXPECT_NE(out.find("X0 > X1"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --bogus", out), 2);
+    EXPECT_NE(out.find("--bogus"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("frobnicate", out), 2);
+}
+
+TEST(Cli, BadWorldValuesNameTheKeyAndExitNonZero) {
+    std::string out;
+    EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --set tile.samples=0", out), 1);
+    EXPECT_NE(out.find("tile.samples"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --set noise.gain=nan", out), 1);
+    EXPECT_NE(out.find("noise.gain"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --set unknown.key=1", out), 1);
+    EXPECT_NE(out.find("unknown.key"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --world /no/such/world.toml", out), 1);
+    EXPECT_NE(out.find("/no/such/world.toml"), std::string::npos) << out;
+}
+
+TEST(Cli, SeedChangesTheTileAndWorldFilesAreRead) {
+    test::TempDir dir;
+    const std::string world = (dir.path() / "w.toml").string();
+    std::ofstream(world) << "seed = 42\n[tile]\nsamples = 65\nsize_m = 64.0\n";
+    std::string a, b, c;
+    ASSERT_EQ(test::run_patchwork("tile --x 0 --z 0 --json --world '" + world + "'", a), 0) << a;
+    ASSERT_EQ(test::run_patchwork("tile --x 0 --z 0 --json --world '" + world + "' --seed 42", b), 0) << b;
+    ASSERT_EQ(test::run_patchwork("tile --x 0 --z 0 --json --world '" + world + "' --seed 43", c), 0) << c;
+    const auto hash = [](const std::string& s) { return s.substr(s.find("\"hash\"")); };
+    EXPECT_EQ(hash(a), hash(b));
+    EXPECT_NE(hash(a), hash(c));
+}
+
+TEST(Cli, HeightfieldFromAMissingImageIsAClearError) {
+    test::TempDir dir;
+    std::string out;
+    EXPECT_EQ(test::run_patchwork("heightfield --image /no/such.png --out '" + dir.path().string() + "'", out), 1);
+    EXPECT_NE(out.find("/no/such.png"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("heightfield --image x.png --scale 1,2 --out '" + dir.path().string() + "'", out), 2);
+    EXPECT_NE(out.find("--scale"), std::string::npos) << out;
+}
+
+TEST(Cli, EveryCommandHasHelp) {
+    for (const char* cmd : {"tile", "export", "heightfield"}) {
+        std::string out;
+        EXPECT_EQ(test::run_patchwork(std::string(cmd) + " --help", out), 0);
+        EXPECT_NE(out.find("usage: patchwork"), std::string::npos) << out;
+        EXPECT_NE(out.find("--set"), std::string::npos);
+    }
+}

@@ -1,0 +1,58 @@
+// Determinism (DESIGN.md §2): a tile depends on (params, version, coord) and nothing else.
+#include "patchwork/build_tile.hpp"
+#include "patchwork/region.hpp"
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+using namespace patchwork;
+
+namespace {
+
+std::vector<uint64_t> hashes(const std::vector<Tile>& tiles) {
+    std::vector<uint64_t> h;
+    for (const Tile& t : tiles) h.push_back(t.content_hash());
+    return h;
+}
+
+} // namespace
+
+TEST(Determinism, OneThreadAllThreadsAndReverseOrderGiveTheSameHashes) {
+    const WorldParams params;  // the default world
+    const std::vector<TileCoord> coords = TileRegion{-2, 1, -1, 1}.coords();
+    const std::vector<uint64_t> one = hashes(build_tiles(params, coords, 1));
+    const std::vector<uint64_t> all = hashes(build_tiles(params, coords, 0));
+    std::vector<TileCoord> reversed(coords.rbegin(), coords.rend());
+    std::vector<uint64_t> rev = hashes(build_tiles(params, reversed, 2));
+    std::reverse(rev.begin(), rev.end());
+    EXPECT_EQ(one, all);
+    EXPECT_EQ(one, rev);
+    // Distinct tiles really differ (the hash is not constant).
+    std::vector<uint64_t> sorted = one;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(std::unique(sorted.begin(), sorted.end()), sorted.end());
+}
+
+TEST(Determinism, TheSameTileTwiceInOneProcessIsIdentical) {
+    const WorldParams params;
+    BuildContext ctx;
+    const Tile a = build_tile(params, {3, -4}, ctx);
+    const Tile other = build_tile(params, {9, 9}, ctx);  // scratch buffers now hold other data
+    const Tile b = build_tile(params, {3, -4}, ctx);
+    EXPECT_EQ(a.canonical_encoding(), b.canonical_encoding());
+    EXPECT_NE(a.content_hash(), other.content_hash());
+}
+
+TEST(Determinism, TheSeedAndEveryTileParameterChangeTheTile) {
+    WorldParams p;
+    BuildContext ctx;
+    const uint64_t base = build_tile(p, {0, 0}, ctx).content_hash();
+    p.seed = 2;
+    EXPECT_NE(build_tile(p, {0, 0}, ctx).content_hash(), base);
+    WorldParams q;
+    q.sampling.density = 0.05;
+    EXPECT_NE(build_tile(q, {0, 0}, ctx).content_hash(), base);
+}

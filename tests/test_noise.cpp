@@ -1,0 +1,99 @@
+// The height function: batch path == scalar path bit for bit, deterministic math, precision
+// far from the origin.
+#include "patchwork/det_math.hpp"
+#include "patchwork/noise.hpp"
+#include "patchwork/terrain.hpp"
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+
+using namespace patchwork;
+
+namespace {
+
+void expect_batch_matches_scalar(const Terrain& terrain, int64_t ix0, int64_t iz0, int n) {
+    TerrainScratch scratch;
+    std::vector<float> grid(static_cast<size_t>(n) * n);
+    terrain.height_grid(ix0, iz0, n, n, grid.data(), scratch);
+    int mismatches = 0;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const float scalar = static_cast<float>(terrain.height_at_sample(ix0 + j, iz0 + i));
+            if (std::bit_cast<uint32_t>(scalar) != std::bit_cast<uint32_t>(grid[static_cast<size_t>(i) * n + j])) ++mismatches;
+        }
+    EXPECT_EQ(mismatches, 0) << "at (" << ix0 << ", " << iz0 << ")";
+}
+
+} // namespace
+
+TEST(HeightFunction, BatchGridGivesTheSameBitsAsTheScalarPath) {
+    const Terrain terrain{WorldParams{}};
+    expect_batch_matches_scalar(terrain, -37, 11, 97);
+    expect_batch_matches_scalar(terrain, int64_t{2147483645} * 256, int64_t{-2147483647} * 256 - 5, 97);
+    const Terrain small{test::small_world()};
+    expect_batch_matches_scalar(small, 1000, -1000, 70);
+}
+
+TEST(HeightFunction, FbmGridMatchesFbmAtForEveryOctave) {
+    const Fbm fbm(99, HashPurpose::DetailGradient, 6, 37.5, 81.0, 2.1, 0.55);
+    FbmScratch scratch;
+    std::vector<double> out(50 * 40);
+    fbm.grid(-20, 7, 50, 40, out.data(), scratch);
+    for (int i = 0; i < 40; ++i)
+        for (int j = 0; j < 50; ++j)
+            ASSERT_EQ(std::bit_cast<uint64_t>(out[i * 50 + j]), std::bit_cast<uint64_t>(fbm.at({-20 + j, 7 + i, 0.0, 0.0})));
+}
+
+TEST(HeightFunction, FarFromTheOriginTheTerrainIsAsDetailedAsAtTheOrigin) {
+    // Same statistics of sample-to-sample differences near and far: no precision staircase.
+    const Terrain terrain{WorldParams{}};
+    auto roughness = [&](int64_t ix0, int64_t iz0) {
+        double sum = 0.0;
+        int zero = 0;
+        for (int k = 0; k < 2000; ++k) {
+            const double a = terrain.height_at_sample(ix0 + k, iz0), b = terrain.height_at_sample(ix0 + k + 1, iz0);
+            sum += std::abs(b - a);
+            zero += a == b;
+        }
+        return std::pair(sum / 2000.0, zero);
+    };
+    const auto [near_r, near_zero] = roughness(0, 0);
+    const auto [far_r, far_zero] = roughness(int64_t{2147483647} * 256, int64_t{-2147483647} * 256);
+    EXPECT_GT(near_r, 0.0);
+    EXPECT_GT(far_r, 0.0);
+    EXPECT_LT(near_zero, 50);
+    EXPECT_LT(far_zero, 50);
+}
+
+TEST(HeightFunction, FractionalPositionsInterpolateBetweenSamples) {
+    const Terrain terrain{WorldParams{}};
+    const double a = terrain.height_at({100, 200, 0.0, 0.0});
+    const double mid = terrain.height_at({100, 200, 0.5, 0.0});
+    const double b = terrain.height_at({101, 200, 0.0, 0.0});
+    EXPECT_LE(std::abs(mid - 0.5 * (a + b)), std::abs(b - a) + 0.05);
+}
+
+TEST(DeterministicMath, PowLogExpAgreeWithLibmToNearFullPrecision) {
+    for (double x = 0.001; x < 1.0; x += 0.00731)
+        for (double y : {0.25, 0.5, 1.7, 2.2, 3.0, 8.0})
+            EXPECT_NEAR(det_pow(x, y), std::pow(x, y), 1e-13 * std::pow(x, y) + 1e-300) << x << "^" << y;
+    for (double x : {1e-300, 0.3, 1.0, 7.5, 1e300}) EXPECT_NEAR(det_log2(x), std::log2(x), 1e-12 * std::max(1.0, std::abs(std::log2(x))));
+    for (double x : {-1000.0, -3.3, 0.0, 0.5, 10.25, 1000.0}) EXPECT_NEAR(det_exp2(x), std::exp2(x), 1e-14 * std::exp2(x));
+    EXPECT_EQ(det_pow(0.0, 2.0), 0.0);
+    EXPECT_EQ(det_pow(0.5, 0.0), 1.0);
+}
+
+TEST(Hashing, HashesDependOnEveryInput) {
+    const uint64_t base = hash_coords(1, HashPurpose::InteriorSample, 2, 3);
+    EXPECT_NE(base, hash_coords(2, HashPurpose::InteriorSample, 2, 3));
+    EXPECT_NE(base, hash_coords(1, HashPurpose::EdgeSample, 2, 3));
+    EXPECT_NE(base, hash_coords(1, HashPurpose::InteriorSample, 3, 2));
+    EXPECT_NE(base, hash_coords(1, HashPurpose::InteriorSample, 2, 3, 1));
+    const char text[] = "patchwork";
+    EXPECT_NE(hash_bytes(text, 9), hash_bytes(text, 8));
+    EXPECT_EQ(hash_bytes(text, 9), hash_bytes(text, 9));
+}

@@ -1,0 +1,46 @@
+// Helpers shared by the tests: small worlds, running the pipeline stage by stage, and running
+// the patchwork binary.
+#pragma once
+
+#include "patchwork/border.hpp"
+#include "patchwork/height_grid.hpp"
+#include "patchwork/point_selection.hpp"
+#include "patchwork/tile.hpp"
+#include "patchwork/triangulate.hpp"
+#include "patchwork/world_params.hpp"
+
+#include <filesystem>
+#include <string>
+
+namespace patchwork::test {
+
+/// A small world (65 samples per 64 m tile) whose tiles build in well under a millisecond, with
+/// mountains and water both present near the origin.
+WorldParams small_world(int64_t seed = 7);
+
+/// The stages up to the mesh, kept for inspection.
+struct StagedTile {
+    HeightGrid grid;
+    BorderPoints border;
+    PointSet points;
+    TileMesh mesh;
+    TriangulationReport report;
+};
+StagedTile run_stages(const WorldParams& params, TileCoord coord);
+
+/// A fresh empty directory under the system temp dir, removed by the destructor.
+class TempDir {
+public:
+    TempDir();
+    ~TempDir();
+    const std::filesystem::path& path() const { return path_; }
+
+private:
+    std::filesystem::path path_;
+};
+
+/// Runs the patchwork binary with `args` (a shell-quoted string); returns the exit status and
+/// stores stdout+stderr in `output`.
+int run_patchwork(const std::string& args, std::string& output);
+
+} // namespace patchwork::test

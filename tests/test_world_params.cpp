@@ -1,0 +1,117 @@
+// World definition: the shipped default world, validation messages, overrides and the hash.
+#include "patchwork/error.hpp"
+#include "patchwork/world_params.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+using namespace patchwork;
+
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+} // namespace
+
+TEST(WorldParams, ShippedDefaultWorldEqualsTheBuiltInDefaults) {
+    const WorldParams file = load_world_file(PATCHWORK_SOURCE_DIR "/data-files/worlds/default.toml");
+    EXPECT_EQ(to_canonical_toml(file), to_canonical_toml(WorldParams{}));
+    EXPECT_NO_THROW(file.validate());
+}
+
+TEST(WorldParams, CanonicalTomlRoundTripsExactly) {
+    WorldParams p;
+    p.seed = 123456789012345;
+    p.noise.gain = 0.1 + 0.2;  // not a short decimal
+    p.sampling.mode = "paper";
+    const WorldParams q = parse_world_toml(to_canonical_toml(p), "canonical");
+    EXPECT_EQ(to_canonical_toml(p), to_canonical_toml(q));
+    EXPECT_EQ(q.noise.gain, p.noise.gain);
+}
+
+TEST(WorldParams, ValidationNamesTheKeyTheValueAndTheRange) {
+    WorldParams p;
+    p.tile.size_m = -5.0;
+    const std::string msg = error_of([&] { p.validate(); });
+    EXPECT_NE(msg.find("tile.size_m"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("-5"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("[16, 4096]"), std::string::npos) << msg;
+}
+
+TEST(WorldParams, ValidationRejectsNaNZeroSamplesAndBadChoices) {
+    WorldParams nan;
+    nan.noise.gain = std::nan("");
+    EXPECT_NE(error_of([&] { nan.validate(); }).find("noise.gain"), std::string::npos);
+
+    WorldParams zero;
+    zero.tile.samples = 0;
+    EXPECT_NE(error_of([&] { zero.validate(); }).find("tile.samples"), std::string::npos);
+
+    WorldParams mode;
+    mode.color.mode = "rainbow";
+    EXPECT_NE(error_of([&] { mode.validate(); }).find("color.mode"), std::string::npos);
+
+    WorldParams order;
+    order.biome.water_threshold = 0.7;
+    order.biome.mountain_threshold = 0.5;
+    EXPECT_NE(error_of([&] { order.validate(); }).find("biome.water_threshold"), std::string::npos);
+
+    WorldParams mix;
+    mix.sampling.mix_threshold = mix.sampling.mix_importance = mix.sampling.mix_random = 0.0;
+    EXPECT_NE(error_of([&] { mix.validate(); }).find("sampling.mix"), std::string::npos);
+}
+
+TEST(WorldParams, UnknownKeysAndWrongTypesInTomlAreRejectedWithTheLine) {
+    const std::string unknown = error_of([] { parse_world_toml("seed = 3\n[noise]\noctavez = 4\n", "w.toml"); });
+    EXPECT_NE(unknown.find("w.toml:3"), std::string::npos) << unknown;
+    EXPECT_NE(unknown.find("noise.octavez"), std::string::npos) << unknown;
+
+    const std::string type = error_of([] { parse_world_toml("[tile]\nsamples = \"many\"\n", "w.toml"); });
+    EXPECT_NE(type.find("tile.samples"), std::string::npos) << type;
+    EXPECT_NE(type.find("integer"), std::string::npos) << type;
+
+    const std::string syntax = error_of([] { parse_world_toml("seed = = 3\n", "w.toml"); });
+    EXPECT_NE(syntax.find("w.toml:1"), std::string::npos) << syntax;
+
+    EXPECT_NE(error_of([] { load_world_file("/nonexistent/world.toml"); }).find("/nonexistent/world.toml"), std::string::npos);
+}
+
+TEST(WorldParams, OverridesUseDottedKeysAndCheckTypes) {
+    WorldParams p;
+    apply_override(p, "noise.octaves=5");
+    apply_override(p, "scale.y = 2.5");
+    apply_override(p, "color.mode=height");
+    EXPECT_EQ(p.noise.octaves, 5);
+    EXPECT_EQ(p.scale.y, 2.5);
+    EXPECT_EQ(p.color.mode, "height");
+    EXPECT_NE(error_of([&] { apply_override(p, "noise.octaves=many"); }).find("integer"), std::string::npos);
+    EXPECT_NE(error_of([&] { apply_override(p, "noise.nope=1"); }).find("unknown parameter"), std::string::npos);
+    EXPECT_NE(error_of([&] { apply_override(p, "seed"); }).find("key=value"), std::string::npos);
+}
+
+TEST(WorldParams, HashIsStableAndSeesEveryParameter) {
+    const WorldParams a, b;
+    EXPECT_EQ(params_hash(a), params_hash(b));
+    int changed = 0, total = 0;
+    WorldParams probe;
+    visit_params(probe, [&](const ParamInfo& info, auto& field) {
+        ++total;
+        WorldParams q;
+        std::string value;
+        using T = std::decay_t<decltype(field)>;
+        if constexpr (std::is_same_v<T, std::string>) value = std::string(info.choices.back()) == field ? "x" : std::string(info.choices.back());
+        else value = std::to_string(field + 1);
+        apply_override(q, std::string(info.key) + "=" + value);
+        if (params_hash(q) != params_hash(a)) ++changed;
+    });
+    EXPECT_EQ(changed, total);
+}
