@@ -1,0 +1,132 @@
+// Tile pipeline benchmarks: each stage alone, the whole tile single-threaded, and tiles/s with
+// all threads. Default world, 257×257 samples. Run: build/bench/patchwork_bench
+#include "patchwork/border.hpp"
+#include "patchwork/build_tile.hpp"
+#include "patchwork/color_mapper.hpp"
+#include "patchwork/height_grid.hpp"
+#include "patchwork/mesh_error.hpp"
+#include "patchwork/point_selection.hpp"
+#include "patchwork/region.hpp"
+#include "patchwork/shade.hpp"
+#include "patchwork/triangulate.hpp"
+#include "patchwork/water.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <thread>
+
+using namespace patchwork;
+
+namespace {
+
+// A fixed, seeded set of tiles: lowland, hills, coast, mountains.
+std::vector<TileCoord> bench_tiles() {
+    std::vector<TileCoord> c;
+    for (int64_t k = 0; k < 16; ++k) c.push_back({(k * 7) % 13 - 6, (k * 5) % 11 - 5});
+    return c;
+}
+
+struct Staged {
+    WorldParams params;
+    Terrain terrain{params};
+    TerrainScratch ts;
+    SamplingScratch ss;
+    HeightGrid grid;
+    BorderPoints border;
+    PointSet points;
+    TileMesh mesh;
+    TileMesh water;
+    BuildContext ctx;
+    void up_to_mesh(TileCoord c) {
+        sample_heights(ctx, terrain, c, ts, grid);
+        select_border(ctx, params, grid, ss, border);
+        select_interior_points(ctx, params, grid, ss, points);
+        triangulate(ctx, grid, border, points, mesh);
+    }
+};
+
+void BM_StageHeights(benchmark::State& st) {
+    Staged s;
+    const auto tiles = bench_tiles();
+    size_t k = 0;
+    for (auto _ : st) sample_heights(s.ctx, s.terrain, tiles[k++ % tiles.size()], s.ts, s.grid);
+}
+BENCHMARK(BM_StageHeights)->Unit(benchmark::kMillisecond);
+
+void BM_StageBorder(benchmark::State& st) {
+    Staged s;
+    s.up_to_mesh({1, 2});
+    for (auto _ : st) select_border(s.ctx, s.params, s.grid, s.ss, s.border);
+}
+BENCHMARK(BM_StageBorder)->Unit(benchmark::kMillisecond);
+
+void BM_StagePoints(benchmark::State& st) {
+    Staged s;
+    s.up_to_mesh({1, 2});
+    for (auto _ : st) select_interior_points(s.ctx, s.params, s.grid, s.ss, s.points);
+}
+BENCHMARK(BM_StagePoints)->Unit(benchmark::kMillisecond);
+
+void BM_StageMesh(benchmark::State& st) {
+    Staged s;
+    s.up_to_mesh({1, 2});
+    for (auto _ : st) triangulate(s.ctx, s.grid, s.border, s.points, s.mesh);
+    st.counters["triangles"] = static_cast<double>(s.mesh.triangle_count());
+}
+BENCHMARK(BM_StageMesh)->Unit(benchmark::kMillisecond);
+
+void BM_StageShade(benchmark::State& st) {
+    Staged s;
+    s.up_to_mesh({1, 2});
+    const ColorMapper mapper = ColorMapper::for_world(s.params, s.terrain.height_range());
+    for (auto _ : st) shade(s.ctx, mapper, s.mesh);
+}
+BENCHMARK(BM_StageShade)->Unit(benchmark::kMillisecond);
+
+void BM_StageWater(benchmark::State& st) {
+    Staged s;
+    s.up_to_mesh({3, 5});  // a coastal tile
+    for (auto _ : st) build_water(s.ctx, s.params, s.grid, s.water);
+}
+BENCHMARK(BM_StageWater)->Unit(benchmark::kMillisecond);
+
+void BM_StageFinishError(benchmark::State& st) {
+    Staged s;
+    s.up_to_mesh({1, 2});
+    for (auto _ : st) benchmark::DoNotOptimize(measure_mesh_error(s.grid, s.mesh));
+}
+BENCHMARK(BM_StageFinishError)->Unit(benchmark::kMillisecond);
+
+// The whole tile, single thread: the figure the README's target refers to.
+void BM_WholeTile(benchmark::State& st) {
+    const WorldParams params;
+    const Terrain terrain(params);
+    const auto tiles = bench_tiles();
+    size_t k = 0, triangles = 0;
+    for (auto _ : st) {
+        BuildContext ctx;
+        const Tile t = build_tile(terrain, tiles[k++ % tiles.size()], ctx);
+        triangles += t.stats.triangles;
+    }
+    st.counters["triangles/tile"] = static_cast<double>(triangles) / static_cast<double>(k);
+    st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_WholeTile)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// Tiles/s through build_tiles with 1 thread and with every core.
+void BM_Region(benchmark::State& st) {
+    const WorldParams params;
+    const int threads = static_cast<int>(st.range(0));
+    std::vector<TileCoord> coords;
+    for (int64_t k = 0; k < 32; ++k) coords.push_back({k % 8, k / 8});
+    size_t tiles = 0;
+    for (auto _ : st) {
+        benchmark::DoNotOptimize(build_tiles(params, coords, threads));
+        tiles += coords.size();
+    }
+    st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(tiles), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Region)->Arg(1)->Arg(static_cast<int>(std::thread::hardware_concurrency()))
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+} // namespace

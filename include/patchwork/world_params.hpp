@@ -83,7 +83,7 @@ struct WorldParams {
     /// Triangle colouring (ColorMapper).
     struct Color {
         std::string mode = "terrain";  ///< "terrain", "height" (grey, high = white) or "normal" (grey, steep = dark)
-        double snow_line_m = 360.0;    ///< height above the water where snow begins [0, 100000] m
+        double snow_line_m = 260.0;    ///< height above the water where snow begins [0, 100000] m
         double beach_height_m = 1.5;   ///< sand up to this height above the water [0, 100] m
     } color;
 

@@ -25,18 +25,22 @@ MeshError measure_mesh_error(const HeightGrid& g, const TileMesh& mesh, std::vec
         const int i1 = std::min(n - 1, static_cast<int>(std::ceil(std::max({ax, bx, cx}) + 1e-6)));
         const int j0 = std::max(0, static_cast<int>(std::floor(std::min({az, bz, cz}) - 1e-6)));
         const int j1 = std::min(n - 1, static_cast<int>(std::ceil(std::max({az, bz, cz}) + 1e-6)));
-        for (int j = j0; j <= j1; ++j)
-            for (int i = i0; i <= i1; ++i) {
-                float& e = err[static_cast<size_t>(j) * n + i];
-                if (e >= 0.0f) continue;
-                // Barycentric weights; the sign of `area` covers either winding.
-                const double wa = ((bx - i) * (cz - j) - (bz - j) * (cx - i)) / area;
-                const double wb = ((cx - i) * (az - j) - (cz - j) * (ax - i)) / area;
+        // The barycentric weights are affine in (i, j): wa = ka0 + kai*i + kaj*j, likewise wb;
+        // stepping them along a row costs one add each.
+        const double kai = -(cz - bz) / area, kaj = (cx - bx) / area, ka0 = (bx * cz - bz * cx) / area;
+        const double kbi = -(az - cz) / area, kbj = (ax - cx) / area, kb0 = (cx * az - cz * ax) / area;
+        const double tol = eps / std::abs(area);
+        for (int j = j0; j <= j1; ++j) {
+            double wa = ka0 + kai * i0 + kaj * j;
+            double wb = kb0 + kbi * i0 + kbj * j;
+            float* row = err.data() + static_cast<size_t>(j) * n;
+            for (int i = i0; i <= i1; ++i, wa += kai, wb += kbi) {
                 const double wc = 1.0 - wa - wb;
-                if (wa * std::abs(area) < -eps || wb * std::abs(area) < -eps || wc * std::abs(area) < -eps) continue;
+                if (wa < -tol || wb < -tol || wc < -tol || row[i] >= 0.0f) continue;
                 const double h = wa * a.y + wb * b.y + wc * c.y;
-                e = static_cast<float>(std::abs(h - static_cast<double>(g.height(i, j))));
+                row[i] = static_cast<float>(std::abs(h - static_cast<double>(g.height(i, j))));
             }
+        }
     }
 
     MeshError r;

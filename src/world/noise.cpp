@@ -125,20 +125,28 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, double* out, FbmScratch
                 s.grad_z[static_cast<size_t>(b) * gw + a] = kGradZ[g];
             }
 
+        // Along a row, runs of samples share a lattice cell and so its four gradients: load
+        // them once per run and leave the compiler a plain loop over the run to vectorise.
         const double amp = o.amplitude;
         for (int i = 0; i < nz; ++i) {
             const size_t row0 = static_cast<size_t>(s.cell_z[i] - cz0) * gw;
             const size_t row1 = row0 + gw;
             const double fz = s.frac_z[i], v = s.fade_z[i];
             double* dst = out + static_cast<size_t>(i) * nx;
-            for (int j = 0; j < nx; ++j) {
-                const size_t a = static_cast<size_t>(s.cell_x[j] - cx0);
-                const double n = combine(s.grad_x[row0 + a], s.grad_z[row0 + a],
-                                         s.grad_x[row0 + a + 1], s.grad_z[row0 + a + 1],
-                                         s.grad_x[row1 + a], s.grad_z[row1 + a],
-                                         s.grad_x[row1 + a + 1], s.grad_z[row1 + a + 1],
-                                         s.frac_x[j], fz, s.fade_x[j], v);
-                dst[j] += amp * n;
+            for (int j = 0; j < nx;) {
+                const int64_t cell = s.cell_x[j];
+                int end = j + 1;
+                while (end < nx && s.cell_x[end] == cell) ++end;
+                const size_t a = static_cast<size_t>(cell - cx0);
+                const double g00x = s.grad_x[row0 + a], g00z = s.grad_z[row0 + a];
+                const double g10x = s.grad_x[row0 + a + 1], g10z = s.grad_z[row0 + a + 1];
+                const double g01x = s.grad_x[row1 + a], g01z = s.grad_z[row1 + a];
+                const double g11x = s.grad_x[row1 + a + 1], g11z = s.grad_z[row1 + a + 1];
+                const double* fx = s.frac_x.data();
+                const double* ux = s.fade_x.data();
+                for (int k = j; k < end; ++k)
+                    dst[k] += amp * combine(g00x, g00z, g10x, g10z, g01x, g01z, g11x, g11z, fx[k], fz, ux[k], v);
+                j = end;
             }
         }
     }
