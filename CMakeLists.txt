@@ -50,13 +50,15 @@ add_library(patchwork_world STATIC
 )
 target_link_libraries(patchwork_world PUBLIC patchwork_core PRIVATE tomlplusplus::tomlplusplus)
 
-# CGAL is included by src/tile/triangulate.cpp only.
+# CGAL is included by src/tile/triangulate.cpp and src/tile/greedy_mesher.cpp only.
 add_library(patchwork_tile STATIC
   src/tile/build_context.cpp
   src/tile/height_grid.cpp
   src/tile/border.cpp
   src/tile/point_selection.cpp
   src/tile/triangulate.cpp
+  src/tile/greedy_mesher.cpp
+  src/tile/adaptive_mesh.cpp
   src/tile/color_mapper.cpp
   src/tile/shade.cpp
   src/tile/water.cpp
@@ -65,6 +67,7 @@ add_library(patchwork_tile STATIC
   src/tile/build_tile.cpp
   src/tile/region.cpp
   src/tile/grid_mesh.cpp
+  src/tile/image_mesher.cpp
 )
 target_link_libraries(patchwork_tile PUBLIC patchwork_world TBB::tbb PRIVATE CGAL::CGAL)
 
@@ -72,6 +75,7 @@ add_library(patchwork_io STATIC
   src/io/atomic_file.cpp
   src/io/obj.cpp
   src/io/image_heightfield.cpp
+  src/io/stl.cpp
 )
 target_link_libraries(patchwork_io PUBLIC patchwork_tile PRIVATE PkgConfig::STB)
 
@@ -83,6 +87,7 @@ add_executable(patchwork
   src/app/cmd_tile.cpp
   src/app/cmd_export.cpp
   src/app/cmd_heightfield.cpp
+  src/app/cmd_mesh_image.cpp
 )
 target_link_libraries(patchwork PRIVATE patchwork_io TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork PRIVATE

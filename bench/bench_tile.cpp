@@ -39,7 +39,7 @@ struct Staged {
     BuildContext ctx;
     void up_to_mesh(TileCoord c) {
         sample_heights(ctx, terrain, c, ts, grid);
-        select_border(ctx, params, grid, ss, border);
+        select_border(ctx, params, grid, terrain.mesh_max_error_m(), ss, border);
         select_interior_points(ctx, params, grid, ss, points);
         triangulate(ctx, grid, border, points, mesh);
     }
@@ -56,7 +56,7 @@ BENCHMARK(BM_StageHeights)->Unit(benchmark::kMillisecond);
 void BM_StageBorder(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
-    for (auto _ : st) select_border(s.ctx, s.params, s.grid, s.ss, s.border);
+    for (auto _ : st) select_border(s.ctx, s.params, s.grid, s.terrain.mesh_max_error_m(), s.ss, s.border);
 }
 BENCHMARK(BM_StageBorder)->Unit(benchmark::kMillisecond);
 

@@ -53,6 +53,6 @@ TEST(Determinism, TheSeedAndEveryTileParameterChangeTheTile) {
     p.seed = 2;
     EXPECT_NE(build_tile(p, {0, 0}, ctx).content_hash(), base);
     WorldParams q;
-    q.sampling.density = 0.05;
+    q.sampling.max_error = 0.0005;
     EXPECT_NE(build_tile(q, {0, 0}, ctx).content_hash(), base);
 }

@@ -1,5 +1,6 @@
 #include "test_support.hpp"
 
+#include "patchwork/adaptive_mesh.hpp"
 #include "patchwork/terrain.hpp"
 
 #include <array>
@@ -29,11 +30,22 @@ StagedTile run_stages(const WorldParams& params, TileCoord coord) {
     TerrainScratch ts;
     SamplingScratch ss;
     sample_heights(ctx, terrain, coord, ts, t.grid);
-    select_border(ctx, params, t.grid, ss, t.border);
-    select_interior_points(ctx, params, t.grid, ss, t.points);
-    TriangulateOptions opt;
-    opt.check_validity = true;
-    triangulate(ctx, t.grid, t.border, t.points, t.mesh, opt, &t.report);
+    select_border(ctx, params, t.grid, terrain.mesh_max_error_m(), ss, t.border);
+    if (params.sampling.mode == "adaptive") {
+        GreedyMeshOptions opt;
+        opt.max_error = terrain.mesh_max_error_m();
+        opt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
+        opt.check_validity = true;
+        GreedyMeshResult r;
+        mesh_adaptive(ctx, t.grid, t.border, opt, r, t.mesh);
+        t.report.checked = true;
+        t.report.valid = r.valid;
+    } else {
+        select_interior_points(ctx, params, t.grid, ss, t.points);
+        TriangulateOptions opt;
+        opt.check_validity = true;
+        triangulate(ctx, t.grid, t.border, t.points, t.mesh, opt, &t.report);
+    }
     return t;
 }
 

@@ -103,6 +103,7 @@ TEST(PaperSampler, ThresholdSamplingPrefersFeaturesAndTheMixIsRespected) {
 
 TEST(PaperSampler, MoreDensityGivesMoreTrianglesAndLessError) {
     WorldParams sparse, dense;
+    sparse.sampling.mode = dense.sampling.mode = "paper";
     sparse.sampling.density = 0.01;
     dense.sampling.density = 0.08;
     BuildContext ctx;

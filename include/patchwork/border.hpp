@@ -1,16 +1,18 @@
 // Stage 2, border: the vertices on the four tile edges, each edge chosen from that edge alone.
 //
-// An edge is named by the lower-left corner of its line and its direction (EdgeKey), so the
-// two tiles that share it name it the same. Its points are chosen from the height profile along
-// it (global samples, the same bits in both tiles) and random keys of its global sample
-// indices, by the same sampler as the interior (paper_sample) on the 1-D change of slope. Both
-// neighbours therefore produce bit-identical border vertices (DESIGN.md §2, seams).
+// An edge is named by the lower-left corner of its line and its direction, so the two tiles
+// that share it name it the same. Its points are chosen from the height profile along it
+// (global samples, the same bits in both tiles) alone:
+//  * adaptive mode: the 1-D greedy insertion (greedy_edge_samples) to the mesh's error bound;
+//  * paper mode: the interior's sampler (paper_sample) on the 1-D change of slope, with random
+//    keys from the edge's global sample indices.
+// Both neighbours therefore produce bit-identical border vertices (DESIGN.md §2, seams).
 //
-//      (0,N-1) ◄──── top: EdgeKey{x, z+1, along_x} ──── (N-1,N-1)
-//         │                                                ▲
-//   left: EdgeKey{x, z, along_z}            right: EdgeKey{x+1, z, along_z}
-//         ▼                                                │
-//      (0,0) ──── bottom: EdgeKey{x, z, along_x} ────► (N-1,0)
+//      (0,N-1) ◄──── top: line z+1, along x ──── (N-1,N-1)
+//         │                                          ▲
+//   left: line x, along z               right: line x+1, along z
+//         ▼                                          │
+//      (0,0) ──── bottom: line z, along x ────► (N-1,0)
 //
 // The chain starts at local sample (0, 0) and runs along +x first (the arrows), so consecutive
 // chain points are the constrained border segments.
@@ -41,8 +43,8 @@ void select_edge_samples(const WorldParams& params, std::span<const float> profi
                          int64_t start, int64_t line, bool along_x, SamplingScratch& scratch,
                          std::vector<int>& out);
 
-/// Builds the border chain of a tile.
+/// Builds the border chain of a tile. max_error_m is the adaptive mode's error bound.
 void select_border(BuildContext& ctx, const WorldParams& params, const HeightGrid& grid,
-                   SamplingScratch& scratch, BorderPoints& out);
+                   double max_error_m, SamplingScratch& scratch, BorderPoints& out);
 
 } // namespace patchwork

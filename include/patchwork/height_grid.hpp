@@ -14,6 +14,7 @@
 #pragma once
 
 #include "patchwork/build_context.hpp"
+#include "patchwork/grid_view.hpp"
 #include "patchwork/terrain.hpp"
 #include "patchwork/tile_coord.hpp"
 
@@ -41,6 +42,14 @@ struct HeightGrid {
         return heights[static_cast<size_t>(j + kApron) * stride() + (i + kApron)];
     }
     const glm::vec3& normal(int i, int j) const { return normals[static_cast<size_t>(j) * samples + i]; }
+    /// The N×N tile samples (apron excluded) as a GridView, heights in metres.
+    GridView tile_view() const {
+        GridView v;
+        v.width = v.height = samples;
+        v.stride = static_cast<size_t>(stride());
+        v.data = heights.data() + static_cast<size_t>(kApron) * v.stride + kApron;
+        return v;
+    }
     /// Tile-local coordinate of sample index k in metres; exactly size_m for k = N-1.
     float local_coord(int k) const {
         return k == samples - 1 ? static_cast<float>(size_m) : static_cast<float>(k * spacing_m);

@@ -2,6 +2,8 @@
 // luminance), read with stb_image.
 #pragma once
 
+#include "patchwork/grid_view.hpp"
+
 #include <string>
 #include <vector>
 
@@ -13,6 +15,7 @@ struct ImageHeightfield {
     int bit_depth = 8;          ///< 8 or 16
     std::vector<float> values;  ///< width*height, row-major from the top row; pixel/255 or pixel/65535, in [0, 1]
     float at(int x, int y) const { return values[static_cast<size_t>(y) * width + x]; }
+    GridView view() const { return GridView{width, height, values.data(), static_cast<size_t>(width)}; }
 };
 
 /// Loads `path`. A missing, unreadable or non-image file, or one smaller than 2×2 pixels,

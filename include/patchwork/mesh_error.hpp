@@ -4,10 +4,12 @@
 // each triangle's bounding box) and compared with the plane of that triangle.
 #pragma once
 
+#include "patchwork/grid_view.hpp"
 #include "patchwork/height_grid.hpp"
 #include "patchwork/tile_mesh.hpp"
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace patchwork {
@@ -19,8 +21,13 @@ struct MeshError {
     uint64_t uncovered = 0;  ///< samples no triangle covers (0 for a valid tile mesh)
 };
 
-/// Measures `mesh` against `grid`. With per_sample set, it receives |error| per sample
-/// (N², row-major, z outer; -1 where uncovered).
+/// Measures a mesh against a grid. `positions` are (column, height, row) in sample units (x and
+/// z need not be integers); with per_sample set, it receives |error| per sample (row-major;
+/// -1 where uncovered). Units of the errors: the grid's height unit.
+MeshError measure_grid_error(const GridView& grid, std::span<const glm::vec3> positions,
+                             std::span<const uint32_t> indices, std::vector<float>* per_sample = nullptr);
+
+/// Measures a tile mesh (tile-local metres) against the tile's N×N samples, in metres.
 MeshError measure_mesh_error(const HeightGrid& grid, const TileMesh& mesh,
                              std::vector<float>* per_sample = nullptr);
 

@@ -50,6 +50,12 @@ public:
     /// Bounds of h over the world: used to normalise height colouring and error fractions.
     HeightRange height_range() const;
 
+    /// The adaptive mesher's error bound in metres: sampling.max_error × the height range.
+    double mesh_max_error_m() const {
+        const HeightRange r = height_range();
+        return params_.sampling.max_error * (r.max_m - r.min_m);
+    }
+
     const WorldParams& params() const { return params_; }
 
 private:

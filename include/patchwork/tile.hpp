@@ -21,6 +21,8 @@ struct TileStats {
     double rms_error_m = 0.0;
     double height_min_m = 0.0;     ///< height range of the tile's samples
     double height_max_m = 0.0;
+    double max_error_bound_m = 0.0;  ///< the adaptive mesher's bound (0 in paper mode)
+    bool budget_reached = false;     ///< adaptive: max_triangles stopped it before the bound was met
     std::array<double, kStageCount> stage_ms{};  ///< when built with BuildContext::timing
 };
 

@@ -69,11 +69,17 @@ struct WorldParams {
         int64_t cells_per_tile = 16;    ///< water quads per tile edge [1, 256]
     } water;
 
-    /// Interior point selection (the paper's sampler): a budget of density × interior samples,
-    /// split between threshold, importance and random sampling by the three mix weights.
+    /// How the mesh's vertices are chosen.
+    ///  * "adaptive" (default): greedy insertion until every sample is within max_error
+    ///    (a fraction of the world's height range) or max_triangles is reached; the border is
+    ///    chosen by the same rule along each edge.
+    ///  * "paper": the paper's sampler, a budget of density × interior samples split between
+    ///    threshold, importance and random sampling by the three mix weights.
     struct Sampling {
-        std::string mode = "paper";       ///< "paper"
-        double density = 0.04;            ///< fraction of interior samples kept [0.0005, 1]
+        std::string mode = "adaptive";    ///< "adaptive" or "paper"
+        double max_error = 0.0008;        ///< adaptive: vertical error bound, fraction of the world's height range [0, 1]
+        int64_t max_triangles = 20000;    ///< adaptive: triangle budget per tile [2, 8388608]
+        double density = 0.04;            ///< paper: fraction of interior samples kept [0.0005, 1]
         double threshold = 0.0015;        ///< normal change (1 - cos angle) that counts as a feature [0, 2]
         double mix_threshold = 0.55;      ///< share of the budget for threshold sampling [0, 1]
         double mix_importance = 0.30;     ///< share for importance sampling (low-change samples) [0, 1]
@@ -131,7 +137,9 @@ void visit_params(P& p, F&& f) {
     f(ParamInfo{"terrain.sea_depth_m", "m", "depth of open water", 0.0, 2000.0}, p.terrain.sea_depth_m);
     f(ParamInfo{"water.level_m", "m", "height of the water plane", -10000.0, 10000.0}, p.water.level_m);
     f(ParamInfo{"water.cells_per_tile", "", "water quads per tile edge", 1.0, 256.0}, p.water.cells_per_tile);
-    f(ParamInfo{"sampling.mode", "", "interior point sampler", 0.0, 0.0, {"paper"}}, p.sampling.mode);
+    f(ParamInfo{"sampling.mode", "", "mesh vertex selection", 0.0, 0.0, {"adaptive", "paper"}}, p.sampling.mode);
+    f(ParamInfo{"sampling.max_error", "", "adaptive: error bound as a fraction of the world's height range", 0.0, 1.0}, p.sampling.max_error);
+    f(ParamInfo{"sampling.max_triangles", "", "adaptive: triangle budget per tile", 2.0, 8388608.0}, p.sampling.max_triangles);
     f(ParamInfo{"sampling.density", "", "fraction of interior samples kept", 0.0005, 1.0}, p.sampling.density);
     f(ParamInfo{"sampling.threshold", "", "normal change (1 - cos) counted as a feature", 0.0, 2.0}, p.sampling.threshold);
     f(ParamInfo{"sampling.mix_threshold", "", "budget share of threshold sampling", 0.0, 1.0}, p.sampling.mix_threshold);

@@ -17,6 +17,7 @@ struct Command {
 int run_tile(const std::vector<std::string>& args);
 int run_export(const std::vector<std::string>& args);
 int run_heightfield(const std::vector<std::string>& args);
+int run_mesh_image(const std::vector<std::string>& args);
 
 extern const char* const kWorldOptionsHelp;
 

@@ -39,6 +39,17 @@ const Command kCommands[] = {
      "metres (default scale 1,1,1), and writes DIR/heightfield.obj and heightfield.mtl:\n"
      "two flat-shaded triangles per pixel cell, coloured by --color (default terrain).\n",
      run_heightfield},
+    {"mesh-image", "mesh a heightmap image to an error bound (compare with hmm)",
+     "usage: patchwork mesh-image --image FILE.png [--max-error E] [--max-triangles N]\n"
+     "                            [--out FILE.stl] [--json]\n"
+     "Meshes a greyscale heightmap the way hmm does: heights are pixel/65535 (16-bit) or\n"
+     "pixel/255 (8-bit), the error E (default 0.001) is in those units, and pixel (x, y)\n"
+     "becomes the vertex (x, H-1-y, h). Greedy insertion (Garland & Heckbert) until every\n"
+     "pixel is within E, or N triangles (default: unlimited). Prints triangles, vertices, the\n"
+     "max and RMS error over every pixel (checked independently) and the meshing time;\n"
+     "--out writes a binary STL, --json one JSON object with triangles, vertices, max_error,\n"
+     "rms_error and mesh_ms.\n",
+     run_mesh_image},
 };
 
 void print_help() {

@@ -1,5 +1,6 @@
 #include "patchwork/border.hpp"
 
+#include "patchwork/greedy_mesher.hpp"
 #include "patchwork/hash.hpp"
 
 #include <cmath>
@@ -36,29 +37,35 @@ void select_edge_samples(const WorldParams& params, std::span<const float> profi
     out.push_back(n - 1);
 }
 
-void select_border(BuildContext& ctx, const WorldParams& params, const HeightGrid& g,
+void select_border(BuildContext& ctx, const WorldParams& params, const HeightGrid& g, double max_error_m,
                    SamplingScratch& s, BorderPoints& out) {
     ScopedStageTimer timer(ctx, Stage::Border);
     const int n = g.samples;
     std::vector<float> profile(static_cast<size_t>(n));
     std::vector<int> picks;
     out.chain.clear();
+    const bool adaptive = params.sampling.mode == "adaptive";
+    const auto select_edge_samples = [&](const std::vector<float>& prof, int64_t start, int64_t line, bool along_x,
+                                         SamplingScratch& scratch, std::vector<int>& result) {
+        if (adaptive) greedy_edge_samples(prof, max_error_m, result);
+        else patchwork::select_edge_samples(params, prof, start, line, along_x, scratch, result);
+    };
 
     // Bottom (j = 0), left to right.
     for (int k = 0; k < n; ++k) profile[k] = g.height(k, 0);
-    select_edge_samples(params, profile, g.ix0, g.iz0, true, s, picks);
+    select_edge_samples(profile, g.ix0, g.iz0, true, s, picks);
     for (size_t a = 0; a + 1 < picks.size(); ++a) out.chain.emplace_back(picks[a], 0);
     // Right (i = N-1), bottom to top.
     for (int k = 0; k < n; ++k) profile[k] = g.height(n - 1, k);
-    select_edge_samples(params, profile, g.iz0, g.ix0 + (n - 1), false, s, picks);
+    select_edge_samples(profile, g.iz0, g.ix0 + (n - 1), false, s, picks);
     for (size_t a = 0; a + 1 < picks.size(); ++a) out.chain.emplace_back(n - 1, picks[a]);
     // Top (j = N-1), right to left.
     for (int k = 0; k < n; ++k) profile[k] = g.height(k, n - 1);
-    select_edge_samples(params, profile, g.ix0, g.iz0 + (n - 1), true, s, picks);
+    select_edge_samples(profile, g.ix0, g.iz0 + (n - 1), true, s, picks);
     for (size_t a = picks.size() - 1; a > 0; --a) out.chain.emplace_back(picks[a], n - 1);
     // Left (i = 0), top to bottom.
     for (int k = 0; k < n; ++k) profile[k] = g.height(0, k);
-    select_edge_samples(params, profile, g.iz0, g.ix0, false, s, picks);
+    select_edge_samples(profile, g.iz0, g.ix0, false, s, picks);
     for (size_t a = picks.size() - 1; a > 0; --a) out.chain.emplace_back(0, picks[a]);
 }
 

@@ -1,5 +1,6 @@
 #include "patchwork/build_tile.hpp"
 
+#include "patchwork/adaptive_mesh.hpp"
 #include "patchwork/border.hpp"
 #include "patchwork/color_mapper.hpp"
 #include "patchwork/error.hpp"
@@ -21,6 +22,7 @@ struct TileScratch {
     SamplingScratch sampling;
     BorderPoints border;
     PointSet points;
+    GreedyMeshResult greedy;
 };
 
 } // namespace
@@ -32,17 +34,24 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
     tile.coord = coord;
     tile.size_m = params.tile.size_m;
 
+    const double max_error_m = terrain.mesh_max_error_m();
     sample_heights(ctx, terrain, coord, s.terrain, s.grid);
-    select_border(ctx, params, s.grid, s.sampling, s.border);
-    select_interior_points(ctx, params, s.grid, s.sampling, s.points);
-
-    TriangulateOptions topt;
-    topt.check_validity = options.check_triangulation;
-    TriangulationReport report;
-    triangulate(ctx, s.grid, s.border, s.points, tile.terrain, topt, &report);
-    if (report.checked && !report.valid)
-        throw Error("tile (" + std::to_string(coord.x) + ", " + std::to_string(coord.z) +
-                    "): CGAL reports an invalid triangulation");
+    select_border(ctx, params, s.grid, max_error_m, s.sampling, s.border);
+    if (params.sampling.mode == "adaptive") {
+        GreedyMeshOptions gopt;
+        gopt.max_error = max_error_m;
+        gopt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
+        tile.stats.budget_reached = mesh_adaptive(ctx, s.grid, s.border, gopt, s.greedy, tile.terrain);
+    } else {
+        select_interior_points(ctx, params, s.grid, s.sampling, s.points);
+        TriangulateOptions topt;
+        topt.check_validity = options.check_triangulation;
+        TriangulationReport report;
+        triangulate(ctx, s.grid, s.border, s.points, tile.terrain, topt, &report);
+        if (report.checked && !report.valid)
+            throw Error("tile (" + std::to_string(coord.x) + ", " + std::to_string(coord.z) +
+                        "): CGAL reports an invalid triangulation");
+    }
 
     shade(ctx, ColorMapper::for_world(params, terrain.height_range()), tile.terrain);
     build_water(ctx, params, s.grid, tile.water);
@@ -56,6 +65,7 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
         st.water_triangles = static_cast<uint32_t>(tile.water.triangle_count());
         st.height_min_m = s.grid.min_m;
         st.height_max_m = s.grid.max_m;
+        st.max_error_bound_m = params.sampling.mode == "adaptive" ? max_error_m : 0.0;
         if (options.measure_error) {
             const MeshError e = measure_mesh_error(s.grid, tile.terrain);
             st.max_error_m = e.max_m;

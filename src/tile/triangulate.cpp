@@ -1,9 +1,7 @@
-// The only file that includes CGAL (DESIGN.md §3): its headers are heavy.
+// One of the two files that include CGAL (DESIGN.md §3; the other is greedy_mesher.cpp).
 #include "patchwork/triangulate.hpp"
 
-#include <CGAL/Constrained_Delaunay_triangulation_2.h>
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include "cgal_cdt.hpp"
 
 #include <algorithm>
 #include <array>
@@ -11,16 +9,8 @@
 
 namespace patchwork {
 
-namespace {
-
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<uint32_t, Kernel>;
-using FaceBase = CGAL::Constrained_triangulation_face_base_2<Kernel>;
-using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
-using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_tag>;
-using Point = Kernel::Point_2;
-
-} // namespace
+using cgal::Cdt;
+using cgal::Point;
 
 void triangulate(BuildContext& ctx, const HeightGrid& g, const BorderPoints& border,
                  const PointSet& interior, TileMesh& out, const TriangulateOptions& options,

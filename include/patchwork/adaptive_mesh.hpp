@@ -1,0 +1,19 @@
+// Stage 3+5 in adaptive mode (sampling.mode = "adaptive", the default): the tile mesh by greedy
+// insertion (greedy_mesher.hpp) from the stitched border, lifted to tile-local metres.
+#pragma once
+
+#include "patchwork/border.hpp"
+#include "patchwork/build_context.hpp"
+#include "patchwork/greedy_mesher.hpp"
+#include "patchwork/height_grid.hpp"
+#include "patchwork/tile_mesh.hpp"
+
+namespace patchwork {
+
+/// Meshes the tile with vertical error at most options.max_error metres (or stops at
+/// options.max_triangles). Positions and indices go to `out`; border chain first. Returns
+/// whether the triangle budget stopped it before the error bound was met.
+bool mesh_adaptive(BuildContext& ctx, const HeightGrid& grid, const BorderPoints& border,
+                   const GreedyMeshOptions& options, GreedyMeshResult& scratch, TileMesh& out);
+
+} // namespace patchwork

@@ -1,0 +1,60 @@
+// patchwork mesh-image: mesh a standalone heightmap to an error bound, the way hmm does, so
+// users can compare the two directly.
+#include "cli_args.hpp"
+#include "commands.hpp"
+
+#include "patchwork/atomic_file.hpp"
+#include "patchwork/image_heightfield.hpp"
+#include "patchwork/image_mesher.hpp"
+#include "patchwork/mesh_error.hpp"
+#include "patchwork/stl.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+
+namespace patchwork::cli {
+
+int run_mesh_image(const std::vector<std::string>& argv) {
+    const Args args("mesh-image", argv, {{"image"}, {"max-error"}, {"max-triangles"}, {"out"}, {"json", false}});
+    const std::string path = args.required("image");
+    double max_error = 0.001;
+    if (auto e = args.get("max-error")) {
+        const auto res = std::from_chars(e->data(), e->data() + e->size(), max_error);
+        if (res.ec != std::errc() || res.ptr != e->data() + e->size() || !(max_error >= 0.0 && max_error <= 1.0))
+            throw UsageError("--max-error " + *e + ": expected a number in [0, 1] (pixel/65535 or pixel/255 units)");
+    }
+    const uint64_t max_triangles = static_cast<uint64_t>(args.get_int("max-triangles", 0, INT64_MAX).value_or(0));
+    (void)args.world();  // world options do not apply here, but bad ones are still reported
+
+    const ImageHeightfield img = load_heightfield_image(path);
+    const ImageMesh m = mesh_image(img.view(), max_error, max_triangles);
+
+    // The true error, from an independent check of every pixel (not the mesher's own queue).
+    std::vector<glm::vec3> in_grid(m.positions.size());
+    for (size_t k = 0; k < m.positions.size(); ++k)
+        in_grid[k] = glm::vec3(m.positions[k].x, m.positions[k].z, static_cast<float>(img.height - 1) - m.positions[k].y);
+    const MeshError err = measure_grid_error(img.view(), in_grid, m.indices);
+
+    if (auto out = args.get("out")) {
+        AtomicFile stl(*out);
+        write_binary_stl(stl.stream(), m.positions, m.indices);
+        stl.commit();
+    }
+    const size_t triangles = m.indices.size() / 3;
+    if (args.has("json")) {
+        std::printf("{\"image\": \"%s\", \"width\": %d, \"height\": %d, \"triangles\": %zu, \"vertices\": %zu, "
+                    "\"max_error\": %.8g, \"rms_error\": %.8g, \"mesh_ms\": %.3f, \"budget_reached\": %s}\n",
+                    path.c_str(), img.width, img.height, triangles, m.positions.size(), err.max_m, err.rms_m, m.mesh_ms,
+                    m.budget_reached ? "true" : "false");
+    } else {
+        std::printf("%s: %dx%d, %d-bit\n", path.c_str(), img.width, img.height, img.bit_depth);
+        std::printf("  triangles   %zu\n  vertices    %zu (%zu on the border)\n", triangles, m.positions.size(), m.border_vertices);
+        std::printf("  max error   %.6f%s\n  rms error   %.6f\n  mesh time   %.2f ms\n", err.max_m,
+                    m.budget_reached ? "  (stopped by --max-triangles)" : "", err.rms_m, m.mesh_ms);
+        if (auto out = args.get("out")) std::printf("  wrote       %s\n", out->c_str());
+    }
+    return 0;
+}
+
+} // namespace patchwork::cli

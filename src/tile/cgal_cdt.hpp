@@ -1,0 +1,29 @@
+// Private to src/tile: the CGAL constrained Delaunay triangulation type Patchwork uses.
+// Included only by triangulate.cpp and greedy_mesher.cpp (CGAL headers are heavy).
+#pragma once
+
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include <cstdint>
+
+namespace patchwork::cgal {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+/// What the greedy mesher keeps on each face: its worst interior sample and that sample's
+/// error. Unused by the plain triangulation.
+struct FaceCandidate {
+    float error = -1.0f;          ///< -1: no interior sample inside
+    uint32_t sample = UINT32_MAX; ///< row * width + column
+};
+
+using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<uint32_t, Kernel>;  // info: our vertex index
+using FaceBase = CGAL::Triangulation_face_base_with_info_2<FaceCandidate, Kernel,
+                                                           CGAL::Constrained_triangulation_face_base_2<Kernel>>;
+using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_tag>;
+using Point = Kernel::Point_2;
+
+} // namespace patchwork::cgal

@@ -1,0 +1,345 @@
+// Greedy insertion (Garland & Heckbert 1995) into CGAL's constrained Delaunay triangulation.
+// See greedy_mesher.hpp for the method. One of the two files that include CGAL.
+//
+//   greedy_mesh
+//     ├─ insert the border chain, constrain it, scan every face          (initial queue)
+//     └─ loop: pop the worst candidate
+//          ├─ stale (its face has changed since)? skip
+//          ├─ insert the sample (in a face or on an edge)
+//          ├─ settle co-circular diagonals around the new vertex by error
+//          └─ rescan the faces around the new vertex, queue those above max_error
+#include "patchwork/greedy_mesher.hpp"
+
+#include "cgal_cdt.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <bit>
+
+namespace patchwork {
+
+using cgal::Cdt;
+using cgal::Point;
+using Face = Cdt::Face_handle;
+using Vertex = Cdt::Vertex_handle;
+
+namespace {
+
+// Twice the signed area of (a, b, c): > 0 when counter-clockwise in (i, j). Exact.
+inline int64_t orient(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c) {
+    return static_cast<int64_t>(b.x - a.x) * (c.y - a.y) - static_cast<int64_t>(b.y - a.y) * (c.x - a.x);
+}
+
+// > 0 when d lies inside the circle through the counter-clockwise a, b, c; 0 when the four are
+// co-circular. Exact in 128-bit integers for coordinates below 2^24.
+inline __int128 in_circle(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c, glm::ivec2 d) {
+    const __int128 adx = a.x - d.x, ady = a.y - d.y, bdx = b.x - d.x, bdy = b.y - d.y, cdx = c.x - d.x, cdy = c.y - d.y;
+    const __int128 al = adx * adx + ady * ady, bl = bdx * bdx + bdy * bdy, cl = cdx * cdx + cdy * cdy;
+    return al * (bdx * cdy - cdx * bdy) - bl * (adx * cdy - cdx * ady) + cl * (adx * bdy - bdx * ady);
+}
+
+// The worst interior sample of a triangle.
+struct Scan {
+    double error = -1.0;  // -1: no interior sample inside
+    int x = 0, y = 0;
+};
+
+// Candidates ordered by error, in buckets of 1/128 of an octave (the float's exponent and top
+// 7 mantissa bits), last in first out inside a bucket. Push and pop are O(1) and touch one
+// bucket's end, where a binary heap of a million entries spent most of its time on cache
+// misses (measured: 34% of meshing ref-world1025 at 0.001). The order is greedy to within 0.55%
+// of the error, and deterministic.
+class CandidateQueue {
+public:
+    struct Entry {
+        float error;
+        uint32_t sample;
+        Face face;
+    };
+
+    /// Every entry's error is above `floor` (>= 0).
+    explicit CandidateQueue(float floor) : base_(key(floor)) {}
+
+    void push(const Entry& e) {
+        const size_t b = key(e.error) - base_;
+        if (b >= buckets_.size()) buckets_.resize(b + 1);
+        buckets_[b].push_back(e);
+        top_ = std::max(top_, b);
+        ++size_;
+    }
+    bool pop(Entry& e) {
+        if (size_ == 0) return false;
+        while (buckets_[top_].empty()) --top_;
+        e = buckets_[top_].back();
+        buckets_[top_].pop_back();
+        --size_;
+        return true;
+    }
+
+private:
+    static uint32_t key(float e) { return std::bit_cast<uint32_t>(e) >> 16; }  // monotonic for e >= 0
+
+    uint32_t base_;
+    std::vector<std::vector<Entry>> buckets_;
+    size_t top_ = 0;
+    size_t size_ = 0;
+};
+
+class GreedyMesher {
+public:
+    GreedyMesher(const GridView& grid, const GreedyMeshOptions& options)
+        : g_(grid), opt_(options), queue_(static_cast<float>(options.max_error)) {}
+
+    void run(std::span<const glm::ivec2> border, GreedyMeshResult& out);
+
+private:
+    glm::ivec2 pos(Vertex v) const { return vertices_[v->info()]; }
+    float height(glm::ivec2 p) const { return g_.at(p.x, p.y); }
+    Scan scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const;
+    Scan scan(Face f) const { return scan(pos(f->vertex(0)), pos(f->vertex(1)), pos(f->vertex(2))); }
+    void queue_face(Face f);
+    bool settle_edge(Face f, int i);
+    void settle_cocircular(Vertex v);
+    void settle_all();
+    Vertex add_vertex(glm::ivec2 p, Cdt::Locate_type lt, Face f, int li);
+
+    const GridView& g_;
+    GreedyMeshOptions opt_;
+    Cdt cdt_;
+    std::vector<glm::ivec2> vertices_;
+    std::vector<Vertex> handles_;
+    CandidateQueue queue_;
+};
+
+Scan GreedyMesher::scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const {
+    Scan best;
+    const int64_t det = orient(p0, p1, p2);
+    // Only finite, counter-clockwise faces reach here. A triangle of area 1/2 holds no lattice
+    // point but its corners (Pick's theorem): nothing to scan. Common late in a run.
+    if (det <= 1) return best;
+    // The plane through the three corners, anchored at p0 so that its error there is exactly 0.
+    const double z0 = height(p0);
+    const double dz1 = height(p1) - z0, dz2 = height(p2) - z0;
+    const double inv = 1.0 / static_cast<double>(det);
+    const double A = (dz1 * (p2.y - p0.y) - dz2 * (p1.y - p0.y)) * inv;
+    const double B = (dz2 * (p1.x - p0.x) - dz1 * (p2.x - p0.x)) * inv;
+
+    // Interior samples only: the border is fixed. Each row's span inside the triangle is
+    // exact: an edge a→b bounds the row at N / dy with N = a.x dy + (y - a.y) dx; an upward
+    // edge (dy > 0) bounds it on the right (x <= floor), a downward one on the left
+    // (x >= ceil). floor(N / |dy|) is carried from row to row as quotient and remainder, so a
+    // row costs a few additions (rows average ~3 samples late in a run, so this matters more
+    // than the samples). Horizontal edges of a counter-clockwise triangle exclude no row of its
+    // bounding box.
+    const int ylo = std::max({1, std::min({p0.y, p1.y, p2.y})});
+    const int yhi = std::min({g_.height - 2, std::max({p0.y, p1.y, p2.y})});
+    if (ylo > yhi) return best;
+    const glm::ivec2 corner[3] = {p0, p1, p2};
+    struct EdgeStep {
+        int64_t q, r, dq, dr, d;  // floor(N / d) = q, remainder r in [0, d); per row: + dq, + dr
+        bool right;
+    } edges[3];
+    int count = 0;
+    for (int e = 0; e < 3; ++e) {
+        const glm::ivec2 a = corner[e], b = corner[(e + 1) % 3];
+        const int64_t dx = b.x - a.x, dy = b.y - a.y;
+        if (dy == 0) continue;
+        EdgeStep& s = edges[count++];
+        s.right = dy > 0;
+        s.d = dy > 0 ? dy : -dy;
+        // With d = |dy|: right bound floor(N / dy) = floor(N / d); left bound ceil(N / dy) =
+        // -floor(N / d) when dy < 0. Either way carry floor(n / d) with n = N.
+        const int64_t n = a.x * dy + (ylo - a.y) * dx;
+        const int64_t step = dx;  // n grows by dx per row
+        s.q = n / s.d;
+        s.r = n % s.d;
+        if (s.r < 0) s.r += s.d, --s.q;
+        s.dq = step / s.d;
+        s.dr = step % s.d;
+        if (s.dr < 0) s.dr += s.d, --s.dq;
+    }
+    for (int y = ylo; y <= yhi; ++y) {
+        int64_t lo = 1, hi = g_.width - 2;
+        for (int e = 0; e < count; ++e) {
+            EdgeStep& s = edges[e];
+            if (s.right) hi = std::min(hi, s.q);
+            else lo = std::max(lo, -s.q);
+            s.q += s.dq;
+            s.r += s.dr;
+            if (s.r >= s.d) s.r -= s.d, ++s.q;
+        }
+        if (lo > hi) continue;
+        const float* row = g_.data + static_cast<size_t>(y) * g_.stride;
+        const double base = z0 + B * (y - p0.y) - A * p0.x;
+        for (int64_t x = lo; x <= hi; ++x) {
+            const double e = std::abs(static_cast<double>(row[x]) - (base + A * static_cast<double>(x)));
+            if (e > best.error) best = {e, static_cast<int>(x), y};
+        }
+    }
+    return best;
+}
+
+// Records the face's worst sample on the face and queues it when above the bound. A face that
+// changes later (split, flipped) is rescanned and records a new candidate, which is how a
+// queue entry is recognised as stale: it no longer matches what its face records. Inserting
+// points and flipping edges reuse CGAL's faces and never free one, so the handle stays valid.
+void GreedyMesher::queue_face(Face f) {
+    if (cdt_.is_infinite(f)) return;
+    const Scan s = scan(f);
+    cgal::FaceCandidate& c = f->info();
+    c.error = static_cast<float>(s.error);
+    c.sample = s.error < 0.0 ? UINT32_MAX : static_cast<uint32_t>(s.y) * static_cast<uint32_t>(g_.width) + static_cast<uint32_t>(s.x);
+    if (s.error > opt_.max_error) queue_.push({c.error, c.sample, f});
+}
+
+// Where the four points around edge (f, i) lie on one circle, both diagonals are Delaunay:
+// keep the one whose two triangles have the smaller worst error. Returns whether it flipped.
+bool GreedyMesher::settle_edge(Face f, int i) {
+    if (cdt_.is_infinite(f) || f->is_constrained(i)) return false;
+    if (cdt_.is_infinite(f->neighbor(i))) return false;
+    const glm::ivec2 pv = pos(f->vertex(i)), pa = pos(f->vertex(Cdt::ccw(i))), pb = pos(f->vertex(Cdt::cw(i)));
+    const glm::ivec2 pw = pos(cdt_.mirror_vertex(f, i));
+    if (in_circle(pv, pa, pb, pw) != 0) return false;
+    // The neighbour is not around the new vertex, so the candidate it records is current.
+    const double now = std::max(scan(pv, pa, pb).error, static_cast<double>(f->neighbor(i)->info().error));
+    const double flip = std::max(scan(pv, pa, pw).error, scan(pv, pw, pb).error);
+    if (!(flip < now)) return false;
+    cdt_.flip(f, i);
+    return true;
+}
+
+// The edges opposite a new vertex v: the only ones its insertion made (or kept) by the
+// triangulator's own tie-break.
+void GreedyMesher::settle_cocircular(Vertex v) {
+    for (int round = 0; round < 64; ++round) {
+        bool flipped = false;
+        Cdt::Face_circulator fc = cdt_.incident_faces(v), done = fc;
+        do {
+            Face f = fc;
+            if (!cdt_.is_infinite(f) && settle_edge(f, f->index(v))) {
+                flipped = true;
+                break;  // the circulator is invalid now; start again
+            }
+        } while (++fc != done);
+        if (!flipped) return;
+    }
+}
+
+// Every edge of the initial (border-only) triangulation.
+void GreedyMesher::settle_all() {
+    for (int round = 0; round < 16; ++round) {
+        bool flipped = false;
+        for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f)
+            for (int i = 0; i < 3; ++i) flipped |= settle_edge(f, i);
+        if (!flipped) return;
+    }
+}
+
+Vertex GreedyMesher::add_vertex(glm::ivec2 p, Cdt::Locate_type lt, Face f, int li) {
+    const Vertex v = cdt_.insert(Point(p.x, p.y), lt, f, li);
+    v->info() = static_cast<uint32_t>(vertices_.size());
+    vertices_.push_back(p);
+    handles_.push_back(v);
+    return v;
+}
+
+void GreedyMesher::run(std::span<const glm::ivec2> border, GreedyMeshResult& out) {
+    assert(border.size() >= 3 && "greedy_mesh(): the border chain needs at least three points");
+    assert(g_.width < 32768 && g_.height < 32768 && "greedy_mesh(): edge functions are 32-bit");
+    for (const glm::ivec2& p : border) {
+        const Vertex v = cdt_.insert(Point(p.x, p.y), handles_.empty() ? Face() : handles_.back()->face());
+        v->info() = static_cast<uint32_t>(vertices_.size());
+        vertices_.push_back(p);
+        handles_.push_back(v);
+    }
+    assert(cdt_.number_of_vertices() == border.size() && "greedy_mesh(): duplicate border points");
+    for (size_t k = 0; k < border.size(); ++k) cdt_.insert_constraint(handles_[k], handles_[(k + 1) % border.size()]);
+    settle_all();
+    for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) queue_face(f);
+
+    // Every border point is on the hull and interior insertions never add hull points, so the
+    // face count is 2n - h - 2 (Euler) without asking CGAL.
+    const int64_t hull = static_cast<int64_t>(border.size());
+    out.budget_reached = false;
+    CandidateQueue::Entry c;
+    while (queue_.pop(c)) {
+        const Face f = c.face;
+        if (f->info().sample != c.sample || f->info().error != c.error) continue;  // stale
+
+        const int64_t faces = 2 * static_cast<int64_t>(vertices_.size()) - hull - 2;
+        if (opt_.max_triangles && static_cast<uint64_t>(faces + 2) > opt_.max_triangles) {
+            out.budget_reached = true;
+            break;
+        }
+        const glm::ivec2 p{static_cast<int>(c.sample % static_cast<uint32_t>(g_.width)),
+                           static_cast<int>(c.sample / static_cast<uint32_t>(g_.width))};
+        const glm::ivec2 q0 = pos(f->vertex(0)), q1 = pos(f->vertex(1)), q2 = pos(f->vertex(2));
+        const int64_t o0 = orient(q1, q2, p), o1 = orient(q2, q0, p), o2 = orient(q0, q1, p);
+        if ((o0 == 0) + (o1 == 0) + (o2 == 0) > 1) continue;  // a corner (error ~1e-17): nothing to gain
+        Cdt::Locate_type lt = Cdt::FACE;
+        int li = 0;
+        if (o0 == 0) lt = Cdt::EDGE, li = 0;
+        else if (o1 == 0) lt = Cdt::EDGE, li = 1;
+        else if (o2 == 0) lt = Cdt::EDGE, li = 2;
+        const Vertex v = add_vertex(p, lt, f, li);
+        settle_cocircular(v);
+        Cdt::Face_circulator nc = cdt_.incident_faces(v), ndone = nc;
+        do queue_face(nc);
+        while (++nc != ndone);
+    }
+
+    out.valid = opt_.check_validity && cdt_.is_valid();
+    out.vertices = vertices_;
+    std::vector<std::array<uint32_t, 3>> tris;
+    tris.reserve(static_cast<size_t>(2 * vertices_.size()));
+    for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) {
+        std::array<uint32_t, 3> t = {f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()};
+        std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+        tris.push_back(t);
+    }
+    std::sort(tris.begin(), tris.end());
+    out.indices.clear();
+    out.indices.reserve(tris.size() * 3);
+    for (const auto& t : tris) out.indices.insert(out.indices.end(), t.begin(), t.end());
+}
+
+} // namespace
+
+void greedy_mesh(const GridView& grid, std::span<const glm::ivec2> border, const GreedyMeshOptions& options,
+                 GreedyMeshResult& out) {
+    GreedyMesher mesher(grid, options);
+    mesher.run(border, out);
+}
+
+void greedy_edge_samples(std::span<const float> profile, double max_error, std::vector<int>& out) {
+    const int n = static_cast<int>(profile.size());
+    out.clear();
+    out.push_back(0);
+    if (n < 2) return;
+    // Split recursively at the worst sample. Without a budget the order of splits does not
+    // matter, so this is the 1-D greedy insertion; an explicit stack keeps it iterative.
+    std::vector<std::pair<int, int>> stack = {{0, n - 1}};
+    std::vector<int> picks;
+    while (!stack.empty()) {
+        const auto [a, b] = stack.back();
+        stack.pop_back();
+        const double za = profile[a], dz = static_cast<double>(profile[b]) - za;
+        double worst = -1.0;
+        int at = -1;
+        for (int k = a + 1; k < b; ++k) {
+            const double e = std::abs(static_cast<double>(profile[k]) - (za + dz * (k - a) / (b - a)));
+            if (e > worst) worst = e, at = k;
+        }
+        if (at < 0 || !(worst > max_error)) continue;
+        picks.push_back(at);
+        stack.push_back({at, b});
+        stack.push_back({a, at});
+    }
+    std::sort(picks.begin(), picks.end());
+    out.insert(out.end(), picks.begin(), picks.end());
+    out.push_back(n - 1);
+}
+
+} // namespace patchwork

@@ -1,0 +1,111 @@
+#include "patchwork/image_mesher.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <unordered_map>
+
+namespace patchwork {
+
+namespace {
+
+// One block of the image: samples [c0, c1] × [r0, r1], sharing its outer rows and columns with
+// its neighbours.
+struct Block {
+    int c0, c1, r0, r1;
+    GreedyMeshResult mesh;
+};
+
+// The closed border chain of a block, counter-clockwise in (column, row), in block-local
+// samples. Each side is chosen by the 1-D greedy rule from that side's profile alone, so the
+// two blocks sharing a side choose the same points.
+std::vector<glm::ivec2> block_chain(const GridView& g, const Block& b, double max_error) {
+    const int w = b.c1 - b.c0, h = b.r1 - b.r0;
+    std::vector<glm::ivec2> chain;
+    std::vector<float> profile;
+    std::vector<int> picks;
+    const auto side = [&](int n, auto sample, auto emit, bool reverse) {
+        profile.resize(static_cast<size_t>(n) + 1);
+        for (int k = 0; k <= n; ++k) profile[k] = sample(k);
+        greedy_edge_samples(profile, max_error, picks);
+        if (!reverse)
+            for (size_t a = 0; a + 1 < picks.size(); ++a) emit(picks[a]);
+        else
+            for (size_t a = picks.size() - 1; a > 0; --a) emit(picks[a]);
+    };
+    side(w, [&](int k) { return g.at(b.c0 + k, b.r0); }, [&](int k) { chain.emplace_back(k, 0); }, false);
+    side(h, [&](int k) { return g.at(b.c1, b.r0 + k); }, [&](int k) { chain.emplace_back(w, k); }, false);
+    side(w, [&](int k) { return g.at(b.c0 + k, b.r1); }, [&](int k) { chain.emplace_back(k, h); }, true);
+    side(h, [&](int k) { return g.at(b.c0, b.r0 + k); }, [&](int k) { chain.emplace_back(0, k); }, true);
+    return chain;
+}
+
+} // namespace
+
+ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles) {
+    const auto start = std::chrono::steady_clock::now();
+    const int w = g.width, h = g.height;
+
+    // The layout depends on the image size only, never on the thread count, so the mesh is
+    // the same on every machine.
+    const int nbx = std::max(1, (w - 1 + kImageBlockCells - 1) / kImageBlockCells);
+    const int nby = std::max(1, (h - 1 + kImageBlockCells - 1) / kImageBlockCells);
+    std::vector<Block> blocks;
+    for (int by = 0; by < nby; ++by)
+        for (int bx = 0; bx < nbx; ++bx)
+            blocks.push_back({bx * (w - 1) / nbx, (bx + 1) * (w - 1) / nbx, by * (h - 1) / nby, (by + 1) * (h - 1) / nby, {}});
+
+    const double total_cells = static_cast<double>(w - 1) * (h - 1);
+    tbb::parallel_for(size_t{0}, blocks.size(), [&](size_t k) {
+        Block& b = blocks[k];
+        const std::vector<glm::ivec2> chain = block_chain(g, b, max_error);
+        GreedyMeshOptions opt;
+        opt.max_error = max_error;
+        // A budget is shared by area.
+        const double share = static_cast<double>(b.c1 - b.c0) * (b.r1 - b.r0) / total_cells;
+        opt.max_triangles = max_triangles ? std::max<uint64_t>(2, static_cast<uint64_t>(static_cast<double>(max_triangles) * share)) : 0;
+        const GridView sub{b.c1 - b.c0 + 1, b.r1 - b.r0 + 1, g.data + static_cast<size_t>(b.r0) * g.stride + b.c0, g.stride};
+        greedy_mesh(sub, chain, opt, b.mesh);
+    });
+
+    // Weld: vertices on block sides are shared; interior vertices belong to one block.
+    ImageMesh m;
+    std::unordered_map<uint64_t, uint32_t> shared;
+    std::vector<uint32_t> remap;
+    for (const Block& b : blocks) {
+        const int bw = b.c1 - b.c0, bh = b.r1 - b.r0;
+        remap.resize(b.mesh.vertices.size());
+        for (size_t k = 0; k < b.mesh.vertices.size(); ++k) {
+            const glm::ivec2 s = b.mesh.vertices[k];
+            const int x = b.c0 + s.x, y = b.r0 + s.y;
+            const auto add = [&] {
+                m.positions.emplace_back(static_cast<float>(x), static_cast<float>(h - 1 - y), g.at(x, y));
+                return static_cast<uint32_t>(m.positions.size() - 1);
+            };
+            if (s.x == 0 || s.y == 0 || s.x == bw || s.y == bh) {
+                const uint64_t key = static_cast<uint64_t>(y) * static_cast<uint64_t>(w) + static_cast<uint64_t>(x);
+                auto [it, fresh] = shared.try_emplace(key, 0u);
+                if (fresh) {
+                    it->second = add();
+                    const bool outer = x == 0 || y == 0 || x == w - 1 || y == h - 1;
+                    m.border_vertices += outer;
+                }
+                remap[k] = it->second;
+            } else {
+                remap[k] = add();
+            }
+        }
+        // Counter-clockwise in (column, row) turns clockwise once rows run down: swap two corners.
+        for (size_t k = 0; k < b.mesh.indices.size(); k += 3) {
+            m.indices.push_back(remap[b.mesh.indices[k]]);
+            m.indices.push_back(remap[b.mesh.indices[k + 2]]);
+            m.indices.push_back(remap[b.mesh.indices[k + 1]]);
+        }
+        m.budget_reached |= b.mesh.budget_reached;
+    }
+    m.mesh_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return m;
+}
+
+} // namespace patchwork
