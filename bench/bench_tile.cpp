@@ -1,5 +1,6 @@
 // Tile pipeline benchmarks: each stage alone, the whole tile single-threaded, and tiles/s with
 // all threads. Default world, 257×257 samples. Run: build/bench/patchwork_bench
+#include "patchwork/adaptive_mesh.hpp"
 #include "patchwork/border.hpp"
 #include "patchwork/build_tile.hpp"
 #include "patchwork/color_mapper.hpp"
@@ -26,9 +27,16 @@ std::vector<TileCoord> bench_tiles() {
     return c;
 }
 
+WorldParams paper_world() {
+    WorldParams p;
+    p.sampling.mode = "paper";
+    return p;
+}
+
 struct Staged {
+    explicit Staged(WorldParams p = {}) : params(p), terrain(p) {}
     WorldParams params;
-    Terrain terrain{params};
+    Terrain terrain;
     TerrainScratch ts;
     SamplingScratch ss;
     HeightGrid grid;
@@ -36,12 +44,23 @@ struct Staged {
     PointSet points;
     TileMesh mesh;
     TileMesh water;
+    GreedyMeshResult greedy;
     BuildContext ctx;
+    GreedyMeshOptions adaptive() const {
+        GreedyMeshOptions o;
+        o.max_error = terrain.mesh_max_error_m();
+        o.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
+        return o;
+    }
     void up_to_mesh(TileCoord c) {
         sample_heights(ctx, terrain, c, ts, grid);
         select_border(ctx, params, grid, terrain.mesh_max_error_m(), ss, border);
-        select_interior_points(ctx, params, grid, ss, points);
-        triangulate(ctx, grid, border, points, mesh);
+        if (params.sampling.mode == "adaptive") {
+            mesh_adaptive(ctx, grid, border, adaptive(), greedy, mesh);
+        } else {
+            select_interior_points(ctx, params, grid, ss, points);
+            triangulate(ctx, grid, border, points, mesh);
+        }
     }
 };
 
@@ -60,20 +79,42 @@ void BM_StageBorder(benchmark::State& st) {
 }
 BENCHMARK(BM_StageBorder)->Unit(benchmark::kMillisecond);
 
-void BM_StagePoints(benchmark::State& st) {
+// The adaptive mesh stage (the default) over the bench tiles: lowland to mountains.
+void BM_StageMeshAdaptive(benchmark::State& st) {
     Staged s;
+    const auto tiles = bench_tiles();
+    std::vector<HeightGrid> grids(tiles.size());
+    std::vector<BorderPoints> borders(tiles.size());
+    for (size_t k = 0; k < tiles.size(); ++k) {
+        s.up_to_mesh(tiles[k]);
+        grids[k] = s.grid;
+        borders[k] = s.border;
+    }
+    size_t k = 0, triangles = 0;
+    for (auto _ : st) {
+        const size_t i = k++ % tiles.size();
+        mesh_adaptive(s.ctx, grids[i], borders[i], s.adaptive(), s.greedy, s.mesh);
+        triangles += s.mesh.triangle_count();
+    }
+    st.counters["triangles"] = static_cast<double>(triangles) / static_cast<double>(k);
+}
+BENCHMARK(BM_StageMeshAdaptive)->Unit(benchmark::kMillisecond);
+
+// The paper sampler's two stages, on one lowland tile.
+void BM_StagePointsPaper(benchmark::State& st) {
+    Staged s(paper_world());
     s.up_to_mesh({1, 2});
     for (auto _ : st) select_interior_points(s.ctx, s.params, s.grid, s.ss, s.points);
 }
-BENCHMARK(BM_StagePoints)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StagePointsPaper)->Unit(benchmark::kMillisecond);
 
-void BM_StageMesh(benchmark::State& st) {
-    Staged s;
+void BM_StageMeshPaper(benchmark::State& st) {
+    Staged s(paper_world());
     s.up_to_mesh({1, 2});
     for (auto _ : st) triangulate(s.ctx, s.grid, s.border, s.points, s.mesh);
     st.counters["triangles"] = static_cast<double>(s.mesh.triangle_count());
 }
-BENCHMARK(BM_StageMesh)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StageMeshPaper)->Unit(benchmark::kMillisecond);
 
 void BM_StageShade(benchmark::State& st) {
     Staged s;
@@ -97,9 +138,10 @@ void BM_StageFinishError(benchmark::State& st) {
 }
 BENCHMARK(BM_StageFinishError)->Unit(benchmark::kMillisecond);
 
-// The whole tile, single thread: the figure the README's target refers to.
+// The whole tile, single thread: the figure the README's target refers to. Arg 0: adaptive
+// (default), 1: the paper sampler.
 void BM_WholeTile(benchmark::State& st) {
-    const WorldParams params;
+    const WorldParams params = st.range(0) ? paper_world() : WorldParams{};
     const Terrain terrain(params);
     const auto tiles = bench_tiles();
     size_t k = 0, triangles = 0;
@@ -111,7 +153,7 @@ void BM_WholeTile(benchmark::State& st) {
     st.counters["triangles/tile"] = static_cast<double>(triangles) / static_cast<double>(k);
     st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_WholeTile)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_WholeTile)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 // Tiles/s through build_tiles with 1 thread and with every core.
 void BM_Region(benchmark::State& st) {

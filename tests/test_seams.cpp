@@ -91,6 +91,13 @@ TEST(Seams, A3x3BlockFarFromTheOriginIsWatertight) {
     expect_watertight_block(WorldParams{}, kFarX - 1, kFarZ - 1);
 }
 
+TEST(Seams, ThePaperSamplersBlocksAreWatertightToo) {
+    WorldParams p;
+    p.sampling.mode = "paper";
+    expect_watertight_block(p, -1, -1);
+    expect_neighbours_share_edges(p, 3, 3);
+}
+
 TEST(Seams, SmallWorldsOnSeveralSeedsAreWatertight) {
     for (int64_t seed : {1, 2, 3}) expect_watertight_block(test::small_world(seed), 4, -7);
 }

@@ -31,6 +31,10 @@ struct GreedyMeshOptions {
     double max_error = 0.0;         ///< stop when every sample is within this (grid height units); >= 0
     uint64_t max_triangles = 0;     ///< triangle budget; 0 = unlimited
     bool check_validity = false;    ///< run CGAL's is_valid() at the end (tests; slow)
+    /// Sort the triangles into the canonical order described in GreedyMeshResult (tiles need it
+    /// for their content hash). Without it the order is still deterministic: the
+    /// triangulation's own, which depends only on the input.
+    bool canonical_order = true;
 };
 
 struct GreedyMeshResult {
@@ -38,7 +42,7 @@ struct GreedyMeshResult {
     /// inserted samples in insertion order.
     std::vector<glm::ivec2> vertices;
     /// Three vertex indices per triangle, counter-clockwise in (i, j) — i to the right, j up —
-    /// each rotated to start at its smallest index, triangles sorted.
+    /// each rotated to start at its smallest index, triangles sorted (with canonical_order).
     std::vector<uint32_t> indices;
     bool budget_reached = false;  ///< stopped by max_triangles before max_error was met
     bool valid = false;           ///< CGAL's is_valid() passed (only when check_validity)

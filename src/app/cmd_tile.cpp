@@ -34,9 +34,11 @@ int run_tile(const std::vector<std::string>& argv) {
         std::printf("{\"x\": %" PRId64 ", \"z\": %" PRId64 ", \"vertices\": %u, \"triangles\": %u, "
                     "\"border_vertices\": %u, \"water_triangles\": %u, \"max_error_m\": %.6g, "
                     "\"rms_error_m\": %.6g, \"max_error_frac\": %.6g, \"rms_error_frac\": %.6g, "
-                    "\"height_min_m\": %.6g, \"height_max_m\": %.6g, \"stage_ms\": {",
+                    "\"height_min_m\": %.6g, \"height_max_m\": %.6g, \"max_error_bound_m\": %.6g, "
+                    "\"budget_reached\": %s, \"stage_ms\": {",
                     tx, tz, s.vertices, s.triangles, s.border_vertices, s.water_triangles, s.max_error_m,
-                    s.rms_error_m, max_frac, rms_frac, s.height_min_m, s.height_max_m);
+                    s.rms_error_m, max_frac, rms_frac, s.height_min_m, s.height_max_m, s.max_error_bound_m,
+                    s.budget_reached ? "true" : "false");
         for (int k = 0; k < kStageCount; ++k)
             std::printf("%s\"%s\": %.4f", k ? ", " : "", stage_name(static_cast<Stage>(k)), s.stage_ms[k]);
         std::printf("}, \"total_ms\": %.4f, \"hash\": \"%016" PRIx64 "\"}\n", total, hash);
@@ -47,6 +49,10 @@ int run_tile(const std::vector<std::string>& argv) {
     std::printf("  triangles       %u terrain, %u water\n", s.triangles, s.water_triangles);
     std::printf("  heights         %.2f .. %.2f m\n", s.height_min_m, s.height_max_m);
     std::printf("  max error       %.4f m  (%.5f of the tile's height range)\n", s.max_error_m, max_frac);
+    if (params.sampling.mode == "adaptive")
+        std::printf("  error bound     %.4f m  (sampling.max_error %g of the world's height range)%s\n",
+                    s.max_error_bound_m, params.sampling.max_error,
+                    s.budget_reached ? "  NOT MET: stopped by sampling.max_triangles" : "");
     std::printf("  rms error       %.4f m  (%.5f)\n", s.rms_error_m, rms_frac);
     std::printf("  stages\n");
     for (int k = 0; k < kStageCount; ++k)

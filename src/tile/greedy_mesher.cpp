@@ -299,7 +299,7 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, GreedyMeshResult& out
         std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
         tris.push_back(t);
     }
-    std::sort(tris.begin(), tris.end());
+    if (opt_.canonical_order) std::sort(tris.begin(), tris.end());
     out.indices.clear();
     out.indices.reserve(tris.size() * 3);
     for (const auto& t : tris) out.indices.insert(out.indices.end(), t.begin(), t.end());

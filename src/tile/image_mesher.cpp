@@ -57,17 +57,21 @@ ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles
             blocks.push_back({bx * (w - 1) / nbx, (bx + 1) * (w - 1) / nbx, by * (h - 1) / nby, (by + 1) * (h - 1) / nby, {}});
 
     const double total_cells = static_cast<double>(w - 1) * (h - 1);
-    tbb::parallel_for(size_t{0}, blocks.size(), [&](size_t k) {
+    // One task per block (blocks differ a lot in cost: flat ground against mountains).
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+      for (size_t k = range.begin(); k != range.end(); ++k) {
         Block& b = blocks[k];
         const std::vector<glm::ivec2> chain = block_chain(g, b, max_error);
         GreedyMeshOptions opt;
         opt.max_error = max_error;
+        opt.canonical_order = false;  // an STL needs no canonical order
         // A budget is shared by area.
         const double share = static_cast<double>(b.c1 - b.c0) * (b.r1 - b.r0) / total_cells;
         opt.max_triangles = max_triangles ? std::max<uint64_t>(2, static_cast<uint64_t>(static_cast<double>(max_triangles) * share)) : 0;
         const GridView sub{b.c1 - b.c0 + 1, b.r1 - b.r0 + 1, g.data + static_cast<size_t>(b.r0) * g.stride + b.c0, g.stride};
         greedy_mesh(sub, chain, opt, b.mesh);
-    });
+      }
+    }, tbb::simple_partitioner());
 
     // Weld: vertices on block sides are shared; interior vertices belong to one block.
     ImageMesh m;

@@ -1,0 +1,222 @@
+// The adaptive mesher (greedy insertion): its error bound is real, its border is stitched, its
+// ties are broken by error, and the paper sampler is still there.
+#include "patchwork/build_tile.hpp"
+#include "patchwork/greedy_mesher.hpp"
+#include "patchwork/image_mesher.hpp"
+#include "patchwork/region.hpp"
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+
+using namespace patchwork;
+
+namespace {
+
+// An independent brute force: every sample against every triangle that contains it.
+double brute_force_max_error(const WorldParams& p, const Tile& t) {
+    const Terrain terrain(p);
+    const int n = static_cast<int>(p.tile.samples);
+    const double s = p.sample_spacing_m();
+    const TileMesh& m = t.terrain;
+    double worst = 0.0;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const double h = static_cast<float>(terrain.height_at_sample(t.coord.x * (n - 1) + i, t.coord.z * (n - 1) + j));
+            const double x = i * s, z = j * s;
+            bool found = false;
+            for (size_t k = 0; k < m.indices.size() && !found; k += 3) {
+                const glm::vec3 &a = m.positions[m.indices[k]], &b = m.positions[m.indices[k + 1]], &c = m.positions[m.indices[k + 2]];
+                const double d = (b.x - a.x) * (c.z - a.z) - (b.z - a.z) * (c.x - a.x);
+                const double wb = ((x - a.x) * (c.z - a.z) - (z - a.z) * (c.x - a.x)) / d;
+                const double wc = ((b.x - a.x) * (z - a.z) - (b.z - a.z) * (x - a.x)) / d;
+                const double wa = 1.0 - wb - wc;
+                if (wa < -1e-9 || wb < -1e-9 || wc < -1e-9) continue;
+                found = true;
+                worst = std::max(worst, std::abs(wa * a.y + wb * b.y + wc * c.y - h));
+            }
+            EXPECT_TRUE(found) << "sample (" << i << ", " << j << ") is not covered";
+        }
+    return worst;
+}
+
+} // namespace
+
+TEST(AdaptiveMesher, TheReportedMaxErrorIsTheTrueMaxOverEverySample) {
+    for (int64_t seed : {1, 4}) {
+        const WorldParams p = test::small_world(seed);
+        for (TileCoord c : {TileCoord{0, 0}, TileCoord{3, -2}}) {
+            BuildContext ctx;
+            const Tile t = build_tile(p, c, ctx);
+            EXPECT_NEAR(t.stats.max_error_m, brute_force_max_error(p, t), 1e-5) << "seed " << seed;
+        }
+    }
+    BuildContext ctx;
+    WorldParams def;
+    def.tile.samples = 129;  // a mountain tile at half resolution keeps the brute force quick
+    const Tile t = build_tile(def, {2, 21}, ctx);
+    EXPECT_GT(t.stats.triangles, 1000u) << "expected mountains here";
+    EXPECT_NEAR(t.stats.max_error_m, brute_force_max_error(def, t), 1e-5);
+}
+
+TEST(AdaptiveMesher, TheErrorBoundHoldsOnSeveralSeedsAndFarFromTheOrigin) {
+    for (int64_t seed : {1, 2, 3, 11}) {
+        WorldParams p;
+        p.seed = seed;
+        const std::vector<Tile> tiles = build_tiles(p, TileRegion{-2, 1, -1, 1}.coords(), 0);
+        for (const Tile& t : tiles) {
+            ASSERT_FALSE(t.stats.budget_reached);
+            EXPECT_LE(t.stats.max_error_m, t.stats.max_error_bound_m) << "seed " << seed;
+            EXPECT_GT(t.stats.max_error_bound_m, 0.0);
+        }
+    }
+    const int64_t fx = (int64_t{1} << 31) - 2, fz = -(int64_t{1} << 31) + 1;
+    for (const Tile& t : build_tiles(WorldParams{}, TileRegion{fx - 1, fx + 1, fz - 1, fz + 1}.coords(), 0))
+        EXPECT_LE(t.stats.max_error_m, t.stats.max_error_bound_m);
+}
+
+TEST(AdaptiveMesher, ATighterBoundGivesMoreTrianglesAndLessError) {
+    WorldParams coarse, fine;
+    coarse.sampling.max_error = 0.002;
+    fine.sampling.max_error = 0.0004;
+    BuildContext ctx;
+    const Tile a = build_tile(coarse, {-10, 2}, ctx), b = build_tile(fine, {-10, 2}, ctx);
+    EXPECT_LT(a.stats.triangles, b.stats.triangles);
+    EXPECT_LT(b.stats.max_error_m, a.stats.max_error_m);
+    EXPECT_LE(b.stats.max_error_m, b.stats.max_error_bound_m);
+}
+
+TEST(AdaptiveMesher, TheTriangleBudgetStopsMeshingAndIsReported) {
+    WorldParams p;
+    p.sampling.max_triangles = 300;
+    BuildContext ctx;
+    const Tile t = build_tile(p, {2, 21}, ctx);
+    EXPECT_LE(t.stats.triangles, 300u);
+    EXPECT_TRUE(t.stats.budget_reached);
+    EXPECT_GT(t.stats.max_error_m, t.stats.max_error_bound_m);
+}
+
+TEST(AdaptiveMesher, EdgeSamplesMeetTheBoundAlongTheEdge) {
+    std::vector<float> profile(200);
+    for (int k = 0; k < 200; ++k)
+        profile[k] = static_cast<float>(10.0 * std::sin(k * 0.07) + 3.0 * std::sin(k * 0.31) + (k % 17 == 0 ? 2.0 : 0.0));
+    for (double bound : {0.0, 0.05, 0.5, 3.0}) {
+        std::vector<int> picks;
+        greedy_edge_samples(profile, bound, picks);
+        ASSERT_GE(picks.size(), 2u);
+        EXPECT_EQ(picks.front(), 0);
+        EXPECT_EQ(picks.back(), 199);
+        EXPECT_TRUE(std::is_sorted(picks.begin(), picks.end()));
+        for (size_t a = 0; a + 1 < picks.size(); ++a)
+            for (int k = picks[a]; k <= picks[a + 1]; ++k) {
+                const double t = static_cast<double>(k - picks[a]) / (picks[a + 1] - picks[a]);
+                const double lerp = profile[picks[a]] + t * (profile[picks[a + 1]] - profile[picks[a]]);
+                EXPECT_LE(std::abs(lerp - profile[k]), bound + 1e-6) << "bound " << bound << " at " << k;
+            }
+        if (bound == 0.0) EXPECT_GT(picks.size(), 150u);
+    }
+}
+
+TEST(AdaptiveMesher, CocircularDiagonalsAreChosenByErrorNotByTheTriangulator) {
+    // A 3×3 grid (rows drawn top = j 2), meshed from its four corners only. The corners are
+    // co-circular, so both diagonals are Delaunay and the triangulator alone would pick the same
+    // one for both grids (the points are the same); the bound (0.6) is loose enough that no
+    // point is inserted.
+    //   ridge along (0,0)-(2,2):      ridge along (2,0)-(0,2):
+    //     0   .5  1                     1   .5  0
+    //     0   .5  .5                    .5  .5  0
+    //     0   0   0                     0   0   0   <- j = 0 (interior sample (1,1) = .5)
+    // The mesh must use the diagonal along the ridge: the centre's error is then 0, not 0.5.
+    const auto error_at_centre = [](std::vector<float> rows_bottom_up) {
+        const GridView g{3, 3, rows_bottom_up.data(), 3};
+        const std::vector<glm::ivec2> chain = {{0, 0}, {2, 0}, {2, 2}, {0, 2}};
+        GreedyMeshOptions opt;
+        opt.max_error = 0.6;
+        GreedyMeshResult r;
+        greedy_mesh(g, chain, opt, r);
+        EXPECT_EQ(r.vertices.size(), 4u);
+        std::vector<glm::vec3> pos;
+        for (glm::ivec2 v : r.vertices) pos.emplace_back(v.x, rows_bottom_up[v.y * 3 + v.x], v.y);
+        double at_centre = -1.0;
+        for (size_t k = 0; k < r.indices.size(); k += 3) {
+            const glm::vec3 &a = pos[r.indices[k]], &b = pos[r.indices[k + 1]], &c = pos[r.indices[k + 2]];
+            const double d = (b.x - a.x) * (c.z - a.z) - (b.z - a.z) * (c.x - a.x);
+            const double wb = ((1 - a.x) * (c.z - a.z) - (1 - a.z) * (c.x - a.x)) / d;
+            const double wc = ((b.x - a.x) * (1 - a.z) - (b.z - a.z) * (1 - a.x)) / d;
+            const double wa = 1 - wb - wc;
+            if (wa >= -1e-12 && wb >= -1e-12 && wc >= -1e-12) at_centre = std::abs(wa * a.y + wb * b.y + wc * c.y - rows_bottom_up[4]);
+        }
+        return at_centre;
+    };
+    const std::vector<float> ridge_a = {0, 0, 0, /**/ 0, .5f, .5f, /**/ 0, .5f, 1};  // rows j = 0, 1, 2
+    const std::vector<float> ridge_b = {0, 0, 0, /**/ .5f, .5f, 0, /**/ 1, .5f, 0};
+    EXPECT_EQ(error_at_centre(ridge_a), 0.0);
+    EXPECT_EQ(error_at_centre(ridge_b), 0.0);
+}
+
+TEST(AdaptiveMesher, ThePaperSamplerIsStillSelectableAndWatertight) {
+    WorldParams p;
+    p.sampling.mode = "paper";
+    const std::vector<Tile> paper = build_tiles(p, TileRegion{0, 1, 0, 0}.coords(), 1);
+    const std::vector<Tile> adaptive = build_tiles(WorldParams{}, TileRegion{0, 1, 0, 0}.coords(), 1);
+    EXPECT_NE(paper[0].content_hash(), adaptive[0].content_hash());
+    EXPECT_EQ(paper[0].stats.max_error_bound_m, 0.0);
+    // The paper sampler keeps its budget: density × interior samples (plus the border).
+    const size_t interior = static_cast<size_t>(p.sampling.density * 255.0 * 255.0 + 0.5);
+    EXPECT_EQ(paper[0].stats.vertices - paper[0].stats.border_vertices, interior);
+    for (TileCoord c : {TileCoord{0, 0}, TileCoord{7, -3}}) {
+        const test::StagedTile t = test::run_stages(p, c);
+        EXPECT_TRUE(t.report.valid);
+    }
+}
+
+TEST(ImageMesher, TheReferenceTileMeetsItsBoundWithFewTriangles) {
+    const std::string path = PATCHWORK_SOURCE_DIR "/../shared/data/ref-tile257.png";
+    if (!std::ifstream(path)) GTEST_SKIP() << "shared reference data not present at " << path;
+    std::string out;
+    test::TempDir dir;
+    const std::string stl = (dir.path() / "m.stl").string();
+    ASSERT_EQ(test::run_patchwork("mesh-image --image '" + path + "' --max-error 0.005 --json --out '" + stl + "'", out), 0) << out;
+    for (const char* key : {"\"triangles\"", "\"vertices\"", "\"max_error\"", "\"rms_error\"", "\"mesh_ms\""})
+        EXPECT_NE(out.find(key), std::string::npos) << key;
+    const auto number = [&](const std::string& key) { return std::stod(out.substr(out.find("\"" + key + "\": ") + key.size() + 4)); };
+    EXPECT_LE(number("max_error"), 0.005);
+    EXPECT_LE(number("triangles"), 1.1 * 3620);  // hmm's count at -e 0.005
+    // A binary STL: 80-byte header, count, 50 bytes per triangle.
+    std::ifstream f(stl, std::ios::binary | std::ios::ate);
+    ASSERT_TRUE(f);
+    EXPECT_EQ(static_cast<double>(f.tellg()), 84.0 + 50.0 * number("triangles"));
+}
+
+TEST(ImageMesher, BlocksMeetExactlyAndNormalsFaceUp) {
+    // A synthetic 300×200 heightmap (two blocks across, one down at 256 cells).
+    std::vector<float> v(300 * 200);
+    for (int y = 0; y < 200; ++y)
+        for (int x = 0; x < 300; ++x) v[y * 300 + x] = static_cast<float>(0.5 + 0.3 * std::sin(x * 0.05) * std::cos(y * 0.07));
+    const GridView g{300, 200, v.data(), 300};
+    const ImageMesh m = mesh_image(g, 0.002, 0);
+    // Watertight: every edge is used by two triangles except the image outline's.
+    std::map<std::pair<uint32_t, uint32_t>, int> edges;
+    for (size_t k = 0; k < m.indices.size(); k += 3)
+        for (int e = 0; e < 3; ++e) ++edges[{m.indices[k + e], m.indices[k + (e + 1) % 3]}];
+    int open = 0;
+    for (const auto& [e, n] : edges) {
+        EXPECT_EQ(n, 1);
+        if (!edges.count({e.second, e.first})) {
+            const glm::vec3 &a = m.positions[e.first], &b = m.positions[e.second];
+            const bool outline = (a.x == 0 && b.x == 0) || (a.x == 299 && b.x == 299) || (a.y == 0 && b.y == 0) || (a.y == 199 && b.y == 199);
+            open += !outline;
+        }
+    }
+    EXPECT_EQ(open, 0);
+    for (size_t k = 0; k < m.indices.size(); k += 3) {
+        const glm::vec3 &a = m.positions[m.indices[k]], &b = m.positions[m.indices[k + 1]], &c = m.positions[m.indices[k + 2]];
+        EXPECT_GT((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x), 0.0f) << "STL faces must be counter-clockwise seen from +z";
+    }
+}
