@@ -150,6 +150,19 @@ void visit_params(P& p, F&& f) {
     f(ParamInfo{"color.beach_height_m", "m", "sand up to this height above the water", 0.0, 100.0}, p.color.beach_height_m);
 }
 
+/// Calls f(const ParamInfo&, field&) for the parameter named `key` only; returns false when
+/// there is no such parameter.
+template <class F>
+bool with_param(WorldParams& p, std::string_view key, F&& f) {
+    bool found = false;
+    visit_params(p, [&](const ParamInfo& info, auto& field) {
+        if (found || info.key != key) return;
+        found = true;
+        f(info, field);
+    });
+    return found;
+}
+
 /// Loads a world file. Keys not present keep their defaults; unknown keys, wrong types and
 /// unreadable or malformed files throw patchwork::Error naming the file, the key and the line.
 /// Does not validate ranges (call validate() after applying overrides).

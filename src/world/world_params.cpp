@@ -101,10 +101,7 @@ void apply_override(WorldParams& params, std::string_view assignment) {
     };
     const std::string_view key = trim(assignment.substr(0, eq));
     std::string_view value = trim(assignment.substr(eq + 1));
-    bool found = false;
-    visit_params(params, [&](const ParamInfo& info, auto& field) {
-        if (info.key != key) return;
-        found = true;
+    const bool found = with_param(params, key, [&](const ParamInfo&, auto& field) {
         using T = std::decay_t<decltype(field)>;
         if constexpr (std::is_same_v<T, int64_t>) {
             if (!parse_int(value, field))

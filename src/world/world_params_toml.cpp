@@ -26,10 +26,7 @@ void apply_table(WorldParams& params, const toml::table& table, const std::strin
             apply_table(params, *sub, key, source);
             continue;
         }
-        bool found = false;
-        visit_params(params, [&](const ParamInfo& info, auto& field) {
-            if (info.key != key) return;
-            found = true;
+        const bool found = with_param(params, key, [&](const ParamInfo&, auto& field) {
             using T = std::decay_t<decltype(field)>;
             if constexpr (std::is_same_v<T, int64_t>) {
                 if (auto v = node.value_exact<int64_t>()) field = *v;
