@@ -119,7 +119,8 @@ Scan GreedyMesher::scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const {
     // Only finite, counter-clockwise faces reach here. A triangle of area 1/2 holds no lattice
     // point but its corners (Pick's theorem): nothing to scan. Common late in a run.
     if (det <= 1) return best;
-    // The plane through the three corners, anchored at p0 so that its error there is exactly 0.
+    // The plane through the three corners, relative to p0 (its error at the corners is rounding
+    // only, ~1e-16 of the heights; run() never inserts a corner).
     const double z0 = height(p0);
     const double dz1 = height(p1) - z0, dz2 = height(p2) - z0;
     const double inv = 1.0 / static_cast<double>(det);
