@@ -47,6 +47,7 @@ add_library(patchwork_world STATIC
   src/world/world_params_toml.cpp
   src/world/noise.cpp
   src/world/terrain.cpp
+  src/world/field_map.cpp
 )
 target_link_libraries(patchwork_world PUBLIC patchwork_core PRIVATE tomlplusplus::tomlplusplus)
 
@@ -54,6 +55,7 @@ target_link_libraries(patchwork_world PUBLIC patchwork_core PRIVATE tomlplusplus
 add_library(patchwork_tile STATIC
   src/tile/build_context.cpp
   src/tile/height_grid.cpp
+  src/tile/fields.cpp
   src/tile/border.cpp
   src/tile/point_selection.cpp
   src/tile/triangulate.cpp

@@ -44,6 +44,7 @@ struct Staged {
     PointSet points;
     TileMesh mesh;
     TileMesh water;
+    TileFields fields;
     GreedyMeshResult greedy;
     BuildContext ctx;
     GreedyMeshOptions adaptive() const {
@@ -53,13 +54,15 @@ struct Staged {
         return o;
     }
     void up_to_mesh(TileCoord c) {
+        const FieldMap map(terrain);
         sample_heights(ctx, terrain, c, ts, grid);
-        select_border(ctx, params, grid, terrain.mesh_max_error_m(), ss, border);
+        build_tile_fields(ctx, map, grid, fields);
+        select_border(ctx, params, grid, terrain.mesh_max_error_m(), fields, ss, border);
         if (params.sampling.mode == "adaptive") {
-            mesh_adaptive(ctx, grid, border, adaptive(), greedy, mesh);
+            mesh_adaptive(ctx, grid, border, fields.segments, adaptive(), greedy, mesh);
         } else {
             select_interior_points(ctx, params, grid, ss, points);
-            triangulate(ctx, grid, border, points, mesh);
+            triangulate(ctx, grid, border, points, mesh, {}, nullptr, fields.segments);
         }
     }
 };
@@ -72,10 +75,19 @@ void BM_StageHeights(benchmark::State& st) {
 }
 BENCHMARK(BM_StageHeights)->Unit(benchmark::kMillisecond);
 
+void BM_StageFields(benchmark::State& st) {
+    Staged s;
+    s.up_to_mesh({1, 2});
+    const FieldMap map(s.terrain);
+    for (auto _ : st) build_tile_fields(s.ctx, map, s.grid, s.fields);
+    st.counters["segments"] = static_cast<double>(s.fields.segments.size());
+}
+BENCHMARK(BM_StageFields)->Unit(benchmark::kMillisecond);
+
 void BM_StageBorder(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
-    for (auto _ : st) select_border(s.ctx, s.params, s.grid, s.terrain.mesh_max_error_m(), s.ss, s.border);
+    for (auto _ : st) select_border(s.ctx, s.params, s.grid, s.terrain.mesh_max_error_m(), s.fields, s.ss, s.border);
 }
 BENCHMARK(BM_StageBorder)->Unit(benchmark::kMillisecond);
 
@@ -85,15 +97,17 @@ void BM_StageMeshAdaptive(benchmark::State& st) {
     const auto tiles = bench_tiles();
     std::vector<HeightGrid> grids(tiles.size());
     std::vector<BorderPoints> borders(tiles.size());
+    std::vector<std::vector<GridSegment>> segments(tiles.size());
     for (size_t k = 0; k < tiles.size(); ++k) {
         s.up_to_mesh(tiles[k]);
         grids[k] = s.grid;
         borders[k] = s.border;
+        segments[k] = s.fields.segments;
     }
     size_t k = 0, triangles = 0;
     for (auto _ : st) {
         const size_t i = k++ % tiles.size();
-        mesh_adaptive(s.ctx, grids[i], borders[i], s.adaptive(), s.greedy, s.mesh);
+        mesh_adaptive(s.ctx, grids[i], borders[i], segments[i], s.adaptive(), s.greedy, s.mesh);
         triangles += s.mesh.triangle_count();
     }
     st.counters["triangles"] = static_cast<double>(triangles) / static_cast<double>(k);
@@ -111,7 +125,7 @@ BENCHMARK(BM_StagePointsPaper)->Unit(benchmark::kMillisecond);
 void BM_StageMeshPaper(benchmark::State& st) {
     Staged s(paper_world());
     s.up_to_mesh({1, 2});
-    for (auto _ : st) triangulate(s.ctx, s.grid, s.border, s.points, s.mesh);
+    for (auto _ : st) triangulate(s.ctx, s.grid, s.border, s.points, s.mesh, {}, nullptr, s.fields.segments);
     st.counters["triangles"] = static_cast<double>(s.mesh.triangle_count());
 }
 BENCHMARK(BM_StageMeshPaper)->Unit(benchmark::kMillisecond);

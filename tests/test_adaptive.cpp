@@ -167,9 +167,9 @@ TEST(AdaptiveMesher, ThePaperSamplerIsStillSelectableAndWatertight) {
     const std::vector<Tile> adaptive = build_tiles(WorldParams{}, TileRegion{0, 1, 0, 0}.coords(), 1);
     EXPECT_NE(paper[0].content_hash(), adaptive[0].content_hash());
     EXPECT_EQ(paper[0].stats.max_error_bound_m, 0.0);
-    // The paper sampler keeps its budget: density × interior samples (plus the border).
+    // The paper sampler keeps its budget: density × interior samples.
     const size_t interior = static_cast<size_t>(p.sampling.density * 255.0 * 255.0 + 0.5);
-    EXPECT_EQ(paper[0].stats.vertices - paper[0].stats.border_vertices, interior);
+    EXPECT_EQ(test::run_stages(p, {0, 0}).points.samples.size(), interior);
     for (TileCoord c : {TileCoord{0, 0}, TileCoord{7, -3}}) {
         const test::StagedTile t = test::run_stages(p, c);
         EXPECT_TRUE(t.report.valid);

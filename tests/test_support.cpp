@@ -30,21 +30,23 @@ StagedTile run_stages(const WorldParams& params, TileCoord coord) {
     TerrainScratch ts;
     SamplingScratch ss;
     sample_heights(ctx, terrain, coord, ts, t.grid);
-    select_border(ctx, params, t.grid, terrain.mesh_max_error_m(), ss, t.border);
+    const FieldMap fields(terrain);
+    build_tile_fields(ctx, fields, t.grid, t.fields);
+    select_border(ctx, params, t.grid, terrain.mesh_max_error_m(), t.fields, ss, t.border);
     if (params.sampling.mode == "adaptive") {
         GreedyMeshOptions opt;
         opt.max_error = terrain.mesh_max_error_m();
         opt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
         opt.check_validity = true;
         GreedyMeshResult r;
-        mesh_adaptive(ctx, t.grid, t.border, opt, r, t.mesh);
+        mesh_adaptive(ctx, t.grid, t.border, t.fields.segments, opt, r, t.mesh);
         t.report.checked = true;
         t.report.valid = r.valid;
     } else {
         select_interior_points(ctx, params, t.grid, ss, t.points);
         TriangulateOptions opt;
         opt.check_validity = true;
-        triangulate(ctx, t.grid, t.border, t.points, t.mesh, opt, &t.report);
+        triangulate(ctx, t.grid, t.border, t.points, t.mesh, opt, &t.report, t.fields.segments);
     }
     return t;
 }

@@ -21,6 +21,7 @@ WorldParams small_world(int64_t seed = 7);
 /// The stages up to the mesh, kept for inspection.
 struct StagedTile {
     HeightGrid grid;
+    TileFields fields;
     BorderPoints border;
     PointSet points;
     TileMesh mesh;

@@ -11,9 +11,11 @@
 namespace patchwork {
 
 /// Meshes the tile with vertical error at most options.max_error metres (or stops at
-/// options.max_triangles). Positions and indices go to `out`; border chain first. Returns
-/// whether the triangle budget stopped it before the error bound was met.
+/// options.max_triangles), no triangle crossing a constraint (field boundaries). Positions and
+/// indices go to `out`; border chain first. Returns whether the triangle budget stopped it
+/// before the error bound was met.
 bool mesh_adaptive(BuildContext& ctx, const HeightGrid& grid, const BorderPoints& border,
-                   const GreedyMeshOptions& options, GreedyMeshResult& scratch, TileMesh& out);
+                   std::span<const GridSegment> constraints, const GreedyMeshOptions& options,
+                   GreedyMeshResult& scratch, TileMesh& out);
 
 } // namespace patchwork

@@ -19,6 +19,7 @@
 #pragma once
 
 #include "patchwork/build_context.hpp"
+#include "patchwork/fields.hpp"
 #include "patchwork/height_grid.hpp"
 #include "patchwork/point_selection.hpp"
 #include "patchwork/world_params.hpp"
@@ -43,8 +44,10 @@ void select_edge_samples(const WorldParams& params, std::span<const float> profi
                          int64_t start, int64_t line, bool along_x, SamplingScratch& scratch,
                          std::vector<int>& out);
 
-/// Builds the border chain of a tile. max_error_m is the adaptive mode's error bound.
+/// Builds the border chain of a tile. max_error_m is the adaptive mode's error bound; every
+/// field crossing in `fields` becomes a border vertex (each side is chosen piece by piece
+/// between its crossings, which both neighbours share).
 void select_border(BuildContext& ctx, const WorldParams& params, const HeightGrid& grid,
-                   double max_error_m, SamplingScratch& scratch, BorderPoints& out);
+                   double max_error_m, const TileFields& fields, SamplingScratch& scratch, BorderPoints& out);
 
 } // namespace patchwork

@@ -39,7 +39,7 @@ struct GreedyMeshOptions {
 
 struct GreedyMeshResult {
     /// Vertices as sample coordinates: the border chain first (in the given order), then the
-    /// inserted samples in insertion order.
+    /// constraints' interior ends, then the inserted samples in insertion order.
     std::vector<glm::ivec2> vertices;
     /// Three vertex indices per triangle, counter-clockwise in (i, j) — i to the right, j up —
     /// each rotated to start at its smallest index, triangles sorted (with canonical_order).
@@ -51,8 +51,11 @@ struct GreedyMeshResult {
 /// Meshes `grid`. `border` is the closed chain of boundary samples, counter-clockwise in (i, j),
 /// starting anywhere, including the four corners; every sample on the grid's outer rows and
 /// columns not in the chain must be within max_error of the chain's linear interpolation.
+/// `constraints` are segments no triangle may cross (field boundaries): their ends are border
+/// chain points or interior samples, and they may meet only at their ends. Their interior ends
+/// become vertices right after the border.
 void greedy_mesh(const GridView& grid, std::span<const glm::ivec2> border, const GreedyMeshOptions& options,
-                 GreedyMeshResult& out);
+                 GreedyMeshResult& out, std::span<const GridSegment> constraints = {});
 
 /// The 1-D version along one edge: given `profile` (heights in order along the edge), returns
 /// ascending positions in [0, n-1], always 0 and n-1, such that linear interpolation between

@@ -3,6 +3,8 @@
 // (metres for tiles, pixel/65535 for images). The view does not own the data.
 #pragma once
 
+#include <glm/vec2.hpp>
+
 #include <cstddef>
 
 namespace patchwork {
@@ -14,6 +16,11 @@ struct GridView {
     size_t stride = 0;          ///< floats between the starts of consecutive rows
 
     float at(int i, int j) const { return data[static_cast<size_t>(j) * stride + static_cast<size_t>(i)]; }
+};
+
+/// A segment between two samples of a grid: a constraint for the meshers.
+struct GridSegment {
+    glm::ivec2 a, b;
 };
 
 } // namespace patchwork

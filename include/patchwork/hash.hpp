@@ -19,6 +19,8 @@ enum class HashPurpose : uint64_t {
     BiomeGradient = 2,    ///< lattice gradients of the biome filter fBm
     InteriorSample = 3,   ///< random keys for importance and random point sampling
     EdgeSample = 4,       ///< random keys for border point sampling along a tile edge
+    FieldSeed = 5,        ///< the jitter of each field's seed in its grid cell
+    FieldCrop = 6,        ///< each field's crop and shade
 };
 
 /// The SplitMix64 finaliser (Steele, Lea, Flood, "Fast splittable pseudorandom number

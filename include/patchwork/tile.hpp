@@ -17,6 +17,7 @@ struct TileStats {
     uint32_t triangles = 0;
     uint32_t border_vertices = 0;
     uint32_t water_triangles = 0;
+    uint32_t fields = 0;           ///< distinct farmland fields painted on this tile
     double max_error_m = 0.0;      ///< vertical error of the terrain mesh over all samples
     double rms_error_m = 0.0;
     double height_min_m = 0.0;     ///< height range of the tile's samples

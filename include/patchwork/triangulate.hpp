@@ -13,9 +13,12 @@
 
 #include "patchwork/border.hpp"
 #include "patchwork/build_context.hpp"
+#include "patchwork/grid_view.hpp"
 #include "patchwork/height_grid.hpp"
 #include "patchwork/point_selection.hpp"
 #include "patchwork/tile_mesh.hpp"
+
+#include <span>
 
 namespace patchwork {
 
@@ -31,9 +34,10 @@ struct TriangulationReport {
 };
 
 /// Triangulates border + interior into `out` (positions and indices; normals and colours are
-/// left empty for the shade stage).
+/// left empty for the shade stage). `constraints` (field boundaries) are inserted as
+/// constrained edges; their interior ends become vertices after the interior points.
 void triangulate(BuildContext& ctx, const HeightGrid& grid, const BorderPoints& border,
                  const PointSet& interior, TileMesh& out, const TriangulateOptions& options = {},
-                 TriangulationReport* report = nullptr);
+                 TriangulationReport* report = nullptr, std::span<const GridSegment> constraints = {});
 
 } // namespace patchwork

@@ -86,6 +86,18 @@ struct WorldParams {
         double mix_random = 0.15;         ///< share for random sampling [0, 1]
     } sampling;
 
+    /// The patchwork of fields: a Voronoi diagram over the world, one seed per cell of a
+    /// jittered grid. A field is farmland when its seed lies on lowland above the shore and
+    /// below max_height_m, on ground no steeper than max_gradient; farmland fields get a crop
+    /// and crisp (constrained) boundaries.
+    struct Fields {
+        double cell_size_m = 100.0;  ///< grid cell, about one field across [8, 4096] m
+        double jitter = 0.45;        ///< seed offset within its cell, fraction of the cell [0, 0.5]
+        double shore_m = 1.2;        ///< farmland starts this high above the water [0, 1000] m (× scale.y)
+        double max_height_m = 45.0;  ///< and ends this high above the water [0, 100000] m (× scale.y)
+        double max_gradient = 0.22;  ///< steepest farmland, rise over run [0, 10]
+    } fields;
+
     /// Triangle colouring (ColorMapper).
     struct Color {
         std::string mode = "terrain";  ///< "terrain", "height" (grey, high = white) or "normal" (grey, steep = dark)
@@ -145,6 +157,11 @@ void visit_params(P& p, F&& f) {
     f(ParamInfo{"sampling.mix_threshold", "", "budget share of threshold sampling", 0.0, 1.0}, p.sampling.mix_threshold);
     f(ParamInfo{"sampling.mix_importance", "", "budget share of importance sampling", 0.0, 1.0}, p.sampling.mix_importance);
     f(ParamInfo{"sampling.mix_random", "", "budget share of random sampling", 0.0, 1.0}, p.sampling.mix_random);
+    f(ParamInfo{"fields.cell_size_m", "m", "size of the field grid's cells", 8.0, 4096.0}, p.fields.cell_size_m);
+    f(ParamInfo{"fields.jitter", "", "seed offset within its cell", 0.0, 0.5}, p.fields.jitter);
+    f(ParamInfo{"fields.shore_m", "m", "farmland starts this high above the water", 0.0, 1000.0}, p.fields.shore_m);
+    f(ParamInfo{"fields.max_height_m", "m", "farmland ends this high above the water", 0.0, 100000.0}, p.fields.max_height_m);
+    f(ParamInfo{"fields.max_gradient", "", "steepest farmland (rise over run)", 0.0, 10.0}, p.fields.max_gradient);
     f(ParamInfo{"color.mode", "", "triangle colouring", 0.0, 0.0, {"terrain", "height", "normal"}}, p.color.mode);
     f(ParamInfo{"color.snow_line_m", "m", "height above the water where snow begins", 0.0, 100000.0}, p.color.snow_line_m);
     f(ParamInfo{"color.beach_height_m", "m", "sand up to this height above the water", 0.0, 100.0}, p.color.beach_height_m);

@@ -5,9 +5,10 @@
 namespace patchwork {
 
 bool mesh_adaptive(BuildContext& ctx, const HeightGrid& g, const BorderPoints& border,
-                   const GreedyMeshOptions& options, GreedyMeshResult& r, TileMesh& out) {
+                   std::span<const GridSegment> constraints, const GreedyMeshOptions& options,
+                   GreedyMeshResult& r, TileMesh& out) {
     ScopedStageTimer timer(ctx, Stage::Mesh);
-    greedy_mesh(g.tile_view(), border.chain, options, r);
+    greedy_mesh(g.tile_view(), border.chain, options, r, constraints);
     out.clear();
     out.border_vertex_count = static_cast<uint32_t>(border.chain.size());
     out.positions.reserve(r.vertices.size());

@@ -3,6 +3,7 @@
 #include "patchwork/greedy_mesher.hpp"
 #include "patchwork/hash.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace patchwork {
@@ -38,17 +39,36 @@ void select_edge_samples(const WorldParams& params, std::span<const float> profi
 }
 
 void select_border(BuildContext& ctx, const WorldParams& params, const HeightGrid& g, double max_error_m,
-                   SamplingScratch& s, BorderPoints& out) {
+                   const TileFields& fields, SamplingScratch& s, BorderPoints& out) {
     ScopedStageTimer timer(ctx, Stage::Border);
     const int n = g.samples;
     std::vector<float> profile(static_cast<size_t>(n));
     std::vector<int> picks;
     out.chain.clear();
     const bool adaptive = params.sampling.mode == "adaptive";
+    std::vector<int> piece;
+    int side = 0;
     const auto select_edge_samples = [&](const std::vector<float>& prof, int64_t start, int64_t line, bool along_x,
                                          SamplingScratch& scratch, std::vector<int>& result) {
-        if (adaptive) greedy_edge_samples(prof, max_error_m, result);
-        else patchwork::select_edge_samples(params, prof, start, line, along_x, scratch, result);
+        const std::vector<FieldCrossing>& forced = fields.crossings[side++];
+        if (!adaptive) {
+            patchwork::select_edge_samples(params, prof, start, line, along_x, scratch, result);
+            for (const FieldCrossing& x : forced) result.push_back(x.k);
+            std::sort(result.begin(), result.end());
+            result.erase(std::unique(result.begin(), result.end()), result.end());
+            return;
+        }
+        // The 1-D greedy rule between consecutive forced points.
+        result.assign(1, 0);
+        int from = 0;
+        const auto run_to = [&](int to) {
+            if (to <= from) return;
+            greedy_edge_samples(std::span<const float>(prof).subspan(from, to - from + 1), max_error_m, piece);
+            for (size_t a = 1; a < piece.size(); ++a) result.push_back(from + piece[a]);
+            from = to;
+        };
+        for (const FieldCrossing& x : forced) run_to(x.k);
+        run_to(static_cast<int>(prof.size()) - 1);
     };
 
     // Bottom (j = 0), left to right.

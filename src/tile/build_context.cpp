@@ -5,6 +5,7 @@ namespace patchwork {
 const char* stage_name(Stage stage) {
     switch (stage) {
     case Stage::Heights: return "heights";
+    case Stage::Fields: return "fields";
     case Stage::Border: return "border";
     case Stage::Points: return "points";
     case Stage::Mesh: return "mesh";

@@ -4,6 +4,7 @@
 #include "patchwork/border.hpp"
 #include "patchwork/color_mapper.hpp"
 #include "patchwork/error.hpp"
+#include "patchwork/fields.hpp"
 #include "patchwork/height_grid.hpp"
 #include "patchwork/mesh_error.hpp"
 #include "patchwork/point_selection.hpp"
@@ -23,6 +24,7 @@ struct TileScratch {
     BorderPoints border;
     PointSet points;
     GreedyMeshResult greedy;
+    TileFields fields;
 };
 
 } // namespace
@@ -35,25 +37,28 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
     tile.size_m = params.tile.size_m;
 
     const double max_error_m = terrain.mesh_max_error_m();
+    const FieldMap fields(terrain);
     sample_heights(ctx, terrain, coord, s.terrain, s.grid);
-    select_border(ctx, params, s.grid, max_error_m, s.sampling, s.border);
+    build_tile_fields(ctx, fields, s.grid, s.fields);
+    select_border(ctx, params, s.grid, max_error_m, s.fields, s.sampling, s.border);
     if (params.sampling.mode == "adaptive") {
         GreedyMeshOptions gopt;
         gopt.max_error = max_error_m;
         gopt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
-        tile.stats.budget_reached = mesh_adaptive(ctx, s.grid, s.border, gopt, s.greedy, tile.terrain);
+        tile.stats.budget_reached = mesh_adaptive(ctx, s.grid, s.border, s.fields.segments, gopt, s.greedy, tile.terrain);
     } else {
         select_interior_points(ctx, params, s.grid, s.sampling, s.points);
         TriangulateOptions topt;
         topt.check_validity = options.check_triangulation;
         TriangulationReport report;
-        triangulate(ctx, s.grid, s.border, s.points, tile.terrain, topt, &report);
+        triangulate(ctx, s.grid, s.border, s.points, tile.terrain, topt, &report, s.fields.segments);
         if (report.checked && !report.valid)
             throw Error("tile (" + std::to_string(coord.x) + ", " + std::to_string(coord.z) +
                         "): CGAL reports an invalid triangulation");
     }
 
     shade(ctx, ColorMapper::for_world(params, terrain.height_range()), tile.terrain);
+    if (params.color.mode == "terrain") tile.stats.fields = paint_fields(ctx, fields, s.grid, s.fields, tile.terrain);
     build_water(ctx, params, s.grid, tile.water);
 
     {

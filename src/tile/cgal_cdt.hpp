@@ -23,7 +23,9 @@ using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<uint32_t, Kernel>
 using FaceBase = CGAL::Triangulation_face_base_with_info_2<FaceCandidate, Kernel,
                                                            CGAL::Constrained_triangulation_face_base_2<Kernel>>;
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
-using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_tag>;
+// Constraints may meet at vertices and points may be inserted on them, but no intersection that
+// would need a constructed (non-sample) point is allowed: every vertex stays a grid sample.
+using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_requiring_constructions_tag>;
 using Point = Kernel::Point_2;
 
 } // namespace patchwork::cgal

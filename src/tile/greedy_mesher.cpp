@@ -92,7 +92,7 @@ public:
     GreedyMesher(const GridView& grid, const GreedyMeshOptions& options)
         : g_(grid), opt_(options), queue_(static_cast<float>(options.max_error)) {}
 
-    void run(std::span<const glm::ivec2> border, GreedyMeshResult& out);
+    void run(std::span<const glm::ivec2> border, std::span<const GridSegment> constraints, GreedyMeshResult& out);
 
 private:
     glm::ivec2 pos(Vertex v) const { return vertices_[v->info()]; }
@@ -246,7 +246,8 @@ Vertex GreedyMesher::add_vertex(glm::ivec2 p, Cdt::Locate_type lt, Face f, int l
     return v;
 }
 
-void GreedyMesher::run(std::span<const glm::ivec2> border, GreedyMeshResult& out) {
+void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridSegment> constraints,
+                       GreedyMeshResult& out) {
     assert(border.size() >= 3 && "greedy_mesh(): the border chain needs at least three points");
     assert(g_.width < 32768 && g_.height < 32768 && "greedy_mesh(): edge functions are 32-bit");
     for (const glm::ivec2& p : border) {
@@ -257,6 +258,21 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, GreedyMeshResult& out
     }
     assert(cdt_.number_of_vertices() == border.size() && "greedy_mesh(): duplicate border points");
     for (size_t k = 0; k < border.size(); ++k) cdt_.insert_constraint(handles_[k], handles_[(k + 1) % border.size()]);
+    // Constraint ends: border points already are vertices; an interior end is added once.
+    const auto vertex_at = [&](glm::ivec2 p) {
+        const size_t before = cdt_.number_of_vertices();
+        const Vertex v = cdt_.insert(Point(p.x, p.y), handles_.back()->face());
+        if (cdt_.number_of_vertices() != before) {
+            v->info() = static_cast<uint32_t>(vertices_.size());
+            vertices_.push_back(p);
+            handles_.push_back(v);
+        }
+        return v;
+    };
+    for (const GridSegment& s : constraints) {
+        const Vertex a = vertex_at(s.a), b = vertex_at(s.b);
+        cdt_.insert_constraint(a, b);
+    }
     settle_all();
     for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) queue_face(f);
 
@@ -309,9 +325,9 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, GreedyMeshResult& out
 } // namespace
 
 void greedy_mesh(const GridView& grid, std::span<const glm::ivec2> border, const GreedyMeshOptions& options,
-                 GreedyMeshResult& out) {
+                 GreedyMeshResult& out, std::span<const GridSegment> constraints) {
     GreedyMesher mesher(grid, options);
-    mesher.run(border, out);
+    mesher.run(border, constraints, out);
 }
 
 void greedy_edge_samples(std::span<const float> profile, double max_error, std::vector<int>& out) {

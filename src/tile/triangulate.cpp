@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cassert>
+#include <map>
 
 namespace patchwork {
 
@@ -14,18 +15,33 @@ using cgal::Point;
 
 void triangulate(BuildContext& ctx, const HeightGrid& g, const BorderPoints& border,
                  const PointSet& interior, TileMesh& out, const TriangulateOptions& options,
-                 TriangulationReport* report) {
+                 TriangulationReport* report, std::span<const GridSegment> constraints) {
     ScopedStageTimer timer(ctx, Stage::Mesh);
     const uint32_t nb = static_cast<uint32_t>(border.chain.size());
-    const uint32_t total = nb + static_cast<uint32_t>(interior.samples.size());
     assert(nb >= 4 && "triangulate(): the border chain must hold at least the four corners");
+
+    // Every vertex once: the chain, the interior points, then constraint ends not yet present.
+    std::vector<glm::ivec2> samples(border.chain.begin(), border.chain.end());
+    samples.insert(samples.end(), interior.samples.begin(), interior.samples.end());
+    std::map<std::pair<int, int>, uint32_t> index_of;
+    for (uint32_t k = 0; k < samples.size(); ++k) index_of.emplace(std::pair(samples[k].x, samples[k].y), k);
+    std::vector<std::pair<uint32_t, uint32_t>> constrained;
+    for (const GridSegment& s : constraints) {
+        uint32_t ends[2];
+        for (int e = 0; e < 2; ++e) {
+            const glm::ivec2 p = e ? s.b : s.a;
+            auto [it, fresh] = index_of.emplace(std::pair(p.x, p.y), static_cast<uint32_t>(samples.size()));
+            if (fresh) samples.push_back(p);
+            ends[e] = it->second;
+        }
+        constrained.emplace_back(ends[0], ends[1]);
+    }
+    const uint32_t total = static_cast<uint32_t>(samples.size());
 
     // Points in sample units: small integers, so every predicate is exact and cheap.
     std::vector<std::pair<Point, uint32_t>> points;
     points.reserve(total);
-    for (uint32_t k = 0; k < nb; ++k) points.emplace_back(Point(border.chain[k].x, border.chain[k].y), k);
-    for (uint32_t k = 0; k < interior.samples.size(); ++k)
-        points.emplace_back(Point(interior.samples[k].x, interior.samples[k].y), nb + k);
+    for (uint32_t k = 0; k < total; ++k) points.emplace_back(Point(samples[k].x, samples[k].y), k);
 
     Cdt cdt;
     cdt.insert(points.begin(), points.end());  // spatially sorted bulk insertion
@@ -33,16 +49,16 @@ void triangulate(BuildContext& ctx, const HeightGrid& g, const BorderPoints& bor
 
     // Constrain the border. Consecutive chain points are neighbours on the convex hull, so each
     // segment is already an edge; the constraint pins it against later insertions.
-    std::vector<Cdt::Vertex_handle> handle(nb);
-    for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v)
-        if (v->info() < nb) handle[v->info()] = v;
+    std::vector<Cdt::Vertex_handle> handle(total);
+    for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) handle[v->info()] = v;
     for (uint32_t k = 0; k < nb; ++k) cdt.insert_constraint(handle[k], handle[(k + 1) % nb]);
+    for (const auto& [a, b] : constrained) cdt.insert_constraint(handle[a], handle[b]);
 
     out.clear();
     out.border_vertex_count = nb;
     out.positions.resize(total);
     for (uint32_t k = 0; k < total; ++k) {
-        const glm::ivec2 s = k < nb ? border.chain[k] : interior.samples[k - nb];
+        const glm::ivec2 s = samples[k];
         out.positions[k] = glm::vec3(g.local_coord(s.x), g.height(s.x, s.y), g.local_coord(s.y));
     }
 

@@ -1,0 +1,102 @@
+// FieldMap: the patchwork of fields, a global, pure function of world position
+// (DESIGN.md §1: field_at(x, z)).
+//
+// Method: a Voronoi diagram (Voronoi, 1908) of one seed per cell of a jittered grid (Worley,
+// "A cellular texture basis function", SIGGRAPH 1996). The grid is measured in samples: a cell
+// is cell_samples = round(fields.cell_size_m / spacing) samples wide, and cell (cx, cz) has its
+// seed at ((cx + 0.5 + jitter (u - 0.5)) cell_samples, …) with u from counter-based hashing of
+// (seed, cx, cz). With jitter <= 0.5 every seed stays in the middle half of its cell, so the
+// nearest seed to any point is always among the 3×3 cells around it (exact, not a heuristic).
+// Cell indices are integers and distances are taken relative to the point's own cell, so a
+// field far from the origin is as exact as one at it.
+//
+// A field is farmland when the terrain at its seed lies between fields.shore_m and
+// fields.max_height_m above the water and is no steeper than fields.max_gradient; farmland
+// gets a crop from the field's hash (pasture most often).
+#pragma once
+
+#include "patchwork/terrain.hpp"
+#include "patchwork/tile_coord.hpp"
+
+#include <glm/gtc/type_precision.hpp>
+
+#include <compare>
+#include <cstdint>
+
+namespace patchwork {
+
+/// A field: the grid cell of its seed.
+struct FieldId {
+    int64_t cx = 0;
+    int64_t cz = 0;
+    friend auto operator<=>(const FieldId&, const FieldId&) = default;
+};
+
+enum class Crop : uint8_t { Pasture, Meadow, Wheat, Barley, Rapeseed, Fallow, Ploughed, Count };
+
+/// Lower-case crop name ("pasture", ...).
+const char* crop_name(Crop crop);
+
+class FieldMap {
+public:
+    /// Keeps a reference to `terrain` (which must outlive the map).
+    explicit FieldMap(const Terrain& terrain);
+
+    /// Cell width in samples (>= 2).
+    int64_t cell_samples() const { return cell_; }
+
+    /// The field's seed: integer global sample index plus a fraction in [0, 1).
+    SamplePos seed(FieldId f) const;
+
+    /// The field containing a position (nearest seed; ties go to the smaller (cz, cx)).
+    FieldId field_at(const SamplePos& p) const;
+
+    /// Whether the field is farmland (cost: five height evaluations at its seed).
+    bool is_farmland(FieldId f) const;
+
+    /// The field's crop (meaningful for farmland).
+    Crop crop(FieldId f) const;
+
+    /// The sRGB colour of the field's crop, with a small per-field variation in shade.
+    glm::u8vec3 crop_color(FieldId f) const;
+
+    /// Whether ground at height_m (metres) with gradient² = gradient2 qualifies as farmland.
+    bool farmable(double height_m, double gradient2) const;
+
+    /// Squared distance in samples² from p to a seed s.
+    static double distance2(const SamplePos& p, const SamplePos& s) {
+        // Integer parts first: they are small near p, so the doubles stay exact far from the origin.
+        const double dx = static_cast<double>(s.ix - p.ix) + (s.fx - p.fx);
+        const double dz = static_cast<double>(s.iz - p.iz) + (s.fz - p.fz);
+        return dx * dx + dz * dz;
+    }
+
+    /// field_at with the seeds supplied by seed_of(FieldId) (a cache of seed()): the one
+    /// definition of the nearest-seed rule, so cached and uncached look-ups agree to the bit.
+    template <class SeedOf>
+    FieldId nearest(const SamplePos& p, SeedOf&& seed_of) const {
+        const int64_t cx = floor_div(p.ix, cell_), cz = floor_div(p.iz, cell_);
+        FieldId best{cx, cz};
+        double best_d = distance2(p, seed_of(best));
+        for (int64_t dz = -1; dz <= 1; ++dz)
+            for (int64_t dx = -1; dx <= 1; ++dx) {
+                const FieldId f{cx + dx, cz + dz};
+                const double d = distance2(p, seed_of(f));
+                if (d < best_d || (d == best_d && FieldId{f.cz, f.cx} < FieldId{best.cz, best.cx})) best_d = d, best = f;
+            }
+        return best;
+    }
+
+    /// Floor of a / b for b > 0.
+    static int64_t floor_div(int64_t a, int64_t b) {
+        const int64_t q = a / b;
+        return (a % b != 0 && a < 0) ? q - 1 : q;
+    }
+
+private:
+    const Terrain& terrain_;
+    int64_t cell_ = 0;
+    double jitter_ = 0.0;
+};
+
+} // namespace patchwork
