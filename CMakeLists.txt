@@ -64,6 +64,7 @@ add_library(patchwork_tile STATIC
   src/tile/color_mapper.cpp
   src/tile/shade.cpp
   src/tile/water.cpp
+  src/tile/scatter.cpp
   src/tile/mesh_error.cpp
   src/tile/tile.cpp
   src/tile/build_tile.cpp

@@ -11,7 +11,7 @@
 namespace patchwork {
 
 /// The stages of build_tile, in pipeline order.
-enum class Stage : int { Heights, Fields, Border, Points, Mesh, Shade, Water, Finish, Count };
+enum class Stage : int { Heights, Fields, Border, Points, Mesh, Shade, Water, Scatter, Finish, Count };
 inline constexpr int kStageCount = static_cast<int>(Stage::Count);
 
 /// Lower-case stage name ("heights", "border", ...), as printed in stage_ms.

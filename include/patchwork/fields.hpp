@@ -63,6 +63,17 @@ private:
     int64_t index(FieldId f) const;
 };
 
+/// One edge of a field's whole Voronoi cell, in the frame of the field's grid cell: samples
+/// from the cell's corner (cx * cell_samples, cz * cell_samples). Every tile that asks computes
+/// it in this same frame with the same arithmetic, so the bits agree wherever it is asked.
+struct VoronoiEdge {
+    double x0, z0, x1, z1;  ///< counter-clockwise around the cell
+    FieldId other;          ///< the field across this edge
+};
+
+/// The Voronoi cell of field `c`: its edges, counter-clockwise.
+void voronoi_cell(const FieldMap& map, TileFields& cache, FieldId c, std::vector<VoronoiEdge>& out);
+
 /// Finds the crossings along one edge: n samples from global index `start` along x (along_x)
 /// or z, on the line at global index `line` of the other axis.
 void edge_crossings(const FieldMap& map, TileFields& cache, int64_t start, int64_t line, bool along_x, int n,

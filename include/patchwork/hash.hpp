@@ -21,6 +21,10 @@ enum class HashPurpose : uint64_t {
     EdgeSample = 4,       ///< random keys for border point sampling along a tile edge
     FieldSeed = 5,        ///< the jitter of each field's seed in its grid cell
     FieldCrop = 6,        ///< each field's crop and shade
+    Hedgerow = 7,         ///< hedgerow tree jitter, gates and sizes along a field boundary
+    ScatteredTree = 8,    ///< scattered tree candidates, one per tree cell
+    ForestMask = 9,       ///< lattice gradients of the forest mask fBm
+    Flock = 10,           ///< each pasture's flock: size and sheep positions
 };
 
 /// The SplitMix64 finaliser (Steele, Lea, Flood, "Fast splittable pseudorandom number

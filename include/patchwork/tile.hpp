@@ -2,6 +2,7 @@
 #pragma once
 
 #include "patchwork/build_context.hpp"
+#include "patchwork/instances.hpp"
 #include "patchwork/tile_coord.hpp"
 #include "patchwork/tile_mesh.hpp"
 
@@ -18,6 +19,9 @@ struct TileStats {
     uint32_t border_vertices = 0;
     uint32_t water_triangles = 0;
     uint32_t fields = 0;           ///< distinct farmland fields painted on this tile
+    uint32_t hedgerow_trees = 0;   ///< objects owned by this tile, by kind
+    uint32_t trees = 0;            ///< scattered trees, round and conifer
+    uint32_t sheep = 0;
     double max_error_m = 0.0;      ///< vertical error of the terrain mesh over all samples
     double rms_error_m = 0.0;
     double height_min_m = 0.0;     ///< height range of the tile's samples
@@ -32,10 +36,11 @@ struct Tile {
     double size_m = 0.0;  ///< the tile's edge; its origin is (coord.x*size_m, 0, coord.z*size_m)
     TileMesh terrain;     ///< flat-shaded terrain; border chain first
     TileMesh water;       ///< water quads at the water level (may be empty)
+    Instances objects;    ///< trees and sheep whose anchors lie in this tile
     TileStats stats;
 
     /// The canonical little-endian encoding of everything that is tile content: coordinate,
-    /// size and both meshes, bit for bit (not the stats).
+    /// size, both meshes and the objects, bit for bit (not the stats).
     std::vector<uint8_t> canonical_encoding() const;
 
     /// hash_bytes of the canonical encoding: equal tiles have equal hashes on every machine.

@@ -98,6 +98,19 @@ struct WorldParams {
         double max_gradient = 0.22;  ///< steepest farmland, rise over run [0, 10]
     } fields;
 
+    /// Things placed in the world: hedgerow trees along field boundaries, scattered trees,
+    /// sheep in the pastures.
+    struct Objects {
+        double hedgerow_spacing_m = 7.0;   ///< between hedgerow trees [1, 1000] m
+        double gate_chance = 0.12;         ///< chance that a run of six hedgerow trees is a gap [0, 1]
+        double tree_cell_m = 16.0;         ///< one candidate scattered tree per cell of this size [2, 1000] m
+        double forest_density = 0.6;       ///< share of candidates that grow where the forest mask is full [0, 1]
+        double forest_wavelength_m = 700.0;///< size of copses and forests [50, 100000] m
+        int64_t sheep_per_pasture = 9;     ///< largest flock in one pasture [0, 1000]
+        double sheep_spacing_m = 2.5;      ///< least distance between two sheep, or a sheep and a tree [0.1, 100] m
+        double sheep_clearance_m = 4.0;    ///< sheep keep this far inside their pasture's boundary [0, 100] m
+    } objects;
+
     /// Triangle colouring (ColorMapper).
     struct Color {
         std::string mode = "terrain";  ///< "terrain", "height" (grey, high = white) or "normal" (grey, steep = dark)
@@ -162,6 +175,14 @@ void visit_params(P& p, F&& f) {
     f(ParamInfo{"fields.shore_m", "m", "farmland starts this high above the water", 0.0, 1000.0}, p.fields.shore_m);
     f(ParamInfo{"fields.max_height_m", "m", "farmland ends this high above the water", 0.0, 100000.0}, p.fields.max_height_m);
     f(ParamInfo{"fields.max_gradient", "", "steepest farmland (rise over run)", 0.0, 10.0}, p.fields.max_gradient);
+    f(ParamInfo{"objects.hedgerow_spacing_m", "m", "distance between hedgerow trees", 1.0, 1000.0}, p.objects.hedgerow_spacing_m);
+    f(ParamInfo{"objects.gate_chance", "", "chance that a run of hedgerow is a gap", 0.0, 1.0}, p.objects.gate_chance);
+    f(ParamInfo{"objects.tree_cell_m", "m", "one candidate scattered tree per cell", 2.0, 1000.0}, p.objects.tree_cell_m);
+    f(ParamInfo{"objects.forest_density", "", "share of candidate trees that grow in forest", 0.0, 1.0}, p.objects.forest_density);
+    f(ParamInfo{"objects.forest_wavelength_m", "m", "size of copses and forests", 50.0, 100000.0}, p.objects.forest_wavelength_m);
+    f(ParamInfo{"objects.sheep_per_pasture", "", "largest flock in one pasture", 0.0, 1000.0}, p.objects.sheep_per_pasture);
+    f(ParamInfo{"objects.sheep_spacing_m", "m", "least distance between sheep, or sheep and trees", 0.1, 100.0}, p.objects.sheep_spacing_m);
+    f(ParamInfo{"objects.sheep_clearance_m", "m", "sheep keep this far inside their pasture", 0.0, 100.0}, p.objects.sheep_clearance_m);
     f(ParamInfo{"color.mode", "", "triangle colouring", 0.0, 0.0, {"terrain", "height", "normal"}}, p.color.mode);
     f(ParamInfo{"color.snow_line_m", "m", "height above the water where snow begins", 0.0, 100000.0}, p.color.snow_line_m);
     f(ParamInfo{"color.beach_height_m", "m", "sand up to this height above the water", 0.0, 100.0}, p.color.beach_height_m);

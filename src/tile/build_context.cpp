@@ -11,6 +11,7 @@ const char* stage_name(Stage stage) {
     case Stage::Mesh: return "mesh";
     case Stage::Shade: return "shade";
     case Stage::Water: return "water";
+    case Stage::Scatter: return "scatter";
     case Stage::Finish: return "finish";
     case Stage::Count: break;
     }

@@ -8,6 +8,7 @@
 #include "patchwork/height_grid.hpp"
 #include "patchwork/mesh_error.hpp"
 #include "patchwork/point_selection.hpp"
+#include "patchwork/scatter.hpp"
 #include "patchwork/shade.hpp"
 #include "patchwork/triangulate.hpp"
 #include "patchwork/water.hpp"
@@ -60,6 +61,7 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
     shade(ctx, ColorMapper::for_world(params, terrain.height_range()), tile.terrain);
     if (params.color.mode == "terrain") tile.stats.fields = paint_fields(ctx, fields, s.grid, s.fields, tile.terrain);
     build_water(ctx, params, s.grid, tile.water);
+    scatter(ctx, terrain, fields, s.grid, s.fields, tile.objects);
 
     {
         ScopedStageTimer timer(ctx, Stage::Finish);
@@ -68,6 +70,9 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
         st.triangles = static_cast<uint32_t>(tile.terrain.triangle_count());
         st.border_vertices = tile.terrain.border_vertex_count;
         st.water_triangles = static_cast<uint32_t>(tile.water.triangle_count());
+        st.hedgerow_trees = tile.objects.count(ModelKind::HedgerowTree);
+        st.trees = tile.objects.count(ModelKind::RoundTree) + tile.objects.count(ModelKind::Conifer);
+        st.sheep = tile.objects.count(ModelKind::Sheep);
         st.height_min_m = s.grid.min_m;
         st.height_max_m = s.grid.max_m;
         st.max_error_bound_m = params.sampling.mode == "adaptive" ? max_error_m : 0.0;

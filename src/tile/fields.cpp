@@ -38,6 +38,41 @@ struct PolyVertex {
     int label;  // the edge from this vertex to the next: >= 0 a neighbour index, < 0 a tile side (-1 - side)
 };
 
+// Clips `poly` to the Voronoi cell of c: the half-planes nearer c's seed than each seed in the
+// 5×5 cells around it. `local(f)` gives a seed in the polygon's frame. Edges made by a
+// bisector are labelled with the index of its field in `neighbours`.
+template <class Local>
+void clip_cell(FieldId c, Local&& local, std::vector<PolyVertex>& poly, std::vector<FieldId>& neighbours) {
+    thread_local std::vector<PolyVertex> next;
+    const auto [sx, sz] = local(c);
+    neighbours.clear();
+    for (int64_t dz = -2; dz <= 2 && !poly.empty(); ++dz)
+        for (int64_t dx = -2; dx <= 2 && !poly.empty(); ++dx) {
+            if (dx == 0 && dz == 0) continue;
+            const FieldId d{c.cx + dx, c.cz + dz};
+            const auto [tx, tz] = local(d);
+            // Keep p with 2 p·(t - s) <= |t|² - |s|²: nearer c's seed than d's.
+            const double nx = 2.0 * (tx - sx), nz = 2.0 * (tz - sz), rhs = tx * tx + tz * tz - sx * sx - sz * sz;
+            const auto side = [&](const PolyVertex& v) { return nx * v.x + nz * v.z - rhs; };
+            const int label = static_cast<int>(neighbours.size());
+            neighbours.push_back(d);
+            next.clear();
+            for (size_t i = 0; i < poly.size(); ++i) {
+                const PolyVertex& p = poly[i];
+                const PolyVertex& q = poly[(i + 1) % poly.size()];
+                const double fp = side(p), fq = side(q);
+                if (fp <= 0) next.push_back(p);
+                if ((fp <= 0) != (fq <= 0)) {
+                    const double t = fp / (fp - fq);
+                    // Leaving the kept side, the edge from the new vertex runs along the
+                    // bisector; entering it, the new vertex continues p's edge.
+                    next.push_back({p.x + t * (q.x - p.x), p.z + t * (q.z - p.z), fp <= 0 ? label : p.label});
+                }
+            }
+            poly.swap(next);
+        }
+}
+
 } // namespace
 
 void TileFields::reset(const FieldMap& map, int64_t cx0, int64_t cz0, int64_t cx1, int64_t cz1) {
@@ -61,6 +96,26 @@ SamplePos TileFields::seed(const FieldMap& map, FieldId f) {
 
 FieldId TileFields::field_at(const FieldMap& map, const SamplePos& p) {
     return map.nearest(p, [&](FieldId f) { return seed(map, f); });
+}
+
+void voronoi_cell(const FieldMap& map, TileFields& cache, FieldId c, std::vector<VoronoiEdge>& out) {
+    out.clear();
+    const int64_t cs = map.cell_samples();
+    const int64_t ox = c.cx * cs, oz = c.cz * cs;
+    const auto local = [&](FieldId f) {
+        const SamplePos s = cache.seed(map, f);
+        return std::pair(static_cast<double>(s.ix - ox) + s.fx, static_cast<double>(s.iz - oz) + s.fz);
+    };
+    // The cell lies within its 3×3 grid cells (seeds stay in the middle half of their cells).
+    const double lo = -static_cast<double>(cs), hi = 2.0 * static_cast<double>(cs);
+    std::vector<PolyVertex> poly = {{lo, lo, -1}, {hi, lo, -1}, {hi, hi, -1}, {lo, hi, -1}};
+    std::vector<FieldId> neighbours;
+    clip_cell(c, local, poly, neighbours);
+    for (size_t i = 0; i < poly.size(); ++i) {
+        const PolyVertex& p = poly[i];
+        const PolyVertex& q = poly[(i + 1) % poly.size()];
+        if (p.label >= 0) out.push_back({p.x, p.z, q.x, q.z, neighbours[static_cast<size_t>(p.label)]});
+    }
 }
 
 bool TileFields::is_farmland(const FieldMap& map, FieldId f) {
@@ -123,39 +178,13 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
         return std::pair(static_cast<double>(s.ix - g.ix0) + s.fx, static_cast<double>(s.iz - g.iz0) + s.fz);
     };
 
-    std::vector<PolyVertex> poly, next;
+    std::vector<PolyVertex> poly;
     std::vector<FieldId> neighbours;
     for (int64_t cz = cz0; cz <= cz1; ++cz)
         for (int64_t cx = cx0; cx <= cx1; ++cx) {
             const FieldId c{cx, cz};
-            const auto [sx, sz] = local(c);
             poly = {{0, 0, -1 - kBottom}, {lim, 0, -1 - kRight}, {lim, lim, -1 - kTop}, {0, lim, -1 - kLeft}};
-            neighbours.clear();
-            for (int64_t dz = -2; dz <= 2 && !poly.empty(); ++dz)
-                for (int64_t dx = -2; dx <= 2 && !poly.empty(); ++dx) {
-                    if (dx == 0 && dz == 0) continue;
-                    const FieldId d{cx + dx, cz + dz};
-                    const auto [tx, tz] = local(d);
-                    // Keep p with 2 p·(t - s) <= |t|² - |s|²: nearer c's seed than d's.
-                    const double nx = 2.0 * (tx - sx), nz = 2.0 * (tz - sz), rhs = tx * tx + tz * tz - sx * sx - sz * sz;
-                    const auto side = [&](const PolyVertex& v) { return nx * v.x + nz * v.z - rhs; };
-                    const int label = static_cast<int>(neighbours.size());
-                    neighbours.push_back(d);
-                    next.clear();
-                    for (size_t i = 0; i < poly.size(); ++i) {
-                        const PolyVertex& p = poly[i];
-                        const PolyVertex& q = poly[(i + 1) % poly.size()];
-                        const double fp = side(p), fq = side(q);
-                        if (fp <= 0) next.push_back(p);
-                        if ((fp <= 0) != (fq <= 0)) {
-                            const double t = fp / (fp - fq);
-                            // Entering the kept side: the new vertex continues p's edge;
-                            // leaving it: the edge from the new vertex runs along the bisector.
-                            next.push_back({p.x + t * (q.x - p.x), p.z + t * (q.z - p.z), fp <= 0 ? label : p.label});
-                        }
-                    }
-                    poly.swap(next);
-                }
+            clip_cell(c, local, poly, neighbours);
             if (poly.size() < 3) continue;
             for (size_t i = 0; i < poly.size(); ++i) {
                 const PolyVertex& p = poly[i];

@@ -50,6 +50,13 @@ std::vector<uint8_t> Tile::canonical_encoding() const {
     e.f64(size_m);
     e.mesh(terrain);
     e.mesh(water);
+    e.u32(static_cast<uint32_t>(objects.items.size()));
+    for (const Instance& i : objects.items) {
+        e.u8(static_cast<uint8_t>(i.kind));
+        e.f32(i.position.x), e.f32(i.position.y), e.f32(i.position.z);
+        e.f32(i.up.x), e.f32(i.up.y), e.f32(i.up.z);
+        e.f32(i.yaw), e.f32(i.scale);
+    }
     return out;
 }
 

@@ -1,0 +1,29 @@
+// Stage 7, scatter: hedgerow trees, scattered trees and sheep, placed by global rules of world
+// position so that every object is generated the same by every tile that looks at it, and
+// kept only by the tile that owns its anchor (DESIGN.md §2: objects belong to one tile).
+//
+//  * Hedgerow trees stand along each field boundary that touches farmland (an edge of the
+//    Voronoi diagram, computed in the frame of its smaller field's grid cell), every
+//    objects.hedgerow_spacing_m with jitter; a run of six is left out now and then as a gate.
+//  * Scattered trees: one candidate per objects.tree_cell_m cell of a global grid, kept with a
+//    probability from a forest-mask fBm (copses and forests), fewer on mountains, none in
+//    water, on farmland or on cliffs. Conifers on the heights, round trees below.
+//  * Sheep: a loose flock around the seed of each pasture, only inside that pasture at least
+//    objects.sheep_clearance_m from its boundary (so clear of the hedgerows), on dry and gentle
+//    ground, at least objects.sheep_spacing_m apart; each stands along the surface normal.
+#pragma once
+
+#include "patchwork/build_context.hpp"
+#include "patchwork/field_map.hpp"
+#include "patchwork/fields.hpp"
+#include "patchwork/height_grid.hpp"
+#include "patchwork/instances.hpp"
+#include "patchwork/terrain.hpp"
+
+namespace patchwork {
+
+/// Places the tile's objects into `out` (sorted by kind, then placement order).
+void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid,
+             TileFields& fields, Instances& out);
+
+} // namespace patchwork

@@ -1,0 +1,202 @@
+#include "patchwork/scatter.hpp"
+
+#include "patchwork/det_math.hpp"
+#include "patchwork/hash.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace patchwork {
+
+const char* model_name(ModelKind kind) {
+    static const char* const kNames[] = {"hedgerow_tree", "round_tree", "conifer", "sheep"};
+    return kind < ModelKind::Count ? kNames[static_cast<int>(kind)] : "?";
+}
+
+namespace {
+
+constexpr double kTwoPi = 6.28318530717958647692;
+
+// A position given as an origin (global samples) plus an offset (samples, small): split into
+// the exact integer + fraction form.
+SamplePos at_offset(int64_t ox, int64_t oz, double dx, double dz) {
+    const double fx = std::floor(dx), fz = std::floor(dz);
+    return {ox + static_cast<int64_t>(fx), oz + static_cast<int64_t>(fz), dx - fx, dz - fz};
+}
+
+class Placer {
+public:
+    Placer(const Terrain& terrain, const FieldMap& map, const HeightGrid& g, TileFields& fields, Instances& out)
+        : terrain_(terrain), map_(map), g_(g), fields_(fields), out_(out), p_(terrain.params()),
+          seed_(static_cast<uint64_t>(p_.seed)) {}
+
+    void hedgerows();
+    void trees();
+    void sheep();
+
+private:
+    bool owned(const SamplePos& s) const {
+        const int64_t n1 = g_.samples - 1;
+        return FieldMap::floor_div(s.ix, n1) == g_.coord.x && FieldMap::floor_div(s.iz, n1) == g_.coord.z;
+    }
+    glm::vec3 local(const SamplePos& s, double y) const {
+        return {static_cast<float>((static_cast<double>(s.ix - g_.ix0) + s.fx) * g_.spacing_m), static_cast<float>(y),
+                static_cast<float>((static_cast<double>(s.iz - g_.iz0) + s.fz) * g_.spacing_m)};
+    }
+    // Height and squared gradient (rise over run) at a position, by central differences.
+    std::pair<double, double> ground(const SamplePos& s, glm::vec3* normal = nullptr) const {
+        const double h = terrain_.height_at(s);
+        const double hx0 = terrain_.height_at({s.ix - 1, s.iz, s.fx, s.fz}), hx1 = terrain_.height_at({s.ix + 1, s.iz, s.fx, s.fz});
+        const double hz0 = terrain_.height_at({s.ix, s.iz - 1, s.fx, s.fz}), hz1 = terrain_.height_at({s.ix, s.iz + 1, s.fx, s.fz});
+        const double inv = 1.0 / (2.0 * g_.spacing_m);
+        const double gx = (hx1 - hx0) * inv, gz = (hz1 - hz0) * inv;
+        if (normal) {
+            const double len = std::sqrt(gx * gx + 1.0 + gz * gz);
+            *normal = glm::vec3(static_cast<float>(-gx / len), static_cast<float>(1.0 / len), static_cast<float>(-gz / len));
+        }
+        return {h, gx * gx + gz * gz};
+    }
+    double above_water(double h) const { return h - p_.water.level_m; }
+
+    // The grid cells whose fields can touch this tile.
+    void field_window(int64_t& cx0, int64_t& cz0, int64_t& cx1, int64_t& cz1) const {
+        const int64_t cs = map_.cell_samples();
+        cx0 = FieldMap::floor_div(g_.ix0, cs) - 1, cx1 = FieldMap::floor_div(g_.ix0 + g_.samples - 1, cs) + 1;
+        cz0 = FieldMap::floor_div(g_.iz0, cs) - 1, cz1 = FieldMap::floor_div(g_.iz0 + g_.samples - 1, cs) + 1;
+    }
+
+    const Terrain& terrain_;
+    const FieldMap& map_;
+    const HeightGrid& g_;
+    TileFields& fields_;
+    Instances& out_;
+    const WorldParams& p_;
+    uint64_t seed_;
+    std::vector<VoronoiEdge> edges_;
+};
+
+void Placer::hedgerows() {
+    int64_t cx0, cz0, cx1, cz1;
+    field_window(cx0, cz0, cx1, cz1);
+    const double spacing = p_.objects.hedgerow_spacing_m / g_.spacing_m;  // in samples
+    const int64_t cs = map_.cell_samples();
+    for (int64_t cz = cz0; cz <= cz1; ++cz)
+        for (int64_t cx = cx0; cx <= cx1; ++cx) {
+            const FieldId c{cx, cz};
+            voronoi_cell(map_, fields_, c, edges_);
+            for (const VoronoiEdge& e : edges_) {
+                if (!(c < e.other)) continue;  // each boundary once, from its smaller field
+                if (!fields_.is_farmland(map_, c) && !fields_.is_farmland(map_, e.other)) continue;
+                const double dx = e.x1 - e.x0, dz = e.z1 - e.z0;
+                const double len = std::sqrt(dx * dx + dz * dz);
+                const int64_t count = static_cast<int64_t>(std::floor(len / spacing));
+                const uint64_t edge_key = hash_coords(seed_, HashPurpose::Hedgerow, c.cx, c.cz,
+                                                      static_cast<int64_t>(mix64(static_cast<uint64_t>(e.other.cx)) ^ static_cast<uint64_t>(e.other.cz)));
+                for (int64_t k = 0; k < count; ++k) {
+                    // A run of six trees is a gate now and then.
+                    if (hash_to_unit(mix64(edge_key ^ (0x8000000000000000ull | static_cast<uint64_t>(k / 6)))) < p_.objects.gate_chance)
+                        continue;
+                    const uint64_t h = mix64(edge_key + static_cast<uint64_t>(k));
+                    const double u = hash_to_unit(h), v = hash_to_unit(mix64(h)), w = hash_to_unit(mix64(h + 1));
+                    const double t = (static_cast<double>(k) + 0.5 + 0.5 * (u - 0.5)) / static_cast<double>(count);
+                    const double side = 0.25 * (v - 0.5) / len;  // up to ±1/8 sample off the line
+                    const SamplePos s = at_offset(cx * cs, cz * cs, e.x0 + t * dx - side * dz, e.z0 + t * dz + side * dx);
+                    if (!owned(s)) continue;
+                    const auto [y, grad2] = ground(s);
+                    if (above_water(y) < p_.fields.shore_m * p_.scale.y) continue;
+                    out_.items.push_back({ModelKind::HedgerowTree, local(s, y), {0, 1, 0}, static_cast<float>(kTwoPi * w),
+                                          static_cast<float>(0.8 + 0.4 * u)});
+                }
+            }
+        }
+}
+
+void Placer::trees() {
+    const int64_t tc = std::max<int64_t>(1, static_cast<int64_t>(std::floor(p_.objects.tree_cell_m / g_.spacing_m + 0.5)));
+    const double wl = p_.objects.forest_wavelength_m / g_.spacing_m;
+    const Fbm forest(seed_, HashPurpose::ForestMask, 3, wl, wl, 2.0, 0.5);
+    const int64_t n1 = g_.samples - 1;
+    const int64_t x0 = FieldMap::floor_div(g_.ix0, tc), x1 = FieldMap::floor_div(g_.ix0 + n1, tc);
+    const int64_t z0 = FieldMap::floor_div(g_.iz0, tc), z1 = FieldMap::floor_div(g_.iz0 + n1, tc);
+    const double snow = p_.color.snow_line_m * p_.scale.y;
+    for (int64_t z = z0; z <= z1; ++z)
+        for (int64_t x = x0; x <= x1; ++x) {
+            const uint64_t h = hash_coords(seed_, HashPurpose::ScatteredTree, x, z);
+            const double u = hash_to_unit(h), v = hash_to_unit(mix64(h)), chance = hash_to_unit(mix64(h + 1));
+            const SamplePos s = at_offset(x * tc, z * tc, u * static_cast<double>(tc), v * static_cast<double>(tc));
+            if (!owned(s)) continue;
+            const double mask = smoothstep(-0.2, 0.3, forest.at(s));
+            if (!(chance < p_.objects.forest_density * mask)) continue;
+            const auto [y, grad2] = ground(s);
+            const double above = above_water(y);
+            if (above < p_.fields.shore_m * p_.scale.y || above > snow || grad2 > 0.8 * 0.8) continue;
+            // Fewer on the mountains.
+            if (above > 0.5 * snow && chance > 0.3 * p_.objects.forest_density * mask) continue;
+            const FieldId f = fields_.field_at(map_, s);
+            if (fields_.is_farmland(map_, f) && map_.farmable(y, grad2)) continue;  // not in the fields
+            const ModelKind kind = above > 0.3 * snow || hash_to_unit(mix64(h + 2)) < 0.2 ? ModelKind::Conifer : ModelKind::RoundTree;
+            out_.items.push_back({kind, local(s, y), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
+                                  static_cast<float>(0.75 + 0.6 * hash_to_unit(mix64(h + 4)))});
+        }
+}
+
+void Placer::sheep() {
+    int64_t cx0, cz0, cx1, cz1;
+    field_window(cx0, cz0, cx1, cz1);
+    const double cs = static_cast<double>(map_.cell_samples());
+    const double clearance = p_.objects.sheep_clearance_m / g_.spacing_m;
+    const double min_d = p_.objects.sheep_spacing_m / g_.spacing_m;
+    const double min2 = min_d * min_d;
+    std::vector<std::pair<double, double>> flock;
+    for (int64_t cz = cz0; cz <= cz1; ++cz)
+        for (int64_t cx = cx0; cx <= cx1; ++cx) {
+            const FieldId f{cx, cz};
+            if (map_.crop(f) != Crop::Pasture || !fields_.is_farmland(map_, f)) continue;
+            const uint64_t fh = hash_coords(seed_, HashPurpose::Flock, cx, cz);
+            const int64_t want = static_cast<int64_t>(hash_to_unit(fh) * static_cast<double>(p_.objects.sheep_per_pasture + 1));
+            const SamplePos centre = map_.seed(f);
+            flock.clear();
+            // Offsets from the seed, in samples: the sum of two uniforms gives a loose flock
+            // that thins out towards its edge.
+            for (int64_t k = 0; k < 4 * want && static_cast<int64_t>(flock.size()) < want; ++k) {
+                const uint64_t h = hash_coords(seed_, HashPurpose::Flock, cx, cz, k + 1);
+                const double a = hash_to_unit(h) + hash_to_unit(mix64(h)) - 1.0;
+                const double b = hash_to_unit(mix64(h + 1)) + hash_to_unit(mix64(h + 2)) - 1.0;
+                const double ox = centre.fx + 0.35 * cs * a, oz = centre.fz + 0.35 * cs * b;
+                bool ok = true;
+                for (const auto& [px, pz] : flock) ok = ok && (px - ox) * (px - ox) + (pz - oz) * (pz - oz) >= min2;
+                if (!ok) continue;
+                const SamplePos s = at_offset(centre.ix, centre.iz, ox, oz);
+                if (!(fields_.field_at(map_, s) == f)) continue;
+                // Clear of the boundary (and so of the hedgerow) in the four directions.
+                bool inside = true;
+                for (int d = 0; d < 4 && inside; ++d) {
+                    const double ex = d == 0 ? clearance : d == 1 ? -clearance : 0.0, ez = d == 2 ? clearance : d == 3 ? -clearance : 0.0;
+                    inside = fields_.field_at(map_, at_offset(centre.ix, centre.iz, ox + ex, oz + ez)) == f;
+                }
+                if (!inside) continue;
+                glm::vec3 up;
+                const auto [y, grad2] = ground(s, &up);
+                if (!map_.farmable(y, grad2)) continue;
+                flock.emplace_back(ox, oz);
+                if (!owned(s)) continue;
+                out_.items.push_back({ModelKind::Sheep, local(s, y), up, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
+                                      static_cast<float>(0.9 + 0.2 * hash_to_unit(mix64(h + 4)))});
+            }
+        }
+}
+
+} // namespace
+
+void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid, TileFields& fields,
+             Instances& out) {
+    ScopedStageTimer timer(ctx, Stage::Scatter);
+    out.items.clear();
+    Placer placer(terrain, map, grid, fields, out);
+    placer.hedgerows();
+    placer.trees();
+    placer.sheep();
+    std::stable_sort(out.items.begin(), out.items.end(), [](const Instance& a, const Instance& b) { return a.kind < b.kind; });
+}
+
+} // namespace patchwork
