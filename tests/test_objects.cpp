@@ -1,0 +1,153 @@
+// Things placed in the world: hedgerows on boundaries, no doubles at tile borders, sheep only
+// where sheep belong.
+#include "patchwork/build_tile.hpp"
+#include "patchwork/field_map.hpp"
+#include "patchwork/region.hpp"
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+using namespace patchwork;
+
+namespace {
+
+struct Placed {
+    ModelKind kind;
+    double x, y, z;  // metres in the world frame of the block (relative to tile (x0, z0)'s origin)
+    glm::vec3 up;
+};
+
+std::vector<Placed> objects_of(const std::vector<Tile>& tiles, int64_t x0, int64_t z0) {
+    std::vector<Placed> out;
+    for (const Tile& t : tiles)
+        for (const Instance& i : t.objects.items)
+            out.push_back({i.kind, static_cast<double>(t.coord.x - x0) * t.size_m + i.position.x, i.position.y,
+                           static_cast<double>(t.coord.z - z0) * t.size_m + i.position.z, i.up});
+    return out;
+}
+
+// The sample position of a block-frame point.
+SamplePos sample_pos(const WorldParams& p, int64_t x0, int64_t z0, double x, double z) {
+    const double s = p.sample_spacing_m(), xs = x / s, zs = z / s;
+    const double fx = std::floor(xs), fz = std::floor(zs);
+    return {x0 * (p.tile.samples - 1) + static_cast<int64_t>(fx), z0 * (p.tile.samples - 1) + static_cast<int64_t>(fz), xs - fx, zs - fz};
+}
+
+} // namespace
+
+TEST(Objects, HedgerowTreesStandOnFieldBoundaries) {
+    const WorldParams p;
+    const Terrain terrain(p);
+    const FieldMap map(terrain);
+    const std::vector<Tile> tiles = build_tiles(p, TileRegion{-1, 1, -1, 1}.coords(), 0);
+    int checked = 0;
+    for (const Placed& o : objects_of(tiles, -1, -1)) {
+        if (o.kind != ModelKind::HedgerowTree) continue;
+        const SamplePos s = sample_pos(p, -1, -1, o.x, o.z);
+        std::vector<double> d;
+        const FieldId f = map.field_at(s);
+        for (int64_t dz = -2; dz <= 2; ++dz)
+            for (int64_t dx = -2; dx <= 2; ++dx) d.push_back(std::sqrt(FieldMap::distance2(s, map.seed({f.cx + dx, f.cz + dz}))));
+        std::sort(d.begin(), d.end());
+        // On the bisector of its two nearest seeds, up to its 1/8-sample jitter (and float rounding).
+        EXPECT_LT(d[1] - d[0], 0.3) << "tree at (" << o.x << ", " << o.z << ")";
+        ++checked;
+    }
+    EXPECT_GT(checked, 100);
+}
+
+TEST(Objects, NoTwoObjectsCoincideInABlockOfTiles) {
+    // Farmland near the origin, and far away at (2^31 - 4, -2^31 + 8).
+    for (const auto [x0, z0] : {std::pair<int64_t, int64_t>{-1, -1}, {(int64_t{1} << 31) - 4, -(int64_t{1} << 31) + 7}}) {
+        const std::vector<Tile> tiles = build_tiles(WorldParams{}, TileRegion{x0, x0 + 2, z0, z0 + 2}.coords(), 0);
+        std::vector<Placed> all = objects_of(tiles, x0, z0);
+        ASSERT_GT(all.size(), 50u);
+        std::sort(all.begin(), all.end(), [](const Placed& a, const Placed& b) { return a.x < b.x; });
+        int close = 0;
+        for (size_t i = 0; i < all.size(); ++i)
+            for (size_t j = i + 1; j < all.size() && all[j].x - all[i].x < 0.05; ++j)
+                close += std::abs(all[j].z - all[i].z) < 0.05;
+        EXPECT_EQ(close, 0) << "objects doubled (at a tile border?)";
+        // Every object lies inside its own tile's half-open square.
+        for (const Tile& t : tiles)
+            for (const Instance& i : t.objects.items) {
+                EXPECT_GE(i.position.x, 0.0f);
+                EXPECT_LT(i.position.x, static_cast<float>(t.size_m));
+                EXPECT_GE(i.position.z, 0.0f);
+                EXPECT_LT(i.position.z, static_cast<float>(t.size_m));
+            }
+    }
+}
+
+TEST(Objects, HedgerowsRunAcrossTileEdgesWithoutAGap) {
+    WorldParams p;
+    p.objects.gate_chance = 0.0;
+    const Terrain terrain(p);
+    const FieldMap map(terrain);
+    const std::vector<Tile> tiles = build_tiles(p, TileRegion{0, 1, 0, 0}.coords(), 0);
+    const std::vector<Placed> all = objects_of(tiles, 0, 0);
+    // Where a farmland boundary crosses the shared edge x = S, a hedgerow tree stands within
+    // one spacing of the crossing, on one side or the other.
+    TerrainScratch ts;
+    HeightGrid g;
+    BuildContext ctx;
+    sample_heights(ctx, terrain, {0, 0}, ts, g);
+    TileFields f;
+    build_tile_fields(ctx, map, g, f);
+    ASSERT_FALSE(f.crossings[kRight].empty());
+    for (const FieldCrossing& c : f.crossings[kRight]) {
+        const double cx = p.tile.size_m, cz = c.k * p.sample_spacing_m();
+        double nearest = 1e9;
+        for (const Placed& o : all)
+            if (o.kind == ModelKind::HedgerowTree) nearest = std::min(nearest, std::hypot(o.x - cx, o.z - cz));
+        EXPECT_LE(nearest, p.objects.hedgerow_spacing_m + 1.5) << "gap at the edge near z = " << cz;
+    }
+}
+
+TEST(Objects, SheepGrazeOnlyInPasturesApartFromEachOtherAndFromTrees) {
+    const WorldParams p;
+    const Terrain terrain(p);
+    const FieldMap map(terrain);
+    const std::vector<Tile> tiles = build_tiles(p, TileRegion{-1, 1, -1, 1}.coords(), 0);
+    const std::vector<Placed> all = objects_of(tiles, -1, -1);
+    int sheep = 0;
+    for (const Placed& o : all) {
+        if (o.kind != ModelKind::Sheep) continue;
+        ++sheep;
+        const SamplePos s = sample_pos(p, -1, -1, o.x, o.z);
+        const FieldId f = map.field_at(s);
+        EXPECT_EQ(map.crop(f), Crop::Pasture);
+        EXPECT_TRUE(map.is_farmland(f));
+        EXPECT_GT(o.y, p.water.level_m);
+        for (const Placed& q : all) {
+            if (&q == &o) continue;
+            EXPECT_GE(std::hypot(q.x - o.x, q.z - o.z), p.objects.sheep_spacing_m - 1e-3)
+                << model_name(q.kind) << " too close to a sheep";
+        }
+        // Up along the surface normal (central differences over one sample).
+        const double h = p.sample_spacing_m();
+        const double gx = (terrain.height_at({s.ix + 1, s.iz, s.fx, s.fz}) - terrain.height_at({s.ix - 1, s.iz, s.fx, s.fz})) / (2 * h);
+        const double gz = (terrain.height_at({s.ix, s.iz + 1, s.fx, s.fz}) - terrain.height_at({s.ix, s.iz - 1, s.fx, s.fz})) / (2 * h);
+        const glm::dvec3 n = glm::normalize(glm::dvec3(-gx, 1.0, -gz));
+        EXPECT_GT(glm::dot(n, glm::dvec3(o.up)), std::cos(2.0 * 3.14159265358979 / 180.0));
+        EXPECT_GT(o.up.y, 0.9f) << "not on steep ground";
+    }
+    EXPECT_GT(sheep, 20);
+}
+
+TEST(Objects, TilesReportTheirObjectCounts) {
+    BuildContext ctx;
+    const Tile t = build_tile(WorldParams{}, {0, 0}, ctx);
+    EXPECT_EQ(t.stats.hedgerow_trees, t.objects.count(ModelKind::HedgerowTree));
+    EXPECT_EQ(t.stats.sheep, t.objects.count(ModelKind::Sheep));
+    EXPECT_GT(t.stats.hedgerow_trees, 0u);
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("tile --x 0 --z 0 --json", out), 0);
+    for (const char* key : {"\"fields\"", "\"hedgerow_trees\"", "\"trees\"", "\"sheep\""}) EXPECT_NE(out.find(key), std::string::npos) << key;
+}
