@@ -29,6 +29,10 @@ find_package(CGAL REQUIRED)
 find_package(glm REQUIRED)
 find_package(TBB REQUIRED COMPONENTS tbb tbbmalloc tbbmalloc_proxy)
 find_package(tomlplusplus REQUIRED)
+find_package(TinyGLTF REQUIRED)
+# Debian ships OpenVDB's own Find module beside its library.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
@@ -74,13 +78,22 @@ add_library(patchwork_tile STATIC
 )
 target_link_libraries(patchwork_tile PUBLIC patchwork_world TBB::tbb PRIVATE CGAL::CGAL)
 
+# Procedural models. OpenVDB is included by src/assets/cloud_model.cpp only.
+add_library(patchwork_assets STATIC
+  src/assets/models.cpp
+  src/assets/cloud_model.cpp
+)
+target_link_libraries(patchwork_assets PUBLIC patchwork_tile PRIVATE OpenVDB::openvdb)
+
 add_library(patchwork_io STATIC
   src/io/atomic_file.cpp
   src/io/obj.cpp
   src/io/image_heightfield.cpp
   src/io/stl.cpp
+  src/io/scene_file.cpp
+  src/io/gltf_scene.cpp
 )
-target_link_libraries(patchwork_io PUBLIC patchwork_tile PRIVATE PkgConfig::STB)
+target_link_libraries(patchwork_io PUBLIC patchwork_assets PRIVATE PkgConfig::STB TinyGLTF::TinyGLTF)
 
 # The command-line tool. oneTBB's scalable allocator replaces malloc in the executables: fresh
 # memory is slow on this VM, and tbbmalloc reuses it per thread (measured ~2x on triangulation).
@@ -91,6 +104,7 @@ add_executable(patchwork
   src/app/cmd_export.cpp
   src/app/cmd_heightfield.cpp
   src/app/cmd_mesh_image.cpp
+  src/app/cmd_models.cpp
 )
 target_link_libraries(patchwork PRIVATE patchwork_io TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork PRIVATE

@@ -11,7 +11,12 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev          # tests and benchmarks
   libtomlplusplus-dev                                 # world files
   libstb-dev                                          # PNG read/write
+  libopenvdb-dev libboost-iostreams-dev               # clouds (OpenVDB's CMake module wants Boost.Iostreams)
+  libtinygltf-dev nlohmann-json3-dev                  # glTF scenes, scene.json
 )
+
+# The test suite validates glTF output with the Khronos validator, a Node.js package.
+command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do

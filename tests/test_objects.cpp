@@ -126,7 +126,7 @@ TEST(Objects, SheepGrazeOnlyInPasturesApartFromEachOtherAndFromTrees) {
         EXPECT_TRUE(map.is_farmland(f));
         EXPECT_GT(o.y, p.water.level_m);
         for (const Placed& q : all) {
-            if (&q == &o) continue;
+            if (&q == &o || q.kind == ModelKind::Cloud) continue;
             EXPECT_GE(std::hypot(q.x - o.x, q.z - o.z), p.objects.sheep_spacing_m - 1e-3)
                 << model_name(q.kind) << " too close to a sheep";
         }
@@ -149,5 +149,5 @@ TEST(Objects, TilesReportTheirObjectCounts) {
     EXPECT_GT(t.stats.hedgerow_trees, 0u);
     std::string out;
     ASSERT_EQ(test::run_patchwork("tile --x 0 --z 0 --json", out), 0);
-    for (const char* key : {"\"fields\"", "\"hedgerow_trees\"", "\"trees\"", "\"sheep\""}) EXPECT_NE(out.find(key), std::string::npos) << key;
+    for (const char* key : {"\"fields\"", "\"hedgerow_trees\"", "\"trees\"", "\"sheep\"", "\"clouds\""}) EXPECT_NE(out.find(key), std::string::npos) << key;
 }

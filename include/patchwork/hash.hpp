@@ -25,6 +25,7 @@ enum class HashPurpose : uint64_t {
     ScatteredTree = 8,    ///< scattered tree candidates, one per tree cell
     ForestMask = 9,       ///< lattice gradients of the forest mask fBm
     Flock = 10,           ///< each pasture's flock: size and sheep positions
+    Cloud = 11,           ///< clouds: placement per tile, and each cloud's shape
 };
 
 /// The SplitMix64 finaliser (Steele, Lea, Flood, "Fast splittable pseudorandom number

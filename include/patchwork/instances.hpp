@@ -9,9 +9,9 @@
 
 namespace patchwork {
 
-enum class ModelKind : uint8_t { HedgerowTree, RoundTree, Conifer, Sheep, Count };
+enum class ModelKind : uint8_t { HedgerowTree, RoundTree, Conifer, Sheep, Cloud, Count };
 
-/// Lower-case model name ("hedgerow_tree", "round_tree", "conifer", "sheep").
+/// Lower-case model name ("hedgerow_tree", "round_tree", "conifer", "sheep", "cloud").
 const char* model_name(ModelKind kind);
 
 struct Instance {
@@ -20,6 +20,7 @@ struct Instance {
     glm::vec3 up{0.0f, 1.0f, 0.0f};  ///< the model's up axis (unit): the surface normal for sheep, +y for trees
     float yaw = 0.0f;          ///< rotation about `up`, radians in [0, 2π)
     float scale = 1.0f;        ///< uniform scale of the model
+    uint32_t variant = 0;      ///< clouds: the shape's seed (make_cloud); 0 for the other kinds
 };
 
 struct Instances {

@@ -11,6 +11,8 @@
 //  * Sheep: a loose flock around the seed of each pasture, only inside that pasture at least
 //    objects.sheep_clearance_m from its boundary (so clear of the hedgerows), on dry and gentle
 //    ground, at least objects.sheep_spacing_m apart; each stands along the surface normal.
+//  * Clouds: objects.clouds_per_tile on average, floating around objects.cloud_height_m above
+//    the water, each with its own shape (a variant seed for make_cloud).
 #pragma once
 
 #include "patchwork/build_context.hpp"

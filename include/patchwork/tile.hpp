@@ -22,6 +22,7 @@ struct TileStats {
     uint32_t hedgerow_trees = 0;   ///< objects owned by this tile, by kind
     uint32_t trees = 0;            ///< scattered trees, round and conifer
     uint32_t sheep = 0;
+    uint32_t clouds = 0;
     double max_error_m = 0.0;      ///< vertical error of the terrain mesh over all samples
     double rms_error_m = 0.0;
     double height_min_m = 0.0;     ///< height range of the tile's samples

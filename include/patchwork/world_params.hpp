@@ -109,6 +109,8 @@ struct WorldParams {
         int64_t sheep_per_pasture = 9;     ///< largest flock in one pasture [0, 1000]
         double sheep_spacing_m = 2.5;      ///< least distance between two sheep, or a sheep and a tree [0.1, 100] m
         double sheep_clearance_m = 4.0;    ///< sheep keep this far inside their pasture's boundary [0, 100] m
+        double clouds_per_tile = 0.6;      ///< clouds per tile on average [0, 2]
+        double cloud_height_m = 230.0;     ///< clouds float around this height above the water [0, 100000] m
     } objects;
 
     /// Triangle colouring (ColorMapper).
@@ -183,6 +185,8 @@ void visit_params(P& p, F&& f) {
     f(ParamInfo{"objects.sheep_per_pasture", "", "largest flock in one pasture", 0.0, 1000.0}, p.objects.sheep_per_pasture);
     f(ParamInfo{"objects.sheep_spacing_m", "m", "least distance between sheep, or sheep and trees", 0.1, 100.0}, p.objects.sheep_spacing_m);
     f(ParamInfo{"objects.sheep_clearance_m", "m", "sheep keep this far inside their pasture", 0.0, 100.0}, p.objects.sheep_clearance_m);
+    f(ParamInfo{"objects.clouds_per_tile", "", "clouds per tile on average", 0.0, 2.0}, p.objects.clouds_per_tile);
+    f(ParamInfo{"objects.cloud_height_m", "m", "height of the clouds above the water", 0.0, 100000.0}, p.objects.cloud_height_m);
     f(ParamInfo{"color.mode", "", "triangle colouring", 0.0, 0.0, {"terrain", "height", "normal"}}, p.color.mode);
     f(ParamInfo{"color.snow_line_m", "m", "height above the water where snow begins", 0.0, 100000.0}, p.color.snow_line_m);
     f(ParamInfo{"color.beach_height_m", "m", "sand up to this height above the water", 0.0, 100.0}, p.color.beach_height_m);

@@ -3,8 +3,12 @@
 #include "commands.hpp"
 
 #include "patchwork/atomic_file.hpp"
+#include "patchwork/cloud_model.hpp"
+#include "patchwork/gltf_scene.hpp"
+#include "patchwork/models.hpp"
 #include "patchwork/obj.hpp"
 #include "patchwork/region.hpp"
+#include "patchwork/scene_file.hpp"
 
 #include <cinttypes>
 #include <cstdio>
@@ -40,7 +44,7 @@ int run_export(const std::vector<std::string>& argv) {
     const Args args("export", argv, {{"region"}, {"format"}, {"out"}, {"per-tile", false}, {"threads"}});
     const TileRegion region = parse_region(args.required("region"));
     const std::string format = args.get("format").value_or("obj");
-    if (format != "obj") throw UsageError("--format " + format + ": this build writes 'obj'");
+    if (format != "obj" && format != "gltf") throw UsageError("--format " + format + ": expected obj or gltf");
     const std::filesystem::path dir = args.required("out");
     const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
     const WorldParams params = args.world();
@@ -56,6 +60,21 @@ int run_export(const std::vector<std::string>& argv) {
     TileBuildOptions opt;
     opt.measure_error = false;
     const std::vector<Tile> tiles = build_tiles(params, coords, threads, opt);
+
+    size_t vertices = 0, triangles = 0, objects = 0;
+    for (const Tile& t : tiles) vertices += t.stats.vertices, triangles += t.stats.triangles, objects += t.objects.items.size();
+
+    if (format == "gltf") {
+        AtomicFile glb((dir / "scene.glb").string());
+        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region);
+        glb.commit();
+        std::printf("exported %" PRIu64 " tiles (%zu terrain triangles, %zu objects) of world %016" PRIx64 "\n",
+                    region.tile_count(), triangles, objects, params_hash(params));
+        std::printf("  %s  (%zu meshes, %zu nodes, %zu instances, %zu triangles)\n", glb.path().c_str(), g.meshes, g.nodes,
+                    g.instances, g.triangles);
+        std::printf("wrote 1 file to %s\n", std::filesystem::absolute(dir).string().c_str());
+        return 0;
+    }
 
     // Everything is written to temporary names first and renamed only once all files are
     // complete, so a failure leaves no half-written file (and no mix of old and new files).
@@ -83,17 +102,56 @@ int run_export(const std::vector<std::string>& argv) {
         outputs.push_back(write_pair(dir, "heightfield", terrain, false));
         outputs.push_back(write_pair(dir, "water", water, true));
     }
-    for (ObjPair& p : outputs) p.obj->finish(), p.mtl->finish();
-    for (ObjPair& p : outputs) p.obj->commit(), p.mtl->commit();
+    // The placed objects: scene.json (the paper's SceneFile) and the models it names.
+    std::filesystem::create_directories(dir / "models", ec);
+    if (ec) throw Error("cannot create '" + (dir / "models").string() + "': " + ec.message());
+    SceneFile scene;
+    std::vector<TileMesh> model_meshes;
+    std::vector<std::pair<std::string, size_t>> model_files;  // file stem, index into model_meshes
+    for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) {
+        const ModelKind kind = static_cast<ModelKind>(k);
+        scene.add_model(model_name(kind), std::string("models/") + model_name(kind) + ".obj");
+        model_meshes.push_back(make_model(kind));
+        model_files.emplace_back(std::string("models/") + model_name(kind), model_meshes.size() - 1);
+    }
+    for (const Tile& t : tiles)
+        for (const Instance& i : t.objects.items) {
+            const glm::dvec3 p = offset_of(t) + glm::dvec3(i.position);
+            const glm::quat r = instance_rotation(i);
+            if (i.kind == ModelKind::Sheep) scene.add_sheep(p, r, i.scale);
+            else if (i.kind == ModelKind::Cloud) {
+                const std::string name = "cloud_" + std::to_string(i.variant);
+                scene.add_model(name, "models/" + name + ".obj");
+                model_meshes.push_back(make_cloud(i.variant));
+                model_files.emplace_back("models/" + name, model_meshes.size() - 1);
+                scene.add_cloud(name, p, r, i.scale);
+            } else scene.add_tree(model_name(i.kind), p, r, i.scale);
+        }
+    for (const auto& [stem, index] : model_files) {
+        const PlacedMesh pm{&model_meshes[index], glm::dvec3(0.0)};
+        ObjPair pair;
+        pair.obj = std::make_unique<AtomicFile>((dir / (stem + ".obj")).string());
+        pair.mtl = std::make_unique<AtomicFile>((dir / (stem + ".mtl")).string());
+        ObjWriteOptions opt;
+        opt.mtl_file_name = std::filesystem::path(stem).filename().string() + ".mtl";
+        pair.result = write_obj(pair.obj->stream(), pair.mtl->stream(), {&pm, 1}, opt);
+        outputs.push_back(std::move(pair));
+    }
+    AtomicFile scene_json((dir / "scene.json").string());
+    scene.write(scene_json.stream());
 
-    size_t vertices = 0, triangles = 0;
-    for (const Tile& t : tiles) vertices += t.stats.vertices, triangles += t.stats.triangles;
-    std::printf("exported %" PRIu64 " tiles (%zu vertices, %zu triangles) of world %016" PRIx64 "\n",
-                region.tile_count(), vertices, triangles, params_hash(params));
+    for (ObjPair& p : outputs) p.obj->finish(), p.mtl->finish();
+    scene_json.finish();
+    for (ObjPair& p : outputs) p.obj->commit(), p.mtl->commit();
+    scene_json.commit();
+
+    std::printf("exported %" PRIu64 " tiles (%zu vertices, %zu triangles, %zu objects) of world %016" PRIx64 "\n",
+                region.tile_count(), vertices, triangles, objects, params_hash(params));
     for (const ObjPair& p : outputs)
         std::printf("  %s  (%zu vertices, %zu triangles, %zu materials)\n", p.obj->path().c_str(),
                     p.result.vertices, p.result.triangles, p.result.materials);
-    std::printf("wrote %zu files to %s\n", outputs.size() * 2, std::filesystem::absolute(dir).string().c_str());
+    std::printf("  %s  (%zu objects)\n", scene_json.path().c_str(), scene.entities().size());
+    std::printf("wrote %zu files to %s\n", outputs.size() * 2 + 1, std::filesystem::absolute(dir).string().c_str());
     return 0;
 }
 

@@ -36,10 +36,10 @@ int run_tile(const std::vector<std::string>& argv) {
                     "\"rms_error_m\": %.6g, \"max_error_frac\": %.6g, \"rms_error_frac\": %.6g, "
                     "\"height_min_m\": %.6g, \"height_max_m\": %.6g, \"max_error_bound_m\": %.6g, "
                     "\"budget_reached\": %s, \"fields\": %u, \"hedgerow_trees\": %u, \"trees\": %u, "
-                    "\"sheep\": %u, \"stage_ms\": {",
+                    "\"sheep\": %u, \"clouds\": %u, \"stage_ms\": {",
                     tx, tz, s.vertices, s.triangles, s.border_vertices, s.water_triangles, s.max_error_m,
                     s.rms_error_m, max_frac, rms_frac, s.height_min_m, s.height_max_m, s.max_error_bound_m,
-                    s.budget_reached ? "true" : "false", s.fields, s.hedgerow_trees, s.trees, s.sheep);
+                    s.budget_reached ? "true" : "false", s.fields, s.hedgerow_trees, s.trees, s.sheep, s.clouds);
         for (int k = 0; k < kStageCount; ++k)
             std::printf("%s\"%s\": %.4f", k ? ", " : "", stage_name(static_cast<Stage>(k)), s.stage_ms[k]);
         std::printf("}, \"total_ms\": %.4f, \"hash\": \"%016" PRIx64 "\"}\n", total, hash);
@@ -49,8 +49,8 @@ int run_tile(const std::vector<std::string>& argv) {
     std::printf("  vertices        %u (%u on the border)\n", s.vertices, s.border_vertices);
     std::printf("  triangles       %u terrain, %u water\n", s.triangles, s.water_triangles);
     std::printf("  heights         %.2f .. %.2f m\n", s.height_min_m, s.height_max_m);
-    std::printf("  fields          %u farmland fields; %u hedgerow trees, %u trees, %u sheep\n", s.fields,
-                s.hedgerow_trees, s.trees, s.sheep);
+    std::printf("  objects         %u farmland fields; %u hedgerow trees, %u trees, %u sheep, %u clouds\n", s.fields,
+                s.hedgerow_trees, s.trees, s.sheep, s.clouds);
     std::printf("  max error       %.4f m  (%.5f of the tile's height range)\n", s.max_error_m, max_frac);
     if (params.sampling.mode == "adaptive")
         std::printf("  error bound     %.4f m  (sampling.max_error %g of the world's height range)%s\n",

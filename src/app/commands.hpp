@@ -18,6 +18,7 @@ int run_tile(const std::vector<std::string>& args);
 int run_export(const std::vector<std::string>& args);
 int run_heightfield(const std::vector<std::string>& args);
 int run_mesh_image(const std::vector<std::string>& args);
+int run_models(const std::vector<std::string>& args);
 
 extern const char* const kWorldOptionsHelp;
 

@@ -25,11 +25,14 @@ const Command kCommands[] = {
      "range), per-stage milliseconds and the content hash. --json prints one JSON object.\n",
      run_tile},
     {"export", "write a region of tiles as OBJ/MTL",
-     "usage: patchwork export --region X0:X1,Z0:Z1 --out DIR [--format obj] [--per-tile]\n"
+     "usage: patchwork export --region X0:X1,Z0:Z1 --out DIR [--format obj|gltf] [--per-tile]\n"
      "                        [--threads N] [world options]\n"
-     "Writes heightfield.obj/.mtl and water.obj/.mtl for the tiles X0..X1 × Z0..Z1 (inclusive)\n"
-     "into DIR (created if missing), in metres relative to the region's minimum corner. With\n"
-     "--per-tile, writes tile_<x>_<z>.obj/.mtl (and water_<x>_<z>.obj/.mtl) per tile instead.\n"
+     "Writes the tiles X0..X1 × Z0..Z1 (inclusive) into DIR (created if missing), in metres\n"
+     "relative to the region's minimum corner.\n"
+     "  obj (default): heightfield.obj/.mtl and water.obj/.mtl (with --per-tile, one\n"
+     "       tile_<x>_<z>.obj and water_<x>_<z>.obj per tile instead), scene.json with every\n"
+     "       tree, sheep and cloud and the sun, and the models it names in models/.\n"
+     "  gltf: one binary glTF 2.0 file, scene.glb: terrain, water, instanced models, clouds, sun.\n"
      "--threads N: worker threads (default: one per core). At most 4096 tiles per export.\n",
      run_export},
     {"heightfield", "mesh a greyscale image as a flat-shaded heightfield OBJ",
@@ -50,6 +53,11 @@ const Command kCommands[] = {
      "--out writes a binary STL, --json one JSON object with triangles, vertices, max_error,\n"
      "rms_error and mesh_ms.\n",
      run_mesh_image},
+    {"models", "write the procedural sheep, tree and cloud models as OBJ",
+     "usage: patchwork models [--out DIR]\n"
+     "Writes sheep, round_tree, conifer, hedgerow_tree and an example cloud as OBJ/MTL into DIR\n"
+     "(default data-files/models). Metres, y up, the base at the origin.\n",
+     run_models},
 };
 
 void print_help() {

@@ -73,6 +73,7 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
         st.hedgerow_trees = tile.objects.count(ModelKind::HedgerowTree);
         st.trees = tile.objects.count(ModelKind::RoundTree) + tile.objects.count(ModelKind::Conifer);
         st.sheep = tile.objects.count(ModelKind::Sheep);
+        st.clouds = tile.objects.count(ModelKind::Cloud);
         st.height_min_m = s.grid.min_m;
         st.height_max_m = s.grid.max_m;
         st.max_error_bound_m = params.sampling.mode == "adaptive" ? max_error_m : 0.0;

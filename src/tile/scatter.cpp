@@ -9,7 +9,7 @@
 namespace patchwork {
 
 const char* model_name(ModelKind kind) {
-    static const char* const kNames[] = {"hedgerow_tree", "round_tree", "conifer", "sheep"};
+    static const char* const kNames[] = {"hedgerow_tree", "round_tree", "conifer", "sheep", "cloud"};
     return kind < ModelKind::Count ? kNames[static_cast<int>(kind)] : "?";
 }
 
@@ -33,6 +33,7 @@ public:
     void hedgerows();
     void trees();
     void sheep();
+    void clouds();
 
 private:
     bool owned(const SamplePos& s) const {
@@ -186,6 +187,20 @@ void Placer::sheep() {
         }
 }
 
+void Placer::clouds() {
+    // Up to two candidates per tile, each kept with half the expected count's chance; the
+    // anchor is drawn inside the tile, so the tile owns it by construction.
+    for (int64_t k = 0; k < 2; ++k) {
+        const uint64_t h = hash_coords(seed_, HashPurpose::Cloud, g_.coord.x, g_.coord.z, k);
+        if (!(hash_to_unit(h) < 0.5 * p_.objects.clouds_per_tile)) continue;
+        const double n1 = static_cast<double>(g_.samples - 1);
+        const SamplePos s = at_offset(g_.ix0, g_.iz0, hash_to_unit(mix64(h)) * n1, hash_to_unit(mix64(h + 1)) * n1);
+        const double y = p_.water.level_m + p_.objects.cloud_height_m * (0.85 + 0.3 * hash_to_unit(mix64(h + 2)));
+        out_.items.push_back({ModelKind::Cloud, local(s, y), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
+                              static_cast<float>(0.8 + 0.5 * hash_to_unit(mix64(h + 4))), static_cast<uint32_t>(mix64(h + 5) >> 32)});
+    }
+}
+
 } // namespace
 
 void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid, TileFields& fields,
@@ -196,6 +211,7 @@ void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, con
     placer.hedgerows();
     placer.trees();
     placer.sheep();
+    placer.clouds();
     std::stable_sort(out.items.begin(), out.items.end(), [](const Instance& a, const Instance& b) { return a.kind < b.kind; });
 }
 

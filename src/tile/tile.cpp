@@ -56,6 +56,7 @@ std::vector<uint8_t> Tile::canonical_encoding() const {
         e.f32(i.position.x), e.f32(i.position.y), e.f32(i.position.z);
         e.f32(i.up.x), e.f32(i.up.y), e.f32(i.up.z);
         e.f32(i.yaw), e.f32(i.scale);
+        e.u32(i.variant);
     }
     return out;
 }

@@ -1,0 +1,26 @@
+// A region as one binary glTF 2.0 file (scene.glb), written with tinygltf: the terrain with
+// flat-shaded per-triangle colours (COLOR_0), the water, one mesh per model kind drawn once per
+// instance through EXT_mesh_gpu_instancing, one node per cloud (each cloud its own mesh), and
+// the sun as a KHR_lights_punctual directional light. Positions are metres relative to the
+// region's minimum corner, y up (glTF's convention too).
+#pragma once
+
+#include "patchwork/region.hpp"
+#include "patchwork/tile.hpp"
+
+#include <ostream>
+#include <span>
+
+namespace patchwork {
+
+struct GltfSummary {
+    size_t meshes = 0;
+    size_t nodes = 0;
+    size_t instances = 0;
+    size_t triangles = 0;
+};
+
+/// Writes the tiles of `region` to `out` as GLB. Throws patchwork::Error if tinygltf fails.
+GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region);
+
+} // namespace patchwork

@@ -1,0 +1,40 @@
+// patchwork models: write the procedural models as OBJ/MTL files.
+#include "cli_args.hpp"
+#include "commands.hpp"
+
+#include "patchwork/atomic_file.hpp"
+#include "patchwork/cloud_model.hpp"
+#include "patchwork/models.hpp"
+#include "patchwork/obj.hpp"
+
+#include <cstdio>
+#include <filesystem>
+
+namespace patchwork::cli {
+
+int run_models(const std::vector<std::string>& argv) {
+    const Args args("models", argv, {{"out"}});
+    const std::filesystem::path dir = args.get("out").value_or("data-files/models");
+    (void)args.world();
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error("cannot create output directory '" + dir.string() + "': " + ec.message());
+    std::vector<std::pair<std::string, TileMesh>> models;
+    for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k)
+        models.emplace_back(model_name(static_cast<ModelKind>(k)), make_model(static_cast<ModelKind>(k)));
+    models.emplace_back("cloud_example", make_cloud(1));
+    for (const auto& [name, mesh] : models) {
+        AtomicFile obj((dir / (name + ".obj")).string()), mtl((dir / (name + ".mtl")).string());
+        const PlacedMesh pm{&mesh, glm::dvec3(0.0)};
+        ObjWriteOptions opt;
+        opt.mtl_file_name = name + ".mtl";
+        const ObjWriteResult r = write_obj(obj.stream(), mtl.stream(), {&pm, 1}, opt);
+        obj.finish(), mtl.finish();
+        obj.commit(), mtl.commit();
+        std::printf("  %s  (%zu vertices, %zu triangles)\n", obj.path().c_str(), r.vertices, r.triangles);
+    }
+    std::printf("wrote %zu models to %s\n", models.size(), std::filesystem::absolute(dir).string().c_str());
+    return 0;
+}
+
+} // namespace patchwork::cli

@@ -1,0 +1,121 @@
+// Scene output: the procedural models, clouds, scene.json and the glTF file.
+#include "patchwork/cloud_model.hpp"
+#include "patchwork/models.hpp"
+#include "patchwork/obj.hpp"
+#include "patchwork/region.hpp"
+#include "patchwork/scene_file.hpp"
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <glm/geometric.hpp>
+
+#include <bit>
+#include <map>
+
+using namespace patchwork;
+
+namespace {
+
+// Signed volume by the divergence theorem: positive when every face points outward.
+double signed_volume(const TileMesh& m) {
+    double v = 0.0;
+    for (size_t k = 0; k < m.indices.size(); k += 3) {
+        const glm::dvec3 a(m.positions[m.indices[k]]), b(m.positions[m.indices[k + 1]]), c(m.positions[m.indices[k + 2]]);
+        v += glm::dot(a, glm::cross(b, c)) / 6.0;
+    }
+    return v;
+}
+
+// Every directed edge (by exact position) has its reverse: closed, consistently oriented.
+int open_edges(const TileMesh& m) {
+    using P = std::array<uint32_t, 3>;
+    const auto key = [&](uint32_t i) { const glm::vec3& p = m.positions[i]; return P{std::bit_cast<uint32_t>(p.x), std::bit_cast<uint32_t>(p.y), std::bit_cast<uint32_t>(p.z)}; };
+    std::map<std::pair<P, P>, int> directed;
+    for (size_t k = 0; k < m.indices.size(); k += 3)
+        for (int e = 0; e < 3; ++e) {
+            const P a = key(m.indices[k + e]), b = key(m.indices[k + (e + 1) % 3]);
+            if (a != b) ++directed[{a, b}];
+        }
+    int open = 0;
+    for (const auto& [e, n] : directed) open += directed.count({e.second, e.first}) ? 0 : n;
+    return open;
+}
+
+} // namespace
+
+TEST(Models, EveryModelIsClosedAndFacesOutward) {
+    for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) {
+        const TileMesh m = make_model(static_cast<ModelKind>(k));
+        ASSERT_GT(m.triangle_count(), 10u) << model_name(static_cast<ModelKind>(k));
+        EXPECT_EQ(open_edges(m), 0) << model_name(static_cast<ModelKind>(k));
+        EXPECT_GT(signed_volume(m), 0.0) << model_name(static_cast<ModelKind>(k));
+        for (const glm::vec3& p : m.positions) EXPECT_GE(p.y, -1e-6f) << "models stand on their base";
+    }
+    // Sheep are mostly white fleece (by area).
+    const TileMesh sheep = make_model(ModelKind::Sheep);
+    double white = 0.0, total = 0.0;
+    for (size_t t = 0; t < sheep.triangle_count(); ++t) {
+        const glm::vec3 &a = sheep.positions[sheep.indices[3 * t]], &b = sheep.positions[sheep.indices[3 * t + 1]], &c = sheep.positions[sheep.indices[3 * t + 2]];
+        const double area = 0.5 * glm::length(glm::cross(b - a, c - a));
+        const auto col = sheep.face_colors[t];
+        total += area;
+        white += (col.r > 200 && col.g > 200 && col.b > 200) ? area : 0.0;
+    }
+    EXPECT_GT(white, 0.6 * total);
+}
+
+TEST(Models, CloudsAreFacetedOutwardAndEachOneIsDifferent) {
+    const TileMesh a = make_cloud(1), b = make_cloud(2);
+    ASSERT_GT(a.triangle_count(), 100u);
+    ASSERT_GT(b.triangle_count(), 100u);
+    EXPECT_GT(signed_volume(a), 1000.0);  // tens of metres across
+    EXPECT_NE(a.triangle_count() * 7919 + a.positions.size(), b.triangle_count() * 7919 + b.positions.size());
+    EXPECT_EQ(make_cloud(1).positions, a.positions) << "the same seed makes the same cloud";
+}
+
+TEST(Scene, ObjExportWritesASceneFileThatParsesBackWithEveryObject) {
+    test::TempDir dir;
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("export --region 0:1,0:1 --out '" + dir.path().string() + "'", out), 0) << out;
+    const SceneFile scene = SceneFile::read((dir.path() / "scene.json").string());
+    size_t expected = 0;
+    for (const Tile& t : build_tiles(WorldParams{}, TileRegion{0, 1, 0, 1}.coords(), 0)) expected += t.objects.items.size();
+    EXPECT_EQ(scene.entities().size(), expected);
+    EXPECT_GT(expected, 50u);
+    std::map<std::string, int> kinds;
+    for (const auto& e : scene.entities()) {
+        ++kinds[e.model.rfind("cloud_", 0) == 0 ? "cloud" : e.model];
+        EXPECT_NEAR(glm::length(glm::vec4(e.rotation.w, e.rotation.x, e.rotation.y, e.rotation.z)), 1.0f, 1e-5f);
+        EXPECT_GE(e.position.x, 0.0);
+        EXPECT_LT(e.position.x, 512.0);
+    }
+    EXPECT_GT(kinds["hedgerow_tree"], 0);
+    EXPECT_GT(kinds["sheep"], 0);
+    for (const auto& [name, file] : scene.models()) {
+        const ObjData d = read_obj((dir.path() / file).string());
+        EXPECT_GT(d.indices.size(), 0u) << file;
+    }
+    EXPECT_LT(scene.sun().direction.y, 0.0f) << "the sun shines down";
+}
+
+TEST(Scene, TheGltfOfA2x2RegionPassesTheKhronosValidator) {
+    const std::string validator = PATCHWORK_SOURCE_DIR "/tests/gltf/validate.cjs";
+    const std::string module = PATCHWORK_SOURCE_DIR "/tests/gltf/node_modules/gltf-validator";
+    ASSERT_TRUE(std::filesystem::exists(module)) << "gltf-validator is not installed: scripts/test.sh installs it with npm";
+    test::TempDir dir;
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --out '" + dir.path().string() + "'", out), 0) << out;
+    const std::string glb = (dir.path() / "scene.glb").string();
+    ASSERT_TRUE(std::filesystem::exists(glb));
+    FILE* pipe = ::popen(("node '" + validator + "' '" + glb + "' 2>&1").c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    std::string report;
+    char buf[4096];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) report.append(buf, n);
+    const int status = ::pclose(pipe);
+    EXPECT_EQ(status, 0) << report;
+    EXPECT_NE(report.find("errors 0"), std::string::npos) << report;
+}
