@@ -8,6 +8,7 @@
 #include "patchwork/mesh_error.hpp"
 #include "patchwork/point_selection.hpp"
 #include "patchwork/region.hpp"
+#include "patchwork/scatter.hpp"
 #include "patchwork/shade.hpp"
 #include "patchwork/triangulate.hpp"
 #include "patchwork/water.hpp"
@@ -145,6 +146,16 @@ void BM_StageWater(benchmark::State& st) {
 }
 BENCHMARK(BM_StageWater)->Unit(benchmark::kMillisecond);
 
+void BM_StageScatter(benchmark::State& st) {
+    Staged s;
+    s.up_to_mesh({0, 0});  // farmland: hedgerows and sheep
+    const FieldMap map(s.terrain);
+    Instances objects;
+    for (auto _ : st) scatter(s.ctx, s.terrain, map, s.grid, s.fields, objects);
+    st.counters["objects"] = static_cast<double>(objects.items.size());
+}
+BENCHMARK(BM_StageScatter)->Unit(benchmark::kMillisecond);
+
 void BM_StageFinishError(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
@@ -158,13 +169,17 @@ void BM_WholeTile(benchmark::State& st) {
     const WorldParams params = st.range(0) ? paper_world() : WorldParams{};
     const Terrain terrain(params);
     const auto tiles = bench_tiles();
-    size_t k = 0, triangles = 0;
+    size_t k = 0, triangles = 0, objects = 0, fields = 0;
     for (auto _ : st) {
         BuildContext ctx;
         const Tile t = build_tile(terrain, tiles[k++ % tiles.size()], ctx);
         triangles += t.stats.triangles;
+        objects += t.objects.items.size();
+        fields += t.stats.fields;
     }
     st.counters["triangles/tile"] = static_cast<double>(triangles) / static_cast<double>(k);
+    st.counters["objects/tile"] = static_cast<double>(objects) / static_cast<double>(k);
+    st.counters["fields/tile"] = static_cast<double>(fields) / static_cast<double>(k);
     st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_WholeTile)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
