@@ -151,7 +151,8 @@ void BM_StageScatter(benchmark::State& st) {
     s.up_to_mesh({0, 0});  // farmland: hedgerows and sheep
     const FieldMap map(s.terrain);
     Instances objects;
-    for (auto _ : st) scatter(s.ctx, s.terrain, map, s.grid, s.fields, objects);
+    shade(s.ctx, ColorMapper::for_world(s.params, s.terrain.height_range()), s.mesh);
+    for (auto _ : st) scatter(s.ctx, s.terrain, map, s.grid, s.fields, s.mesh, objects);
     st.counters["objects"] = static_cast<double>(objects.items.size());
 }
 BENCHMARK(BM_StageScatter)->Unit(benchmark::kMillisecond);

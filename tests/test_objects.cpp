@@ -110,6 +110,34 @@ TEST(Objects, HedgerowsRunAcrossTileEdgesWithoutAGap) {
     }
 }
 
+TEST(Objects, ObjectsStandOnTheDrawnSurfaceAndSheepAlongItsNormal) {
+    BuildContext ctx;
+    const Tile t = build_tile(WorldParams{}, {0, 0}, ctx);
+    int sheep = 0;
+    for (const Instance& i : t.objects.items) {
+        if (i.kind == ModelKind::Cloud) continue;
+        // The triangle under the anchor.
+        bool found = false;
+        const TileMesh& m = t.terrain;
+        for (size_t k = 0; k < m.indices.size() && !found; k += 3) {
+            const glm::vec3 &a = m.positions[m.indices[k]], &b = m.positions[m.indices[k + 1]], &c = m.positions[m.indices[k + 2]];
+            const double d = (double(b.x) - a.x) * (c.z - a.z) - (double(b.z) - a.z) * (c.x - a.x);
+            const double wb = ((i.position.x - a.x) * (c.z - a.z) - (i.position.z - a.z) * (c.x - a.x)) / d;
+            const double wc = ((b.x - a.x) * (i.position.z - a.z) - (b.z - a.z) * (i.position.x - a.x)) / d;
+            const double wa = 1 - wb - wc;
+            if (wa < -1e-6 || wb < -1e-6 || wc < -1e-6) continue;
+            found = true;
+            EXPECT_NEAR(i.position.y, wa * a.y + wb * b.y + wc * c.y, 1e-3) << model_name(i.kind) << " floats or sinks";
+            if (i.kind == ModelKind::Sheep) {
+                ++sheep;
+                EXPECT_GT(glm::dot(glm::dvec3(i.up), glm::dvec3(m.face_normals[k / 3])), 0.9999);
+            }
+        }
+        EXPECT_TRUE(found);
+    }
+    EXPECT_GT(sheep, 0);
+}
+
 TEST(Objects, SheepGrazeOnlyInPasturesApartFromEachOtherAndFromTrees) {
     const WorldParams p;
     const Terrain terrain(p);
@@ -130,12 +158,6 @@ TEST(Objects, SheepGrazeOnlyInPasturesApartFromEachOtherAndFromTrees) {
             EXPECT_GE(std::hypot(q.x - o.x, q.z - o.z), p.objects.sheep_spacing_m - 1e-3)
                 << model_name(q.kind) << " too close to a sheep";
         }
-        // Up along the surface normal (central differences over one sample).
-        const double h = p.sample_spacing_m();
-        const double gx = (terrain.height_at({s.ix + 1, s.iz, s.fx, s.fz}) - terrain.height_at({s.ix - 1, s.iz, s.fx, s.fz})) / (2 * h);
-        const double gz = (terrain.height_at({s.ix, s.iz + 1, s.fx, s.fz}) - terrain.height_at({s.ix, s.iz - 1, s.fx, s.fz})) / (2 * h);
-        const glm::dvec3 n = glm::normalize(glm::dvec3(-gx, 1.0, -gz));
-        EXPECT_GT(glm::dot(n, glm::dvec3(o.up)), std::cos(2.0 * 3.14159265358979 / 180.0));
         EXPECT_GT(o.up.y, 0.9f) << "not on steep ground";
     }
     EXPECT_GT(sheep, 20);

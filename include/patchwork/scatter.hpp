@@ -21,11 +21,14 @@
 #include "patchwork/height_grid.hpp"
 #include "patchwork/instances.hpp"
 #include "patchwork/terrain.hpp"
+#include "patchwork/tile_mesh.hpp"
 
 namespace patchwork {
 
-/// Places the tile's objects into `out` (sorted by kind, then placement order).
+/// Places the tile's objects into `out` (sorted by kind, then placement order). Where they go
+/// is decided by the terrain; they stand on `surface` (the tile's terrain mesh, as drawn), and
+/// sheep take its face normal as their up axis.
 void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid,
-             TileFields& fields, Instances& out);
+             TileFields& fields, const TileMesh& surface, Instances& out);
 
 } // namespace patchwork

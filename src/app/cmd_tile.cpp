@@ -20,6 +20,7 @@ int run_tile(const std::vector<std::string>& argv) {
 
     BuildContext ctx;
     ctx.timing = true;
+    ctx.log = [](std::string_view message) { std::fprintf(stderr, "patchwork tile: %.*s\n", static_cast<int>(message.size()), message.data()); };
     const Terrain terrain(params);
     const Tile tile = build_tile(terrain, {tx, tz}, ctx);
     const TileStats& s = tile.stats;

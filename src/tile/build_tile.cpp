@@ -47,6 +47,9 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
         gopt.max_error = max_error_m;
         gopt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
         tile.stats.budget_reached = mesh_adaptive(ctx, s.grid, s.border, s.fields.segments, gopt, s.greedy, tile.terrain);
+        if (tile.stats.budget_reached && ctx.log)
+            ctx.log("tile (" + std::to_string(coord.x) + ", " + std::to_string(coord.z) + "): sampling.max_triangles (" +
+                    std::to_string(params.sampling.max_triangles) + ") reached before the error bound");
     } else {
         select_interior_points(ctx, params, s.grid, s.sampling, s.points);
         TriangulateOptions topt;
@@ -61,7 +64,7 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
     shade(ctx, ColorMapper::for_world(params, terrain.height_range()), tile.terrain);
     if (params.color.mode == "terrain") tile.stats.fields = paint_fields(ctx, fields, s.grid, s.fields, tile.terrain);
     build_water(ctx, params, s.grid, tile.water);
-    scatter(ctx, terrain, fields, s.grid, s.fields, tile.objects);
+    scatter(ctx, terrain, fields, s.grid, s.fields, tile.terrain, tile.objects);
 
     {
         ScopedStageTimer timer(ctx, Stage::Finish);

@@ -24,10 +24,50 @@ SamplePos at_offset(int64_t ox, int64_t oz, double dx, double dz) {
     return {ox + static_cast<int64_t>(fx), oz + static_cast<int64_t>(fz), dx - fx, dz - fz};
 }
 
+// Height and face normal of the tile mesh at a point, through a 16×16 bucket grid of its
+// triangles.
+class MeshSurface {
+public:
+    MeshSurface(const TileMesh& m, double size) : m_(m), inv_(kBuckets / size) {
+        buckets_.resize(kBuckets * kBuckets);
+        for (uint32_t t = 0; t < m.triangle_count(); ++t) {
+            const glm::vec3 &a = m.positions[m.indices[3 * t]], &b = m.positions[m.indices[3 * t + 1]], &c = m.positions[m.indices[3 * t + 2]];
+            const int x0 = cell(std::min({a.x, b.x, c.x})), x1 = cell(std::max({a.x, b.x, c.x}));
+            const int z0 = cell(std::min({a.z, b.z, c.z})), z1 = cell(std::max({a.z, b.z, c.z}));
+            for (int z = z0; z <= z1; ++z)
+                for (int x = x0; x <= x1; ++x) buckets_[static_cast<size_t>(z * kBuckets + x)].push_back(t);
+        }
+    }
+    // False only outside the mesh.
+    bool at(double x, double z, double& y, glm::vec3& normal) const {
+        for (uint32_t t : buckets_[static_cast<size_t>(cell(z) * kBuckets + cell(x))]) {
+            const glm::vec3 &a = m_.positions[m_.indices[3 * t]], &b = m_.positions[m_.indices[3 * t + 1]], &c = m_.positions[m_.indices[3 * t + 2]];
+            const double d = (static_cast<double>(b.x) - a.x) * (c.z - a.z) - (static_cast<double>(b.z) - a.z) * (c.x - a.x);
+            if (d == 0.0) continue;
+            const double wb = ((x - a.x) * (c.z - a.z) - (z - a.z) * (c.x - a.x)) / d;
+            const double wc = ((b.x - a.x) * (z - a.z) - (b.z - a.z) * (x - a.x)) / d;
+            const double wa = 1.0 - wb - wc;
+            if (wa < -1e-9 || wb < -1e-9 || wc < -1e-9) continue;
+            y = wa * a.y + wb * b.y + wc * c.y;
+            normal = m_.face_normals[t];
+            return true;
+        }
+        return false;
+    }
+
+private:
+    static constexpr int kBuckets = 16;
+    int cell(double v) const { return std::clamp(static_cast<int>(v * inv_), 0, kBuckets - 1); }
+    const TileMesh& m_;
+    double inv_;
+    std::vector<std::vector<uint32_t>> buckets_;
+};
+
 class Placer {
 public:
-    Placer(const Terrain& terrain, const FieldMap& map, const HeightGrid& g, TileFields& fields, Instances& out)
-        : terrain_(terrain), map_(map), g_(g), fields_(fields), out_(out), p_(terrain.params()),
+    Placer(const Terrain& terrain, const FieldMap& map, const HeightGrid& g, TileFields& fields, const TileMesh& surface,
+           Instances& out)
+        : terrain_(terrain), map_(map), g_(g), fields_(fields), surface_(surface, g.size_m), out_(out), p_(terrain.params()),
           seed_(static_cast<uint64_t>(p_.seed)) {}
 
     void hedgerows();
@@ -44,17 +84,22 @@ private:
         return {static_cast<float>((static_cast<double>(s.ix - g_.ix0) + s.fx) * g_.spacing_m), static_cast<float>(y),
                 static_cast<float>((static_cast<double>(s.iz - g_.iz0) + s.fz) * g_.spacing_m)};
     }
+    // An owned object on the drawn surface: its anchor at the mesh's height there.
+    glm::vec3 on_surface(const SamplePos& s, glm::vec3* normal = nullptr) const {
+        glm::vec3 p = local(s, 0.0), n(0, 1, 0);
+        double y = 0.0;
+        if (!surface_.at(p.x, p.z, y, n)) y = terrain_.height_at(s);  // cannot happen for owned anchors
+        p.y = static_cast<float>(y);
+        if (normal) *normal = n;
+        return p;
+    }
     // Height and squared gradient (rise over run) at a position, by central differences.
-    std::pair<double, double> ground(const SamplePos& s, glm::vec3* normal = nullptr) const {
+    std::pair<double, double> ground(const SamplePos& s) const {
         const double h = terrain_.height_at(s);
         const double hx0 = terrain_.height_at({s.ix - 1, s.iz, s.fx, s.fz}), hx1 = terrain_.height_at({s.ix + 1, s.iz, s.fx, s.fz});
         const double hz0 = terrain_.height_at({s.ix, s.iz - 1, s.fx, s.fz}), hz1 = terrain_.height_at({s.ix, s.iz + 1, s.fx, s.fz});
         const double inv = 1.0 / (2.0 * g_.spacing_m);
         const double gx = (hx1 - hx0) * inv, gz = (hz1 - hz0) * inv;
-        if (normal) {
-            const double len = std::sqrt(gx * gx + 1.0 + gz * gz);
-            *normal = glm::vec3(static_cast<float>(-gx / len), static_cast<float>(1.0 / len), static_cast<float>(-gz / len));
-        }
         return {h, gx * gx + gz * gz};
     }
     double above_water(double h) const { return h - p_.water.level_m; }
@@ -70,6 +115,7 @@ private:
     const FieldMap& map_;
     const HeightGrid& g_;
     TileFields& fields_;
+    MeshSurface surface_;
     Instances& out_;
     const WorldParams& p_;
     uint64_t seed_;
@@ -105,7 +151,7 @@ void Placer::hedgerows() {
                     if (!owned(s)) continue;
                     const auto [y, grad2] = ground(s);
                     if (above_water(y) < p_.fields.shore_m * p_.scale.y) continue;
-                    out_.items.push_back({ModelKind::HedgerowTree, local(s, y), {0, 1, 0}, static_cast<float>(kTwoPi * w),
+                    out_.items.push_back({ModelKind::HedgerowTree, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * w),
                                           static_cast<float>(0.8 + 0.4 * u)});
                 }
             }
@@ -136,7 +182,7 @@ void Placer::trees() {
             const FieldId f = fields_.field_at(map_, s);
             if (fields_.is_farmland(map_, f) && map_.farmable(y, grad2)) continue;  // not in the fields
             const ModelKind kind = above > 0.3 * snow || hash_to_unit(mix64(h + 2)) < 0.2 ? ModelKind::Conifer : ModelKind::RoundTree;
-            out_.items.push_back({kind, local(s, y), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
+            out_.items.push_back({kind, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
                                   static_cast<float>(0.75 + 0.6 * hash_to_unit(mix64(h + 4)))});
         }
 }
@@ -176,12 +222,13 @@ void Placer::sheep() {
                     inside = fields_.field_at(map_, at_offset(centre.ix, centre.iz, ox + ex, oz + ez)) == f;
                 }
                 if (!inside) continue;
-                glm::vec3 up;
-                const auto [y, grad2] = ground(s, &up);
+                const auto [y, grad2] = ground(s);
                 if (!map_.farmable(y, grad2)) continue;
                 flock.emplace_back(ox, oz);
                 if (!owned(s)) continue;
-                out_.items.push_back({ModelKind::Sheep, local(s, y), up, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
+                glm::vec3 up;
+                const glm::vec3 at = on_surface(s, &up);
+                out_.items.push_back({ModelKind::Sheep, at, up, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
                                       static_cast<float>(0.9 + 0.2 * hash_to_unit(mix64(h + 4)))});
             }
         }
@@ -204,10 +251,10 @@ void Placer::clouds() {
 } // namespace
 
 void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid, TileFields& fields,
-             Instances& out) {
+             const TileMesh& surface, Instances& out) {
     ScopedStageTimer timer(ctx, Stage::Scatter);
     out.items.clear();
-    Placer placer(terrain, map, grid, fields, out);
+    Placer placer(terrain, map, grid, fields, surface, out);
     placer.hedgerows();
     placer.trees();
     placer.sheep();
