@@ -10,6 +10,7 @@ add_executable(patchwork_tests
   test_fields.cpp
   test_objects.cpp
   test_scene.cpp
+  test_streamer.cpp
   test_support.cpp
 )
 target_link_libraries(patchwork_tests PRIVATE patchwork_io GTest::gtest_main PkgConfig::STB)
