@@ -110,6 +110,28 @@ target_link_libraries(patchwork PRIVATE patchwork_io TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork PRIVATE
   PATCHWORK_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data-files")
 
+# The viewer: GLFW + OpenGL (through libepoxy) + Dear ImGui. GL is included by src/render only.
+# Debian's libimgui-dev ships the GLFW and OpenGL3 backends as sources; they are compiled from
+# there, not copied into this repository.
+find_package(glfw3 REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+set(IMGUI_BACKEND_DIR /usr/share/doc/libimgui-dev/examples/backends)
+add_library(imgui_backends STATIC ${IMGUI_BACKEND_DIR}/imgui_impl_glfw.cpp ${IMGUI_BACKEND_DIR}/imgui_impl_opengl3.cpp)
+target_include_directories(imgui_backends PUBLIC /usr/include/imgui/backends)
+target_link_libraries(imgui_backends PUBLIC PkgConfig::IMGUI glfw)
+target_compile_options(imgui_backends PRIVATE -w)
+
+add_library(patchwork_render STATIC src/render/gl_objects.cpp src/render/renderer.cpp)
+target_link_libraries(patchwork_render PUBLIC patchwork_assets patchwork_io PkgConfig::EPOXY)
+
+add_executable(patchwork-viewer src/app/viewer_main.cpp src/app/cli_args.cpp)
+target_link_libraries(patchwork-viewer PRIVATE patchwork_render imgui_backends glfw PkgConfig::STB TBB::tbbmalloc_proxy)
+target_compile_definitions(patchwork-viewer PRIVATE PATCHWORK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# Shaders are found next to the binary (or in the source tree, or $PATCHWORK_SHADER_DIR).
+add_custom_command(TARGET patchwork-viewer POST_BUILD
+  COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/shaders $<TARGET_FILE_DIR:patchwork-viewer>/shaders)
+
 if(PATCHWORK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -13,6 +13,8 @@ packages=(
   libstb-dev                                          # PNG read/write
   libopenvdb-dev libboost-iostreams-dev               # clouds (OpenVDB's CMake module wants Boost.Iostreams)
   libtinygltf-dev nlohmann-json3-dev                  # glTF scenes, scene.json
+  libglfw3-dev libepoxy-dev libimgui-dev              # the viewer
+  xvfb xauth libgl1-mesa-dri                          # headless viewer runs (tests): Xvfb and Mesa's llvmpipe
 )
 
 # The test suite validates glTF output with the Khronos validator, a Node.js package.

@@ -11,12 +11,14 @@ add_executable(patchwork_tests
   test_objects.cpp
   test_scene.cpp
   test_streamer.cpp
+  test_viewer.cpp
   test_support.cpp
 )
 target_link_libraries(patchwork_tests PRIVATE patchwork_io GTest::gtest_main PkgConfig::STB)
 target_compile_definitions(patchwork_tests PRIVATE
   PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PATCHWORK_BINARY="$<TARGET_FILE:patchwork>")
-add_dependencies(patchwork_tests patchwork)
+  PATCHWORK_BINARY="$<TARGET_FILE:patchwork>"
+  PATCHWORK_VIEWER="$<TARGET_FILE:patchwork-viewer>")
+add_dependencies(patchwork_tests patchwork patchwork-viewer)
 include(GoogleTest)
 gtest_discover_tests(patchwork_tests DISCOVERY_TIMEOUT 60)

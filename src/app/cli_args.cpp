@@ -5,6 +5,13 @@
 
 namespace patchwork::cli {
 
+const char* const kWorldOptionsHelp =
+    "World options (every command):\n"
+    "  --world FILE       world parameters (TOML); default: the built-in default world\n"
+    "                     (data-files/worlds/default.toml holds the same values)\n"
+    "  --seed N           world seed, 0 .. 2^63-1 (shorthand for --set seed=N)\n"
+    "  --set KEY=VALUE    override one parameter, dotted keys as in the TOML (repeatable)\n";
+
 Args::Args(const std::string& command, const std::vector<std::string>& argv, std::vector<OptionSpec> specs)
     : command_(command) {
     specs.push_back({"world"});

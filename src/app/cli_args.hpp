@@ -13,6 +13,9 @@
 
 namespace patchwork::cli {
 
+/// The help text of the world options, shared by every tool.
+extern const char* const kWorldOptionsHelp;
+
 /// A bad command line: main prints the message and the command's usage line, exits 2.
 class UsageError : public Error {
 public:

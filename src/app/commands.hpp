@@ -20,6 +20,5 @@ int run_heightfield(const std::vector<std::string>& args);
 int run_mesh_image(const std::vector<std::string>& args);
 int run_models(const std::vector<std::string>& args);
 
-extern const char* const kWorldOptionsHelp;
 
 } // namespace patchwork::cli

@@ -8,13 +8,6 @@
 
 namespace patchwork::cli {
 
-const char* const kWorldOptionsHelp =
-    "World options (every command):\n"
-    "  --world FILE       world parameters (TOML); default: the built-in default world\n"
-    "                     (data-files/worlds/default.toml holds the same values)\n"
-    "  --seed N           world seed, 0 .. 2^63-1 (shorthand for --set seed=N)\n"
-    "  --set KEY=VALUE    override one parameter, dotted keys as in the TOML (repeatable)\n";
-
 namespace {
 
 const Command kCommands[] = {

@@ -1,0 +1,390 @@
+// patchwork-viewer: walk an endless landscape. Tiles stream in ahead of the camera and out
+// behind it on worker threads; the main thread handles input, uploads finished tiles within a
+// per-frame byte budget, and renders. `--frames N --autopilot` flies a fixed path headlessly
+// (under Xvfb for tests) and can write a screenshot and a stats file.
+#include "cli_args.hpp"
+
+#include "../render/renderer.hpp"
+
+#include "patchwork/build_tile.hpp"
+#include "patchwork/cloud_model.hpp"
+#include "patchwork/color_mapper.hpp"
+#include "patchwork/grid_mesh.hpp"
+#include "patchwork/image_heightfield.hpp"
+#include "patchwork/tile_streamer.hpp"
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
+#include <stb_image_write.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <unistd.h>
+
+namespace patchwork::viewer {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Streamer = TileStreamer<ViewerTile>;
+
+const char* const kUsage =
+    "usage: patchwork-viewer [--world FILE] [--seed N] [--set KEY=VALUE]... [--radius M]\n"
+    "                        [--width W --height H] [--frames N --autopilot]\n"
+    "                        [--screenshot FILE.png] [--stats-json FILE]\n"
+    "Opens the default world. Controls: W A S D move, mouse with the right button held looks,\n"
+    "Shift runs, Space / C up and down (fly), F toggles walk and fly, 1-4 view modes (final,\n"
+    "normal, height, fields), G wireframe, Tab the panel, Esc quits.\n"
+    "Headless: --frames N quits after N frames; --autopilot flies a fixed path\n"
+    "(--autopilot-speed metres a frame, default 14); --screenshot writes the last frame;\n"
+    "--stats-json writes frame and streaming figures. --radius M is the load radius (1200);\n"
+    "--upload-budget-mb caps the tile data uploaded per frame (2). --mode final|normal|height|\n"
+    "fields and --wireframe pick the view.\n";
+
+std::string shader_dir(const char* argv0) {
+    if (const char* env = std::getenv("PATCHWORK_SHADER_DIR")) return env;
+    std::error_code ec;
+    const auto exe = std::filesystem::canonical("/proc/self/exe", ec);
+    if (!ec && std::filesystem::exists(exe.parent_path() / "shaders" / "world.vert")) return (exe.parent_path() / "shaders").string();
+    (void)argv0;
+    return PATCHWORK_SOURCE_DIR "/shaders";
+}
+
+double peak_rss_mb() {
+    std::ifstream in("/proc/self/status");
+    std::string line;
+    while (std::getline(in, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+    return 0.0;
+}
+
+double percentile(std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+}
+
+struct Camera {
+    glm::dvec3 eye{128.0, 60.0, 128.0};
+    double yaw = 0.6, pitch = -0.25;  // radians
+    bool walk = false;
+    glm::vec3 forward() const {
+        return glm::vec3(static_cast<float>(std::cos(pitch) * std::cos(yaw)), static_cast<float>(std::sin(pitch)),
+                         static_cast<float>(std::cos(pitch) * std::sin(yaw)));
+    }
+};
+
+double ground_at(const Terrain& terrain, const WorldParams& p, double x, double z) {
+    const double s = p.sample_spacing_m(), xs = x / s, zs = z / s;
+    const double fx = std::floor(xs), fz = std::floor(zs);
+    return std::max(terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), xs - fx, zs - fz}), p.water.level_m);
+}
+
+std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_ptr<const Terrain> terrain, double radius) {
+    StreamerOptions o;
+    o.tile_size_m = params.tile.size_m;
+    o.load_radius_m = radius;
+    o.drop_margin_m = 0.25 * radius;
+    o.max_in_flight = 8;
+    o.lru_tiles = 48;
+    return std::make_unique<Streamer>(o, [terrain](TileCoord c) {
+        auto vt = std::make_shared<ViewerTile>();
+        BuildContext ctx;
+        TileBuildOptions opt;
+        opt.measure_error = false;
+        vt->tile = build_tile(*terrain, c, ctx, opt);
+        for (const Instance& i : vt->tile.objects.items)
+            if (i.kind == ModelKind::Cloud) vt->clouds.push_back(make_cloud(i.variant));
+        return std::shared_ptr<const ViewerTile>(std::move(vt));
+    });
+}
+
+int run(int argc, char** argv) {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    for (const std::string& a : args)
+        if (a == "--help" || a == "-h") {
+            std::printf("%s\n%s", kUsage, cli::kWorldOptionsHelp);
+            return 0;
+        }
+    const cli::Args opts("patchwork-viewer", args,
+                         {{"frames"}, {"autopilot", false}, {"autopilot-speed"}, {"screenshot"}, {"stats-json"}, {"width"},
+                          {"height"}, {"radius"}, {"upload-budget-mb"}, {"mode"}, {"wireframe", false}});
+    WorldParams params = opts.world();
+    const int64_t frames = opts.get_int("frames", 1, 100000000).value_or(0);
+    const bool autopilot = opts.has("autopilot");
+    int width = static_cast<int>(opts.get_int("width", 64, 8192).value_or(1280));
+    int height = static_cast<int>(opts.get_int("height", 64, 8192).value_or(720));
+    double radius = static_cast<double>(opts.get_int("radius", 100, 20000).value_or(1200));
+    const size_t budget = static_cast<size_t>(opts.get_int("upload-budget-mb", 1, 4096).value_or(2)) << 20;
+    const double pilot_speed = static_cast<double>(opts.get_int("autopilot-speed", 1, 1000).value_or(14));  // m per frame
+
+    if (!glfwInit()) throw Error("cannot initialise GLFW (is there a display? run under xvfb-run for headless use)");
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    GLFWwindow* window = glfwCreateWindow(width, height, "Patchwork", nullptr, nullptr);
+    if (!window) {
+        glfwTerminate();
+        throw Error("cannot open an OpenGL 4.5 core window");
+    }
+    glfwMakeContextCurrent(window);
+    glfwSwapInterval(frames ? 0 : 1);
+
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 330");
+
+    int exit_code = 0;
+    {
+        render::Renderer renderer(shader_dir(argv[0]));
+        auto terrain = std::make_shared<const Terrain>(params);
+        std::unique_ptr<Streamer> streamer = make_streamer(params, terrain, radius);
+        Camera cam;
+        cam.eye.y = ground_at(*terrain, params, cam.eye.x, cam.eye.z) + 80.0;
+        render::ViewMode mode = render::ViewMode::Final;
+        if (auto m = opts.get("mode")) {
+            const char* names[] = {"final", "normal", "height", "fields"};
+            const auto it = std::find(std::begin(names), std::end(names), *m);
+            if (it == std::end(names)) throw cli::UsageError("--mode " + *m + ": expected final, normal, height or fields");
+            mode = static_cast<render::ViewMode>(it - std::begin(names));
+        }
+        bool wireframe = opts.has("wireframe"), panel = !frames;
+        std::vector<double> frame_ms, upload_ms;
+        size_t peak_resident = 0;
+        double distance = 0.0;
+        const auto start = Clock::now();
+        auto last = start;
+        glm::dvec3 start_eye = cam.eye;
+        // The panel's editable copy of the world and the image mode.
+        WorldParams edit = params;
+        char image_path[512] = "";
+        float image_scale[3] = {1.0f, 80.0f, 1.0f};
+        std::unique_ptr<TileMesh> image_mesh;
+        std::string message;
+        double last_x = 0, last_y = 0;
+
+        for (int64_t frame = 0; !glfwWindowShouldClose(window) && (!frames || frame < frames); ++frame) {
+            const auto now = Clock::now();
+            const double dt = std::min(0.1, std::chrono::duration<double>(now - last).count());
+            last = now;
+            glfwPollEvents();
+            glfwGetFramebufferSize(window, &width, &height);
+
+            // Move the camera.
+            const glm::dvec3 before = cam.eye;
+            if (autopilot) {
+                // A fixed path: pilot_speed metres a frame along a heading, riding 70 m over the ground.
+                const double heading = 0.35;
+                cam.eye.x += pilot_speed * std::cos(heading);
+                cam.eye.z += pilot_speed * std::sin(heading);
+                const double target = ground_at(*terrain, params, cam.eye.x, cam.eye.z) + 70.0;
+                cam.eye.y = frame == 0 ? target : 0.9 * cam.eye.y + 0.1 * target;
+                cam.yaw = heading;
+                cam.pitch = -0.2;
+            } else if (!ImGui::GetIO().WantCaptureKeyboard) {
+                const bool run_fast = glfwGetKey(window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS;
+                const double speed = (cam.walk ? 6.0 : 60.0) * (run_fast ? 5.0 : 1.0) * dt;
+                const glm::dvec3 f(std::cos(cam.yaw), 0.0, std::sin(cam.yaw)), r(-std::sin(cam.yaw), 0.0, std::cos(cam.yaw));
+                if (glfwGetKey(window, GLFW_KEY_W) == GLFW_PRESS) cam.eye += f * speed;
+                if (glfwGetKey(window, GLFW_KEY_S) == GLFW_PRESS) cam.eye -= f * speed;
+                if (glfwGetKey(window, GLFW_KEY_D) == GLFW_PRESS) cam.eye += r * speed;
+                if (glfwGetKey(window, GLFW_KEY_A) == GLFW_PRESS) cam.eye -= r * speed;
+                if (!cam.walk && glfwGetKey(window, GLFW_KEY_SPACE) == GLFW_PRESS) cam.eye.y += speed;
+                if (!cam.walk && glfwGetKey(window, GLFW_KEY_C) == GLFW_PRESS) cam.eye.y -= speed;
+                if (glfwGetKey(window, GLFW_KEY_ESCAPE) == GLFW_PRESS) glfwSetWindowShouldClose(window, 1);
+                static bool f_was = false, g_was = false, tab_was = false;
+                const bool f_now = glfwGetKey(window, GLFW_KEY_F) == GLFW_PRESS, g_now = glfwGetKey(window, GLFW_KEY_G) == GLFW_PRESS;
+                const bool tab_now = glfwGetKey(window, GLFW_KEY_TAB) == GLFW_PRESS;
+                if (f_now && !f_was) cam.walk = !cam.walk;
+                if (g_now && !g_was) wireframe = !wireframe;
+                if (tab_now && !tab_was) panel = !panel;
+                f_was = f_now, g_was = g_now, tab_was = tab_now;
+                for (int k = 0; k < 4; ++k)
+                    if (glfwGetKey(window, GLFW_KEY_1 + k) == GLFW_PRESS) mode = static_cast<render::ViewMode>(k);
+                double mx, my;
+                glfwGetCursorPos(window, &mx, &my);
+                if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse) {
+                    cam.yaw += (mx - last_x) * 0.004;
+                    cam.pitch = std::clamp(cam.pitch - (my - last_y) * 0.004, -1.5, 1.5);
+                }
+                last_x = mx, last_y = my;
+                const double ground = ground_at(*terrain, params, cam.eye.x, cam.eye.z);
+                if (cam.walk) cam.eye.y = ground + 1.7;
+                else cam.eye.y = std::max(cam.eye.y, ground + 2.0);
+            }
+            distance += glm::length(glm::dvec2(cam.eye.x - before.x, cam.eye.z - before.z));
+
+            // Stream: request, then upload finished tiles within the frame's byte budget.
+            const glm::vec3 fwd = cam.forward();
+            streamer->update(cam.eye, glm::dvec3(fwd));
+            for (TileCoord c : streamer->take_dropped()) renderer.drop(c);
+            const auto up0 = Clock::now();
+            size_t sent = 0;
+            Streamer::Finished f;
+            while (sent < budget && streamer->pop_finished(f)) sent += renderer.upload(*f.payload);
+            upload_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - up0).count());
+            const StreamerStats st = streamer->stats();
+            peak_resident = std::max(peak_resident, renderer.tile_count());
+
+            render::View v;
+            v.eye = cam.eye;
+            v.forward = fwd;
+            v.width = width;
+            v.height = height;
+            v.mode = mode;
+            v.wireframe = wireframe;
+            v.time_s = static_cast<float>(std::chrono::duration<double>(now - start).count());
+            v.fog_end_m = static_cast<float>(radius);
+            const HeightRange hr = terrain->height_range();
+            v.min_height_m = static_cast<float>(hr.min_m);
+            v.max_height_m = static_cast<float>(hr.max_m);
+            renderer.draw(v);
+
+            ImGui_ImplOpenGL3_NewFrame();
+            ImGui_ImplGlfw_NewFrame();
+            ImGui::NewFrame();
+            if (panel) {
+                ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+                ImGui::Begin("Patchwork");
+                ImGui::Text("%s mode at (%.0f, %.0f, %.0f)", cam.walk ? "walk" : "fly", cam.eye.x, cam.eye.y, cam.eye.z);
+                const char* modes[] = {"final", "grey by normal", "grey by height", "field patchwork"};
+                int m = static_cast<int>(mode);
+                if (ImGui::Combo("view", &m, modes, 4)) mode = static_cast<render::ViewMode>(m);
+                ImGui::Checkbox("wireframe", &wireframe);
+                float r = static_cast<float>(radius);
+                if (ImGui::SliderFloat("load radius (m)", &r, 300.0f, 4000.0f)) radius = r;
+                ImGui::Separator();
+                int seed = static_cast<int>(edit.seed);
+                if (ImGui::InputInt("seed", &seed)) edit.seed = std::max(0, seed);
+                float sx = static_cast<float>(edit.scale.x), sy = static_cast<float>(edit.scale.y), sz = static_cast<float>(edit.scale.z);
+                ImGui::SliderFloat("X scale", &sx, 0.25f, 4.0f), ImGui::SliderFloat("Y scale", &sy, 0.25f, 4.0f), ImGui::SliderFloat("Z scale", &sz, 0.25f, 4.0f);
+                edit.scale = {sx, sy, sz};
+                int oct = static_cast<int>(edit.noise.octaves);
+                if (ImGui::SliderInt("octaves", &oct, 1, 12)) edit.noise.octaves = oct;
+                float wl = static_cast<float>(edit.noise.wavelength_m);
+                if (ImGui::SliderFloat("wavelength (m)", &wl, 128.0f, 8192.0f)) edit.noise.wavelength_m = wl;
+                float water = static_cast<float>(edit.water.level_m);
+                if (ImGui::SliderFloat("water level (m)", &water, -20.0f, 60.0f)) edit.water.level_m = water;
+                float cell = static_cast<float>(edit.fields.cell_size_m);
+                if (ImGui::SliderFloat("field size (m)", &cell, 30.0f, 400.0f)) edit.fields.cell_size_m = cell;
+                float err = static_cast<float>(edit.sampling.max_error * 1000.0);
+                if (ImGui::SliderFloat("max error (1/1000)", &err, 0.1f, 5.0f)) edit.sampling.max_error = err / 1000.0;
+                if (ImGui::Button("Generate")) {
+                    try {
+                        edit.validate();
+                        params = edit;
+                        streamer.reset();  // waits for its workers
+                        renderer.clear();
+                        terrain = std::make_shared<const Terrain>(params);
+                        streamer = make_streamer(params, terrain, radius);
+                        message.clear();
+                    } catch (const Error& e) {
+                        message = e.what();
+                    }
+                }
+                ImGui::Separator();
+                ImGui::InputText("image", image_path, sizeof image_path);
+                ImGui::InputFloat3("image X/Y/Z scale", image_scale);
+                if (ImGui::Button("Show image heightfield")) {
+                    try {
+                        const ImageHeightfield img = load_heightfield_image(image_path);
+                        ColorMapper::Bands b;
+                        b.min_height_m = 0.0, b.max_height_m = image_scale[1], b.water_level_m = 0.0;
+                        b.beach_height_m = 0.02 * image_scale[1], b.snow_line_m = 0.75 * image_scale[1];
+                        image_mesh = std::make_unique<TileMesh>(grid_mesh(img.width, img.height, img.values,
+                                                                          {image_scale[0], image_scale[1], image_scale[2]},
+                                                                          ColorMapper(ColorMode::Terrain, b)));
+                        renderer.set_standalone(image_mesh.get());
+                        cam.eye = {img.width * image_scale[0] * 0.5, image_scale[1] * 2.0 + 50.0, -img.height * image_scale[2] * 0.3};
+                        cam.yaw = 1.57, cam.pitch = -0.5;
+                        message.clear();
+                    } catch (const Error& e) {
+                        message = e.what();
+                    }
+                }
+                ImGui::SameLine();
+                if (ImGui::Button("Back to the world")) renderer.set_standalone(nullptr), image_mesh.reset();
+                if (!message.empty()) ImGui::TextWrapped("%s", message.c_str());
+                ImGui::Separator();
+                ImGui::Text("tiles wanted %zu  resident %zu  in flight %zu  ready %zu", st.wanted, st.resident, st.in_flight, st.ready);
+                ImGui::Text("generated %llu (%.1f/s)  dropped %llu  cancelled %llu", static_cast<unsigned long long>(st.generated), st.tiles_per_s,
+                            static_cast<unsigned long long>(st.dropped), static_cast<unsigned long long>(st.cancelled));
+                const size_t n = std::min<size_t>(frame_ms.size(), 180);
+                const std::vector<double> recent(frame_ms.end() - static_cast<std::ptrdiff_t>(n), frame_ms.end());
+                ImGui::Text("frame ms: median %.2f  p99 %.2f", percentile(recent, 0.5), percentile(recent, 0.99));
+                ImGui::End();
+            }
+            ImGui::Render();
+            ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+
+            const bool last_frame = frames && frame + 1 == frames;
+            if (last_frame && opts.has("screenshot")) {
+                std::vector<unsigned char> px(static_cast<size_t>(width) * height * 3);
+                glPixelStorei(GL_PACK_ALIGNMENT, 1);
+                glReadBuffer(GL_BACK);
+                glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, px.data());
+                std::vector<unsigned char> flipped(px.size());
+                for (int y = 0; y < height; ++y)
+                    std::memcpy(&flipped[static_cast<size_t>(y) * width * 3], &px[static_cast<size_t>(height - 1 - y) * width * 3], static_cast<size_t>(width) * 3);
+                const std::string out = *opts.get("screenshot");
+                const std::string tmp = out + ".tmp-" + std::to_string(::getpid());
+                if (!stbi_write_png(tmp.c_str(), width, height, 3, flipped.data(), width * 3) || std::rename(tmp.c_str(), out.c_str()) != 0) {
+                    std::remove(tmp.c_str());
+                    std::fprintf(stderr, "patchwork-viewer: cannot write screenshot '%s'\n", out.c_str());
+                    exit_code = 1;
+                }
+            }
+            glfwSwapBuffers(window);
+            frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - now).count());
+        }
+
+        if (auto path = opts.get("stats-json")) {
+            const StreamerStats st = streamer->stats();
+            std::ofstream out(*path + ".tmp");
+            out << "{\"frames\": " << frame_ms.size() << ", \"frame_ms_median\": " << percentile(frame_ms, 0.5)
+                << ", \"frame_ms_p99\": " << percentile(frame_ms, 0.99) << ", \"upload_ms_p99\": " << percentile(upload_ms, 0.99)
+                << ", \"tiles_generated\": " << st.generated << ", \"tiles_dropped\": " << st.dropped
+                << ", \"tiles_from_cache\": " << st.from_cache << ", \"tiles_cancelled\": " << st.cancelled
+                << ", \"peak_tiles_resident\": " << peak_resident << ", \"peak_rss_mb\": " << peak_rss_mb()
+                << ", \"distance_m\": " << distance << ", \"seconds\": " << std::chrono::duration<double>(Clock::now() - start).count()
+                << ", \"start\": [" << start_eye.x << ", " << start_eye.z << "]}\n";
+            out.close();
+            if (!out || std::rename((*path + ".tmp").c_str(), path->c_str()) != 0) {
+                std::fprintf(stderr, "patchwork-viewer: cannot write '%s'\n", path->c_str());
+                exit_code = 1;
+            }
+        }
+    }
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+    glfwDestroyWindow(window);
+    glfwTerminate();
+    return exit_code;
+}
+
+} // namespace
+} // namespace patchwork::viewer
+
+int main(int argc, char** argv) {
+    try {
+        return patchwork::viewer::run(argc, argv);
+    } catch (const patchwork::cli::UsageError& e) {
+        std::fprintf(stderr, "patchwork-viewer: %s\n(try 'patchwork-viewer --help')\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "patchwork-viewer: error: %s\n", e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,217 @@
+#include "renderer.hpp"
+
+#include "patchwork/models.hpp"
+#include "patchwork/scene_file.hpp"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <cmath>
+
+namespace patchwork::render {
+
+namespace {
+
+constexpr glm::vec3 kHorizon{0.78f, 0.86f, 0.93f};
+constexpr glm::vec3 kZenith{0.30f, 0.52f, 0.85f};
+
+// Interleaved flat-shaded vertices: position, face normal, colour (sRGB shown as is).
+std::vector<float> flat_vertices(const TileMesh& m) {
+    std::vector<float> v;
+    v.reserve(m.triangle_count() * 27);
+    for (size_t t = 0; t < m.triangle_count(); ++t)
+        for (int c = 0; c < 3; ++c) {
+            const glm::vec3& p = m.positions[m.indices[3 * t + c]];
+            const glm::vec3& n = m.face_normals[t];
+            const glm::u8vec3 k = m.face_colors[t];
+            v.insert(v.end(), {p.x, p.y, p.z, n.x, n.y, n.z, k.r / 255.0f, k.g / 255.0f, k.b / 255.0f});
+        }
+    return v;
+}
+
+void vertex_layout() {
+    constexpr GLsizei stride = 9 * sizeof(float);
+    for (GLuint a = 0; a < 3; ++a) {
+        glEnableVertexAttribArray(a);
+        glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(static_cast<uintptr_t>(a * 3 * sizeof(float))));
+    }
+}
+
+} // namespace
+
+Renderer::Renderer(const std::string& dir)
+    : world_(GlProgram::from_files(dir + "/world.vert", dir + "/world.frag")),
+      sky_(GlProgram::from_files(dir + "/sky.vert", dir + "/sky.frag")), empty_vao_(make_vertex_array()) {
+    size_t bytes = 0;
+    for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) models_.push_back(make_mesh(make_model(static_cast<ModelKind>(k)), bytes));
+}
+
+Renderer::Mesh Renderer::make_mesh(const TileMesh& m, size_t& bytes) {
+    Mesh out;
+    const std::vector<float> v = flat_vertices(m);
+    out.vertices = static_cast<GLsizei>(v.size() / 9);
+    if (v.empty()) return out;
+    out.vao = make_vertex_array();
+    out.vbo = make_buffer();
+    glBindVertexArray(out.vao.id());
+    glBindBuffer(GL_ARRAY_BUFFER, out.vbo.id());
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(float)), v.data(), GL_STATIC_DRAW);
+    vertex_layout();
+    glBindVertexArray(0);
+    bytes += v.size() * sizeof(float);
+    return out;
+}
+
+size_t Renderer::upload(const ViewerTile& vt) {
+    const Tile& t = vt.tile;
+    auto gpu = std::make_unique<TileGpu>();
+    gpu->origin = glm::dvec3(static_cast<double>(t.coord.x) * t.size_m, 0.0, static_cast<double>(t.coord.z) * t.size_m);
+    size_t bytes = 0;
+    gpu->terrain = make_mesh(t.terrain, bytes);
+    gpu->water = make_mesh(t.water, bytes);
+    size_t cloud = 0;
+    for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) {
+        std::vector<float> inst;
+        for (const Instance& i : t.objects.items) {
+            if (i.kind != static_cast<ModelKind>(k)) continue;
+            const glm::quat q = instance_rotation(i);
+            inst.insert(inst.end(), {i.position.x, i.position.y, i.position.z, i.scale, q.x, q.y, q.z, q.w});
+        }
+        if (inst.empty() || models_[k].vertices == 0) continue;
+        Instanced in;
+        in.vao = make_vertex_array();
+        in.instances = make_buffer();
+        in.count = static_cast<GLsizei>(inst.size() / 8);
+        glBindVertexArray(in.vao.id());
+        glBindBuffer(GL_ARRAY_BUFFER, models_[k].vbo.id());
+        vertex_layout();
+        glBindBuffer(GL_ARRAY_BUFFER, in.instances.id());
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst.size() * sizeof(float)), inst.data(), GL_STATIC_DRAW);
+        for (GLuint a = 3; a < 5; ++a) {
+            glEnableVertexAttribArray(a);
+            glVertexAttribPointer(a, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), reinterpret_cast<const void*>(static_cast<uintptr_t>((a - 3) * 4 * sizeof(float))));
+            glVertexAttribDivisor(a, 1);
+        }
+        glBindVertexArray(0);
+        bytes += inst.size() * sizeof(float);
+        gpu->objects.emplace_back(static_cast<ModelKind>(k), std::move(in));
+    }
+    for (const Instance& i : t.objects.items) {
+        if (i.kind != ModelKind::Cloud || cloud >= vt.clouds.size()) continue;
+        const glm::quat q = instance_rotation(i);
+        gpu->clouds.push_back({make_mesh(vt.clouds[cloud++], bytes), i.position, glm::vec4(q.x, q.y, q.z, q.w), i.scale});
+    }
+    tiles_[t.coord] = std::move(gpu);
+    return bytes;
+}
+
+void Renderer::drop(TileCoord c) { tiles_.erase(c); }
+
+void Renderer::set_standalone(const TileMesh* mesh) {
+    if (!mesh) {
+        standalone_.reset();
+        return;
+    }
+    size_t bytes = 0;
+    standalone_ = std::make_unique<Mesh>(make_mesh(*mesh, bytes));
+}
+
+void Renderer::draw(const View& v) {
+    glViewport(0, 0, v.width, v.height);
+    glClearColor(kHorizon.r, kHorizon.g, kHorizon.b, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+    // Camera-centred frame: the eye at the origin.
+    const float aspect = v.height > 0 ? static_cast<float>(v.width) / static_cast<float>(v.height) : 1.0f;
+    const glm::mat4 proj = glm::perspective(glm::radians(v.fov_deg), aspect, 0.5f, v.fog_end_m * 1.6f + 2000.0f);
+    const glm::mat4 view = glm::lookAt(glm::vec3(0.0f), v.forward, glm::vec3(0, 1, 0));
+    const glm::mat4 vp = proj * view;
+    const glm::vec3 sun = glm::normalize(SceneFile::Sun{}.direction);
+
+    glDisable(GL_DEPTH_TEST);
+    glUseProgram(sky_.id());
+    const glm::mat4 inv = glm::inverse(vp);
+    glUniformMatrix4fv(sky_.uniform("u_inv_view_proj"), 1, GL_FALSE, glm::value_ptr(inv));
+    glUniform3fv(sky_.uniform("u_horizon"), 1, glm::value_ptr(kHorizon));
+    glUniform3fv(sky_.uniform("u_zenith"), 1, glm::value_ptr(kZenith));
+    glUniform3fv(sky_.uniform("u_sun"), 1, glm::value_ptr(sun));
+    glBindVertexArray(empty_vao_.id());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+
+    glEnable(GL_DEPTH_TEST);
+    glEnable(GL_CULL_FACE);
+    glUseProgram(world_.id());
+    glUniformMatrix4fv(world_.uniform("u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
+    glUniform3fv(world_.uniform("u_sun"), 1, glm::value_ptr(sun));
+    glUniform3fv(world_.uniform("u_horizon"), 1, glm::value_ptr(kHorizon));
+    glUniform2f(world_.uniform("u_fog"), v.fog_end_m * 0.55f, v.fog_end_m);
+    glUniform1i(world_.uniform("u_mode"), static_cast<int>(v.mode));
+    glUniform2f(world_.uniform("u_height_range"), v.min_height_m, v.max_height_m);
+    glUniform1f(world_.uniform("u_time"), v.time_s);
+    glUniform1i(world_.uniform("u_lines"), 0);
+    const auto offset = [&](const glm::dvec3& origin) {
+        const glm::dvec3 d = origin - v.eye;
+        glUniform3f(world_.uniform("u_offset"), static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z));
+    };
+    const auto draw_mesh = [&](const Mesh& m) {
+        if (m.vertices == 0) return;
+        glBindVertexArray(m.vao.id());
+        glDrawArrays(GL_TRIANGLES, 0, m.vertices);
+    };
+
+    if (standalone_) {
+        offset(glm::dvec3(0.0));
+        glUniform1i(world_.uniform("u_placement"), 0);
+        glUniform1i(world_.uniform("u_water"), 0);
+        draw_mesh(*standalone_);
+    } else {
+        for (const auto& [c, t] : tiles_) {
+            offset(t->origin);
+            glUniform1i(world_.uniform("u_placement"), 0);
+            glUniform1i(world_.uniform("u_water"), 0);
+            draw_mesh(t->terrain);
+            glUniform1i(world_.uniform("u_placement"), 1);
+            for (const auto& [kind, in] : t->objects) {
+                glBindVertexArray(in.vao.id());
+                glDrawArraysInstanced(GL_TRIANGLES, 0, models_[static_cast<int>(kind)].vertices, in.count);
+            }
+            glUniform1i(world_.uniform("u_placement"), 2);
+            for (const Cloud& cl : t->clouds) {
+                glUniform3fv(world_.uniform("u_model_pos"), 1, glm::value_ptr(cl.position));
+                glUniform4fv(world_.uniform("u_model_rot"), 1, glm::value_ptr(cl.rotation));
+                glUniform1f(world_.uniform("u_model_scale"), cl.scale);
+                draw_mesh(cl.mesh);
+            }
+        }
+        // Water last, over the terrain it covers.
+        glUniform1i(world_.uniform("u_placement"), 0);
+        glUniform1i(world_.uniform("u_water"), 1);
+        for (const auto& [c, t] : tiles_) {
+            offset(t->origin);
+            draw_mesh(t->water);
+        }
+    }
+    if (v.wireframe) {
+        // The simplified mesh over the shaded one.
+        glUniform1i(world_.uniform("u_lines"), 1);
+        glUniform1i(world_.uniform("u_placement"), 0);
+        glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+        glEnable(GL_POLYGON_OFFSET_LINE);
+        glPolygonOffset(-1.0f, -1.0f);
+        if (standalone_) {
+            offset(glm::dvec3(0.0));
+            draw_mesh(*standalone_);
+        }
+        for (const auto& [c, t] : tiles_) {
+            if (standalone_) break;
+            offset(t->origin);
+            draw_mesh(t->terrain);
+        }
+        glDisable(GL_POLYGON_OFFSET_LINE);
+        glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+        glUniform1i(world_.uniform("u_lines"), 0);
+    }
+    glBindVertexArray(0);
+}
+
+} // namespace patchwork::render

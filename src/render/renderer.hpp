@@ -1,0 +1,89 @@
+// The viewer's OpenGL renderer: one set of GPU buffers per resident tile (terrain, water,
+// instances per model kind, clouds), drawn with a sky gradient, a sun and distance fog, in the
+// paper's view modes. Only the main thread calls it. GL lives in src/render only.
+#pragma once
+
+#include "gl_objects.hpp"
+
+#include "patchwork/instances.hpp"
+#include "patchwork/tile_coord.hpp"
+#include "patchwork/tile_mesh.hpp"
+#include "patchwork/viewer_tile.hpp"
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace patchwork::render {
+
+enum class ViewMode : int { Final = 0, Normal = 1, Height = 2, Fields = 3 };
+
+struct View {
+    glm::dvec3 eye{0.0};           ///< world metres
+    glm::vec3 forward{1, 0, 0};    ///< unit
+    float fov_deg = 60.0f;
+    int width = 1280, height = 720;
+    ViewMode mode = ViewMode::Final;
+    bool wireframe = false;
+    float time_s = 0.0f;
+    float fog_end_m = 1200.0f;     ///< fully fogged here (the edge of the loaded world)
+    float min_height_m = -30.0f, max_height_m = 560.0f;  ///< grey-by-height range
+};
+
+class Renderer {
+public:
+    /// Loads the shaders from `shader_dir`; throws patchwork::Error with the GL log on failure.
+    explicit Renderer(const std::string& shader_dir);
+
+    /// Uploads a tile (replacing one at the same coordinate); returns the bytes sent.
+    size_t upload(const ViewerTile& tile);
+    /// Frees a tile's GPU buffers.
+    void drop(TileCoord coord);
+    void clear() { tiles_.clear(); }
+    size_t tile_count() const { return tiles_.size(); }
+
+    /// Shows a standalone mesh (the heightfield-from-image mode) at the world origin instead of
+    /// the tiles, or nothing with nullptr.
+    void set_standalone(const TileMesh* mesh);
+
+    void draw(const View& view);
+
+private:
+    struct Mesh {
+        GlVertexArray vao;
+        GlBuffer vbo;
+        GLsizei vertices = 0;
+    };
+    struct Instanced {
+        GlVertexArray vao;
+        GlBuffer instances;
+        GLsizei count = 0;
+    };
+    struct Cloud {
+        Mesh mesh;
+        glm::vec3 position;
+        glm::vec4 rotation;
+        float scale;
+    };
+    struct TileGpu {
+        glm::dvec3 origin;
+        Mesh terrain, water;
+        std::vector<std::pair<ModelKind, Instanced>> objects;
+        std::vector<Cloud> clouds;
+    };
+
+    Mesh make_mesh(const TileMesh& m, size_t& bytes);
+
+    GlProgram world_, sky_;
+    GlVertexArray empty_vao_;
+    std::vector<Mesh> models_;          // by ModelKind, for the instanced kinds
+    std::vector<GlBuffer> model_vbos_;  // kept alive for the per-tile VAOs
+    std::map<TileCoord, std::unique_ptr<TileGpu>> tiles_;
+    std::unique_ptr<Mesh> standalone_;
+};
+
+} // namespace patchwork::render
