@@ -96,14 +96,7 @@ std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_p
     o.max_in_flight = 8;
     o.lru_tiles = 48;
     return std::make_unique<Streamer>(o, [terrain](TileCoord c) {
-        auto vt = std::make_shared<ViewerTile>();
-        BuildContext ctx;
-        TileBuildOptions opt;
-        opt.measure_error = false;
-        vt->tile = build_tile(*terrain, c, ctx, opt);
-        for (const Instance& i : vt->tile.objects.items)
-            if (i.kind == ModelKind::Cloud) vt->clouds.push_back(make_cloud(i.variant));
-        return std::shared_ptr<const ViewerTile>(std::move(vt));
+        return std::make_shared<const ViewerTile>(make_viewer_tile(*terrain, c));
     });
 }
 
@@ -232,6 +225,7 @@ int run(int argc, char** argv) {
             const auto up0 = Clock::now();
             size_t sent = 0;
             Streamer::Finished f;
+            // The budget is checked before each tile, so one tile larger than it still goes.
             while (sent < budget && streamer->pop_finished(f)) sent += renderer.upload(*f.payload);
             upload_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - up0).count());
             const StreamerStats st = streamer->stats();

@@ -15,20 +15,6 @@ namespace {
 constexpr glm::vec3 kHorizon{0.78f, 0.86f, 0.93f};
 constexpr glm::vec3 kZenith{0.30f, 0.52f, 0.85f};
 
-// Interleaved flat-shaded vertices: position, face normal, colour (sRGB shown as is).
-std::vector<float> flat_vertices(const TileMesh& m) {
-    std::vector<float> v;
-    v.reserve(m.triangle_count() * 27);
-    for (size_t t = 0; t < m.triangle_count(); ++t)
-        for (int c = 0; c < 3; ++c) {
-            const glm::vec3& p = m.positions[m.indices[3 * t + c]];
-            const glm::vec3& n = m.face_normals[t];
-            const glm::u8vec3 k = m.face_colors[t];
-            v.insert(v.end(), {p.x, p.y, p.z, n.x, n.y, n.z, k.r / 255.0f, k.g / 255.0f, k.b / 255.0f});
-        }
-    return v;
-}
-
 void vertex_layout() {
     constexpr GLsizei stride = 9 * sizeof(float);
     for (GLuint a = 0; a < 3; ++a) {
@@ -43,12 +29,12 @@ Renderer::Renderer(const std::string& dir)
     : world_(GlProgram::from_files(dir + "/world.vert", dir + "/world.frag")),
       sky_(GlProgram::from_files(dir + "/sky.vert", dir + "/sky.frag")), empty_vao_(make_vertex_array()) {
     size_t bytes = 0;
-    for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) models_.push_back(make_mesh(make_model(static_cast<ModelKind>(k)), bytes));
+    for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k)
+        models_.push_back(make_mesh(pack_flat_vertices(make_model(static_cast<ModelKind>(k))), bytes));
 }
 
-Renderer::Mesh Renderer::make_mesh(const TileMesh& m, size_t& bytes) {
+Renderer::Mesh Renderer::make_mesh(const std::vector<float>& v, size_t& bytes) {
     Mesh out;
-    const std::vector<float> v = flat_vertices(m);
     out.vertices = static_cast<GLsizei>(v.size() / 9);
     if (v.empty()) return out;
     out.vao = make_vertex_array();
@@ -67,16 +53,10 @@ size_t Renderer::upload(const ViewerTile& vt) {
     auto gpu = std::make_unique<TileGpu>();
     gpu->origin = glm::dvec3(static_cast<double>(t.coord.x) * t.size_m, 0.0, static_cast<double>(t.coord.z) * t.size_m);
     size_t bytes = 0;
-    gpu->terrain = make_mesh(t.terrain, bytes);
-    gpu->water = make_mesh(t.water, bytes);
-    size_t cloud = 0;
+    gpu->terrain = make_mesh(vt.terrain, bytes);
+    gpu->water = make_mesh(vt.water, bytes);
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) {
-        std::vector<float> inst;
-        for (const Instance& i : t.objects.items) {
-            if (i.kind != static_cast<ModelKind>(k)) continue;
-            const glm::quat q = instance_rotation(i);
-            inst.insert(inst.end(), {i.position.x, i.position.y, i.position.z, i.scale, q.x, q.y, q.z, q.w});
-        }
+        const std::vector<float>& inst = vt.instances[static_cast<size_t>(k)];
         if (inst.empty() || models_[k].vertices == 0) continue;
         Instanced in;
         in.vao = make_vertex_array();
@@ -96,11 +76,7 @@ size_t Renderer::upload(const ViewerTile& vt) {
         bytes += inst.size() * sizeof(float);
         gpu->objects.emplace_back(static_cast<ModelKind>(k), std::move(in));
     }
-    for (const Instance& i : t.objects.items) {
-        if (i.kind != ModelKind::Cloud || cloud >= vt.clouds.size()) continue;
-        const glm::quat q = instance_rotation(i);
-        gpu->clouds.push_back({make_mesh(vt.clouds[cloud++], bytes), i.position, glm::vec4(q.x, q.y, q.z, q.w), i.scale});
-    }
+    for (const ViewerTile::Cloud& c : vt.clouds) gpu->clouds.push_back({make_mesh(c.vertices, bytes), c.position, c.rotation, c.scale});
     tiles_[t.coord] = std::move(gpu);
     return bytes;
 }
@@ -113,7 +89,7 @@ void Renderer::set_standalone(const TileMesh* mesh) {
         return;
     }
     size_t bytes = 0;
-    standalone_ = std::make_unique<Mesh>(make_mesh(*mesh, bytes));
+    standalone_ = std::make_unique<Mesh>(make_mesh(pack_flat_vertices(*mesh), bytes));
 }
 
 void Renderer::draw(const View& v) {
