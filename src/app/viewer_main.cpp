@@ -154,7 +154,8 @@ int run(int argc, char** argv) {
         }
         bool wireframe = opts.has("wireframe"), panel = !frames;
         std::vector<double> frame_ms, upload_ms;
-        size_t peak_resident = 0;
+        size_t peak_resident = 0, max_backlog = 0;
+        double full_view_s = -1.0;  // when the first view was fully loaded
         double distance = 0.0;
         const auto start = Clock::now();
         auto last = start;
@@ -230,6 +231,9 @@ int run(int argc, char** argv) {
             upload_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - up0).count());
             const StreamerStats st = streamer->stats();
             peak_resident = std::max(peak_resident, renderer.tile_count());
+            if (frame > 0) max_backlog = std::max(max_backlog, st.in_flight + st.ready);
+            if (full_view_s < 0 && st.wanted > 0 && st.resident >= st.wanted && st.in_flight == 0)
+                full_view_s = std::chrono::duration<double>(Clock::now() - start).count();
 
             render::View v;
             v.eye = cam.eye;
@@ -352,6 +356,7 @@ int run(int argc, char** argv) {
                 << ", \"tiles_from_cache\": " << st.from_cache << ", \"tiles_cancelled\": " << st.cancelled
                 << ", \"peak_tiles_resident\": " << peak_resident << ", \"peak_rss_mb\": " << peak_rss_mb()
                 << ", \"distance_m\": " << distance << ", \"seconds\": " << std::chrono::duration<double>(Clock::now() - start).count()
+                << ", \"time_to_full_view_s\": " << full_view_s << ", \"max_backlog_tiles\": " << max_backlog
                 << ", \"start\": [" << start_eye.x << ", " << start_eye.z << "]}\n";
             out.close();
             if (!out || std::rename((*path + ".tmp").c_str(), path->c_str()) != 0) {
