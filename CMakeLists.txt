@@ -122,7 +122,7 @@ target_include_directories(imgui_backends PUBLIC /usr/include/imgui/backends)
 target_link_libraries(imgui_backends PUBLIC PkgConfig::IMGUI glfw)
 target_compile_options(imgui_backends PRIVATE -w)
 
-add_library(patchwork_render STATIC src/render/gl_objects.cpp src/render/renderer.cpp src/app/viewer_tile.cpp)
+add_library(patchwork_render STATIC src/render/gl_objects.cpp src/render/renderer.cpp src/stream/viewer_tile.cpp)
 target_link_libraries(patchwork_render PUBLIC patchwork_assets patchwork_io PkgConfig::EPOXY)
 
 add_executable(patchwork-viewer src/app/viewer_main.cpp src/app/cli_args.cpp)
