@@ -89,10 +89,20 @@ TileMesh sheep() {
     return b.take();
 }
 
-TileMesh round_tree() {
+// A trunk (radius r, height h) under a lumpy round crown (half-extents `crown`, centre at
+// crown_y), for round trees and hedgerow bushes.
+struct Broadleaf {
+    float trunk_radius, trunk_height;
+    glm::vec3 crown;
+    float crown_y, lumpiness;
+    uint64_t shape;
+    glm::u8vec3 leaf;
+};
+
+TileMesh broadleaf(const Broadleaf& t) {
     MeshBuilder b;
-    prism(b, 0.28f, 0.2f, 0.0f, 2.2f, {0, 0, 0}, kBark);
-    b.solid(lumpy_icosahedron(3, 0.3f), kIcosahedron, {2.3f, 2.0f, 2.3f}, {0.0f, 3.6f, 0.0f}, kLeaf);
+    prism(b, t.trunk_radius, 0.72f * t.trunk_radius, 0.0f, t.trunk_height, {0, 0, 0}, kBark);
+    b.solid(lumpy_icosahedron(t.shape, t.lumpiness), kIcosahedron, t.crown, {0.0f, t.crown_y, 0.0f}, t.leaf);
     return b.take();
 }
 
@@ -105,21 +115,15 @@ TileMesh conifer() {
     return b.take();
 }
 
-TileMesh hedgerow_tree() {
-    MeshBuilder b;
-    prism(b, 0.16f, 0.12f, 0.0f, 0.9f, {0, 0, 0}, kBark);
-    b.solid(lumpy_icosahedron(4, 0.4f), kIcosahedron, {1.7f, 1.4f, 1.7f}, {0.0f, 1.9f, 0.0f}, kHedge);
-    return b.take();
-}
 
 } // namespace
 
 TileMesh make_model(ModelKind kind) {
     switch (kind) {
     case ModelKind::Sheep: return sheep();
-    case ModelKind::RoundTree: return round_tree();
+    case ModelKind::RoundTree: return broadleaf({0.28f, 2.2f, {2.3f, 2.0f, 2.3f}, 3.6f, 0.3f, 3, kLeaf});
     case ModelKind::Conifer: return conifer();
-    case ModelKind::HedgerowTree: return hedgerow_tree();
+    case ModelKind::HedgerowTree: return broadleaf({0.16f, 0.9f, {1.7f, 1.4f, 1.7f}, 1.9f, 0.4f, 4, kHedge});
     case ModelKind::Count: break;
     }
     return {};
