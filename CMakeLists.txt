@@ -35,6 +35,9 @@ list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 # ---------------------------------------------------------------------------------------------
 # Libraries, one per layer of DESIGN.md §3. Arrows point down: core <- world <- tile <- io <- app.
@@ -92,8 +95,13 @@ add_library(patchwork_io STATIC
   src/io/stl.cpp
   src/io/scene_file.cpp
   src/io/gltf_scene.cpp
+  src/io/tile_codec.cpp
 )
-target_link_libraries(patchwork_io PUBLIC patchwork_assets PRIVATE PkgConfig::STB TinyGLTF::TinyGLTF)
+target_link_libraries(patchwork_io PUBLIC patchwork_assets PRIVATE PkgConfig::STB TinyGLTF::TinyGLTF PkgConfig::ZSTD PkgConfig::XXHASH)
+
+# The SQLite tile cache and the bake driver.
+add_library(patchwork_cache STATIC src/cache/tile_cache.cpp src/cache/bake.cpp)
+target_link_libraries(patchwork_cache PUBLIC patchwork_io PRIVATE PkgConfig::SQLITE3)
 
 # The command-line tool. oneTBB's scalable allocator replaces malloc in the executables: fresh
 # memory is slow on this VM, and tbbmalloc reuses it per thread (measured ~2x on triangulation).
@@ -105,8 +113,10 @@ add_executable(patchwork
   src/app/cmd_heightfield.cpp
   src/app/cmd_mesh_image.cpp
   src/app/cmd_models.cpp
+  src/app/cmd_bake.cpp
+  src/app/cmd_cache.cpp
 )
-target_link_libraries(patchwork PRIVATE patchwork_io TBB::tbbmalloc_proxy)
+target_link_libraries(patchwork PRIVATE patchwork_cache TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork PRIVATE
   PATCHWORK_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data-files")
 
@@ -126,7 +136,7 @@ add_library(patchwork_render STATIC src/render/gl_objects.cpp src/render/rendere
 target_link_libraries(patchwork_render PUBLIC patchwork_assets patchwork_io PkgConfig::EPOXY)
 
 add_executable(patchwork-viewer src/app/viewer_main.cpp src/app/cli_args.cpp)
-target_link_libraries(patchwork-viewer PRIVATE patchwork_render imgui_backends glfw PkgConfig::STB TBB::tbbmalloc_proxy)
+target_link_libraries(patchwork-viewer PRIVATE patchwork_render patchwork_cache imgui_backends glfw PkgConfig::STB TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork-viewer PRIVATE PATCHWORK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # Shaders are found next to the binary (or in the source tree, or $PATCHWORK_SHADER_DIR).
 add_custom_command(TARGET patchwork-viewer POST_BUILD

@@ -7,6 +7,7 @@
 #include "patchwork/tile_mesh.hpp"
 
 #include <array>
+#include <span>
 #include <cstdint>
 #include <vector>
 
@@ -46,6 +47,11 @@ struct Tile {
 
     /// hash_bytes of the canonical encoding: equal tiles have equal hashes on every machine.
     uint64_t content_hash() const;
+
+    /// Parses a canonical encoding back into a tile (stats: the counts only). Every length and
+    /// index is checked against the buffer: malformed bytes throw patchwork::Error, never read
+    /// past the end.
+    static Tile from_canonical(std::span<const uint8_t> bytes);
 };
 
 } // namespace patchwork

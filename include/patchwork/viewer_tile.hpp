@@ -32,8 +32,7 @@ struct ViewerTile {
     size_t bytes() const;
 };
 
-/// Builds tile `coord` and packs it for the viewer. Thread-safe; costs one tile build plus the
-/// clouds' meshing.
-ViewerTile make_viewer_tile(const Terrain& terrain, TileCoord coord);
+/// Packs a tile for the viewer (meshes its clouds). Thread-safe.
+ViewerTile pack_viewer_tile(Tile tile);
 
 } // namespace patchwork

@@ -19,6 +19,8 @@ int run_export(const std::vector<std::string>& args);
 int run_heightfield(const std::vector<std::string>& args);
 int run_mesh_image(const std::vector<std::string>& args);
 int run_models(const std::vector<std::string>& args);
+int run_bake(const std::vector<std::string>& args);
+int run_cache(const std::vector<std::string>& args);
 
 
 } // namespace patchwork::cli

@@ -51,6 +51,24 @@ const Command kCommands[] = {
      "Writes sheep, round_tree, conifer, hedgerow_tree and an example cloud as OBJ/MTL into DIR\n"
      "(default data-files/models). Metres, y up, the base at the origin.\n",
      run_models},
+    {"bake", "generate a region into a tile cache (resumable, shardable)",
+     "usage: patchwork bake --region X0:X1,Z0:Z1 --cache FILE [--threads N] [--shard K/N]\n"
+     "                      [--force-new] [--quiet] [world options]\n"
+     "Generates the tiles of the region not yet in the cache (an SQLite file, created if\n"
+     "missing), so a rerun resumes a killed bake. --shard K/N bakes only the K-th of N\n"
+     "deterministic slices of the region (merge the N files with 'cache merge'). A cache made\n"
+     "for other world parameters is refused unless --force-new starts it afresh. Shows a\n"
+     "progress bar on a terminal, periodic lines otherwise.\n",
+     run_bake},
+    {"cache", "info, verify or merge tile caches",
+     "usage: patchwork cache info FILE\n"
+     "       patchwork cache verify FILE [--regenerate]\n"
+     "       patchwork cache merge OUT IN...\n"
+     "info: world, tile count, bytes per tile, bounds. verify: decodes every tile and checks\n"
+     "its checksum (with --regenerate also compares it with a fresh build); lists each bad\n"
+     "tile and exits 1 if there is one. merge: copies the tiles of the IN caches into OUT;\n"
+     "caches of different world parameters are refused.\n",
+     run_cache},
 };
 
 void print_help() {

@@ -6,7 +6,9 @@
 
 #include "../render/renderer.hpp"
 
+#include "patchwork/bake.hpp"
 #include "patchwork/build_tile.hpp"
+#include "patchwork/tile_codec.hpp"
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/color_mapper.hpp"
 #include "patchwork/grid_mesh.hpp"
@@ -27,6 +29,8 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <unistd.h>
 
 namespace patchwork::viewer {
@@ -47,7 +51,8 @@ const char* const kUsage =
     "(--autopilot-speed metres a frame, default 14); --screenshot writes the last frame;\n"
     "--stats-json writes frame and streaming figures. --radius M is the load radius (1200);\n"
     "--upload-budget-mb caps the tile data uploaded per frame (2). --mode final|normal|height|\n"
-    "fields and --wireframe pick the view.\n";
+    "fields and --wireframe pick the view. --cache FILE reads baked tiles (patchwork bake)\n"
+    "instead of generating them; missing or corrupt ones are generated.\n";
 
 std::string shader_dir(const char* argv0) {
     if (const char* env = std::getenv("PATCHWORK_SHADER_DIR")) return env;
@@ -88,15 +93,40 @@ double ground_at(const Terrain& terrain, const WorldParams& p, double x, double 
     return std::max(terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), xs - fx, zs - fz}), p.water.level_m);
 }
 
-std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_ptr<const Terrain> terrain, double radius) {
+// The baked cache the viewer reads (--cache), shared by the workers: one connection, guarded.
+struct SharedCache {
+    std::mutex lock;
+    std::unique_ptr<TileCache> cache;
+};
+
+std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_ptr<const Terrain> terrain, double radius,
+                                        std::shared_ptr<SharedCache> cache) {
     StreamerOptions o;
     o.tile_size_m = params.tile.size_m;
     o.load_radius_m = radius;
     o.drop_margin_m = 0.25 * radius;
     o.max_in_flight = 8;
     o.lru_tiles = 48;
-    return std::make_unique<Streamer>(o, [terrain](TileCoord c) {
-        return std::make_shared<const ViewerTile>(make_viewer_tile(*terrain, c));
+    return std::make_unique<Streamer>(o, [terrain, cache](TileCoord c) {
+        // Read on the worker thread; a missing tile is built, a corrupt one reported and rebuilt.
+        std::optional<std::vector<uint8_t>> row;
+        if (cache && cache->cache) {
+            std::lock_guard<std::mutex> guard(cache->lock);
+            row = cache->cache->get(c);
+        }
+        Tile tile;
+        bool decoded = false;
+        if (row) {
+            try {
+                tile = decode_tile(*row);
+                decoded = tile.coord == c;
+            } catch (const Error& e) {
+                std::fprintf(stderr, "patchwork-viewer: tile (%lld, %lld) in the cache: %s; regenerating it\n",
+                             static_cast<long long>(c.x), static_cast<long long>(c.z), e.what());
+            }
+        }
+        if (!decoded) tile = load_or_build(nullptr, *terrain, c);
+        return std::make_shared<const ViewerTile>(pack_viewer_tile(std::move(tile)));
     });
 }
 
@@ -109,7 +139,7 @@ int run(int argc, char** argv) {
         }
     const cli::Args opts("patchwork-viewer", args,
                          {{"frames"}, {"autopilot", false}, {"autopilot-speed"}, {"screenshot"}, {"stats-json"}, {"width"},
-                          {"height"}, {"radius"}, {"upload-budget-mb"}, {"mode"}, {"wireframe", false}});
+                          {"height"}, {"radius"}, {"upload-budget-mb"}, {"mode"}, {"wireframe", false}, {"cache"}});
     WorldParams params = opts.world();
     const int64_t frames = opts.get_int("frames", 1, 100000000).value_or(0);
     const bool autopilot = opts.has("autopilot");
@@ -142,7 +172,9 @@ int run(int argc, char** argv) {
     {
         render::Renderer renderer(shader_dir(argv[0]));
         auto terrain = std::make_shared<const Terrain>(params);
-        std::unique_ptr<Streamer> streamer = make_streamer(params, terrain, radius);
+        auto cache = std::make_shared<SharedCache>();
+        if (auto path = opts.get("cache")) cache->cache = std::make_unique<TileCache>(*path, params, TileCache::Mode::ReadOnly);
+        std::unique_ptr<Streamer> streamer = make_streamer(params, terrain, radius, cache);
         Camera cam;
         cam.eye.y = ground_at(*terrain, params, cam.eye.x, cam.eye.z) + 80.0;
         render::ViewMode mode = render::ViewMode::Final;
@@ -285,7 +317,9 @@ int run(int argc, char** argv) {
                         streamer.reset();  // waits for its workers
                         renderer.clear();
                         terrain = std::make_shared<const Terrain>(params);
-                        streamer = make_streamer(params, terrain, radius);
+                        // A baked cache belongs to the world it was made for.
+                        if (cache->cache && cache->cache->world_hash() != params_hash(params)) cache->cache.reset();
+                        streamer = make_streamer(params, terrain, radius, cache);
                         message.clear();
                     } catch (const Error& e) {
                         message = e.what();

@@ -1,6 +1,5 @@
 #include "patchwork/viewer_tile.hpp"
 
-#include "patchwork/build_tile.hpp"
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/scene_file.hpp"
 
@@ -26,12 +25,9 @@ size_t ViewerTile::bytes() const {
     return n * sizeof(float);
 }
 
-ViewerTile make_viewer_tile(const Terrain& terrain, TileCoord coord) {
+ViewerTile pack_viewer_tile(Tile tile) {
     ViewerTile vt;
-    BuildContext ctx;
-    TileBuildOptions opt;
-    opt.measure_error = false;
-    vt.tile = build_tile(terrain, coord, ctx, opt);
+    vt.tile = std::move(tile);
     vt.terrain = pack_flat_vertices(vt.tile.terrain);
     vt.water = pack_flat_vertices(vt.tile.water);
     for (const Instance& i : vt.tile.objects.items) {

@@ -3,7 +3,10 @@
 #include "patchwork/hash.hpp"
 #include "patchwork/world_params.hpp"
 
+#include "patchwork/error.hpp"
+
 #include <bit>
+#include <string>
 #include <cstring>
 
 namespace patchwork {
@@ -36,7 +39,93 @@ private:
     std::vector<uint8_t>& out_;
 };
 
+class Decoder {
+public:
+    explicit Decoder(std::span<const uint8_t> in) : in_(in) {}
+    uint8_t u8() { need(1); return in_[at_++]; }
+    uint32_t u32() {
+        need(4);
+        uint32_t v = 0;
+        for (int k = 0; k < 4; ++k) v |= static_cast<uint32_t>(in_[at_ + k]) << (8 * k);
+        at_ += 4;
+        return v;
+    }
+    uint64_t u64() {
+        need(8);
+        uint64_t v = 0;
+        for (int k = 0; k < 8; ++k) v |= static_cast<uint64_t>(in_[at_ + k]) << (8 * k);
+        at_ += 8;
+        return v;
+    }
+    float f32() { return std::bit_cast<float>(u32()); }
+    double f64() { return std::bit_cast<double>(u64()); }
+    void mesh(TileMesh& m) {
+        const uint32_t nv = u32(), nt = u32(), nb = u32();
+        // Each vertex takes 12 bytes and each triangle 12 + 12 + 3: refuse counts the buffer
+        // cannot hold before allocating anything.
+        if (static_cast<uint64_t>(nv) * 12 + static_cast<uint64_t>(nt) * 27 > in_.size() - at_) fail("mesh sizes exceed the data");
+        if (nb > nv) fail("border count exceeds the vertices");
+        m.clear();
+        m.border_vertex_count = nb;
+        m.positions.resize(nv);
+        for (auto& p : m.positions) p.x = f32(), p.y = f32(), p.z = f32();
+        m.indices.resize(static_cast<size_t>(nt) * 3);
+        for (auto& i : m.indices) {
+            i = u32();
+            if (i >= nv) fail("vertex index out of range");
+        }
+        m.face_normals.resize(nt);
+        for (auto& n : m.face_normals) n.x = f32(), n.y = f32(), n.z = f32();
+        m.face_colors.resize(nt);
+        for (auto& c : m.face_colors) c.r = u8(), c.g = u8(), c.b = u8();
+    }
+    size_t left() const { return in_.size() - at_; }
+    [[noreturn]] static void fail(const std::string& why) { throw Error("corrupt tile encoding: " + why); }
+
+private:
+    void need(size_t n) const {
+        if (n > in_.size() - at_) fail("truncated");
+    }
+    std::span<const uint8_t> in_;
+    size_t at_ = 0;
+};
+
 } // namespace
+
+Tile Tile::from_canonical(std::span<const uint8_t> bytes) {
+    Decoder d(bytes);
+    if (d.u32() != 0x31545750u) Decoder::fail("bad magic");
+    if (d.u32() != kGeneratorVersion) Decoder::fail("made by another generator version");
+    Tile t;
+    t.coord.x = static_cast<int64_t>(d.u64());
+    t.coord.z = static_cast<int64_t>(d.u64());
+    t.size_m = d.f64();
+    d.mesh(t.terrain);
+    d.mesh(t.water);
+    const uint32_t n = d.u32();
+    if (static_cast<uint64_t>(n) * 37 > d.left()) Decoder::fail("object count exceeds the data");
+    t.objects.items.resize(n);
+    for (Instance& i : t.objects.items) {
+        const uint8_t kind = d.u8();
+        if (kind >= static_cast<uint8_t>(ModelKind::Count)) Decoder::fail("unknown object kind");
+        i.kind = static_cast<ModelKind>(kind);
+        i.position.x = d.f32(), i.position.y = d.f32(), i.position.z = d.f32();
+        i.up.x = d.f32(), i.up.y = d.f32(), i.up.z = d.f32();
+        i.yaw = d.f32(), i.scale = d.f32();
+        i.variant = d.u32();
+    }
+    if (d.left() != 0) Decoder::fail("trailing bytes");
+    TileStats& s = t.stats;
+    s.vertices = static_cast<uint32_t>(t.terrain.positions.size());
+    s.triangles = static_cast<uint32_t>(t.terrain.triangle_count());
+    s.border_vertices = t.terrain.border_vertex_count;
+    s.water_triangles = static_cast<uint32_t>(t.water.triangle_count());
+    s.hedgerow_trees = t.objects.count(ModelKind::HedgerowTree);
+    s.trees = t.objects.count(ModelKind::RoundTree) + t.objects.count(ModelKind::Conifer);
+    s.sheep = t.objects.count(ModelKind::Sheep);
+    s.clouds = t.objects.count(ModelKind::Cloud);
+    return t;
+}
 
 std::vector<uint8_t> Tile::canonical_encoding() const {
     std::vector<uint8_t> out;

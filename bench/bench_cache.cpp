@@ -1,0 +1,80 @@
+// The tile cache: bake throughput against plain generation (both with every thread), bytes per
+// tile on disk, and read throughput (decoded tiles/s from a warm cache, one thread) against
+// generating the same tiles on one thread.
+#include "patchwork/bake.hpp"
+#include "patchwork/region.hpp"
+#include "patchwork/tile_codec.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+using namespace patchwork;
+
+namespace {
+
+const TileRegion kRegion{0, 7, 0, 7};  // 64 tiles of the default world
+
+std::string temp_path(const char* name) {
+    return (std::filesystem::temp_directory_path() / (std::string("patchwork-bench-") + std::to_string(::getpid()) + "-" + name)).string();
+}
+
+void remove_cache(const std::string& p) {
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(p + suffix);
+}
+
+void BM_GenerateAllThreads(benchmark::State& st) {
+    const std::vector<TileCoord> coords = kRegion.coords();
+    for (auto _ : st) benchmark::DoNotOptimize(build_tiles(WorldParams{}, coords, 0, {false, false}));
+    st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(st.iterations() * coords.size()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GenerateAllThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_BakeAllThreads(benchmark::State& st) {
+    const std::string path = temp_path("bake.db");
+    uint64_t bytes = 0, tiles = 0;
+    for (auto _ : st) {
+        st.PauseTiming();
+        remove_cache(path);
+        st.ResumeTiming();
+        BakeOptions o;
+        o.region = kRegion;
+        tiles += bake(path, WorldParams{}, o).generated;
+    }
+    TileCache c = TileCache::open_existing(path, TileCache::Mode::ReadOnly);
+    bytes = c.data_bytes();
+    st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(tiles), benchmark::Counter::kIsRate);
+    st.counters["bytes/tile"] = static_cast<double>(bytes) / static_cast<double>(c.count());
+    remove_cache(path);
+}
+BENCHMARK(BM_BakeAllThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_GenerateOneThread(benchmark::State& st) {
+    const std::vector<TileCoord> coords = kRegion.coords();
+    const Terrain terrain{WorldParams{}};
+    size_t k = 0;
+    for (auto _ : st) {
+        BuildContext ctx;
+        benchmark::DoNotOptimize(build_tile(terrain, coords[k++ % coords.size()], ctx, {false, false}));
+    }
+    st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GenerateOneThread)->Unit(benchmark::kMillisecond);
+
+void BM_ReadDecodeOneThread(benchmark::State& st) {
+    const std::string path = temp_path("read.db");
+    remove_cache(path);
+    BakeOptions o;
+    o.region = kRegion;
+    bake(path, WorldParams{}, o);
+    TileCache c(path, WorldParams{}, TileCache::Mode::ReadOnly);
+    const std::vector<TileCoord> coords = kRegion.coords();
+    size_t k = 0;
+    for (auto _ : st) benchmark::DoNotOptimize(decode_tile(*c.get(coords[k++ % coords.size()])));
+    st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
+    remove_cache(path);
+}
+BENCHMARK(BM_ReadDecodeOneThread)->Unit(benchmark::kMillisecond);
+
+} // namespace

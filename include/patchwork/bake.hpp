@@ -1,0 +1,54 @@
+// Baking: generating a region of tiles into a TileCache. Tiles are built on oneTBB workers and
+// committed by one writer thread in batches (transactions), so a killed bake leaves only whole
+// batches, and a rerun skips every tile already stored: it resumes where it stopped. The
+// stored bytes do not depend on thread count or order, so any bake of a region, interrupted or
+// sharded or not, stores the same rows.
+#pragma once
+
+#include "patchwork/region.hpp"
+#include "patchwork/tile_cache.hpp"
+#include "patchwork/world_params.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+
+namespace patchwork {
+
+/// Shard k of n (0 <= k < n): a deterministic slice of any region, by a hash of the tile
+/// coordinate, so n machines bake disjoint sets without talking to each other.
+bool in_shard(TileCoord c, uint32_t k, uint32_t n);
+
+struct BakeProgress {
+    uint64_t done = 0;      ///< tiles committed in this run
+    uint64_t total = 0;     ///< tiles this run has to make
+    double seconds = 0.0;   ///< since the run started
+};
+
+struct BakeOptions {
+    TileRegion region;
+    int threads = 0;                ///< 0: one per core
+    uint32_t shard_k = 0, shard_n = 1;
+    bool force_new = false;         ///< start a fresh cache even if it was made for another world
+    size_t batch_tiles = 64;        ///< tiles per transaction (or 0.5 s, whichever first)
+    std::function<void(const BakeProgress&)> progress;  ///< called from the writer thread after each commit
+};
+
+struct BakeResult {
+    uint64_t in_region = 0;    ///< tiles of the region in this shard
+    uint64_t already = 0;      ///< of those, already in the cache
+    uint64_t generated = 0;    ///< built and committed by this run
+    double seconds = 0.0;
+};
+
+/// Bakes into the cache at `path`; throws patchwork::Error (cache refused, disk full, …) after
+/// stopping the workers; whatever was committed before stays.
+BakeResult bake(const std::string& path, const WorldParams& params, const BakeOptions& options);
+
+/// The tile at `c`: decoded from `cache` when it holds a good row, built otherwise. A corrupt
+/// row is reported through `on_corrupt` and rebuilt, never returned.
+Tile load_or_build(TileCache* cache, const Terrain& terrain, TileCoord c,
+                   const std::function<void(const std::string&)>& on_corrupt = {}, bool* from_cache = nullptr);
+
+} // namespace patchwork

@@ -1,0 +1,62 @@
+// patchwork bake: generate a region into a tile cache, resumably.
+#include "cli_args.hpp"
+#include "commands.hpp"
+
+#include "patchwork/bake.hpp"
+
+#include <charconv>
+#include <cinttypes>
+#include <cstdio>
+#include <unistd.h>
+
+namespace patchwork::cli {
+
+namespace {
+
+void parse_shard(const std::string& text, uint32_t& k, uint32_t& n) {
+    const size_t slash = text.find('/');
+    const auto num = [&](std::string_view s, uint32_t& v) {
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+        return r.ec == std::errc() && r.ptr == s.data() + s.size() && !s.empty();
+    };
+    if (slash == std::string::npos || !num(std::string_view(text).substr(0, slash), k) || !num(std::string_view(text).substr(slash + 1), n) ||
+        n == 0 || k >= n)
+        throw UsageError("--shard " + text + ": expected K/N with 0 <= K < N, e.g. --shard 2/8");
+}
+
+} // namespace
+
+int run_bake(const std::vector<std::string>& argv) {
+    const Args args("bake", argv, {{"region"}, {"cache"}, {"threads"}, {"shard"}, {"force-new", false}, {"quiet", false}});
+    BakeOptions opt;
+    opt.region = parse_region(args.required("region"));
+    const std::string path = args.required("cache");
+    opt.threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
+    if (auto s = args.get("shard")) parse_shard(*s, opt.shard_k, opt.shard_n);
+    opt.force_new = args.has("force-new");
+    const WorldParams params = args.world();
+
+    const bool tty = ::isatty(STDERR_FILENO) && !args.has("quiet");
+    double last_line = -1e9;
+    opt.progress = [&](const BakeProgress& p) {
+        const double rate = p.seconds > 0 ? static_cast<double>(p.done) / p.seconds : 0.0;
+        const double eta = rate > 0 ? static_cast<double>(p.total - p.done) / rate : 0.0;
+        if (tty) {
+            const int width = 30, filled = p.total ? static_cast<int>(width * p.done / p.total) : width;
+            std::fprintf(stderr, "\r[%.*s%*s] %" PRIu64 "/%" PRIu64 " tiles  %.1f tiles/s  ETA %.0f s ", filled,
+                         "##############################", width - filled, "", p.done, p.total, rate, eta);
+        } else if (!args.has("quiet") && (p.seconds - last_line >= 5.0 || p.done == p.total)) {
+            std::fprintf(stderr, "bake: %" PRIu64 "/%" PRIu64 " tiles, %.1f tiles/s, ETA %.0f s\n", p.done, p.total, rate, eta);
+            last_line = p.seconds;
+        }
+    };
+    const BakeResult r = bake(path, params, opt);
+    if (tty) std::fprintf(stderr, "\n");
+    std::printf("baked %" PRIu64 " tiles into %s in %.2f s (%.1f tiles/s); %" PRIu64 " of the %" PRIu64
+                " tiles in this %s were already there\n",
+                r.generated, path.c_str(), r.seconds, r.seconds > 0 ? static_cast<double>(r.generated) / r.seconds : 0.0, r.already,
+                r.in_region, opt.shard_n > 1 ? "shard" : "region");
+    return 0;
+}
+
+} // namespace patchwork::cli

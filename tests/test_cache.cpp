@@ -1,0 +1,193 @@
+// The tile cache: the stored form, refusals, resumable and sharded bakes, kill -9, corruption.
+#include "patchwork/bake.hpp"
+#include "patchwork/build_tile.hpp"
+#include "patchwork/error.hpp"
+#include "patchwork/tile_cache.hpp"
+#include "patchwork/tile_codec.hpp"
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <fstream>
+#include <map>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+using namespace patchwork;
+
+namespace {
+
+std::map<TileCoord, std::vector<uint8_t>> rows_of(const std::string& path) {
+    TileCache c = TileCache::open_existing(path, TileCache::Mode::ReadOnly);
+    std::map<TileCoord, std::vector<uint8_t>> rows;
+    for (const auto& [k, lod] : c.keys()) rows[k] = *c.get(k, lod);
+    return rows;
+}
+
+BakeOptions region(int64_t x0, int64_t x1, int64_t z0, int64_t z1) {
+    BakeOptions o;
+    o.region = {x0, x1, z0, z1};
+    return o;
+}
+
+} // namespace
+
+TEST(TileCodec, AStoredTileDecodesToTheSameTile) {
+    BuildContext ctx;
+    const Tile t = build_tile(WorldParams{}, {0, 0}, ctx);
+    const std::vector<uint8_t> bytes = encode_tile(t);
+    EXPECT_LT(bytes.size(), t.canonical_encoding().size()) << "zstd should shrink a tile";
+    const Tile back = decode_tile(bytes);
+    EXPECT_EQ(back.canonical_encoding(), t.canonical_encoding());
+    EXPECT_EQ(back.stats.sheep, t.stats.sheep);
+}
+
+TEST(TileCodec, TheDecoderRejectsDamagedBytesWithoutReadingPastThem) {
+    BuildContext ctx;
+    const std::vector<uint8_t> good = encode_tile(build_tile(test::small_world(), {1, 1}, ctx));
+    uint64_t state = 12345, rejected = 0;
+    const auto next = [&] { return state = mix64(state + 0x9e3779b97f4a7c15ull); };
+    for (int trial = 0; trial < 3000; ++trial) {
+        std::vector<uint8_t> bad = good;
+        switch (trial % 4) {
+        case 0: bad[next() % bad.size()] ^= static_cast<uint8_t>(1u << (next() % 8)); break;  // one bit
+        case 1: bad.resize(next() % bad.size()); break;                                          // truncated
+        case 2: for (int k = 0; k < 8; ++k) bad[next() % bad.size()] = static_cast<uint8_t>(next()); break;
+        case 3: bad.assign(next() % 200, 0); for (auto& b : bad) b = static_cast<uint8_t>(next()); break;  // noise
+        }
+        try {
+            decode_tile(bad);
+        } catch (const Error& e) {
+            ++rejected;
+            EXPECT_NE(std::string(e.what()).find("corrupt tile"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_EQ(rejected, 3000u) << "every damaged row must be rejected";
+    // The canonical decoder on its own, fed noise and cut-off encodings.
+    const std::vector<uint8_t> raw = build_tile(test::small_world(), {1, 1}, ctx).canonical_encoding();
+    for (size_t cut = 0; cut < raw.size(); cut += 7) EXPECT_THROW(Tile::from_canonical(std::span(raw.data(), cut)), Error);
+}
+
+TEST(TileCache, ACacheOfAnotherWorldIsRefusedUnlessForcedNew) {
+    test::TempDir dir;
+    const std::string path = (dir.path() / "c.db").string();
+    bake(path, test::small_world(1), region(0, 1, 0, 0));
+    try {
+        TileCache c(path, test::small_world(2), TileCache::Mode::ReadWrite);
+        FAIL() << "opened a cache of another world";
+    } catch (const Error& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find(hash_hex(params_hash(test::small_world(1)))), std::string::npos) << m;
+        EXPECT_NE(m.find(hash_hex(params_hash(test::small_world(2)))), std::string::npos) << m;
+    }
+    TileCache fresh(path, test::small_world(2), TileCache::Mode::ReadWrite, true);
+    EXPECT_EQ(fresh.count(), 0u);
+    EXPECT_EQ(fresh.world_hash(), params_hash(test::small_world(2)));
+    EXPECT_THROW(TileCache((dir.path() / "no" / "such" / "c.db").string(), test::small_world(), TileCache::Mode::ReadWrite), Error);
+    std::ofstream((dir.path() / "text.db").string()) << "not a database";
+    EXPECT_THROW(TileCache::open_existing((dir.path() / "text.db").string(), TileCache::Mode::ReadOnly), Error);
+}
+
+TEST(Bake, ARerunResumesAndShardsMergeIntoTheSameCacheAsOneBake) {
+    test::TempDir dir;
+    const WorldParams p = test::small_world();
+    const std::string whole = (dir.path() / "whole.db").string();
+    const BakeResult a = bake(whole, p, region(-3, 3, -2, 2));
+    EXPECT_EQ(a.generated, 35u);
+    const BakeResult again = bake(whole, p, region(-3, 3, -2, 2));
+    EXPECT_EQ(again.generated, 0u);
+    EXPECT_EQ(again.already, 35u);
+
+    std::vector<std::string> shards;
+    uint64_t sum = 0;
+    for (uint32_t k = 0; k < 3; ++k) {
+        shards.push_back((dir.path() / ("s" + std::to_string(k) + ".db")).string());
+        BakeOptions o = region(-3, 3, -2, 2);
+        o.shard_k = k, o.shard_n = 3, o.threads = 1;
+        sum += bake(shards.back(), p, o).generated;
+    }
+    EXPECT_EQ(sum, 35u) << "the shards are disjoint and cover the region";
+    std::string out;
+    const std::string merged = (dir.path() / "merged.db").string();
+    ASSERT_EQ(test::run_patchwork("cache merge '" + merged + "' '" + shards[0] + "' '" + shards[1] + "' '" + shards[2] + "'", out), 0) << out;
+    EXPECT_EQ(rows_of(merged), rows_of(whole));
+    // Caches of different worlds do not merge.
+    const std::string other = (dir.path() / "other.db").string();
+    bake(other, test::small_world(9), region(0, 0, 0, 0));
+    EXPECT_EQ(test::run_patchwork("cache merge '" + (dir.path() / "new.db").string() + "' '" + whole + "' '" + other + "'", out), 1);
+    EXPECT_NE(out.find("different world"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("cache merge '" + merged + "' '" + other + "'", out), 1);
+    EXPECT_NE(out.find("was made for world"), std::string::npos) << out;
+}
+
+TEST(Bake, AKilledBakeLeavesOnlyWholeTilesAndARerunCompletesIt) {
+    test::TempDir dir;
+    const std::string path = (dir.path() / "killed.db").string(), clean = (dir.path() / "clean.db").string();
+    const std::string args = "bake --region 0:15,0:15 --threads 1 --quiet --cache '" + path + "'";
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        ::execl("/bin/sh", "sh", "-c", (std::string("exec '") + PATCHWORK_BINARY + "' " + args + " >/dev/null 2>&1").c_str(), nullptr);
+        ::_exit(127);
+    }
+    // Wait until some batches are committed, then kill -9 in the middle of the bake.
+    uint64_t seen = 0;
+    for (int k = 0; k < 400 && seen < 40; ++k) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        try {
+            seen = TileCache::open_existing(path, TileCache::Mode::ReadOnly).count();
+        } catch (const Error&) {
+        }
+    }
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "the bake finished before it could be killed";
+    const auto partial = rows_of(path);
+    EXPECT_GT(partial.size(), 0u);
+    EXPECT_LT(partial.size(), 256u);
+    for (const auto& [c, bytes] : partial) EXPECT_NO_THROW(decode_tile(bytes)) << c.x << "," << c.z;
+    std::string out;
+    ASSERT_EQ(test::run_patchwork(args, out), 0) << out;
+    bake(clean, WorldParams{}, region(0, 15, 0, 15));
+    EXPECT_EQ(rows_of(path), rows_of(clean)) << "the resumed cache must equal an uninterrupted bake";
+}
+
+TEST(Bake, AFlippedByteIsReportedByVerifyAndRegeneratedOnLoad) {
+    test::TempDir dir;
+    const std::string path = (dir.path() / "c.db").string();
+    const WorldParams p = test::small_world();
+    bake(path, p, region(0, 2, 0, 1));
+    {
+        TileCache c(path, p, TileCache::Mode::ReadWrite);
+        std::vector<uint8_t> row = *c.get({1, 1});
+        row[row.size() / 2] ^= 0x20;
+        c.put({{TileCoord{1, 1}, row}});
+    }
+    std::string out;
+    EXPECT_EQ(test::run_patchwork("cache verify '" + path + "'", out), 1);
+    EXPECT_NE(out.find("bad tile (1, 1)"), std::string::npos) << out;
+    EXPECT_NE(out.find("5 tiles good, 1 bad"), std::string::npos) << out;
+    TileCache c(path, p, TileCache::Mode::ReadOnly);
+    const Terrain terrain(p);
+    std::string reported;
+    bool from_cache = true;
+    const Tile t = load_or_build(&c, terrain, {1, 1}, [&](const std::string& m) { reported = m; }, &from_cache);
+    EXPECT_FALSE(from_cache);
+    EXPECT_NE(reported.find("regenerating"), std::string::npos);
+    BuildContext ctx;
+    EXPECT_EQ(t.canonical_encoding(), build_tile(terrain, {1, 1}, ctx).canonical_encoding());
+    load_or_build(&c, terrain, {0, 0}, {}, &from_cache);
+    EXPECT_TRUE(from_cache);
+}
+
+TEST(Bake, AnUnwritableTargetIsAClearError) {
+    std::string out;
+    EXPECT_EQ(test::run_patchwork("bake --region 0:0,0:0 --cache /nonexistent/dir/c.db", out), 1);
+    EXPECT_NE(out.find("cannot open cache '/nonexistent/dir/c.db'"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("bake --region 0:0,0:0 --cache /tmp/x.db --shard 3/2", out), 2);
+    EXPECT_NE(out.find("--shard"), std::string::npos) << out;
+}
