@@ -28,7 +28,7 @@ TEST(Viewer, AnAutopilotFlightShowsSkyAboveAndLandBelowAndStreamsTiles) {
     test::TempDir dir;
     const std::string shot = (dir.path() / "shot.png").string(), stats = (dir.path() / "stats.json").string();
     // 200 frames at 45 m a frame: 9 km, about 35 tiles of 256 m.
-    const std::string cmd = "xvfb-run -a -s '-screen 0 800x600x24' '" PATCHWORK_VIEWER "' --frames 200 --autopilot --autopilot-speed 45 "
+    const std::string cmd = "xvfb-run -a -s '-screen 0 800x600x24' '" PATCHWORK_VIEWER "' --frames 200 --autopilot --autopilot-speed 45 --wait-for-tiles "
                             "--width 480 --height 270 --radius 900 --screenshot '" + shot + "' --stats-json '" + stats + "' 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
 
@@ -63,10 +63,10 @@ TEST(Viewer, AnAutopilotFlightShowsSkyAboveAndLandBelowAndStreamsTiles) {
         EXPECT_GE(number(json, key), 0.0) << key << " missing in " << json;
     EXPECT_EQ(number(json, "frames"), 200.0);
     EXPECT_GE(number(json, "distance_m"), 30 * 256.0) << "the path must cross at least 30 tiles";
-    // The flight outruns the generator on purpose (frames are not paced): what counts is that
-    // tiles were both loaded and dropped on the way.
-    EXPECT_GE(number(json, "tiles_generated"), 15.0);
-    EXPECT_GE(number(json, "tiles_dropped"), 5.0);
+    // With --wait-for-tiles what is loaded depends on the path only: about 40 tiles are in view
+    // at a time, and the flight passes over some 35 tiles' worth of ground.
+    EXPECT_GT(number(json, "tiles_generated"), 100.0);
+    EXPECT_GT(number(json, "tiles_dropped"), 50.0);
     // Radius 900 m + 225 m margin: about 60 tiles of 256 m within reach; never the whole path.
     EXPECT_LT(number(json, "peak_tiles_resident"), 90.0);
 }

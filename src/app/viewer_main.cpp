@@ -52,7 +52,8 @@ const char* const kUsage =
     "--stats-json writes frame and streaming figures. --radius M is the load radius (1200);\n"
     "--upload-budget-mb caps the tile data uploaded per frame (2). --mode final|normal|height|\n"
     "fields and --wireframe pick the view. --cache FILE reads baked tiles (patchwork bake)\n"
-    "instead of generating them; missing or corrupt ones are generated.\n";
+    "instead of generating them; missing or corrupt ones are generated. --wait-for-tiles lets\n"
+    "the workers finish each frame's requests before the frame (reproducible headless runs).\n";
 
 std::string shader_dir(const char* argv0) {
     if (const char* env = std::getenv("PATCHWORK_SHADER_DIR")) return env;
@@ -139,7 +140,8 @@ int run(int argc, char** argv) {
         }
     const cli::Args opts("patchwork-viewer", args,
                          {{"frames"}, {"autopilot", false}, {"autopilot-speed"}, {"screenshot"}, {"stats-json"}, {"width"},
-                          {"height"}, {"radius"}, {"upload-budget-mb"}, {"mode"}, {"wireframe", false}, {"cache"}});
+                          {"height"}, {"radius"}, {"upload-budget-mb"}, {"mode"}, {"wireframe", false}, {"cache"},
+                          {"wait-for-tiles", false}});
     WorldParams params = opts.world();
     const int64_t frames = opts.get_int("frames", 1, 100000000).value_or(0);
     const bool autopilot = opts.has("autopilot");
@@ -254,6 +256,9 @@ int run(int argc, char** argv) {
             // Stream: request, then upload finished tiles within the frame's byte budget.
             const glm::vec3 fwd = cam.forward();
             streamer->update(cam.eye, glm::dvec3(fwd));
+            // Reproducible runs (tests): let the workers finish each frame's requests first, so
+            // what is loaded depends on the path only, not on how fast this machine is.
+            if (opts.has("wait-for-tiles")) streamer->wait_idle();
             for (TileCoord c : streamer->take_dropped()) renderer.drop(c);
             const auto up0 = Clock::now();
             size_t sent = 0;
