@@ -175,13 +175,15 @@ TEST(Bake, AFlippedByteIsReportedByVerifyAndRegeneratedOnLoad) {
     const Terrain terrain(p);
     std::string reported;
     bool from_cache = true;
-    const Tile t = load_or_build(&c, terrain, {1, 1}, [&](const std::string& m) { reported = m; }, &from_cache);
+    const Tile t = load_or_build(c.get({1, 1}), terrain, {1, 1}, [&](const std::string& m) { reported = m; }, &from_cache);
     EXPECT_FALSE(from_cache);
     EXPECT_NE(reported.find("regenerating"), std::string::npos);
     BuildContext ctx;
     EXPECT_EQ(t.canonical_encoding(), build_tile(terrain, {1, 1}, ctx).canonical_encoding());
-    load_or_build(&c, terrain, {0, 0}, {}, &from_cache);
+    load_or_build(c.get({0, 0}), terrain, {0, 0}, {}, &from_cache);
     EXPECT_TRUE(from_cache);
+    load_or_build(c.get({7, 7}), terrain, {7, 7}, {}, &from_cache);
+    EXPECT_FALSE(from_cache) << "a tile missing from the cache is built";
 }
 
 TEST(Bake, AnUnwritableTargetIsAClearError) {

@@ -8,7 +8,6 @@
 
 #include "patchwork/bake.hpp"
 #include "patchwork/build_tile.hpp"
-#include "patchwork/tile_codec.hpp"
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/color_mapper.hpp"
 #include "patchwork/grid_mesh.hpp"
@@ -115,18 +114,7 @@ std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_p
             std::lock_guard<std::mutex> guard(cache->lock);
             row = cache->cache->get(c);
         }
-        Tile tile;
-        bool decoded = false;
-        if (row) {
-            try {
-                tile = decode_tile(*row);
-                decoded = tile.coord == c;
-            } catch (const Error& e) {
-                std::fprintf(stderr, "patchwork-viewer: tile (%lld, %lld) in the cache: %s; regenerating it\n",
-                             static_cast<long long>(c.x), static_cast<long long>(c.z), e.what());
-            }
-        }
-        if (!decoded) tile = load_or_build(nullptr, *terrain, c);
+        Tile tile = load_or_build(row, *terrain, c, [](const std::string& m) { std::fprintf(stderr, "patchwork-viewer: %s\n", m.c_str()); });
         return std::make_shared<const ViewerTile>(pack_viewer_tile(std::move(tile)));
     });
 }

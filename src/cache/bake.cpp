@@ -92,23 +92,19 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     return r;
 }
 
-Tile load_or_build(TileCache* cache, const Terrain& terrain, TileCoord c, const std::function<void(const std::string&)>& on_corrupt,
-                   bool* from_cache) {
+Tile load_or_build(const std::optional<std::vector<uint8_t>>& row, const Terrain& terrain, TileCoord c,
+                   const std::function<void(const std::string&)>& on_corrupt, bool* from_cache) {
     if (from_cache) *from_cache = false;
-    if (cache) {
-        if (auto row = cache->get(c)) {
-            try {
-                Tile t = decode_tile(*row);
-                if (t.coord == c) {
-                    if (from_cache) *from_cache = true;
-                    return t;
-                }
-                throw Error("corrupt tile: it holds tile (" + std::to_string(t.coord.x) + ", " + std::to_string(t.coord.z) + ")");
-            } catch (const Error& e) {
-                if (on_corrupt)
-                    on_corrupt("tile (" + std::to_string(c.x) + ", " + std::to_string(c.z) + ") in '" + cache->path() + "': " + e.what() +
-                               "; regenerating it");
+    if (row) {
+        try {
+            Tile t = decode_tile(*row);
+            if (t.coord == c) {
+                if (from_cache) *from_cache = true;
+                return t;
             }
+            throw Error("corrupt tile: the row holds tile (" + std::to_string(t.coord.x) + ", " + std::to_string(t.coord.z) + ")");
+        } catch (const Error& e) {
+            if (on_corrupt) on_corrupt("tile (" + std::to_string(c.x) + ", " + std::to_string(c.z) + "): " + e.what() + "; regenerating it");
         }
     }
     BuildContext ctx;
