@@ -48,6 +48,9 @@ struct Tile {
     /// hash_bytes of the canonical encoding: equal tiles have equal hashes on every machine.
     uint64_t content_hash() const;
 
+    /// Fills the counts in `stats` (vertices, triangles, objects by kind) from the contents.
+    void count_contents();
+
     /// Parses a canonical encoding back into a tile (stats: the counts only). Every length and
     /// index is checked against the buffer: malformed bytes throw patchwork::Error, never read
     /// past the end.

@@ -68,15 +68,8 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
 
     {
         ScopedStageTimer timer(ctx, Stage::Finish);
+        tile.count_contents();
         TileStats& st = tile.stats;
-        st.vertices = static_cast<uint32_t>(tile.terrain.positions.size());
-        st.triangles = static_cast<uint32_t>(tile.terrain.triangle_count());
-        st.border_vertices = tile.terrain.border_vertex_count;
-        st.water_triangles = static_cast<uint32_t>(tile.water.triangle_count());
-        st.hedgerow_trees = tile.objects.count(ModelKind::HedgerowTree);
-        st.trees = tile.objects.count(ModelKind::RoundTree) + tile.objects.count(ModelKind::Conifer);
-        st.sheep = tile.objects.count(ModelKind::Sheep);
-        st.clouds = tile.objects.count(ModelKind::Cloud);
         st.height_min_m = s.grid.min_m;
         st.height_max_m = s.grid.max_m;
         st.max_error_bound_m = params.sampling.mode == "adaptive" ? max_error_m : 0.0;

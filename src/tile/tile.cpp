@@ -115,16 +115,19 @@ Tile Tile::from_canonical(std::span<const uint8_t> bytes) {
         i.variant = d.u32();
     }
     if (d.left() != 0) Decoder::fail("trailing bytes");
-    TileStats& s = t.stats;
-    s.vertices = static_cast<uint32_t>(t.terrain.positions.size());
-    s.triangles = static_cast<uint32_t>(t.terrain.triangle_count());
-    s.border_vertices = t.terrain.border_vertex_count;
-    s.water_triangles = static_cast<uint32_t>(t.water.triangle_count());
-    s.hedgerow_trees = t.objects.count(ModelKind::HedgerowTree);
-    s.trees = t.objects.count(ModelKind::RoundTree) + t.objects.count(ModelKind::Conifer);
-    s.sheep = t.objects.count(ModelKind::Sheep);
-    s.clouds = t.objects.count(ModelKind::Cloud);
+    t.count_contents();
     return t;
+}
+
+void Tile::count_contents() {
+    stats.vertices = static_cast<uint32_t>(terrain.positions.size());
+    stats.triangles = static_cast<uint32_t>(terrain.triangle_count());
+    stats.border_vertices = terrain.border_vertex_count;
+    stats.water_triangles = static_cast<uint32_t>(water.triangle_count());
+    stats.hedgerow_trees = objects.count(ModelKind::HedgerowTree);
+    stats.trees = objects.count(ModelKind::RoundTree) + objects.count(ModelKind::Conifer);
+    stats.sheep = objects.count(ModelKind::Sheep);
+    stats.clouds = objects.count(ModelKind::Cloud);
 }
 
 std::vector<uint8_t> Tile::canonical_encoding() const {
