@@ -115,6 +115,7 @@ add_executable(patchwork
   src/app/cmd_models.cpp
   src/app/cmd_bake.cpp
   src/app/cmd_cache.cpp
+  src/app/cmd_bench.cpp
 )
 target_link_libraries(patchwork PRIVATE patchwork_cache TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork PRIVATE

@@ -16,6 +16,7 @@ packages=(
   libsqlite3-dev libzstd-dev libxxhash-dev            # the tile cache
   libglfw3-dev libepoxy-dev libimgui-dev              # the viewer
   xvfb xauth libgl1-mesa-dri                          # headless viewer runs (tests): Xvfb and Mesa's llvmpipe
+  gnuplot-nox                                         # patchwork bench --plot
 )
 
 # The test suite validates glTF output with the Khronos validator, a Node.js package.

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <set>
 
 using namespace patchwork;
 
@@ -88,4 +90,25 @@ TEST(Cli, EveryCommandHasHelp) {
         EXPECT_NE(out.find("usage: patchwork"), std::string::npos) << out;
         EXPECT_NE(out.find("--set"), std::string::npos);
     }
+}
+
+TEST(Cli, BenchQuickPrintsEveryStageAndItsCsvHasEveryColumn) {
+    test::TempDir dir;
+    const std::string csv = (dir.path() / "b.csv").string();
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("bench --quick --sizes --tiles 3 --csv '" + csv + "'", out), 0) << out;
+    for (const char* s : {"heights", "fields", "border", "mesh", "shade", "water", "scatter", "finish", "tiles/s", "growth"})
+        EXPECT_NE(out.find(s), std::string::npos) << s << " missing in\n" << out;
+    std::ifstream in(csv);
+    std::string header, line;
+    std::getline(in, header);
+    EXPECT_EQ(header, "section,name,value,unit");
+    std::set<std::string> names;
+    while (std::getline(in, line)) {
+        EXPECT_EQ(std::count(line.begin(), line.end(), ','), 3) << line;
+        names.insert(line.substr(0, line.find(',', line.find(',') + 1)));
+    }
+    for (const char* key : {"stage,heights", "stage,mesh", "tile,median", "tile,p95", "throughput,single_thread", "throughput,all_threads",
+                            "throughput,parallel_efficiency", "tile,triangles", "tile,objects", "sizes,exponent", "memory,peak_rss"})
+        EXPECT_TRUE(names.count(key)) << key;
 }

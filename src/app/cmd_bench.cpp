@@ -1,0 +1,214 @@
+// patchwork bench: per-tile throughput of the pipeline, per stage, single- and multi-threaded,
+// and the paper's graph of generation time against the area of a tile.
+#include "cli_args.hpp"
+#include "commands.hpp"
+
+#include "patchwork/atomic_file.hpp"
+#include "patchwork/build_tile.hpp"
+#include "patchwork/region.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <thread>
+#include <unistd.h>
+
+namespace patchwork::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+double percentile(std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())) - 1))];
+}
+double peak_rss_mb() {
+    std::ifstream in("/proc/self/status");
+    std::string line;
+    while (std::getline(in, line))
+        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+    return 0.0;
+}
+
+// A fixed, seeded set of tiles from lowland to mountains (the same as the Google benchmarks').
+std::vector<TileCoord> bench_tiles(size_t n) {
+    std::vector<TileCoord> c;
+    for (int64_t k = 0; k < static_cast<int64_t>(n); ++k) c.push_back({(k * 7) % 13 - 6, (k * 5) % 11 - 5});
+    return c;
+}
+
+struct Row {
+    std::string section, name;
+    double value;
+    std::string unit;
+};
+
+class Progress {
+public:
+    explicit Progress(size_t total) : total_(total), tty_(::isatty(STDERR_FILENO)), start_(Clock::now()) {}
+    void step(const char* what) {
+        ++done_;
+        if (!tty_ || std::chrono::duration<double>(Clock::now() - start_).count() < 2.0) return;
+        std::fprintf(stderr, "\rbench: %-24s %zu/%zu", what, done_, total_);
+        shown_ = true;
+    }
+    ~Progress() {
+        if (shown_) std::fprintf(stderr, "\r%60s\r", "");
+    }
+
+private:
+    size_t total_, done_ = 0;
+    bool tty_, shown_ = false;
+    Clock::time_point start_;
+};
+
+} // namespace
+
+int run_bench(const std::vector<std::string>& argv) {
+    const Args args("bench", argv, {{"quick", false}, {"sizes", false}, {"csv"}, {"plot"}, {"tiles"}});
+    const bool quick = args.has("quick");
+    const WorldParams params = args.world();
+    const size_t n = static_cast<size_t>(args.get_int("tiles", 1, 100000).value_or(quick ? 8 : 32));
+    const std::vector<TileCoord> coords = bench_tiles(n);
+    std::vector<Row> rows;
+    std::vector<size_t> sizes = {65, 129, 257, 513, 1025};
+    if (quick) sizes = {33, 65, 129};
+    Progress progress(n * 2 + (args.has("sizes") ? sizes.size() : 0));
+
+    // Single thread, one tile at a time, with stage timers.
+    const Terrain terrain(params);
+    {
+        BuildContext warm;
+        build_tile(terrain, coords[0], warm);  // first touch of the scratch buffers
+    }
+    std::vector<std::vector<double>> stage(kStageCount);
+    std::vector<double> whole;
+    double triangles = 0, objects = 0;
+    for (TileCoord c : coords) {
+        BuildContext ctx;
+        ctx.timing = true;
+        const auto t0 = Clock::now();
+        const Tile t = build_tile(terrain, c, ctx);
+        whole.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        for (int s = 0; s < kStageCount; ++s) stage[s].push_back(ctx.stage_ms[s]);
+        triangles += t.stats.triangles;
+        objects += static_cast<double>(t.objects.items.size());
+        progress.step("single thread");
+    }
+    double stage_total = 0;
+    for (int s = 0; s < kStageCount; ++s) stage_total += median(stage[s]);
+    std::printf("patchwork bench: %zu tiles of world %016" PRIx64 ", %" PRId64 " samples per edge, %g m tiles\n\n", n,
+                params_hash(params), params.tile.samples, params.tile.size_m);
+    std::printf("%-10s %10s %7s\n", "stage", "median ms", "share");
+    for (int s = 0; s < kStageCount; ++s) {
+        const double m = median(stage[s]);
+        std::printf("%-10s %10.3f %6.1f%%\n", stage_name(static_cast<Stage>(s)), m, stage_total > 0 ? 100.0 * m / stage_total : 0.0);
+        rows.push_back({"stage", stage_name(static_cast<Stage>(s)), m, "ms"});
+    }
+    const double single = 1000.0 * static_cast<double>(n) / std::accumulate(whole.begin(), whole.end(), 0.0);
+    std::printf("%-10s %10.3f (p95 %.3f)\n\n", "tile", median(whole), percentile(whole, 0.95));
+    rows.push_back({"tile", "median", median(whole), "ms"});
+    rows.push_back({"tile", "p95", percentile(whole, 0.95), "ms"});
+
+    // All threads.
+    const auto t0 = Clock::now();
+    TileBuildOptions opt;
+    opt.measure_error = false;
+    const std::vector<Tile> tiles = build_tiles(params, coords, 0, opt);
+    const double all = static_cast<double>(n) / std::chrono::duration<double>(Clock::now() - t0).count();
+    for (size_t k = 0; k < n; ++k) progress.step("all threads");
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    std::printf("tiles/s     %.1f single thread, %.1f with %u threads (speed-up %.2fx, parallel efficiency %.0f%%)\n", single, all,
+                cores, all / single, 100.0 * all / single / cores);
+    std::printf("per tile    %.0f triangles, %.0f objects\n", triangles / static_cast<double>(n), objects / static_cast<double>(n));
+    rows.push_back({"throughput", "single_thread", single, "tiles/s"});
+    rows.push_back({"throughput", "all_threads", all, "tiles/s"});
+    rows.push_back({"throughput", "threads", static_cast<double>(cores), "threads"});
+    rows.push_back({"throughput", "parallel_efficiency", all / single / cores, "fraction"});
+    rows.push_back({"tile", "triangles", triangles / static_cast<double>(n), "triangles"});
+    rows.push_back({"tile", "objects", objects / static_cast<double>(n), "objects"});
+
+    // The paper's graph: time against the area of a tile, at 1 m spacing.
+    std::vector<std::pair<double, double>> sweep;  // (area m², median ms)
+    if (args.has("sizes")) {
+        std::printf("\n%-8s %10s %12s %10s\n", "samples", "tile m", "area m^2", "median ms");
+        for (size_t samples : sizes) {
+            WorldParams p = params;
+            p.tile.samples = static_cast<int64_t>(samples);
+            p.tile.size_m = static_cast<double>(samples - 1);
+            p.validate();
+            const Terrain t(p);
+            std::vector<double> ms;
+            const size_t count = std::max<size_t>(3, std::min<size_t>(n, (quick ? 200000 : 2000000) / (samples * samples) + 1));
+            for (size_t k = 0; k < count; ++k) {
+                BuildContext ctx;
+                const auto a = Clock::now();
+                build_tile(t, coords[k % coords.size()], ctx, opt);
+                ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
+            }
+            const double area = p.tile.size_m * p.tile.size_m;
+            sweep.emplace_back(area, median(ms));
+            std::printf("%-8zu %10.0f %12.0f %10.3f\n", samples, p.tile.size_m, area, median(ms));
+            rows.push_back({"sizes", std::to_string(samples), median(ms), "ms"});
+            progress.step("size sweep");
+        }
+        // Least squares on log time against log area: the exponent is 1 for linear growth.
+        double sx = 0, sy = 0, sxx = 0, sxy = 0;
+        for (const auto& [a, ms] : sweep) {
+            const double x = std::log(a), y = std::log(ms);
+            sx += x, sy += y, sxx += x * x, sxy += x * y;
+        }
+        const double m = static_cast<double>(sweep.size());
+        const double slope = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+        std::printf("growth      time ~ area^%.2f (%s)\n", slope, std::abs(slope - 1.0) < 0.15 ? "linear" : slope < 1.0 ? "sub-linear" : "super-linear");
+        rows.push_back({"sizes", "exponent", slope, "1 = linear"});
+    }
+    const double rss = peak_rss_mb();
+    std::printf("memory      %.0f MB peak resident\n", rss);
+    rows.push_back({"memory", "peak_rss", rss, "MB"});
+
+    if (auto path = args.get("csv")) {
+        AtomicFile f(*path);
+        f.stream() << "section,name,value,unit\n";
+        for (const Row& r : rows) f.stream() << r.section << ',' << r.name << ',' << r.value << ',' << r.unit << '\n';
+        f.commit();
+        std::printf("wrote %s\n", path->c_str());
+    }
+    if (auto path = args.get("plot")) {
+        // gnuplot draws it: the size sweep (the paper's graph) and the per-stage breakdown.
+        const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("patchwork-plot-" + std::to_string(::getpid()));
+        std::filesystem::create_directories(dir);
+        {
+            std::ofstream s(dir / "sizes.dat"), st(dir / "stages.dat"), g(dir / "plot.gp");
+            for (const auto& [a, ms] : sweep) s << a << ' ' << ms << '\n';
+            for (int k = 0; k < kStageCount; ++k) st << stage_name(static_cast<Stage>(k)) << ' ' << median(stage[k]) << '\n';
+            g << "set terminal pngcairo size 1200,500 font 'sans,10'\nset output '" << *path << ".tmp.png'\nset multiplot layout 1,2\n"
+              << "set title 'Generation time against tile area'\nset xlabel 'tile area (m^2)'\nset ylabel 'median ms per tile'\nset grid\n";
+            if (sweep.empty()) g << "set label 1 'run with --sizes for the sweep' at graph 0.2,0.5\nplot [0:1][0:1] NaN notitle\n";
+            else g << "plot '" << (dir / "sizes.dat").string() << "' using 1:2 with linespoints lw 2 pt 7 title 'median'\n";
+            g << "set title 'Per-stage median (ms)'\nset xlabel ''\nset ylabel 'ms'\nset style fill solid 0.7\nset boxwidth 0.7\n"
+              << "set xtics rotate by -30\nplot '" << (dir / "stages.dat").string() << "' using 0:2:xtic(1) with boxes notitle\nunset multiplot\n";
+        }
+        const std::string cmd = "gnuplot '" + (dir / "plot.gp").string() + "' 2>&1";
+        const int rc = std::system(cmd.c_str());
+        std::filesystem::remove_all(dir);
+        if (rc != 0) throw Error("gnuplot failed drawing '" + *path + "' (is gnuplot installed? scripts/setup.sh installs gnuplot-nox)");
+        std::filesystem::rename(*path + ".tmp.png", *path);
+        std::printf("wrote %s\n", path->c_str());
+    }
+    return 0;
+}
+
+} // namespace patchwork::cli
