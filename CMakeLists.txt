@@ -33,6 +33,7 @@ find_package(TinyGLTF REQUIRED)
 # Debian ships OpenVDB's own Find module beside its library.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
+find_package(embree 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
@@ -99,6 +100,10 @@ add_library(patchwork_io STATIC
 )
 target_link_libraries(patchwork_io PUBLIC patchwork_assets PRIVATE PkgConfig::STB TinyGLTF::TinyGLTF PkgConfig::ZSTD PkgConfig::XXHASH)
 
+# Offscreen renders and the path tracer. Embree is included by src/pathtrace/scene_render.cpp only.
+add_library(patchwork_pathtrace STATIC src/pathtrace/scene_render.cpp)
+target_link_libraries(patchwork_pathtrace PUBLIC patchwork_io PRIVATE embree TBB::tbb)
+
 # The SQLite tile cache and the bake driver.
 add_library(patchwork_cache STATIC src/cache/tile_cache.cpp src/cache/bake.cpp)
 target_link_libraries(patchwork_cache PUBLIC patchwork_io PRIVATE PkgConfig::SQLITE3)
@@ -116,8 +121,9 @@ add_executable(patchwork
   src/app/cmd_bake.cpp
   src/app/cmd_cache.cpp
   src/app/cmd_bench.cpp
+  src/app/cmd_render.cpp
 )
-target_link_libraries(patchwork PRIVATE patchwork_cache TBB::tbbmalloc_proxy)
+target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_pathtrace PkgConfig::STB TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork PRIVATE
   PATCHWORK_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data-files")
 

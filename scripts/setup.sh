@@ -17,6 +17,7 @@ packages=(
   libglfw3-dev libepoxy-dev libimgui-dev              # the viewer
   xvfb xauth libgl1-mesa-dri                          # headless viewer runs (tests): Xvfb and Mesa's llvmpipe
   gnuplot-nox                                         # patchwork bench --plot
+  libembree-dev                                       # patchwork render (ray casting, path tracing)
 )
 
 # The test suite validates glTF output with the Khronos validator, a Node.js package.
