@@ -8,6 +8,7 @@
 #include <stb_image_write.h>
 
 #include <charconv>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <unistd.h>
@@ -37,7 +38,8 @@ glm::dvec3 parse_vec3(const std::string& option, const std::string& text) {
 
 int run_render(const std::vector<std::string>& argv) {
     const Args args("render", argv,
-                    {{"mode"}, {"out"}, {"size"}, {"camera"}, {"look-at"}, {"fov"}, {"region"}, {"spp"}, {"bounces"}});
+                    {{"mode"}, {"out"}, {"size"}, {"camera"}, {"look-at"}, {"fov"}, {"region"}, {"spp"}, {"bounces"},
+                     {"above-ground", false}});
     RenderOptions opt;
     opt.mode = args.has("mode") ? [&] {
         try {
@@ -69,8 +71,19 @@ int run_render(const std::vector<std::string>& argv) {
     const std::vector<Tile> tiles = build_tiles(params, region.coords(), 0, bo);
     const RenderScene scene(tiles, region);
     RenderCamera cam = scene.default_camera();
-    if (auto c = args.get("camera")) cam.eye = parse_vec3("camera", *c);
-    if (auto l = args.get("look-at")) cam.look_at = parse_vec3("look-at", *l);
+    // With --above-ground, the Y of --camera and --look-at counts from the ground below them.
+    const Terrain terrain(params);
+    const auto ground = [&](const glm::dvec3& p) {
+        if (!args.has("above-ground")) return p;
+        const double s = params.sample_spacing_m();
+        const double gx = p.x / s + static_cast<double>(region.x0 * (params.tile.samples - 1));
+        const double gz = p.z / s + static_cast<double>(region.z0 * (params.tile.samples - 1));
+        const double fx = std::floor(gx), fz = std::floor(gz);
+        const double h = std::max(params.water.level_m, terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), gx - fx, gz - fz}));
+        return glm::dvec3(p.x, p.y + h, p.z);
+    };
+    if (auto c = args.get("camera")) cam.eye = ground(parse_vec3("camera", *c));
+    if (auto l = args.get("look-at")) cam.look_at = ground(parse_vec3("look-at", *l));
     if (auto f = args.get_int("fov", 5, 170)) cam.fov_deg = static_cast<double>(*f);
     const bool tty = ::isatty(STDERR_FILENO);
     opt.progress = [&](double done) {

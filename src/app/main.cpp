@@ -82,12 +82,14 @@ const Command kCommands[] = {
     {"render", "render the world to PNG: correctness views and path-traced images",
      "usage: patchwork render --out FILE.png [--mode normal|height|flat|wire|fields|trees|sheep|\n"
      "                        final|pathtrace] [--size WxH] [--camera X,Y,Z --look-at X,Y,Z]\n"
-     "                        [--fov DEG] [--region X0:X1,Z0:Z1] [--spp N] [--bounces N]\n"
+     "                        [--above-ground] [--fov DEG] [--region X0:X1,Z0:Z1] [--spp N]\n"
+     "                        [--bounces N]\n"
      "Renders the region (default -4:4,-4:4) headlessly on the CPU (Embree): grey by normal\n"
      "(steep dark), grey by height (high white), flat shading, the simplified mesh's wireframe,\n"
      "the field patchwork, trees or sheep highlighted, the final colours with sun shadows, or a\n"
      "path-traced image (--spp samples per pixel, default 16). Camera in metres from the region's\n"
-     "minimum corner; by default a view from a corner towards the centre. Default size 960x540.\n",
+     "minimum corner (--above-ground: their Y counts from the ground); by default a view across\n"
+     "the region. Default size 960x540.\n",
      run_render},
 };
 

@@ -122,14 +122,14 @@ struct RenderScene::Impl {
     glm::vec3 sky(const glm::vec3& d) const {
         const float up = std::clamp(d.y, 0.0f, 1.0f);
         glm::vec3 c = glm::mix(kHorizon, kZenith, std::pow(up, 0.5f)) * 0.9f;
-        if (d.y < 0.0f) c = kHorizon * 1.1f;  // beyond the region: the haze colour
+        if (d.y < 0.0f) c = kHorizon * 0.9f;  // beyond the region: the haze colour
         return c;
     }
     glm::vec3 sun_radiance() const { return glm::vec3(1.0f, 0.95f, 0.85f) * 1.7f; }
     // Aerial perspective: 0 near, 1 at the far edge of the region.
     float haze(float t) const {
         const float e = static_cast<float>(std::max(extent.x, extent.z));
-        const float f = std::clamp((t - 0.2f * e) / (0.8f * e), 0.0f, 1.0f);
+        const float f = std::clamp((t - 0.08f * e) / (0.45f * e), 0.0f, 1.0f);
         return f * f;
     }
 
@@ -147,7 +147,7 @@ struct RenderScene::Impl {
             if (b == 0) {
                 // Aerial perspective on the first hit: part of the path is the haze's colour.
                 const float h = haze(t);
-                radiance += throughput * kHorizon * 1.1f * h;
+                radiance += throughput * kHorizon * 0.9f * h;
                 throughput *= 1.0f - h;
             }
             glm::vec3 n = face.normal;
@@ -297,6 +297,7 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
                             const glm::vec3 l = -s.sun;
                             const float sunlit = glm::dot(n, l) > 0.0f && !s.occluded(p + n * 0.02f, l) ? glm::dot(n, l) : 0.0f;
                             c = face.color * (0.5f * s.sky(n) + sunlit * s.sun_radiance());
+                            if (face.material == kCloud) c = face.color * (0.75f + 0.5f * sunlit);  // lit through
                             c = tonemap(c * 1.25f);
                             c = glm::pow(c, glm::vec3(2.2f));  // back to linear for the sRGB encode below
                             break;
@@ -304,7 +305,7 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
                         case RenderMode::Pathtrace: break;
                         }
                         // Distance haze, so the edge of the region fades into the sky.
-                        if (opt.mode == RenderMode::Final || opt.mode == RenderMode::Flat) c = glm::mix(c, kHorizon * 1.1f, s.haze(t));
+                        if (opt.mode == RenderMode::Final || opt.mode == RenderMode::Flat) c = glm::mix(c, kHorizon * 0.9f, s.haze(t));
                     }
                     accum[k] = c;
                 }
