@@ -279,8 +279,15 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
                         case RenderMode::Height: c = glm::vec3(std::clamp((p.y - s.min_h) / std::max(1.0f, s.max_h - s.min_h), 0.0f, 1.0f)); break;
                         case RenderMode::Flat: c = face.color * lit; break;
                         case RenderMode::Wire: {
+                            // A line about 1.2 pixels wide whatever the distance: compare the
+                            // distance to the nearest edge (barycentric × altitude) with a pixel's
+                            // footprint at this depth.
+                            const glm::vec3 &a = s.vertices[s.indices[3 * f]], &b = s.vertices[s.indices[3 * f + 1]], &cc = s.vertices[s.indices[3 * f + 2]];
+                            const float area2 = glm::length(glm::cross(b - a, cc - a));
+                            const float alt = area2 / std::max({glm::length(b - a), glm::length(cc - b), glm::length(a - cc)});
                             const float w = 1.0f - u - v;
-                            const bool edge = face.material == kGround && std::min({u, v, w}) < 0.02f + 0.0008f * t / 10.0f;
+                            const float pixel = 2.0f * t * th / static_cast<float>(opt.height);
+                            const bool edge = face.material == kGround && std::min({u, v, w}) * alt < 0.6f * pixel;
                             c = edge ? glm::vec3(0.02f) : glm::vec3(grey) * lit;
                             break;
                         }
