@@ -12,9 +12,11 @@ region="--region -8:3,-4:4 --above-ground"
 
 # Correctness views, all from one camera over farmland towards the mountains.
 view="--camera 2500,150,1400 --look-at 1500,0,900"
-for mode in normal height flat wire fields trees sheep final; do
+for mode in normal height flat wire fields trees final; do
   $pw render $region $view --mode "$mode" --size 960x540 --out "$out/$mode.png"
 done
+# Sheep are small: a closer look over the pastures.
+$pw render $region --camera 2000,45,950 --look-at 2200,0,1150 --mode sheep --size 960x540 --out "$out/sheep.png"
 
 # Quality shots, path traced.
 $pw render $region --mode pathtrace --spp 64 --size 960x540 --camera 2300,110,500 --look-at 3000,0,1100 --out "$out/bay.png"
