@@ -2,6 +2,7 @@
 // and the paper's graph of generation time against the area of a tile.
 #include "cli_args.hpp"
 #include "commands.hpp"
+#include "run_stats.hpp"
 
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/build_tile.hpp"
@@ -23,24 +24,6 @@ namespace patchwork::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double median(std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-double percentile(std::vector<double> v, double q) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())) - 1))];
-}
-double peak_rss_mb() {
-    std::ifstream in("/proc/self/status");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-    return 0.0;
-}
 
 // A fixed, seeded set of tiles from lowland to mountains (the same as the Google benchmarks').
 std::vector<TileCoord> bench_tiles(size_t n) {

@@ -3,6 +3,7 @@
 // per-frame byte budget, and renders. `--frames N --autopilot` flies a fixed path headlessly
 // (under Xvfb for tests) and can write a screenshot and a stats file.
 #include "cli_args.hpp"
+#include "run_stats.hpp"
 
 #include "../render/renderer.hpp"
 
@@ -36,6 +37,9 @@ namespace patchwork::viewer {
 
 namespace {
 
+using cli::peak_rss_mb;
+using cli::percentile;
+
 using Clock = std::chrono::steady_clock;
 using Streamer = TileStreamer<ViewerTile>;
 
@@ -61,20 +65,6 @@ std::string shader_dir(const char* argv0) {
     if (!ec && std::filesystem::exists(exe.parent_path() / "shaders" / "world.vert")) return (exe.parent_path() / "shaders").string();
     (void)argv0;
     return PATCHWORK_SOURCE_DIR "/shaders";
-}
-
-double peak_rss_mb() {
-    std::ifstream in("/proc/self/status");
-    std::string line;
-    while (std::getline(in, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-    return 0.0;
-}
-
-double percentile(std::vector<double> v, double q) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
 }
 
 struct Camera {
