@@ -12,17 +12,27 @@
 
 namespace patchwork {
 
-/// Flat-shaded vertices, 9 floats each: position, face normal, colour (sRGB in [0, 1]).
-std::vector<float> pack_flat_vertices(const TileMesh& mesh);
+/// A flat-shaded vertex as the GPU takes it, 20 bytes: position (metres), the face normal as
+/// signed 10:10:10:2 (GL_INT_2_10_10_10_REV, normalised) and the colour as sRGB bytes. Small
+/// vertices keep the main thread's per-frame uploads short.
+struct PackedVertex {
+    float x, y, z;
+    uint32_t normal;
+    uint8_t r, g, b, a;
+};
+static_assert(sizeof(PackedVertex) == 20, "PackedVertex must be tightly packed");
+
+/// Three PackedVertex per triangle.
+std::vector<PackedVertex> pack_flat_vertices(const TileMesh& mesh);
 
 struct ViewerTile {
     Tile tile;
-    std::vector<float> terrain;  ///< pack_flat_vertices(tile.terrain)
-    std::vector<float> water;
+    std::vector<PackedVertex> terrain;  ///< pack_flat_vertices(tile.terrain)
+    std::vector<PackedVertex> water;
     /// Per instanced model kind: 8 floats per instance (position, scale, rotation quaternion x y z w).
     std::array<std::vector<float>, static_cast<size_t>(ModelKind::Cloud)> instances;
     struct Cloud {
-        std::vector<float> vertices;  ///< pack_flat_vertices of its own mesh
+        std::vector<PackedVertex> vertices;  ///< pack_flat_vertices of its own mesh
         glm::vec3 position;
         glm::vec4 rotation;           ///< x y z w
         float scale;

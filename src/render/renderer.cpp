@@ -7,6 +7,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <cmath>
+#include <cstddef>
 
 namespace patchwork::render {
 
@@ -15,12 +16,15 @@ namespace {
 constexpr glm::vec3 kHorizon{0.78f, 0.86f, 0.93f};
 constexpr glm::vec3 kZenith{0.30f, 0.52f, 0.85f};
 
+// PackedVertex: position floats, normal 10:10:10:2, colour bytes (both normalised).
 void vertex_layout() {
-    constexpr GLsizei stride = 9 * sizeof(float);
-    for (GLuint a = 0; a < 3; ++a) {
-        glEnableVertexAttribArray(a);
-        glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(static_cast<uintptr_t>(a * 3 * sizeof(float))));
-    }
+    constexpr GLsizei stride = sizeof(PackedVertex);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(offsetof(PackedVertex, x)));
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 4, GL_INT_2_10_10_10_REV, GL_TRUE, stride, reinterpret_cast<const void*>(offsetof(PackedVertex, normal)));
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride, reinterpret_cast<const void*>(offsetof(PackedVertex, r)));
 }
 
 } // namespace
@@ -33,18 +37,18 @@ Renderer::Renderer(const std::string& dir)
         models_.push_back(make_mesh(pack_flat_vertices(make_model(static_cast<ModelKind>(k))), bytes));
 }
 
-Renderer::Mesh Renderer::make_mesh(const std::vector<float>& v, size_t& bytes) {
+Renderer::Mesh Renderer::make_mesh(const std::vector<PackedVertex>& v, size_t& bytes) {
     Mesh out;
-    out.vertices = static_cast<GLsizei>(v.size() / 9);
+    out.vertices = static_cast<GLsizei>(v.size());
     if (v.empty()) return out;
     out.vao = make_vertex_array();
     out.vbo = make_buffer();
     glBindVertexArray(out.vao.id());
     glBindBuffer(GL_ARRAY_BUFFER, out.vbo.id());
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(float)), v.data(), GL_STATIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(PackedVertex)), v.data(), GL_STATIC_DRAW);
     vertex_layout();
     glBindVertexArray(0);
-    bytes += v.size() * sizeof(float);
+    bytes += v.size() * sizeof(PackedVertex);
     return out;
 }
 

@@ -76,7 +76,7 @@ private:
         std::vector<Cloud> clouds;
     };
 
-    Mesh make_mesh(const std::vector<float>& flat_vertices, size_t& bytes);
+    Mesh make_mesh(const std::vector<PackedVertex>& flat_vertices, size_t& bytes);
 
     GlProgram world_, sky_;
     GlVertexArray empty_vao_;

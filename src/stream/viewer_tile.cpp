@@ -1,28 +1,41 @@
 #include "patchwork/viewer_tile.hpp"
 
 #include "patchwork/cloud_model.hpp"
+
+#include <algorithm>
+#include <cmath>
 #include "patchwork/scene_file.hpp"
 
 namespace patchwork {
 
-std::vector<float> pack_flat_vertices(const TileMesh& m) {
-    std::vector<float> v;
-    v.reserve(m.triangle_count() * 27);
-    for (size_t t = 0; t < m.triangle_count(); ++t)
+namespace {
+
+uint32_t pack_normal(const glm::vec3& n) {
+    const auto q = [](float v) { return static_cast<uint32_t>(static_cast<int32_t>(std::lround(std::clamp(v, -1.0f, 1.0f) * 511.0f))) & 0x3ffu; };
+    return q(n.x) | q(n.y) << 10 | q(n.z) << 20;
+}
+
+} // namespace
+
+std::vector<PackedVertex> pack_flat_vertices(const TileMesh& m) {
+    std::vector<PackedVertex> v;
+    v.reserve(m.triangle_count() * 3);
+    for (size_t t = 0; t < m.triangle_count(); ++t) {
+        const uint32_t n = pack_normal(m.face_normals[t]);
+        const glm::u8vec3 k = m.face_colors[t];
         for (int c = 0; c < 3; ++c) {
             const glm::vec3& p = m.positions[m.indices[3 * t + c]];
-            const glm::vec3& n = m.face_normals[t];
-            const glm::u8vec3 k = m.face_colors[t];
-            v.insert(v.end(), {p.x, p.y, p.z, n.x, n.y, n.z, k.r / 255.0f, k.g / 255.0f, k.b / 255.0f});
+            v.push_back({p.x, p.y, p.z, n, k.r, k.g, k.b, 255});
         }
+    }
     return v;
 }
 
 size_t ViewerTile::bytes() const {
-    size_t n = terrain.size() + water.size();
-    for (const auto& i : instances) n += i.size();
-    for (const Cloud& c : clouds) n += c.vertices.size();
-    return n * sizeof(float);
+    size_t n = (terrain.size() + water.size()) * sizeof(PackedVertex);
+    for (const auto& i : instances) n += i.size() * sizeof(float);
+    for (const Cloud& c : clouds) n += c.vertices.size() * sizeof(PackedVertex);
+    return n;
 }
 
 ViewerTile pack_viewer_tile(Tile tile) {
