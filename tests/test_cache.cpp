@@ -193,3 +193,29 @@ TEST(Bake, AnUnwritableTargetIsAClearError) {
     EXPECT_EQ(test::run_patchwork("bake --region 0:0,0:0 --cache /tmp/x.db --shard 3/2", out), 2);
     EXPECT_NE(out.find("--shard"), std::string::npos) << out;
 }
+
+TEST(Bake, AFullDiskIsAClearErrorAndKeepsWhatWasCommitted) {
+    // A file-size limit stands in for a full disk: with SIGXFSZ ignored, writes past it fail
+    // the way they fail on a full disk.
+    test::TempDir dir;
+    const std::string path = (dir.path() / "c.db").string();
+    bake(path, WorldParams{}, region(0, 1, 0, 1));
+    const auto before = rows_of(path);
+    ASSERT_EQ(before.size(), 4u);
+    const auto blocks = std::filesystem::file_size(path) / 512 + 64;
+    const std::string cmd = "sh -c \"trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; exec '" + PATCHWORK_BINARY +
+                            "' bake --region 0:9,0:9 --quiet --cache '" + path + "'\" 2>&1";
+    FILE* p = ::popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    const int status = ::pclose(p);
+    EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+    EXPECT_NE(out.find("cannot write to cache"), std::string::npos) << out;
+    const auto after = rows_of(path);
+    for (const auto& [c, bytes] : before) {
+        ASSERT_TRUE(after.count(c)) << "lost a committed tile";
+        EXPECT_EQ(after.at(c), bytes);
+    }
+    for (const auto& [c, bytes] : after) EXPECT_NO_THROW(decode_tile(bytes));
+}
