@@ -26,6 +26,7 @@ enum class HashPurpose : uint64_t {
     ForestMask = 9,       ///< lattice gradients of the forest mask fBm
     Flock = 10,           ///< each pasture's flock: size and sheep positions
     Cloud = 11,           ///< clouds: placement per tile, and each cloud's shape
+    PathTrace = 12,       ///< the path tracer's samples (images only, never tile content)
 };
 
 /// The SplitMix64 finaliser (Steele, Lea, Flood, "Fast splittable pseudorandom number

@@ -255,7 +255,7 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
                     const size_t k = static_cast<size_t>(y) * opt.width + x;
                     if (pt) {
                         for (int smp = pass; smp < upto; ++smp) {
-                            Rng rng{hash_coords(7, HashPurpose::Cloud, x, y, smp)};
+                            Rng rng{hash_coords(7, HashPurpose::PathTrace, x, y, smp)};
                             accum[k] += s.trace(eye, ray(x + rng.next(), y + rng.next()), rng, opt.max_bounces);
                         }
                         continue;
