@@ -277,6 +277,11 @@ int run(int argc, char** argv) {
                 ImGui::Checkbox("wireframe", &wireframe);
                 float r = static_cast<float>(radius);
                 if (ImGui::SliderFloat("load radius (m)", &r, 300.0f, 4000.0f)) radius = r;
+                if (ImGui::IsItemDeactivatedAfterEdit()) {  // a new radius: a new streamer, same world
+                    streamer.reset();
+                    renderer.clear();
+                    streamer = make_streamer(params, terrain, radius, cache);
+                }
                 ImGui::Separator();
                 int seed = static_cast<int>(edit.seed);
                 if (ImGui::InputInt("seed", &seed)) edit.seed = std::max(0, seed);
