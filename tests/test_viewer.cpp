@@ -10,10 +10,15 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <unistd.h>
 
 using namespace patchwork;
 
 namespace {
+
+// xvfb-run with its own display range per test process: CTest runs tests in parallel, and two
+// xvfb-run -a starting at the same number can race for it.
+std::string xvfb() { return "xvfb-run -a -n " + std::to_string(100 + ::getpid() % 800); }
 
 double number(const std::string& json, const std::string& key) {
     const size_t at = json.find("\"" + key + "\": ");
@@ -28,7 +33,7 @@ TEST(Viewer, AnAutopilotFlightShowsSkyAboveAndLandBelowAndStreamsTiles) {
     test::TempDir dir;
     const std::string shot = (dir.path() / "shot.png").string(), stats = (dir.path() / "stats.json").string();
     // 200 frames at 45 m a frame: 9 km, about 35 tiles of 256 m.
-    const std::string cmd = "xvfb-run -a -s '-screen 0 800x600x24' '" PATCHWORK_VIEWER "' --frames 200 --autopilot --autopilot-speed 45 --wait-for-tiles "
+    const std::string cmd = xvfb() + " -s '-screen 0 800x600x24' '" PATCHWORK_VIEWER "' --frames 200 --autopilot --autopilot-speed 45 --wait-for-tiles "
                             "--width 480 --height 270 --radius 900 --screenshot '" + shot + "' --stats-json '" + stats + "' 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
 
@@ -80,7 +85,7 @@ TEST(Viewer, BadArgumentsAndMissingShadersGiveClearErrors) {
     EXPECT_EQ(WEXITSTATUS(::pclose(p)), 2);
     EXPECT_NE(out.find("--frames"), std::string::npos) << out;
     out.clear();
-    p = ::popen(("PATCHWORK_SHADER_DIR=/nonexistent xvfb-run -a '" + viewer + "' --frames 1 2>&1").c_str(), "r");
+    p = ::popen(("PATCHWORK_SHADER_DIR=/nonexistent " + xvfb() + " '" + viewer + "' --frames 1 2>&1").c_str(), "r");
     while (std::fgets(buf, sizeof buf, p)) out += buf;
     EXPECT_EQ(WEXITSTATUS(::pclose(p)), 1);
     EXPECT_NE(out.find("/nonexistent/world.vert"), std::string::npos) << out;
