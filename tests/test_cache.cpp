@@ -204,13 +204,9 @@ TEST(Bake, AFullDiskIsAClearErrorAndKeepsWhatWasCommitted) {
     ASSERT_EQ(before.size(), 4u);
     const auto blocks = std::filesystem::file_size(path) / 512 + 64;
     const std::string cmd = "sh -c \"trap '' XFSZ; ulimit -f " + std::to_string(blocks) + "; exec '" + PATCHWORK_BINARY +
-                            "' bake --region 0:9,0:9 --quiet --cache '" + path + "'\" 2>&1";
-    FILE* p = ::popen(cmd.c_str(), "r");
+                            "' bake --region 0:9,0:9 --quiet --cache '" + path + "'\"";
     std::string out;
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    const int status = ::pclose(p);
-    EXPECT_EQ(WEXITSTATUS(status), 1) << out;
+    EXPECT_EQ(test::run_command(cmd, out), 1) << out;
     EXPECT_NE(out.find("cannot write to cache"), std::string::npos) << out;
     const auto after = rows_of(path);
     for (const auto& [c, bytes] : before) {

@@ -109,13 +109,8 @@ TEST(Scene, TheGltfOfA2x2RegionPassesTheKhronosValidator) {
     ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --out '" + dir.path().string() + "'", out), 0) << out;
     const std::string glb = (dir.path() / "scene.glb").string();
     ASSERT_TRUE(std::filesystem::exists(glb));
-    FILE* pipe = ::popen(("node '" + validator + "' '" + glb + "' 2>&1").c_str(), "r");
-    ASSERT_NE(pipe, nullptr);
     std::string report;
-    char buf[4096];
-    size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) report.append(buf, n);
-    const int status = ::pclose(pipe);
+    const int status = test::run_command("node '" + validator + "' '" + glb + "'", report);
     EXPECT_EQ(status, 0) << report;
     EXPECT_NE(report.find("errors 0"), std::string::npos) << report;
 }

@@ -65,7 +65,11 @@ TempDir::~TempDir() {
 }
 
 int run_patchwork(const std::string& args, std::string& output) {
-    const std::string cmd = std::string("'") + PATCHWORK_BINARY + "' " + args + " 2>&1";
+    return run_command(std::string("'") + PATCHWORK_BINARY + "' " + args, output);
+}
+
+int run_command(const std::string& command, std::string& output) {
+    const std::string cmd = command + " 2>&1";
     output.clear();
     FILE* pipe = ::popen(cmd.c_str(), "r");
     if (!pipe) return -1;

@@ -40,8 +40,11 @@ private:
     std::filesystem::path path_;
 };
 
-/// Runs the patchwork binary with `args` (a shell-quoted string); returns the exit status and
-/// stores stdout+stderr in `output`.
+/// Runs a shell command; returns its exit status (-1 if it did not exit normally) and stores
+/// stdout+stderr in `output`.
+int run_command(const std::string& command, std::string& output);
+
+/// Runs the patchwork binary with `args` (a shell-quoted string), as run_command.
 int run_patchwork(const std::string& args, std::string& output);
 
 } // namespace patchwork::test

@@ -79,14 +79,8 @@ TEST(Viewer, AnAutopilotFlightShowsSkyAboveAndLandBelowAndStreamsTiles) {
 TEST(Viewer, BadArgumentsAndMissingShadersGiveClearErrors) {
     std::string out;
     const std::string viewer = PATCHWORK_VIEWER;
-    FILE* p = ::popen(("'" + viewer + "' --frames zero 2>&1").c_str(), "r");
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    EXPECT_EQ(WEXITSTATUS(::pclose(p)), 2);
+    EXPECT_EQ(test::run_command("'" + viewer + "' --frames zero", out), 2);
     EXPECT_NE(out.find("--frames"), std::string::npos) << out;
-    out.clear();
-    p = ::popen(("PATCHWORK_SHADER_DIR=/nonexistent " + xvfb() + " '" + viewer + "' --frames 1 2>&1").c_str(), "r");
-    while (std::fgets(buf, sizeof buf, p)) out += buf;
-    EXPECT_EQ(WEXITSTATUS(::pclose(p)), 1);
+    EXPECT_EQ(test::run_command("PATCHWORK_SHADER_DIR=/nonexistent " + xvfb() + " '" + viewer + "' --frames 1", out), 1);
     EXPECT_NE(out.find("/nonexistent/world.vert"), std::string::npos) << out;
 }

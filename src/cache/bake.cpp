@@ -31,12 +31,12 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     std::set<TileCoord> stored;
     for (const auto& [c, lod] : cache.keys())
         if (lod == 0) stored.insert(c);
-    std::vector<TileCoord> todo;
+    std::vector<TileCoord> pending;
     for (TileCoord c : opt.region.coords()) {
         if (!in_shard(c, opt.shard_k, opt.shard_n)) continue;
         ++r.in_region;
         if (stored.count(c)) ++r.already;
-        else todo.push_back(c);
+        else pending.push_back(c);
     }
 
     // The writer: batches of encoded tiles, one transaction each.
@@ -54,7 +54,7 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
             try {
                 cache.put(batch);
                 committed += batch.size();
-                if (opt.progress) opt.progress({committed, todo.size(), std::chrono::duration<double>(Clock::now() - start).count()});
+                if (opt.progress) opt.progress({committed, pending.size(), std::chrono::duration<double>(Clock::now() - start).count()});
             } catch (const Error& e) {
                 error = e.what();
                 failed = true;
@@ -75,12 +75,12 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     const Terrain terrain(params);
     tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
     arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, todo.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, pending.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
             for (size_t k = range.begin(); k != range.end() && !failed; ++k) {
                 BuildContext ctx;
                 TileBuildOptions bo;
                 bo.measure_error = false;
-                queue.push(Row{todo[k], encode_tile(build_tile(terrain, todo[k], ctx, bo))});
+                queue.push(Row{pending[k], encode_tile(build_tile(terrain, pending[k], ctx, bo))});
             }
         });
     });
