@@ -72,6 +72,7 @@ add_library(patchwork_tile STATIC
   src/tile/color_mapper.cpp
   src/tile/shade.cpp
   src/tile/water.cpp
+  src/tile/lod_stitch.cpp
   src/tile/scatter.cpp
   src/tile/mesh_error.cpp
   src/tile/tile.cpp
@@ -104,6 +105,10 @@ target_link_libraries(patchwork_io PUBLIC patchwork_assets PRIVATE PkgConfig::ST
 add_library(patchwork_pathtrace STATIC src/pathtrace/scene_render.cpp)
 target_link_libraries(patchwork_pathtrace PUBLIC patchwork_io PRIVATE embree TBB::tbb)
 
+# Level-of-detail selection (src/stream: no GL): the quadtree cut for a camera.
+add_library(patchwork_stream STATIC src/stream/lod_selection.cpp)
+target_link_libraries(patchwork_stream PUBLIC patchwork_core)
+
 # The SQLite tile cache and the bake driver.
 add_library(patchwork_cache STATIC src/cache/tile_cache.cpp src/cache/bake.cpp)
 target_link_libraries(patchwork_cache PUBLIC patchwork_io PRIVATE PkgConfig::SQLITE3)
@@ -123,7 +128,7 @@ add_executable(patchwork
   src/app/cmd_bench.cpp
   src/app/cmd_render.cpp
 )
-target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_pathtrace PkgConfig::STB TBB::tbbmalloc_proxy)
+target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_pathtrace patchwork_stream PkgConfig::STB TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork PRIVATE
   PATCHWORK_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data-files")
 
@@ -143,7 +148,7 @@ add_library(patchwork_render STATIC src/render/gl_objects.cpp src/render/rendere
 target_link_libraries(patchwork_render PUBLIC patchwork_assets patchwork_io PkgConfig::EPOXY)
 
 add_executable(patchwork-viewer src/app/viewer_main.cpp src/app/cli_args.cpp)
-target_link_libraries(patchwork-viewer PRIVATE patchwork_render patchwork_cache imgui_backends glfw PkgConfig::STB TBB::tbbmalloc_proxy)
+target_link_libraries(patchwork-viewer PRIVATE patchwork_render patchwork_cache patchwork_stream imgui_backends glfw PkgConfig::STB TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork-viewer PRIVATE PATCHWORK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # Shaders are found next to the binary (or in the source tree, or $PATCHWORK_SHADER_DIR).
 add_custom_command(TARGET patchwork-viewer POST_BUILD

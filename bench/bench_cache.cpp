@@ -71,7 +71,7 @@ void BM_ReadDecodeOneThread(benchmark::State& st) {
     TileCache c(path, WorldParams{}, TileCache::Mode::ReadOnly);
     const std::vector<TileCoord> coords = kRegion.coords();
     size_t k = 0;
-    for (auto _ : st) benchmark::DoNotOptimize(decode_tile(*c.get(coords[k++ % coords.size()])));
+    for (auto _ : st) benchmark::DoNotOptimize(decode_tile(*c.get(TileKey::level0(coords[k++ % coords.size()]))));
     st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
     remove_cache(path);
 }

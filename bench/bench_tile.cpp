@@ -40,6 +40,7 @@ struct Staged {
     Terrain terrain;
     TerrainScratch ts;
     SamplingScratch ss;
+    BorderScratch bs;
     HeightGrid grid;
     BorderPoints border;
     PointSet points;
@@ -48,19 +49,20 @@ struct Staged {
     TileFields fields;
     GreedyMeshResult greedy;
     BuildContext ctx;
-    GreedyMeshOptions adaptive() const {
+    GreedyMeshOptions adaptive(int level = 0) const {
         GreedyMeshOptions o;
-        o.max_error = terrain.mesh_max_error_m();
+        o.max_error = terrain.mesh_max_error_m(level);
         o.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
         return o;
     }
-    void up_to_mesh(TileCoord c) {
+    void up_to_mesh(TileCoord coord, int level = 0) {
+        const TileKey c{level, coord.x, coord.z};
         const FieldMap map(terrain);
         sample_heights(ctx, terrain, c, ts, grid);
         build_tile_fields(ctx, map, grid, fields);
-        select_border(ctx, params, grid, terrain.mesh_max_error_m(), fields, ss, border);
+        select_border(ctx, terrain, map, grid, fields, bs, border);
         if (params.sampling.mode == "adaptive") {
-            mesh_adaptive(ctx, grid, border, fields.segments, adaptive(), greedy, mesh);
+            mesh_adaptive(ctx, grid, border, fields.segments, adaptive(level), greedy, mesh);
         } else {
             select_interior_points(ctx, params, grid, ss, points);
             triangulate(ctx, grid, border, points, mesh, {}, nullptr, fields.segments);
@@ -72,7 +74,7 @@ void BM_StageHeights(benchmark::State& st) {
     Staged s;
     const auto tiles = bench_tiles();
     size_t k = 0;
-    for (auto _ : st) sample_heights(s.ctx, s.terrain, tiles[k++ % tiles.size()], s.ts, s.grid);
+    for (auto _ : st) sample_heights(s.ctx, s.terrain, TileKey::level0(tiles[k++ % tiles.size()]), s.ts, s.grid);
 }
 BENCHMARK(BM_StageHeights)->Unit(benchmark::kMillisecond);
 
@@ -88,7 +90,8 @@ BENCHMARK(BM_StageFields)->Unit(benchmark::kMillisecond);
 void BM_StageBorder(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
-    for (auto _ : st) select_border(s.ctx, s.params, s.grid, s.terrain.mesh_max_error_m(), s.fields, s.ss, s.border);
+    const FieldMap map(s.terrain);
+    for (auto _ : st) select_border(s.ctx, s.terrain, map, s.grid, s.fields, s.bs, s.border);
 }
 BENCHMARK(BM_StageBorder)->Unit(benchmark::kMillisecond);
 

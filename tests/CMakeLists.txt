@@ -13,10 +13,12 @@ add_executable(patchwork_tests
   test_streamer.cpp
   test_viewer.cpp
   test_cache.cpp
+  test_lod.cpp
+  test_lod_selection.cpp
   test_render.cpp
   test_support.cpp
 )
-target_link_libraries(patchwork_tests PRIVATE patchwork_cache patchwork_pathtrace GTest::gtest_main PkgConfig::STB)
+target_link_libraries(patchwork_tests PRIVATE patchwork_cache patchwork_pathtrace patchwork_stream GTest::gtest_main PkgConfig::STB)
 target_compile_definitions(patchwork_tests PRIVATE
   PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PATCHWORK_BINARY="$<TARGET_FILE:patchwork>"

@@ -28,7 +28,7 @@ double brute_force_max_error(const WorldParams& p, const Tile& t) {
     double worst = 0.0;
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
-            const double h = static_cast<float>(terrain.height_at_sample(t.coord.x * (n - 1) + i, t.coord.z * (n - 1) + j));
+            const double h = static_cast<float>(terrain.height_at_sample(t.key.x * (n - 1) + i, t.key.z * (n - 1) + j));
             const double x = i * s, z = j * s;
             bool found = false;
             for (size_t k = 0; k < m.indices.size() && !found; k += 3) {
@@ -60,7 +60,7 @@ TEST(AdaptiveMesher, TheReportedMaxErrorIsTheTrueMaxOverEverySample) {
     BuildContext ctx;
     WorldParams def;
     def.tile.samples = 129;  // a mountain tile at half resolution keeps the brute force quick
-    const Tile t = build_tile(def, {2, 21}, ctx);
+    const Tile t = build_tile(def, TileCoord{2, 21}, ctx);
     EXPECT_GT(t.stats.triangles, 1000u) << "expected mountains here";
     EXPECT_NEAR(t.stats.max_error_m, brute_force_max_error(def, t), 1e-5);
 }
@@ -86,7 +86,7 @@ TEST(AdaptiveMesher, ATighterBoundGivesMoreTrianglesAndLessError) {
     coarse.sampling.max_error = 0.002;
     fine.sampling.max_error = 0.0004;
     BuildContext ctx;
-    const Tile a = build_tile(coarse, {-10, 2}, ctx), b = build_tile(fine, {-10, 2}, ctx);
+    const Tile a = build_tile(coarse, TileCoord{-10, 2}, ctx), b = build_tile(fine, TileCoord{-10, 2}, ctx);
     EXPECT_LT(a.stats.triangles, b.stats.triangles);
     EXPECT_LT(b.stats.max_error_m, a.stats.max_error_m);
     EXPECT_LE(b.stats.max_error_m, b.stats.max_error_bound_m);
@@ -96,7 +96,7 @@ TEST(AdaptiveMesher, TheTriangleBudgetStopsMeshingAndIsReported) {
     WorldParams p;
     p.sampling.max_triangles = 300;
     BuildContext ctx;
-    const Tile t = build_tile(p, {2, 21}, ctx);
+    const Tile t = build_tile(p, TileCoord{2, 21}, ctx);
     EXPECT_LE(t.stats.triangles, 300u);
     EXPECT_TRUE(t.stats.budget_reached);
     EXPECT_GT(t.stats.max_error_m, t.stats.max_error_bound_m);
@@ -169,7 +169,7 @@ TEST(AdaptiveMesher, ThePaperSamplerIsStillSelectableAndWatertight) {
     EXPECT_EQ(paper[0].stats.max_error_bound_m, 0.0);
     // The paper sampler keeps its budget: density × interior samples.
     const size_t interior = static_cast<size_t>(p.sampling.density * 255.0 * 255.0 + 0.5);
-    EXPECT_EQ(test::run_stages(p, {0, 0}).points.samples.size(), interior);
+    EXPECT_EQ(test::run_stages(p, TileCoord{0, 0}).points.samples.size(), interior);
     for (TileCoord c : {TileCoord{0, 0}, TileCoord{7, -3}}) {
         const test::StagedTile t = test::run_stages(p, c);
         EXPECT_TRUE(t.report.valid);

@@ -20,10 +20,10 @@ using namespace patchwork;
 
 namespace {
 
-std::map<TileCoord, std::vector<uint8_t>> rows_of(const std::string& path) {
+std::map<TileKey, std::vector<uint8_t>> rows_of(const std::string& path) {
     TileCache c = TileCache::open_existing(path, TileCache::Mode::ReadOnly);
-    std::map<TileCoord, std::vector<uint8_t>> rows;
-    for (const auto& [k, lod] : c.keys()) rows[k] = *c.get(k, lod);
+    std::map<TileKey, std::vector<uint8_t>> rows;
+    for (const TileKey& k : c.keys()) rows[k] = *c.get(k);
     return rows;
 }
 
@@ -37,7 +37,7 @@ BakeOptions region(int64_t x0, int64_t x1, int64_t z0, int64_t z1) {
 
 TEST(TileCodec, AStoredTileDecodesToTheSameTile) {
     BuildContext ctx;
-    const Tile t = build_tile(WorldParams{}, {0, 0}, ctx);
+    const Tile t = build_tile(WorldParams{}, TileCoord{0, 0}, ctx);
     const std::vector<uint8_t> bytes = encode_tile(t);
     EXPECT_LT(bytes.size(), t.canonical_encoding().size()) << "zstd should shrink a tile";
     const Tile back = decode_tile(bytes);
@@ -47,7 +47,7 @@ TEST(TileCodec, AStoredTileDecodesToTheSameTile) {
 
 TEST(TileCodec, TheDecoderRejectsDamagedBytesWithoutReadingPastThem) {
     BuildContext ctx;
-    const std::vector<uint8_t> good = encode_tile(build_tile(test::small_world(), {1, 1}, ctx));
+    const std::vector<uint8_t> good = encode_tile(build_tile(test::small_world(), TileCoord{1, 1}, ctx));
     uint64_t state = 12345, rejected = 0;
     const auto next = [&] { return state = mix64(state + 0x9e3779b97f4a7c15ull); };
     for (int trial = 0; trial < 3000; ++trial) {
@@ -67,7 +67,7 @@ TEST(TileCodec, TheDecoderRejectsDamagedBytesWithoutReadingPastThem) {
     }
     EXPECT_EQ(rejected, 3000u) << "every damaged row must be rejected";
     // The canonical decoder on its own, fed noise and cut-off encodings.
-    const std::vector<uint8_t> raw = build_tile(test::small_world(), {1, 1}, ctx).canonical_encoding();
+    const std::vector<uint8_t> raw = build_tile(test::small_world(), TileCoord{1, 1}, ctx).canonical_encoding();
     for (size_t cut = 0; cut < raw.size(); cut += 7) EXPECT_THROW(Tile::from_canonical(std::span(raw.data(), cut)), Error);
 }
 
@@ -163,9 +163,9 @@ TEST(Bake, AFlippedByteIsReportedByVerifyAndRegeneratedOnLoad) {
     bake(path, p, region(0, 2, 0, 1));
     {
         TileCache c(path, p, TileCache::Mode::ReadWrite);
-        std::vector<uint8_t> row = *c.get({1, 1});
+        std::vector<uint8_t> row = *c.get(TileKey{0, 1, 1});
         row[row.size() / 2] ^= 0x20;
-        c.put({{TileCoord{1, 1}, row}});
+        c.put({{TileKey{0, 1, 1}, row}});
     }
     std::string out;
     EXPECT_EQ(test::run_patchwork("cache verify '" + path + "'", out), 1);
@@ -175,14 +175,14 @@ TEST(Bake, AFlippedByteIsReportedByVerifyAndRegeneratedOnLoad) {
     const Terrain terrain(p);
     std::string reported;
     bool from_cache = true;
-    const Tile t = load_or_build(c.get({1, 1}), terrain, {1, 1}, [&](const std::string& m) { reported = m; }, &from_cache);
+    const Tile t = load_or_build(c.get(TileKey{0, 1, 1}), terrain, TileKey{0, 1, 1}, [&](const std::string& m) { reported = m; }, &from_cache);
     EXPECT_FALSE(from_cache);
     EXPECT_NE(reported.find("regenerating"), std::string::npos);
     BuildContext ctx;
-    EXPECT_EQ(t.canonical_encoding(), build_tile(terrain, {1, 1}, ctx).canonical_encoding());
-    load_or_build(c.get({0, 0}), terrain, {0, 0}, {}, &from_cache);
+    EXPECT_EQ(t.canonical_encoding(), build_tile(terrain, TileCoord{1, 1}, ctx).canonical_encoding());
+    load_or_build(c.get(TileKey{0, 0, 0}), terrain, TileKey{0, 0, 0}, {}, &from_cache);
     EXPECT_TRUE(from_cache);
-    load_or_build(c.get({7, 7}), terrain, {7, 7}, {}, &from_cache);
+    load_or_build(c.get(TileKey{0, 7, 7}), terrain, TileKey{0, 7, 7}, {}, &from_cache);
     EXPECT_FALSE(from_cache) << "a tile missing from the cache is built";
 }
 

@@ -39,9 +39,9 @@ TEST(Determinism, OneThreadAllThreadsAndReverseOrderGiveTheSameHashes) {
 TEST(Determinism, TheSameTileTwiceInOneProcessIsIdentical) {
     const WorldParams params;
     BuildContext ctx;
-    const Tile a = build_tile(params, {3, -4}, ctx);
-    const Tile other = build_tile(params, {9, 9}, ctx);  // scratch buffers now hold other data
-    const Tile b = build_tile(params, {3, -4}, ctx);
+    const Tile a = build_tile(params, TileCoord{3, -4}, ctx);
+    const Tile other = build_tile(params, TileCoord{9, 9}, ctx);  // scratch buffers now hold other data
+    const Tile b = build_tile(params, TileCoord{3, -4}, ctx);
     EXPECT_EQ(a.canonical_encoding(), b.canonical_encoding());
     EXPECT_NE(a.content_hash(), other.content_hash());
 }
@@ -49,10 +49,10 @@ TEST(Determinism, TheSameTileTwiceInOneProcessIsIdentical) {
 TEST(Determinism, TheSeedAndEveryTileParameterChangeTheTile) {
     WorldParams p;
     BuildContext ctx;
-    const uint64_t base = build_tile(p, {0, 0}, ctx).content_hash();
+    const uint64_t base = build_tile(p, TileCoord{0, 0}, ctx).content_hash();
     p.seed = 2;
-    EXPECT_NE(build_tile(p, {0, 0}, ctx).content_hash(), base);
+    EXPECT_NE(build_tile(p, TileCoord{0, 0}, ctx).content_hash(), base);
     WorldParams q;
     q.sampling.max_error = 0.0005;
-    EXPECT_NE(build_tile(q, {0, 0}, ctx).content_hash(), base);
+    EXPECT_NE(build_tile(q, TileCoord{0, 0}, ctx).content_hash(), base);
 }

@@ -39,9 +39,9 @@ TEST(Fields, NeighboursFindTheSameCrossingsOnTheirSharedEdge) {
         TerrainScratch ts;
         HeightGrid a, b, up;
         BuildContext ctx;
-        sample_heights(ctx, terrain, c, ts, a);
-        sample_heights(ctx, terrain, {c.x + 1, c.z}, ts, b);
-        sample_heights(ctx, terrain, {c.x, c.z + 1}, ts, up);
+        sample_heights(ctx, terrain, TileKey::level0(c), ts, a);
+        sample_heights(ctx, terrain, TileKey{0, c.x + 1, c.z}, ts, b);
+        sample_heights(ctx, terrain, TileKey{0, c.x, c.z + 1}, ts, up);
         TileFields fa, fb, fu;
         build_tile_fields(ctx, map, a, fa);
         build_tile_fields(ctx, map, b, fb);
@@ -96,9 +96,9 @@ TEST(Fields, EveryFieldBoundaryIsMadeOfMeshEdges) {
 TEST(Fields, FarmlandIsPaintedInTheLowlandAndNotInTheMountains) {
     BuildContext ctx;
     const WorldParams p;
-    EXPECT_GT(build_tile(p, {0, 0}, ctx).stats.fields, 3u);
-    EXPECT_EQ(build_tile(p, {2, 21}, ctx).stats.fields, 0u);  // mountains
-    EXPECT_EQ(build_tile(p, {10, -14}, ctx).stats.fields, 0u);  // open water
+    EXPECT_GT(build_tile(p, TileCoord{0, 0}, ctx).stats.fields, 3u);
+    EXPECT_EQ(build_tile(p, TileCoord{2, 21}, ctx).stats.fields, 0u);  // mountains
+    EXPECT_EQ(build_tile(p, TileCoord{10, -14}, ctx).stats.fields, 0u);  // open water
 }
 
 TEST(Fields, PastureIsTheMostCommonCrop) {

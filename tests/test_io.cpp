@@ -33,7 +33,7 @@ std::string load_error(const std::string& path) {
 TEST(Obj, ATileWrittenAndParsedBackIsTheSameMesh) {
     test::TempDir dir;
     BuildContext ctx;
-    const Tile tile = build_tile(WorldParams{}, {1, -2}, ctx);
+    const Tile tile = build_tile(WorldParams{}, TileCoord{1, -2}, ctx);
     const glm::dvec3 offset(256.0, 0.0, 512.0);
     {
         AtomicFile obj((dir.path() / "t.obj").string()), mtl((dir.path() / "t.mtl").string());
@@ -72,7 +72,7 @@ TEST(Obj, ATileWrittenAndParsedBackIsTheSameMesh) {
 TEST(Obj, SharedBorderVerticesOfARegionAreWelded) {
     BuildContext ctx;
     const WorldParams p = test::small_world();
-    const Tile a = build_tile(p, {0, 0}, ctx), b = build_tile(p, {1, 0}, ctx);
+    const Tile a = build_tile(p, TileCoord{0, 0}, ctx), b = build_tile(p, TileCoord{1, 0}, ctx);
     std::ostringstream obj, mtl;
     const PlacedMesh pm[2] = {{&a.terrain, {0, 0, 0}}, {&b.terrain, {p.tile.size_m, 0, 0}}};
     const ObjWriteResult r = write_obj(obj, mtl, pm, {"x.mtl"});

@@ -27,8 +27,8 @@ std::vector<Placed> objects_of(const std::vector<Tile>& tiles, int64_t x0, int64
     std::vector<Placed> out;
     for (const Tile& t : tiles)
         for (const Instance& i : t.objects.items)
-            out.push_back({i.kind, static_cast<double>(t.coord.x - x0) * t.size_m + i.position.x, i.position.y,
-                           static_cast<double>(t.coord.z - z0) * t.size_m + i.position.z, i.up});
+            out.push_back({i.kind, static_cast<double>(t.key.x - x0) * t.size_m + i.position.x, i.position.y,
+                           static_cast<double>(t.key.z - z0) * t.size_m + i.position.z, i.up});
     return out;
 }
 
@@ -97,7 +97,7 @@ TEST(Objects, HedgerowsRunAcrossTileEdgesWithoutAGap) {
     TerrainScratch ts;
     HeightGrid g;
     BuildContext ctx;
-    sample_heights(ctx, terrain, {0, 0}, ts, g);
+    sample_heights(ctx, terrain, TileKey{0, 0, 0}, ts, g);
     TileFields f;
     build_tile_fields(ctx, map, g, f);
     ASSERT_FALSE(f.crossings[kRight].empty());
@@ -112,7 +112,7 @@ TEST(Objects, HedgerowsRunAcrossTileEdgesWithoutAGap) {
 
 TEST(Objects, ObjectsStandOnTheDrawnSurfaceAndSheepAlongItsNormal) {
     BuildContext ctx;
-    const Tile t = build_tile(WorldParams{}, {0, 0}, ctx);
+    const Tile t = build_tile(WorldParams{}, TileCoord{0, 0}, ctx);
     int sheep = 0;
     for (const Instance& i : t.objects.items) {
         if (i.kind == ModelKind::Cloud) continue;
@@ -165,7 +165,7 @@ TEST(Objects, SheepGrazeOnlyInPasturesApartFromEachOtherAndFromTrees) {
 
 TEST(Objects, TilesReportTheirObjectCounts) {
     BuildContext ctx;
-    const Tile t = build_tile(WorldParams{}, {0, 0}, ctx);
+    const Tile t = build_tile(WorldParams{}, TileCoord{0, 0}, ctx);
     EXPECT_EQ(t.stats.hedgerow_trees, t.objects.count(ModelKind::HedgerowTree));
     EXPECT_EQ(t.stats.sheep, t.objects.count(ModelKind::Sheep));
     EXPECT_GT(t.stats.hedgerow_trees, 0u);

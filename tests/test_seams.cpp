@@ -29,7 +29,7 @@ void expect_watertight_block(const WorldParams& params, int64_t x0, int64_t z0) 
     std::map<std::pair<Key, Key>, int> directed;
     int height_conflicts = 0;
     for (const Tile& t : tiles) {
-        const double ox = static_cast<double>(t.coord.x - x0) * S, oz = static_cast<double>(t.coord.z - z0) * S;
+        const double ox = static_cast<double>(t.key.x - x0) * S, oz = static_cast<double>(t.key.z - z0) * S;
         std::vector<Key> keys;
         for (const auto& p : t.terrain.positions) {
             keys.emplace_back(ox + p.x, oz + p.z);

@@ -23,7 +23,7 @@ WorldParams small_world(int64_t seed) {
     return p;
 }
 
-StagedTile run_stages(const WorldParams& params, TileCoord coord) {
+StagedTile run_stages(const WorldParams& params, TileKey coord) {
     StagedTile t;
     BuildContext ctx;
     const Terrain terrain(params);
@@ -32,10 +32,11 @@ StagedTile run_stages(const WorldParams& params, TileCoord coord) {
     sample_heights(ctx, terrain, coord, ts, t.grid);
     const FieldMap fields(terrain);
     build_tile_fields(ctx, fields, t.grid, t.fields);
-    select_border(ctx, params, t.grid, terrain.mesh_max_error_m(), t.fields, ss, t.border);
+    BorderScratch bs;
+    select_border(ctx, terrain, fields, t.grid, t.fields, bs, t.border);
     if (params.sampling.mode == "adaptive") {
         GreedyMeshOptions opt;
-        opt.max_error = terrain.mesh_max_error_m();
+        opt.max_error = terrain.mesh_max_error_m(coord.level);
         opt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
         opt.check_validity = true;
         GreedyMeshResult r;

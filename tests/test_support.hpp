@@ -27,7 +27,8 @@ struct StagedTile {
     TileMesh mesh;
     TriangulationReport report;
 };
-StagedTile run_stages(const WorldParams& params, TileCoord coord);
+StagedTile run_stages(const WorldParams& params, TileKey key);
+inline StagedTile run_stages(const WorldParams& params, TileCoord coord) { return run_stages(params, TileKey::level0(coord)); }
 
 /// A fresh empty directory under the system temp dir, removed by the destructor.
 class TempDir {

@@ -53,7 +53,7 @@ TEST(Triangulation, SmallWorldTilesOnSeveralSeedsAreValid) {
 }
 
 TEST(Triangulation, TheBorderChainIsTheTileOutlineAndIsConstrained) {
-    const test::StagedTile t = test::run_stages(WorldParams{}, {2, 2});
+    const test::StagedTile t = test::run_stages(WorldParams{}, TileCoord{2, 2});
     const int n = t.grid.samples;
     const auto& chain = t.border.chain;
     ASSERT_GE(chain.size(), 4u);
@@ -107,7 +107,7 @@ TEST(PaperSampler, MoreDensityGivesMoreTrianglesAndLessError) {
     sparse.sampling.density = 0.01;
     dense.sampling.density = 0.08;
     BuildContext ctx;
-    const Tile a = build_tile(sparse, {1, 1}, ctx), b = build_tile(dense, {1, 1}, ctx);
+    const Tile a = build_tile(sparse, TileCoord{1, 1}, ctx), b = build_tile(dense, TileCoord{1, 1}, ctx);
     EXPECT_LT(a.stats.triangles, b.stats.triangles);
     EXPECT_LT(b.stats.rms_error_m, a.stats.rms_error_m);
 }
@@ -117,7 +117,7 @@ TEST(TileContents, WaterAppearsOnlyWhereTheTerrainDipsBelowTheWaterLevel) {
     int wet = 0, dry = 0;
     for (int64_t x = -10; x <= 10; ++x) {
         BuildContext ctx;
-        const Tile t = build_tile(p, {x, 0}, ctx);
+        const Tile t = build_tile(p, TileCoord{x, 0}, ctx);
         if (t.stats.height_min_m < p.water.level_m) {
             ++wet;
             EXPECT_GT(t.water.triangle_count(), 0u);
@@ -135,7 +135,7 @@ TEST(TileContents, ColourModesFollowTheirDefinitions) {
     WorldParams h;
     h.color.mode = "height";
     BuildContext ctx;
-    const Tile t = build_tile(h, {0, 0}, ctx);
+    const Tile t = build_tile(h, TileCoord{0, 0}, ctx);
     // Height mode: grey, brighter for higher triangles.
     double hi_sum = 0, lo_sum = 0;
     int hi_n = 0, lo_n = 0;
@@ -155,7 +155,7 @@ TEST(TileContents, ColourModesFollowTheirDefinitions) {
     // Normal mode: steeper triangles are darker.
     WorldParams n;
     n.color.mode = "normal";
-    const Tile u = build_tile(n, {0, 0}, ctx);
+    const Tile u = build_tile(n, TileCoord{0, 0}, ctx);
     for (size_t k = 0; k < u.terrain.triangle_count(); ++k) {
         const auto c = u.terrain.face_colors[k];
         const float ny = u.terrain.face_normals[k].y;

@@ -18,7 +18,10 @@ namespace patchwork {
 
 /// Shard k of n (0 <= k < n): a deterministic slice of any region, by a hash of the tile
 /// coordinate, so n machines bake disjoint sets without talking to each other.
-bool in_shard(TileCoord c, uint32_t k, uint32_t n);
+bool in_shard(TileKey c, uint32_t k, uint32_t n);
+
+/// The level-`level` tiles that overlap a region given in level-0 tiles, row by row.
+std::vector<TileKey> level_keys(const TileRegion& region, int level);
 
 struct BakeProgress {
     uint64_t done = 0;      ///< tiles committed in this run
@@ -27,7 +30,8 @@ struct BakeProgress {
 };
 
 struct BakeOptions {
-    TileRegion region;
+    TileRegion region;              ///< in level-0 tiles; each level bakes the tiles overlapping it
+    int level_min = 0, level_max = 0;  ///< the levels to bake, 0 <= level_min <= level_max <= kMaxLevel
     int threads = 0;                ///< 0: one per core
     uint32_t shard_k = 0, shard_n = 1;
     bool force_new = false;         ///< start a fresh cache even if it was made for another world
@@ -46,11 +50,11 @@ struct BakeResult {
 /// stopping the workers; whatever was committed before stays.
 BakeResult bake(const std::string& path, const WorldParams& params, const BakeOptions& options);
 
-/// The tile at `c`: decoded from `row` (the cache's bytes for it, if it had any) when that is a
+/// The tile `c` (any level): decoded from `row` (the cache's bytes for it, if it had any) when that is a
 /// good encoding of tile `c`, built otherwise. A corrupt row is reported through `on_corrupt` and
 /// rebuilt, never returned. The caller fetches the row, so it can hold a lock on a shared
 /// connection for the read alone.
-Tile load_or_build(const std::optional<std::vector<uint8_t>>& row, const Terrain& terrain, TileCoord c,
+Tile load_or_build(const std::optional<std::vector<uint8_t>>& row, const Terrain& terrain, TileKey c,
                    const std::function<void(const std::string&)>& on_corrupt = {}, bool* from_cache = nullptr);
 
 } // namespace patchwork

@@ -1,12 +1,23 @@
 // Stage 2, border: the vertices on the four tile edges, each edge chosen from that edge alone.
 //
-// An edge is named by the lower-left corner of its line and its direction, so the two tiles
-// that share it name it the same. Its points are chosen from the height profile along it
-// (global samples, the same bits in both tiles) alone:
-//  * adaptive mode: the 1-D greedy insertion (greedy_edge_samples) to the mesh's error bound;
+// An edge is named by its level, the global sample index where it starts, its line (the
+// global sample index on the other axis) and its direction, so the two tiles that share it
+// name it the same. Its points are chosen from the height profile along it (global samples,
+// the same bits in both tiles) and the field crossings on it alone:
+//  * adaptive mode: the 1-D greedy insertion (greedy_edge_samples) to the level's error bound,
+//    piece by piece between forced points;
 //  * paper mode: the interior's sampler (paper_sample) on the 1-D change of slope, with random
-//    keys from the edge's global sample indices.
+//    keys from the edge's global sample indices, plus the forced points.
 // Both neighbours therefore produce bit-identical border vertices (DESIGN.md §2, seams).
+//
+// Nested borders (DESIGN.md §8). Forced points are the field crossings and, where the edge's
+// line is also a line of the next coarser level's lattice, every vertex the coarser edge
+// containing this one has on this stretch (chosen the same way, recursively, up to
+// kMaxLevel). So the border vertices of a level-(L+1) edge are a subset of the level-L
+// vertices on the same stretch, and a fine edge can fall back onto its coarse neighbour's
+// polyline exactly: each border vertex also carries its height on that coarser polyline
+// (`coarse_heights`), which the stitcher (lod_stitch.hpp) uses where a coarser tile is drawn
+// next to this one.
 //
 //      (0,N-1) ◄──── top: line z+1, along x ──── (N-1,N-1)
 //         │                                          ▲
@@ -19,9 +30,11 @@
 #pragma once
 
 #include "patchwork/build_context.hpp"
+#include "patchwork/field_map.hpp"
 #include "patchwork/fields.hpp"
 #include "patchwork/height_grid.hpp"
 #include "patchwork/point_selection.hpp"
+#include "patchwork/terrain.hpp"
 #include "patchwork/world_params.hpp"
 
 #include <glm/vec2.hpp>
@@ -34,20 +47,48 @@ namespace patchwork {
 /// The border chain as local sample indices (i, j); each corner appears once.
 struct BorderPoints {
     std::vector<glm::ivec2> chain;
+    /// Per chain point, metres: where the point lies on a line of the next coarser level's
+    /// lattice, its height on the polyline of that coarser level's edge (linear between the
+    /// coarser edge's vertices, which are also points of this chain); elsewhere its own height.
+    std::vector<float> coarse_heights;
 };
 
-/// Chooses the samples along one edge from its height profile (N heights, in order of
-/// increasing global index) and its global start index along the edge; `line` is the global
-/// sample index of the edge's line on the other axis and `along_x` its direction. Returns
-/// ascending positions in [0, N-1], always including 0 and N-1.
+/// Reusable buffers for the border stage.
+struct BorderScratch {
+    SamplingScratch sampling;
+    TerrainScratch terrain;
+    std::vector<float> profile;
+    std::vector<int> piece, forced;
+    std::vector<FieldCrossing> crossings;
+};
+
+/// One edge's vertices and heights.
+struct EdgeVertices {
+    std::vector<int> positions;   ///< ascending, in the edge's own samples, in [0, N-1]; 0 and N-1 included
+    std::vector<float> heights;   ///< h_level at each position, metres
+};
+
+/// Chooses the samples along one edge (paper mode's 1-D sampler): from its height profile (N
+/// heights, in order of increasing global index), its global start index along the edge, the
+/// global index `line` of the edge's line on the other axis, its direction and its level (the
+/// profile's samples are 2^level global samples apart). Returns ascending positions in
+/// [0, N-1], always including 0 and N-1.
 void select_edge_samples(const WorldParams& params, std::span<const float> profile,
-                         int64_t start, int64_t line, bool along_x, SamplingScratch& scratch,
+                         int64_t start, int64_t line, bool along_x, int level, SamplingScratch& scratch,
                          std::vector<int>& out);
 
-/// Builds the border chain of a tile. max_error_m is the adaptive mode's error bound; every
-/// field crossing in `fields` becomes a border vertex (each side is chosen piece by piece
-/// between its crossings, which both neighbours share).
-void select_border(BuildContext& ctx, const WorldParams& params, const HeightGrid& grid,
-                   double max_error_m, const TileFields& fields, SamplingScratch& scratch, BorderPoints& out);
+/// The vertices of the level-`level` edge of N samples starting at global index `start` on
+/// global line `line` (nested: includes the coarser edge's vertices on this stretch).
+/// `crossings` are the edge's field crossings if the caller has them (else they are found).
+/// Where the line is also a line of level + 1, the coarser edge containing this one goes to
+/// `coarser` (when given).
+void edge_vertices(const Terrain& terrain, const FieldMap& map, TileFields& fields, int level, int64_t start,
+                   int64_t line, bool along_x, const std::vector<FieldCrossing>* crossings, BorderScratch& scratch,
+                   EdgeVertices& out, EdgeVertices* coarser = nullptr);
+
+/// Builds the border chain of a tile and its coarse heights. Every field crossing in `fields`
+/// becomes a border vertex, and so does every vertex of a coarser edge on the tile's sides.
+void select_border(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid,
+                   TileFields& fields, BorderScratch& scratch, BorderPoints& out);
 
 } // namespace patchwork

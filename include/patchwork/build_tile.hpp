@@ -15,6 +15,8 @@
 #include "patchwork/tile.hpp"
 #include "patchwork/world_params.hpp"
 
+#include <string>
+
 namespace patchwork {
 
 struct TileBuildOptions {
@@ -24,12 +26,24 @@ struct TileBuildOptions {
     bool check_triangulation = false;
 };
 
-/// Builds tile `coord` of the world `terrain` describes.
-Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx,
+/// Builds tile `key` of the world `terrain` describes. A level above kMaxLevel (or negative)
+/// throws patchwork::Error. Objects are placed on level 0 only.
+Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx,
                 const TileBuildOptions& options = {});
 
 /// Convenience: builds the Terrain (microseconds) and then the tile. params must be valid.
-Tile build_tile(const WorldParams& params, TileCoord coord, BuildContext& ctx,
+Tile build_tile(const WorldParams& params, TileKey key, BuildContext& ctx,
                 const TileBuildOptions& options = {});
+
+/// Level-0 tile `coord`.
+inline Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, const TileBuildOptions& options = {}) {
+    return build_tile(terrain, TileKey::level0(coord), ctx, options);
+}
+inline Tile build_tile(const WorldParams& params, TileCoord coord, BuildContext& ctx, const TileBuildOptions& options = {}) {
+    return build_tile(params, TileKey::level0(coord), ctx, options);
+}
+
+/// "tile L<level> (<x>, <z>)", for messages.
+std::string describe(TileKey key);
 
 } // namespace patchwork

@@ -14,6 +14,12 @@
 // sample (kept off the border), its ends on the border replaced by the edge's crossing for
 // {A, B}. A segment that would cross another one or pass through a vertex after rounding is
 // dropped (rare; its two fields then simply meet without a crisp line there).
+//
+// Levels of detail (DESIGN.md §8): the field map is global, on the level-0 lattice, so every
+// level shows the same fields. A level-L grid finds crossings and segments the same way on
+// its own samples (2^L global samples apart) while a field cell is at least
+// kCrispFieldSamples of them wide; on coarser levels fields are too small to draw crisply and
+// are only painted (each farmable triangle takes the mean colour of the fields under it).
 #pragma once
 
 #include "patchwork/build_context.hpp"
@@ -28,6 +34,15 @@
 #include <vector>
 
 namespace patchwork {
+
+/// A level draws crisp field boundaries while a field cell is at least this many of its
+/// samples across (coarser, a field is a few pixels at most where such tiles are drawn).
+inline constexpr int64_t kCrispFieldSamples = 8;
+
+/// Whether a grid of `step` global samples between samples draws crisp field boundaries.
+inline bool crisp_fields(const FieldMap& map, int64_t step) {
+    return step == 1 || map.cell_samples() >= kCrispFieldSamples * step;
+}
 
 /// A field boundary crossing a tile edge: position k along the edge (samples from the edge's
 /// start, in [0, N-1]) and the two fields.
@@ -74,17 +89,21 @@ struct VoronoiEdge {
 /// The Voronoi cell of field `c`: its edges, counter-clockwise.
 void voronoi_cell(const FieldMap& map, TileFields& cache, FieldId c, std::vector<VoronoiEdge>& out);
 
-/// Finds the crossings along one edge: n samples from global index `start` along x (along_x)
-/// or z, on the line at global index `line` of the other axis.
+/// Finds the crossings along one edge: n samples `step` global samples apart from global index
+/// `start` along x (along_x) or z, on the line at global index `line` of the other axis.
+/// Positions k are in the edge's own samples. None where crisp_fields(map, step) is false.
 void edge_crossings(const FieldMap& map, TileFields& cache, int64_t start, int64_t line, bool along_x, int n,
-                    std::vector<FieldCrossing>& out);
+                    int64_t step, std::vector<FieldCrossing>& out);
 
 /// Computes the tile's crossings and constraint segments.
 void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& grid, TileFields& out);
 
 /// Part of the shade stage: recolours each terrain triangle that lies in a farmland field, on
 /// farmable ground (FieldMap::farmable at its centroid, with its own slope), with its field's
-/// crop colour. Returns the number of distinct fields painted.
+/// crop colour. On levels without crisp fields a farmable triangle takes the mean crop colour
+/// of the fields at four points of it (its centroid and the midpoints towards its corners;
+/// the triangle's own farmland test stands for theirs). Returns the number of distinct fields
+/// painted.
 uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& grid, TileFields& fields, TileMesh& mesh);
 
 } // namespace patchwork

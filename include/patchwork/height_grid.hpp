@@ -10,7 +10,10 @@
 //   local sample j (z) ↓
 //
 // Sample (i, j) lies at tile-local (i*spacing, j*spacing) metres; the last sample is at exactly
-// tile.size_m (see local_coord), so the edge coordinates both neighbours use are exact.
+// the tile's size (see local_coord), so the edge coordinates both neighbours use are exact.
+//
+// A level-L grid (DESIGN.md §8) has the same N×N samples, `step` = 2^L global samples apart:
+// local sample (i, j) is global sample (ix0 + i·step, iz0 + j·step), its height h_L.
 #pragma once
 
 #include "patchwork/build_context.hpp"
@@ -27,10 +30,11 @@ namespace patchwork {
 struct HeightGrid {
     static constexpr int kApron = 1;
 
-    TileCoord coord;
+    TileKey key;
     int samples = 0;          ///< N, samples per tile edge
-    double spacing_m = 1.0;   ///< metres between samples
-    double size_m = 0.0;      ///< tile edge in metres
+    int64_t step = 1;         ///< global (level-0) samples between two of this grid's: 2^level
+    double spacing_m = 1.0;   ///< metres between samples (the world's spacing × step)
+    double size_m = 0.0;      ///< tile edge in metres (tile.size_m × step)
     int64_t ix0 = 0, iz0 = 0; ///< global sample index of local sample (0, 0)
     std::vector<float> heights;      ///< (N+2)^2, row-major, z outer, apron included; metres
     std::vector<glm::vec3> normals;  ///< N^2, row-major, z outer; unit, y up
@@ -56,9 +60,9 @@ struct HeightGrid {
     }
 };
 
-/// Fills `out` for tile `coord` (buffers are reused). Cost: the terrain's batch path over
+/// Fills `out` for tile `key` (buffers are reused). Cost: the terrain's batch path over
 /// (N+2)^2 samples, plus one normal per sample.
-void sample_heights(BuildContext& ctx, const Terrain& terrain, TileCoord coord,
+void sample_heights(BuildContext& ctx, const Terrain& terrain, TileKey key,
                     TerrainScratch& scratch, HeightGrid& out);
 
 } // namespace patchwork

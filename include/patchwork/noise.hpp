@@ -14,6 +14,11 @@
 // Two paths give the same bits (tested): Fbm::at evaluates one position; Fbm::grid evaluates a
 // whole grid of samples, computing per-column and per-row lattice data once and each lattice
 // gradient once, then combining them with the same arithmetic in the same order.
+//
+// Levels of detail (DESIGN.md §8): a coarser tile samples the same lattice every `step`
+// samples. Octaves whose wavelength is shorter than two steps would only alias there, so a
+// coarse grid sums the leading octaves only (octaves_for_step) — a band-limited h, the same
+// partial sum in the same order at every sample, still normalised by the full amplitude sum.
 #pragma once
 
 #include "patchwork/hash.hpp"
@@ -54,12 +59,23 @@ public:
     Fbm(uint64_t world_seed, HashPurpose purpose, int octaves, double wavelength_x,
         double wavelength_z, double lacunarity, double gain);
 
-    /// The fBm at one position (the scalar path).
-    double at(const SamplePos& p) const;
+    /// The fBm at one position (the scalar path), summing the first `octaves` octaves (all by
+    /// default; more than there are means all).
+    double at(const SamplePos& p, int octaves = 1 << 30) const;
 
-    /// The fBm at the samples [ix0, ix0+nx) × [iz0, iz0+nz), written row by row (z outer) to
-    /// out[0 .. nx*nz). Gives exactly the bits of at() at each sample.
-    void grid(int64_t ix0, int64_t iz0, int nx, int nz, double* out, FbmScratch& scratch) const;
+    /// The fBm at the samples ix0 + a·step, iz0 + b·step for a in [0, nx), b in [0, nz), written
+    /// row by row (z outer) to out[0 .. nx*nz), summing the first `octaves` octaves. Gives
+    /// exactly the bits of at() at each sample. step >= 1.
+    void grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octaves, double* out,
+              FbmScratch& scratch) const;
+    /// All octaves, every sample.
+    void grid(int64_t ix0, int64_t iz0, int nx, int nz, double* out, FbmScratch& scratch) const {
+        grid(ix0, iz0, nx, nz, 1, static_cast<int>(octaves_.size()), out, scratch);
+    }
+
+    /// The octaves kept on a grid with `step` samples between points: the first octave and
+    /// every further one whose wavelength is at least two steps along both axes.
+    int octaves_for_step(int64_t step) const;
 
     const std::vector<NoiseOctave>& octaves() const { return octaves_; }
 

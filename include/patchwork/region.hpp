@@ -31,5 +31,8 @@ TileRegion parse_region(std::string_view text);
 /// in the order of `coords`. Each tile is the same whatever the thread count or order.
 std::vector<Tile> build_tiles(const WorldParams& params, std::span<const TileCoord> coords,
                               int threads, const TileBuildOptions& options = {});
+/// The same for tiles of any level.
+std::vector<Tile> build_tiles(const WorldParams& params, std::span<const TileKey> keys,
+                              int threads, const TileBuildOptions& options = {});
 
 } // namespace patchwork

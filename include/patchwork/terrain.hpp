@@ -10,12 +10,18 @@
 //   seabed    = -sea_depth * (0.4 + 0.6 (1 - e))
 //   h         = water_level + scale.y * lerp(seabed, land, smoothstep around water_threshold of b)
 // The power uses det_pow (no libm), so h is bit-identical on every machine.
+//
+// Levels of detail (DESIGN.md §8): level L samples every 2^L-th global sample and sums only
+// the octaves that do not alias at that spacing (Fbm::octaves_for_step), so h_L is a
+// band-limited h. Level 0 is h itself. h_L is the same function wherever it is asked: a tile
+// of level L and the border profile another tile computes for level L agree to the bit.
 #pragma once
 
 #include "patchwork/noise.hpp"
 #include "patchwork/tile_coord.hpp"
 #include "patchwork/world_params.hpp"
 
+#include <array>
 #include <vector>
 
 namespace patchwork {
@@ -37,24 +43,29 @@ public:
     /// Precomputes the octave lattices (microseconds). params must be valid.
     explicit Terrain(const WorldParams& params);
 
-    /// h at one position, in metres (the scalar path).
-    double height_at(const SamplePos& p) const;
+    /// h_level at one position, in metres (the scalar path). level in [0, kMaxLevel].
+    double height_at(const SamplePos& p, int level = 0) const;
 
     /// h at a global sample index, in metres.
-    double height_at_sample(int64_t ix, int64_t iz) const { return height_at(SamplePos{ix, iz, 0.0, 0.0}); }
+    double height_at_sample(int64_t ix, int64_t iz, int level = 0) const {
+        return height_at(SamplePos{ix, iz, 0.0, 0.0}, level);
+    }
 
-    /// h over the samples [ix0, ix0+nx) × [iz0, iz0+nz), row by row (z outer), rounded to float.
-    /// Bit-identical to float(height_at_sample(ix, iz)) at every sample (the batch path).
-    void height_grid(int64_t ix0, int64_t iz0, int nx, int nz, float* out, TerrainScratch& scratch) const;
+    /// h_level over the global samples (ix0 + a·2^level, iz0 + b·2^level), a in [0, nx),
+    /// b in [0, nz), row by row (z outer), rounded to float. Bit-identical to
+    /// float(height_at_sample(ix, iz, level)) at every sample (the batch path).
+    void height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, float* out, TerrainScratch& scratch) const;
+    /// Level 0: h over the samples [ix0, ix0+nx) × [iz0, iz0+nz).
+    void height_grid(int64_t ix0, int64_t iz0, int nx, int nz, float* out, TerrainScratch& scratch) const {
+        height_grid(0, ix0, iz0, nx, nz, out, scratch);
+    }
 
     /// Bounds of h over the world: used to normalise height colouring and error fractions.
     HeightRange height_range() const;
 
-    /// The adaptive mesher's error bound in metres: sampling.max_error × the height range.
-    double mesh_max_error_m() const {
-        const HeightRange r = height_range();
-        return params_.sampling.max_error * (r.max_m - r.min_m);
-    }
+    /// The adaptive mesher's error bound in metres at `level`: sampling.max_error × the height
+    /// range × lod.error_growth^level.
+    double mesh_max_error_m(int level = 0) const;
 
     const WorldParams& params() const { return params_; }
 
@@ -64,6 +75,8 @@ private:
     WorldParams params_;
     Fbm detail_;
     Fbm biome_;
+    std::array<int, kMaxLevel + 1> detail_octaves_{};  // octaves summed at each level
+    std::array<int, kMaxLevel + 1> biome_octaves_{};
 };
 
 } // namespace patchwork

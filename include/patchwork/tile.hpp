@@ -34,15 +34,16 @@ struct TileStats {
 };
 
 struct Tile {
-    TileCoord coord;
-    double size_m = 0.0;  ///< the tile's edge; its origin is (coord.x*size_m, 0, coord.z*size_m)
+    TileKey key;
+    double size_m = 0.0;  ///< the tile's edge (tile.size_m × 2^level); its origin is (key.x*size_m, 0, key.z*size_m)
     TileMesh terrain;     ///< flat-shaded terrain; border chain first
     TileMesh water;       ///< water quads at the water level (may be empty)
     Instances objects;    ///< trees and sheep whose anchors lie in this tile
     TileStats stats;
 
-    /// The canonical little-endian encoding of everything that is tile content: coordinate,
-    /// size, both meshes and the objects, bit for bit (not the stats).
+    /// The canonical little-endian encoding of everything that is tile content: key, size,
+    /// both meshes (with the border's coarse heights) and the objects, bit for bit (not the
+    /// stats).
     std::vector<uint8_t> canonical_encoding() const;
 
     /// hash_bytes of the canonical encoding: equal tiles have equal hashes on every machine.

@@ -39,12 +39,12 @@ public:
     TileCache(TileCache&&) noexcept;
     TileCache& operator=(TileCache&&) = delete;
 
-    /// The stored bytes of a tile, or nullopt.
-    std::optional<std::vector<uint8_t>> get(TileCoord c, int lod = 0);
+    /// The stored bytes of a tile (any level: the `lod` column is its level), or nullopt.
+    std::optional<std::vector<uint8_t>> get(TileKey key);
     /// Stores a batch in one transaction (replacing rows with the same key).
-    void put(const std::vector<std::pair<TileCoord, std::vector<uint8_t>>>& batch, int lod = 0);
-    /// Every stored key, ascending by (x, z, lod).
-    std::vector<std::pair<TileCoord, int>> keys();
+    void put(const std::vector<std::pair<TileKey, std::vector<uint8_t>>>& batch);
+    /// Every stored key, ascending by (level, x, z).
+    std::vector<TileKey> keys();
     uint64_t count();
     /// Total bytes of tile data.
     uint64_t data_bytes();

@@ -21,6 +21,10 @@ struct TileMesh {
     std::vector<glm::u8vec3> face_colors;
     /// The first border_vertex_count vertices are the border chain (terrain only; 0 for water).
     uint32_t border_vertex_count = 0;
+    /// Per border vertex (terrain only), metres: its height on the next coarser level's edge
+    /// polyline where it lies on that level's lattice lines, else its own y (BorderPoints).
+    /// The stitcher puts it in place of y where a coarser tile is drawn beside (DESIGN.md §8).
+    std::vector<float> border_coarse_heights;
 
     size_t triangle_count() const { return indices.size() / 3; }
     void clear() {
@@ -29,6 +33,7 @@ struct TileMesh {
         face_normals.clear();
         face_colors.clear();
         border_vertex_count = 0;
+        border_coarse_heights.clear();
     }
 };
 

@@ -18,7 +18,7 @@
 namespace patchwork {
 
 /// Bumped whenever a change to the generator changes tile content for the same parameters.
-inline constexpr uint32_t kGeneratorVersion = 1;
+inline constexpr uint32_t kGeneratorVersion = 2;  // 2: levels of detail (TileKey, nested borders)
 
 struct WorldParams {
     int64_t seed = 1;  ///< world seed [0, 2^63-1]
@@ -113,6 +113,15 @@ struct WorldParams {
         double cloud_height_m = 230.0;     ///< clouds float around this height above the water [0, 100000] m
     } objects;
 
+    /// Levels of detail (DESIGN.md §8): a level-L tile has its samples 2^L times wider apart.
+    struct Lod {
+        /// Factor by which the mesh error bound grows per level: the level-L bound is the
+        /// level-0 bound (sampling.max_error × the height range) × error_growth^L. 2 keeps the
+        /// bound proportional to the sample spacing, so a tile's error on screen stays about
+        /// constant when tiles are chosen by distance. [1, 4], no unit.
+        double error_growth = 2.0;
+    } lod;
+
     /// Triangle colouring (ColorMapper).
     struct Color {
         std::string mode = "terrain";  ///< "terrain", "height" (grey, high = white) or "normal" (grey, steep = dark)
@@ -187,6 +196,7 @@ void visit_params(P& p, F&& f) {
     f(ParamInfo{"objects.sheep_clearance_m", "m", "sheep keep this far inside their pasture", 0.0, 100.0}, p.objects.sheep_clearance_m);
     f(ParamInfo{"objects.clouds_per_tile", "", "clouds per tile on average", 0.0, 2.0}, p.objects.clouds_per_tile);
     f(ParamInfo{"objects.cloud_height_m", "m", "height of the clouds above the water", 0.0, 100000.0}, p.objects.cloud_height_m);
+    f(ParamInfo{"lod.error_growth", "", "factor by which the mesh error bound grows per level", 1.0, 4.0}, p.lod.error_growth);
     f(ParamInfo{"color.mode", "", "triangle colouring", 0.0, 0.0, {"terrain", "height", "normal"}}, p.color.mode);
     f(ParamInfo{"color.snow_line_m", "m", "height above the water where snow begins", 0.0, 100000.0}, p.color.snow_line_m);
     f(ParamInfo{"color.beach_height_m", "m", "sand up to this height above the water", 0.0, 100.0}, p.color.beach_height_m);

@@ -1,5 +1,7 @@
 #include "cli_args.hpp"
 
+#include "patchwork/tile_coord.hpp"
+
 #include <algorithm>
 #include <charconv>
 
@@ -81,6 +83,21 @@ WorldParams Args::world() const {
     for (const std::string& s : all("set")) apply_override(p, s);
     p.validate();
     return p;
+}
+
+void parse_levels(const std::string& text, int& level_min, int& level_max) {
+    const auto bad = [&]() -> UsageError {
+        return UsageError("--levels " + text + ": expected A:B with 0 <= A <= B <= " + std::to_string(kMaxLevel) + ", e.g. --levels 0:6");
+    };
+    const auto num = [&](std::string_view v, int& out) {
+        const auto r = std::from_chars(v.data(), v.data() + v.size(), out);
+        if (v.empty() || r.ec != std::errc() || r.ptr != v.data() + v.size() || out < 0 || out > kMaxLevel) throw bad();
+    };
+    const size_t colon = text.find(':');
+    num(std::string_view(text).substr(0, colon), level_min);
+    level_max = level_min;
+    if (colon != std::string::npos) num(std::string_view(text).substr(colon + 1), level_max);
+    if (level_min > level_max) throw bad();
 }
 
 } // namespace patchwork::cli

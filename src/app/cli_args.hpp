@@ -54,4 +54,8 @@ private:
     std::vector<std::pair<std::string, std::string>> values_;
 };
 
+/// Parses a --levels value "A:B" (or "A"): 0 <= A <= B <= kMaxLevel; throws UsageError naming
+/// the option otherwise.
+void parse_levels(const std::string& text, int& level_min, int& level_max);
+
 } // namespace patchwork::cli

@@ -27,9 +27,10 @@ void parse_shard(const std::string& text, uint32_t& k, uint32_t& n) {
 } // namespace
 
 int run_bake(const std::vector<std::string>& argv) {
-    const Args args("bake", argv, {{"region"}, {"cache"}, {"threads"}, {"shard"}, {"force-new", false}, {"quiet", false}});
+    const Args args("bake", argv, {{"region"}, {"levels"}, {"cache"}, {"threads"}, {"shard"}, {"force-new", false}, {"quiet", false}});
     BakeOptions opt;
     opt.region = parse_region(args.required("region"));
+    if (auto l = args.get("levels")) parse_levels(*l, opt.level_min, opt.level_max);
     const std::string path = args.required("cache");
     opt.threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
     if (auto s = args.get("shard")) parse_shard(*s, opt.shard_k, opt.shard_n);

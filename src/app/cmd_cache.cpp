@@ -25,10 +25,15 @@ int info(const std::vector<std::string>& files) {
     std::printf("%s\n  world          %s (generator version %s)\n  created        %s (unix time)\n  tiles          %" PRIu64 "\n",
                 c.path().c_str(), hash_hex(c.world_hash()).c_str(), c.metadata("generator_version").c_str(), c.metadata("created").c_str(), n);
     std::printf("  tile data      %" PRIu64 " bytes (%.0f bytes per tile)\n", bytes, n ? static_cast<double>(bytes) / static_cast<double>(n) : 0.0);
-    if (!keys.empty()) {
-        int64_t x0 = keys[0].first.x, x1 = x0, z0 = keys[0].first.z, z1 = z0;
-        for (const auto& [k, lod] : keys) x0 = std::min(x0, k.x), x1 = std::max(x1, k.x), z0 = std::min(z0, k.z), z1 = std::max(z1, k.z);
-        std::printf("  bounds         %" PRId64 ":%" PRId64 ",%" PRId64 ":%" PRId64 "\n", x0, x1, z0, z1);
+    // Keys come sorted by level: one line per level, with its bounds in that level's tiles.
+    for (size_t a = 0; a < keys.size();) {
+        const int level = keys[a].level;
+        int64_t x0 = keys[a].x, x1 = x0, z0 = keys[a].z, z1 = z0;
+        size_t b = a;
+        for (; b < keys.size() && keys[b].level == level; ++b)
+            x0 = std::min(x0, keys[b].x), x1 = std::max(x1, keys[b].x), z0 = std::min(z0, keys[b].z), z1 = std::max(z1, keys[b].z);
+        std::printf("  level %-2d       %zu tiles, bounds %" PRId64 ":%" PRId64 ",%" PRId64 ":%" PRId64 "\n", level, b - a, x0, x1, z0, z1);
+        a = b;
     }
     return 0;
 }
@@ -39,11 +44,12 @@ int verify(const std::vector<std::string>& files, bool regenerate) {
     const WorldParams params = world_of(c);
     const Terrain terrain(params);
     uint64_t good = 0, bad = 0;
-    for (const auto& [k, lod] : c.keys()) {
-        const auto row = c.get(k, lod);
+    for (const TileKey& k : c.keys()) {
+        const auto row = c.get(k);
         try {
+            if (k.level < 0 || k.level > kMaxLevel) throw Error("level outside [0, " + std::to_string(kMaxLevel) + "]");
             const Tile t = decode_tile(*row);
-            if (!(t.coord == k)) throw Error("the row holds tile (" + std::to_string(t.coord.x) + ", " + std::to_string(t.coord.z) + ")");
+            if (!(t.key == k)) throw Error("the row holds " + describe(t.key));
             if (regenerate) {
                 BuildContext ctx;
                 if (build_tile(terrain, k, ctx).canonical_encoding() != t.canonical_encoding())
@@ -52,7 +58,7 @@ int verify(const std::vector<std::string>& files, bool regenerate) {
             ++good;
         } catch (const Error& e) {
             ++bad;
-            std::printf("bad tile (%" PRId64 ", %" PRId64 "): %s\n", k.x, k.z, e.what());
+            std::printf("bad %s: %s\n", describe(k).c_str(), e.what());
         }
     }
     std::printf("%s: %" PRIu64 " tiles good, %" PRIu64 " bad%s\n", c.path().c_str(), good, bad, regenerate ? " (compared with fresh builds)" : "");
@@ -70,10 +76,9 @@ int merge(const std::vector<std::string>& files) {
     TileCache out(files[0], world_of(inputs[0]), TileCache::Mode::ReadWrite);
     uint64_t copied = 0;
     for (TileCache& in : inputs) {
-        std::vector<std::pair<TileCoord, std::vector<uint8_t>>> batch;
-        for (const auto& [k, lod] : in.keys()) {
-            if (lod != 0) continue;
-            batch.emplace_back(k, *in.get(k, lod));
+        std::vector<std::pair<TileKey, std::vector<uint8_t>>> batch;
+        for (const TileKey& k : in.keys()) {
+            batch.emplace_back(k, *in.get(k));
             if (batch.size() >= 256) out.put(batch), copied += batch.size(), batch.clear();
         }
         out.put(batch), copied += batch.size();

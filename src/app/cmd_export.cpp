@@ -80,12 +80,12 @@ int run_export(const std::vector<std::string>& argv) {
     // complete, so a failure leaves no half-written file (and no mix of old and new files).
     std::vector<ObjPair> outputs;
     const auto offset_of = [&](const Tile& t) {
-        return glm::dvec3(static_cast<double>(t.coord.x - region.x0) * t.size_m, 0.0,
-                          static_cast<double>(t.coord.z - region.z0) * t.size_m);
+        return glm::dvec3(static_cast<double>(t.key.x - region.x0) * t.size_m, 0.0,
+                          static_cast<double>(t.key.z - region.z0) * t.size_m);
     };
     if (args.has("per-tile")) {
         for (const Tile& t : tiles) {
-            const std::string suffix = std::to_string(t.coord.x) + "_" + std::to_string(t.coord.z);
+            const std::string suffix = std::to_string(t.key.x) + "_" + std::to_string(t.key.z);
             const PlacedMesh terrain{&t.terrain, offset_of(t)};
             outputs.push_back(write_pair(dir, "tile_" + suffix, {&terrain, 1}, false));
             if (!t.water.positions.empty()) {

@@ -10,19 +10,20 @@
 namespace patchwork::cli {
 
 int run_tile(const std::vector<std::string>& argv) {
-    const Args args("tile", argv, {{"x"}, {"z"}, {"json", false}});
-    // Tile coordinates times (samples - 1) must fit in int64 global sample indices.
-    constexpr int64_t kLimit = INT64_MAX / 4096;
+    const Args args("tile", argv, {{"x"}, {"z"}, {"level"}, {"json", false}});
     if (!args.has("x") || !args.has("z")) throw UsageError("'tile' needs --x and --z");
-    const int64_t tx = *args.get_int("x", -kLimit, kLimit);
-    const int64_t tz = *args.get_int("z", -kLimit, kLimit);
+    const int level = static_cast<int>(args.get_int("level", 0, kMaxLevel).value_or(0));
+    // Tile coordinates times 2^level times (samples - 1) must fit in int64 global sample indices.
+    const int64_t limit = (INT64_MAX / 4096) >> level;
+    const int64_t tx = *args.get_int("x", -limit, limit);
+    const int64_t tz = *args.get_int("z", -limit, limit);
     const WorldParams params = args.world();
 
     BuildContext ctx;
     ctx.timing = true;
     ctx.log = [](std::string_view message) { std::fprintf(stderr, "patchwork tile: %.*s\n", static_cast<int>(message.size()), message.data()); };
     const Terrain terrain(params);
-    const Tile tile = build_tile(terrain, {tx, tz}, ctx);
+    const Tile tile = build_tile(terrain, TileKey{level, tx, tz}, ctx);
     const TileStats& s = tile.stats;
     const double range = s.height_max_m - s.height_min_m;
     const double max_frac = range > 0.0 ? s.max_error_m / range : 0.0;
@@ -32,13 +33,13 @@ int run_tile(const std::vector<std::string>& argv) {
     const uint64_t hash = tile.content_hash();
 
     if (args.has("json")) {
-        std::printf("{\"x\": %" PRId64 ", \"z\": %" PRId64 ", \"vertices\": %u, \"triangles\": %u, "
+        std::printf("{\"level\": %d, \"x\": %" PRId64 ", \"z\": %" PRId64 ", \"vertices\": %u, \"triangles\": %u, "
                     "\"border_vertices\": %u, \"water_triangles\": %u, \"max_error_m\": %.6g, "
                     "\"rms_error_m\": %.6g, \"max_error_frac\": %.6g, \"rms_error_frac\": %.6g, "
                     "\"height_min_m\": %.6g, \"height_max_m\": %.6g, \"max_error_bound_m\": %.6g, "
                     "\"budget_reached\": %s, \"fields\": %u, \"hedgerow_trees\": %u, \"trees\": %u, "
                     "\"sheep\": %u, \"clouds\": %u, \"stage_ms\": {",
-                    tx, tz, s.vertices, s.triangles, s.border_vertices, s.water_triangles, s.max_error_m,
+                    level, tx, tz, s.vertices, s.triangles, s.border_vertices, s.water_triangles, s.max_error_m,
                     s.rms_error_m, max_frac, rms_frac, s.height_min_m, s.height_max_m, s.max_error_bound_m,
                     s.budget_reached ? "true" : "false", s.fields, s.hedgerow_trees, s.trees, s.sheep, s.clouds);
         for (int k = 0; k < kStageCount; ++k)
@@ -46,7 +47,9 @@ int run_tile(const std::vector<std::string>& argv) {
         std::printf("}, \"total_ms\": %.4f, \"hash\": \"%016" PRIx64 "\"}\n", total, hash);
         return 0;
     }
-    std::printf("tile (%" PRId64 ", %" PRId64 ")  world %016" PRIx64 "\n", tx, tz, params_hash(params));
+    std::printf("%s  world %016" PRIx64 "\n", describe(tile.key).c_str(), params_hash(params));
+    std::printf("  size            %.0f m (%d samples per edge, %.3g m apart)\n", tile.size_m,
+                static_cast<int>(params.tile.samples), tile.size_m / static_cast<double>(params.tile.samples - 1));
     std::printf("  vertices        %u (%u on the border)\n", s.vertices, s.border_vertices);
     std::printf("  triangles       %u terrain, %u water\n", s.triangles, s.water_triangles);
     std::printf("  heights         %.2f .. %.2f m\n", s.height_min_m, s.height_max_m);

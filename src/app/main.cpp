@@ -12,8 +12,10 @@ namespace {
 
 const Command kCommands[] = {
     {"tile", "build one tile and print its figures",
-     "usage: patchwork tile --x TX --z TZ [--json] [world options]\n"
-     "Builds tile (TX, TZ) and prints vertices, triangles, border vertices, the mesh's max and\n"
+     "usage: patchwork tile --x TX --z TZ [--level L] [--json] [world options]\n"
+     "Builds tile (TX, TZ) of level L (default 0; 0..12: a level-L tile spans 2^L x 2^L\n"
+     "level-0 tiles, TX and TZ in level-L tiles) and prints vertices, triangles, border\n"
+     "vertices, the mesh's max and\n"
      "RMS vertical error against every grid sample (metres and fraction of the tile's height\n"
      "range), per-stage milliseconds and the content hash. --json prints one JSON object.\n",
      run_tile},
@@ -52,9 +54,10 @@ const Command kCommands[] = {
      "(default data-files/models). Metres, y up, the base at the origin.\n",
      run_models},
     {"bake", "generate a region into a tile cache (resumable, shardable)",
-     "usage: patchwork bake --region X0:X1,Z0:Z1 --cache FILE [--threads N] [--shard K/N]\n"
-     "                      [--force-new] [--quiet] [world options]\n"
-     "Generates the tiles of the region not yet in the cache (an SQLite file, created if\n"
+     "usage: patchwork bake --region X0:X1,Z0:Z1 --cache FILE [--levels A:B] [--threads N]\n"
+     "                      [--shard K/N] [--force-new] [--quiet] [world options]\n"
+     "Generates the tiles of the region (level-0 tiles; with --levels A:B, every level-A..B\n"
+     "tile overlapping it, default 0:0) not yet in the cache (an SQLite file, created if\n"
      "missing), so a rerun resumes a killed bake. --shard K/N bakes only the K-th of N\n"
      "deterministic slices of the region (merge the N files with 'cache merge'). A cache made\n"
      "for other world parameters is refused unless --force-new starts it afresh. Shows a\n"

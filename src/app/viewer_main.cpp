@@ -97,7 +97,7 @@ std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_p
     o.drop_margin_m = 0.25 * radius;
     o.max_in_flight = 8;
     o.lru_tiles = 48;
-    return std::make_unique<Streamer>(o, [terrain, cache](TileCoord c) {
+    return std::make_unique<Streamer>(o, [terrain, cache](TileKey c) {
         // Read on the worker thread; a missing tile is built, a corrupt one reported and rebuilt.
         std::optional<std::vector<uint8_t>> row;
         if (cache && cache->cache) {
@@ -237,7 +237,7 @@ int run(int argc, char** argv) {
             // Reproducible runs (tests): let the workers finish each frame's requests first, so
             // what is loaded depends on the path only, not on how fast this machine is.
             if (opts.has("wait-for-tiles")) streamer->wait_idle();
-            for (TileCoord c : streamer->take_dropped()) renderer.drop(c);
+            for (TileKey c : streamer->take_dropped()) renderer.drop(c);
             const auto up0 = Clock::now();
             size_t sent = 0;
             Streamer::Finished f;

@@ -16,10 +16,18 @@
 
 namespace patchwork {
 
-bool in_shard(TileCoord c, uint32_t k, uint32_t n) {
+bool in_shard(TileKey c, uint32_t k, uint32_t n) {
     if (n <= 1) return true;
     // Independent of the world seed, so a shard is the same slice for every world.
-    return hash_coords(0x5348415244ull, HashPurpose::InteriorSample, c.x, c.z) % n == k;
+    return hash_coords(0x5348415244ull, HashPurpose::InteriorSample, c.x, c.z, c.level) % n == k;
+}
+
+std::vector<TileKey> level_keys(const TileRegion& region, int level) {
+    const TileRegion r{TileKey::floor_shift(region.x0, level), TileKey::floor_shift(region.x1, level),
+                       TileKey::floor_shift(region.z0, level), TileKey::floor_shift(region.z1, level)};
+    std::vector<TileKey> out;
+    for (TileCoord c : r.coords()) out.push_back({level, c.x, c.z});
+    return out;
 }
 
 BakeResult bake(const std::string& path, const WorldParams& params, const BakeOptions& opt) {
@@ -28,19 +36,22 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     TileCache cache(path, params, TileCache::Mode::ReadWrite, opt.force_new);
 
     BakeResult r;
-    std::set<TileCoord> stored;
-    for (const auto& [c, lod] : cache.keys())
-        if (lod == 0) stored.insert(c);
-    std::vector<TileCoord> pending;
-    for (TileCoord c : opt.region.coords()) {
-        if (!in_shard(c, opt.shard_k, opt.shard_n)) continue;
-        ++r.in_region;
-        if (stored.count(c)) ++r.already;
-        else pending.push_back(c);
-    }
+    if (opt.level_min < 0 || opt.level_max > kMaxLevel || opt.level_min > opt.level_max)
+        throw Error("bake: levels " + std::to_string(opt.level_min) + ":" + std::to_string(opt.level_max) + " must satisfy 0 <= A <= B <= " +
+                    std::to_string(kMaxLevel));
+    std::set<TileKey> stored;
+    for (const TileKey& k : cache.keys()) stored.insert(k);
+    std::vector<TileKey> pending;
+    for (int level = opt.level_min; level <= opt.level_max; ++level)
+        for (TileKey c : level_keys(opt.region, level)) {
+            if (!in_shard(c, opt.shard_k, opt.shard_n)) continue;
+            ++r.in_region;
+            if (stored.count(c)) ++r.already;
+            else pending.push_back(c);
+        }
 
     // The writer: batches of encoded tiles, one transaction each.
-    using Row = std::pair<TileCoord, std::vector<uint8_t>>;
+    using Row = std::pair<TileKey, std::vector<uint8_t>>;
     tbb::concurrent_bounded_queue<std::optional<Row>> queue;
     queue.set_capacity(512);  // back-pressure: workers wait rather than fill memory
     std::atomic<bool> failed{false};
@@ -92,19 +103,19 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     return r;
 }
 
-Tile load_or_build(const std::optional<std::vector<uint8_t>>& row, const Terrain& terrain, TileCoord c,
+Tile load_or_build(const std::optional<std::vector<uint8_t>>& row, const Terrain& terrain, TileKey c,
                    const std::function<void(const std::string&)>& on_corrupt, bool* from_cache) {
     if (from_cache) *from_cache = false;
     if (row) {
         try {
             Tile t = decode_tile(*row);
-            if (t.coord == c) {
+            if (t.key == c) {
                 if (from_cache) *from_cache = true;
                 return t;
             }
-            throw Error("corrupt tile: the row holds tile (" + std::to_string(t.coord.x) + ", " + std::to_string(t.coord.z) + ")");
+            throw Error("corrupt tile: the row holds " + describe(t.key));
         } catch (const Error& e) {
-            if (on_corrupt) on_corrupt("tile (" + std::to_string(c.x) + ", " + std::to_string(c.z) + "): " + e.what() + "; regenerating it");
+            if (on_corrupt) on_corrupt(describe(c) + ": " + e.what() + "; regenerating it");
         }
     }
     BuildContext ctx;

@@ -154,26 +154,26 @@ void TileCache::read_metadata() {
     world_hash_ = std::stoull(metadata("world_hash"), nullptr, 16);
 }
 
-std::optional<std::vector<uint8_t>> TileCache::get(TileCoord c, int lod) {
+std::optional<std::vector<uint8_t>> TileCache::get(TileKey k) {
     Statement q(db_, "SELECT data FROM tiles WHERE x = ? AND z = ? AND lod = ?");
-    sqlite3_bind_int64(q.get(), 1, c.x);
-    sqlite3_bind_int64(q.get(), 2, c.z);
-    sqlite3_bind_int(q.get(), 3, lod);
+    sqlite3_bind_int64(q.get(), 1, k.x);
+    sqlite3_bind_int64(q.get(), 2, k.z);
+    sqlite3_bind_int(q.get(), 3, k.level);
     if (!q.step()) return std::nullopt;
     const auto* p = static_cast<const uint8_t*>(sqlite3_column_blob(q.get(), 0));
     return std::vector<uint8_t>(p, p + sqlite3_column_bytes(q.get(), 0));
 }
 
-void TileCache::put(const std::vector<std::pair<TileCoord, std::vector<uint8_t>>>& batch, int lod) {
+void TileCache::put(const std::vector<std::pair<TileKey, std::vector<uint8_t>>>& batch) {
     if (batch.empty()) return;
     exec("BEGIN IMMEDIATE");
     try {
         Statement ins(db_, "INSERT OR REPLACE INTO tiles (x, z, lod, data) VALUES (?, ?, ?, ?)");
-        for (const auto& [c, data] : batch) {
+        for (const auto& [k, data] : batch) {
             sqlite3_reset(ins.get());
-            sqlite3_bind_int64(ins.get(), 1, c.x);
-            sqlite3_bind_int64(ins.get(), 2, c.z);
-            sqlite3_bind_int(ins.get(), 3, lod);
+            sqlite3_bind_int64(ins.get(), 1, k.x);
+            sqlite3_bind_int64(ins.get(), 2, k.z);
+            sqlite3_bind_int(ins.get(), 3, k.level);
             sqlite3_bind_blob(ins.get(), 4, data.data(), static_cast<int>(data.size()), SQLITE_STATIC);
             ins.step();
         }
@@ -184,10 +184,11 @@ void TileCache::put(const std::vector<std::pair<TileCoord, std::vector<uint8_t>>
     }
 }
 
-std::vector<std::pair<TileCoord, int>> TileCache::keys() {
-    Statement q(db_, "SELECT x, z, lod FROM tiles ORDER BY x, z, lod");
-    std::vector<std::pair<TileCoord, int>> out;
-    while (q.step()) out.push_back({{sqlite3_column_int64(q.get(), 0), sqlite3_column_int64(q.get(), 1)}, sqlite3_column_int(q.get(), 2)});
+std::vector<TileKey> TileCache::keys() {
+    Statement q(db_, "SELECT lod, x, z FROM tiles ORDER BY lod, x, z");
+    std::vector<TileKey> out;
+    while (q.step())
+        out.push_back({sqlite3_column_int(q.get(), 0), sqlite3_column_int64(q.get(), 1), sqlite3_column_int64(q.get(), 2)});
     return out;
 }
 

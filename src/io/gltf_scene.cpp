@@ -115,7 +115,7 @@ GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, cons
     GlbBuilder b;
     tinygltf::Scene scene;
     const auto offset_of = [&](const Tile& t) {
-        return glm::dvec3(static_cast<double>(t.coord.x - region.x0) * t.size_m, 0.0, static_cast<double>(t.coord.z - region.z0) * t.size_m);
+        return glm::dvec3(static_cast<double>(t.key.x - region.x0) * t.size_m, 0.0, static_cast<double>(t.key.z - region.z0) * t.size_m);
     };
     const int ground = b.material("terrain", 0.95), water = b.material("water", 0.15), cloud_mat = b.material("cloud", 1.0);
 

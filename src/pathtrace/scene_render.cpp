@@ -185,7 +185,7 @@ RenderScene::RenderScene(std::span<const Tile> tiles, const TileRegion& region) 
     std::vector<TileMesh> models;
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) models.push_back(make_model(static_cast<ModelKind>(k)));
     for (const Tile& t : tiles) {
-        const glm::dvec3 off(static_cast<double>(t.coord.x - region.x0) * t.size_m, 0.0, static_cast<double>(t.coord.z - region.z0) * t.size_m);
+        const glm::dvec3 off(static_cast<double>(t.key.x - region.x0) * t.size_m, 0.0, static_cast<double>(t.key.z - region.z0) * t.size_m);
         s.extent = glm::max(s.extent, off + glm::dvec3(t.size_m, 0.0, t.size_m));
         s.add(t.terrain, off, identity, 1.0f, kGround, ModelKind::Count);
         s.add(t.water, off, identity, 1.0f, kWater, ModelKind::Count);

@@ -55,7 +55,7 @@ Renderer::Mesh Renderer::make_mesh(const std::vector<PackedVertex>& v, size_t& b
 size_t Renderer::upload(const ViewerTile& vt) {
     const Tile& t = vt.tile;
     auto gpu = std::make_unique<TileGpu>();
-    gpu->origin = glm::dvec3(static_cast<double>(t.coord.x) * t.size_m, 0.0, static_cast<double>(t.coord.z) * t.size_m);
+    gpu->origin = glm::dvec3(static_cast<double>(t.key.x) * t.size_m, 0.0, static_cast<double>(t.key.z) * t.size_m);
     size_t bytes = 0;
     gpu->terrain = make_mesh(vt.terrain, bytes);
     gpu->water = make_mesh(vt.water, bytes);
@@ -81,11 +81,11 @@ size_t Renderer::upload(const ViewerTile& vt) {
         gpu->objects.emplace_back(static_cast<ModelKind>(k), std::move(in));
     }
     for (const ViewerTile::Cloud& c : vt.clouds) gpu->clouds.push_back({make_mesh(c.vertices, bytes), c.position, c.rotation, c.scale});
-    tiles_[t.coord] = std::move(gpu);
+    tiles_[t.key] = std::move(gpu);
     return bytes;
 }
 
-void Renderer::drop(TileCoord c) { tiles_.erase(c); }
+void Renderer::drop(TileKey k) { tiles_.erase(k); }
 
 void Renderer::set_standalone(const TileMesh* mesh) {
     if (!mesh) {

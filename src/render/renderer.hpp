@@ -42,7 +42,7 @@ public:
     /// Uploads a tile (replacing one at the same coordinate); returns the bytes sent.
     size_t upload(const ViewerTile& tile);
     /// Frees a tile's GPU buffers.
-    void drop(TileCoord coord);
+    void drop(TileKey key);
     void clear() { tiles_.clear(); }
     size_t tile_count() const { return tiles_.size(); }
 
@@ -82,7 +82,7 @@ private:
     GlVertexArray empty_vao_;
     std::vector<Mesh> models_;          // by ModelKind, for the instanced kinds
     std::vector<GlBuffer> model_vbos_;  // kept alive for the per-tile VAOs
-    std::map<TileCoord, std::unique_ptr<TileGpu>> tiles_;
+    std::map<TileKey, std::unique_ptr<TileGpu>> tiles_;
     std::unique_ptr<Mesh> standalone_;
 };
 

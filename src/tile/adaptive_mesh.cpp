@@ -11,6 +11,7 @@ bool mesh_adaptive(BuildContext& ctx, const HeightGrid& g, const BorderPoints& b
     greedy_mesh(g.tile_view(), border.chain, options, r, constraints);
     out.clear();
     out.border_vertex_count = static_cast<uint32_t>(border.chain.size());
+    out.border_coarse_heights = border.coarse_heights;
     out.positions.reserve(r.vertices.size());
     for (const glm::ivec2& s : r.vertices)
         out.positions.emplace_back(g.local_coord(s.x), g.height(s.x, s.y), g.local_coord(s.y));

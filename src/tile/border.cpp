@@ -8,16 +8,17 @@
 
 namespace patchwork {
 
-void select_edge_samples(const WorldParams& params, std::span<const float> profile, int64_t start,
-                         int64_t line, bool along_x, SamplingScratch& s, std::vector<int>& out) {
+void select_edge_samples(const WorldParams& params, std::span<const float> profile, int64_t start, int64_t line,
+                         bool along_x, int level, SamplingScratch& s, std::vector<int>& out) {
     const int n = static_cast<int>(profile.size());
     const int m = n - 2;  // samples strictly inside the edge
+    const int64_t step = int64_t{1} << level;
     out.clear();
     out.push_back(0);
     if (m > 0) {
         // The 1-D analogue of the interior's normal change: 1 - cos of the angle between the
         // two profile segments meeting at the sample.
-        const double sp = params.sample_spacing_m();
+        const double sp = params.sample_spacing_m() * static_cast<double>(step);
         s.change.resize(static_cast<size_t>(m));
         s.key.resize(static_cast<size_t>(m));
         const uint64_t seed = static_cast<uint64_t>(params.seed);
@@ -26,7 +27,7 @@ void select_edge_samples(const WorldParams& params, std::span<const float> profi
             const double b = static_cast<double>(profile[k + 1]) - profile[k];
             const double cosang = (sp * sp + a * b) / (std::sqrt(sp * sp + a * a) * std::sqrt(sp * sp + b * b));
             s.change[k - 1] = static_cast<float>(1.0 - cosang);
-            s.key[k - 1] = hash_coords(seed, HashPurpose::EdgeSample, start + k, line, along_x ? 1 : 2);
+            s.key[k - 1] = hash_coords(seed, HashPurpose::EdgeSample, start + k * step, line, (along_x ? 1 : 2) + 4 * level);
         }
         // An edge gets the 1-D share of the area density: the mean vertex spacing of the
         // interior is 1/sqrt(density) samples, so the edge keeps its length times sqrt(density).
@@ -38,55 +39,149 @@ void select_edge_samples(const WorldParams& params, std::span<const float> profi
     out.push_back(n - 1);
 }
 
-void select_border(BuildContext& ctx, const WorldParams& params, const HeightGrid& g, double max_error_m,
-                   const TileFields& fields, SamplingScratch& s, BorderPoints& out) {
-    ScopedStageTimer timer(ctx, Stage::Border);
-    const int n = g.samples;
-    std::vector<float> profile(static_cast<size_t>(n));
-    std::vector<int> picks;
-    out.chain.clear();
-    const bool adaptive = params.sampling.mode == "adaptive";
-    std::vector<int> piece;
-    int side = 0;
-    const auto select_edge_samples = [&](const std::vector<float>& prof, int64_t start, int64_t line, bool along_x,
-                                         SamplingScratch& scratch, std::vector<int>& result) {
-        const std::vector<FieldCrossing>& forced = fields.crossings[side++];
-        if (!adaptive) {
-            patchwork::select_edge_samples(params, prof, start, line, along_x, scratch, result);
-            for (const FieldCrossing& x : forced) result.push_back(x.k);
-            std::sort(result.begin(), result.end());
-            result.erase(std::unique(result.begin(), result.end()), result.end());
-            return;
+namespace {
+
+// Global samples spanned by one edge of `level`: (N-1)·2^level.
+int64_t edge_length(const WorldParams& p, int level) { return (p.tile.samples - 1) << level; }
+
+int64_t floor_mod(int64_t a, int64_t b) {
+    const int64_t r = a % b;
+    return r < 0 ? r + b : r;
+}
+
+// Whether the edge's line is also a line of level + 1 (so a coarser tile can lie across it).
+bool on_coarser_line(const WorldParams& p, int level, int64_t line) {
+    return level < kMaxLevel && floor_mod(line, edge_length(p, level + 1)) == 0;
+}
+
+// The height at position k of the polyline through (positions, heights); k within its range.
+// Exact at the polyline's own vertices, so a vertex both edges have keeps its bits.
+float polyline_height(const EdgeVertices& e, double k) {
+    const auto it = std::lower_bound(e.positions.begin(), e.positions.end(), k, [](int p, double v) { return p < v; });
+    const size_t b = static_cast<size_t>(it - e.positions.begin());
+    if (b < e.positions.size() && e.positions[b] == k) return e.heights[b];
+    const size_t a = b - 1;
+    const double t = (k - e.positions[a]) / static_cast<double>(e.positions[b] - e.positions[a]);
+    return static_cast<float>(e.heights[a] + (static_cast<double>(e.heights[b]) - e.heights[a]) * t);
+}
+
+// The coarser edge containing a level-`level` edge on a coarser line, and the offset of the
+// fine edge's start in the coarser edge's samples... in fine samples (0 or N-1).
+struct CoarserEdge {
+    int64_t start;
+    int64_t offset;  // fine-edge start minus coarse-edge start, in fine samples
+};
+CoarserEdge coarser_edge(const WorldParams& p, int level, int64_t start) {
+    const int64_t len = edge_length(p, level + 1);
+    const int64_t cstart = start - floor_mod(start, len);
+    return {cstart, (start - cstart) >> level};
+}
+
+} // namespace
+
+void edge_vertices(const Terrain& terrain, const FieldMap& map, TileFields& fields, int level, int64_t start,
+                   int64_t line, bool along_x, const std::vector<FieldCrossing>* crossings, BorderScratch& s,
+                   EdgeVertices& out, EdgeVertices* coarser) {
+    const WorldParams& params = terrain.params();
+    const int n = static_cast<int>(params.tile.samples);
+
+    // Forced points: the coarser edge's vertices on this stretch (computed first: the
+    // recursion reuses the scratch buffers), then the field crossings.
+    std::vector<int> forced;
+    if (on_coarser_line(params, level, line)) {
+        const CoarserEdge c = coarser_edge(params, level, start);
+        EdgeVertices local;
+        EdgeVertices& coarse = coarser ? *coarser : local;
+        edge_vertices(terrain, map, fields, level + 1, c.start, line, along_x, nullptr, s, coarse);
+        for (int k : coarse.positions) {
+            const int64_t fine = 2 * static_cast<int64_t>(k) - c.offset;
+            if (fine >= 0 && fine <= n - 1) forced.push_back(static_cast<int>(fine));
         }
+    }
+    if (!crossings) {
+        edge_crossings(map, fields, start, line, along_x, n, int64_t{1} << level, s.crossings);
+        crossings = &s.crossings;
+    }
+    for (const FieldCrossing& x : *crossings) forced.push_back(x.k);
+    std::sort(forced.begin(), forced.end());
+    forced.erase(std::unique(forced.begin(), forced.end()), forced.end());
+
+    s.profile.resize(static_cast<size_t>(n));
+    terrain.height_grid(level, along_x ? start : line, along_x ? line : start, along_x ? n : 1, along_x ? 1 : n,
+                        s.profile.data(), s.terrain);
+
+    std::vector<int>& result = out.positions;
+    if (params.sampling.mode != "adaptive") {
+        select_edge_samples(params, s.profile, start, line, along_x, level, s.sampling, result);
+        result.insert(result.end(), forced.begin(), forced.end());
+        std::sort(result.begin(), result.end());
+        result.erase(std::unique(result.begin(), result.end()), result.end());
+    } else {
         // The 1-D greedy rule between consecutive forced points.
+        const double max_error_m = terrain.mesh_max_error_m(level);
         result.assign(1, 0);
         int from = 0;
         const auto run_to = [&](int to) {
             if (to <= from) return;
-            greedy_edge_samples(std::span<const float>(prof).subspan(from, to - from + 1), max_error_m, piece);
-            for (size_t a = 1; a < piece.size(); ++a) result.push_back(from + piece[a]);
+            greedy_edge_samples(std::span<const float>(s.profile).subspan(from, to - from + 1), max_error_m, s.piece);
+            for (size_t a = 1; a < s.piece.size(); ++a) result.push_back(from + s.piece[a]);
             from = to;
         };
-        for (const FieldCrossing& x : forced) run_to(x.k);
-        run_to(static_cast<int>(prof.size()) - 1);
-    };
+        for (int k : forced) run_to(k);
+        run_to(n - 1);
+    }
+    out.heights.resize(result.size());
+    for (size_t a = 0; a < result.size(); ++a) out.heights[a] = s.profile[static_cast<size_t>(result[a])];
+}
 
-    // Bottom (j = 0), left to right.
-    for (int k = 0; k < n; ++k) profile[k] = g.height(k, 0);
-    select_edge_samples(profile, g.ix0, g.iz0, true, s, picks);
-    for (size_t a = 0; a + 1 < picks.size(); ++a) out.chain.emplace_back(picks[a], 0);
-    // Right (i = N-1), bottom to top.
-    for (int k = 0; k < n; ++k) profile[k] = g.height(n - 1, k);
-    select_edge_samples(profile, g.iz0, g.ix0 + (n - 1), false, s, picks);
-    for (size_t a = 0; a + 1 < picks.size(); ++a) out.chain.emplace_back(n - 1, picks[a]);
-    // Top (j = N-1), right to left.
-    for (int k = 0; k < n; ++k) profile[k] = g.height(k, n - 1);
-    select_edge_samples(profile, g.ix0, g.iz0 + (n - 1), true, s, picks);
-    for (size_t a = picks.size() - 1; a > 0; --a) out.chain.emplace_back(picks[a], n - 1);
-    // Left (i = 0), top to bottom.
-    for (int k = 0; k < n; ++k) profile[k] = g.height(0, k);
-    select_edge_samples(profile, g.iz0, g.ix0, false, s, picks);
-    for (size_t a = picks.size() - 1; a > 0; --a) out.chain.emplace_back(0, picks[a]);
+void select_border(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& g,
+                   TileFields& fields, BorderScratch& s, BorderPoints& out) {
+    ScopedStageTimer timer(ctx, Stage::Border);
+    const WorldParams& params = terrain.params();
+    const int n = g.samples, level = g.key.level;
+    const int64_t last = (n - 1) * g.step;
+    out.chain.clear();
+    out.coarse_heights.clear();
+
+    // The four sides in chain order: start, line, direction.
+    struct Side {
+        int64_t start, line;
+        bool along_x;
+    };
+    const Side sides[4] = {{g.ix0, g.iz0, true}, {g.iz0, g.ix0 + last, false}, {g.ix0, g.iz0 + last, true}, {g.iz0, g.ix0, false}};
+    // Each side, and the coarser polyline along the sides that lie on the coarser lattice.
+    EdgeVertices edge[4], coarse[4];
+    double offset[4] = {0, 0, 0, 0};
+    bool has_coarse[4] = {false, false, false, false};
+    for (int k = 0; k < 4; ++k) {
+        edge_vertices(terrain, map, fields, level, sides[k].start, sides[k].line, sides[k].along_x, &fields.crossings[k],
+                      s, edge[k], &coarse[k]);
+        if (!on_coarser_line(params, level, sides[k].line)) continue;
+        const CoarserEdge c = coarser_edge(params, level, sides[k].start);
+        for (int& p : coarse[k].positions) p *= 2;  // in this tile's samples from the coarse start
+        offset[k] = static_cast<double>(c.offset);
+        has_coarse[k] = true;
+    }
+    // A chain point's coarse height: from the first side through it that has a coarser polyline.
+    const auto coarse_height = [&](glm::ivec2 p) {
+        const int on[4] = {p.y == 0, p.x == n - 1, p.y == n - 1, p.x == 0};
+        for (int k = 0; k < 4; ++k) {
+            if (!on[k] || !has_coarse[k]) continue;
+            const int along = sides[k].along_x ? p.x : p.y;
+            return polyline_height(coarse[k], offset[k] + along);
+        }
+        return g.height(p.x, p.y);
+    };
+    const auto add = [&](int i, int j) {
+        out.chain.emplace_back(i, j);
+        out.coarse_heights.push_back(coarse_height(out.chain.back()));
+    };
+    // Bottom (j = 0), left to right; right (i = N-1), bottom to top; top, right to left; left,
+    // top to bottom. Each side's last point is the next side's first.
+    for (size_t a = 0; a + 1 < edge[kBottom].positions.size(); ++a) add(edge[kBottom].positions[a], 0);
+    for (size_t a = 0; a + 1 < edge[kRight].positions.size(); ++a) add(n - 1, edge[kRight].positions[a]);
+    for (size_t a = edge[kTop].positions.size() - 1; a > 0; --a) add(edge[kTop].positions[a], n - 1);
+    for (size_t a = edge[kLeft].positions.size() - 1; a > 0; --a) add(0, edge[kLeft].positions[a]);
 }
 
 } // namespace patchwork

@@ -22,6 +22,7 @@ struct TileScratch {
     TerrainScratch terrain;
     HeightGrid grid;
     SamplingScratch sampling;
+    BorderScratch border_scratch;
     BorderPoints border;
     PointSet points;
     GreedyMeshResult greedy;
@@ -30,25 +31,27 @@ struct TileScratch {
 
 } // namespace
 
-Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, const TileBuildOptions& options) {
+Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const TileBuildOptions& options) {
+    if (key.level < 0 || key.level > kMaxLevel)
+        throw Error("tile level " + std::to_string(key.level) + " is outside [0, " + std::to_string(kMaxLevel) + "]");
     thread_local TileScratch s;
     const WorldParams& params = terrain.params();
     Tile tile;
-    tile.coord = coord;
-    tile.size_m = params.tile.size_m;
+    tile.key = key;
+    tile.size_m = params.tile.size_m * static_cast<double>(key.span());
 
-    const double max_error_m = terrain.mesh_max_error_m();
+    const double max_error_m = terrain.mesh_max_error_m(key.level);
     const FieldMap fields(terrain);
-    sample_heights(ctx, terrain, coord, s.terrain, s.grid);
+    sample_heights(ctx, terrain, key, s.terrain, s.grid);
     build_tile_fields(ctx, fields, s.grid, s.fields);
-    select_border(ctx, params, s.grid, max_error_m, s.fields, s.sampling, s.border);
+    select_border(ctx, terrain, fields, s.grid, s.fields, s.border_scratch, s.border);
     if (params.sampling.mode == "adaptive") {
         GreedyMeshOptions gopt;
         gopt.max_error = max_error_m;
         gopt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
         tile.stats.budget_reached = mesh_adaptive(ctx, s.grid, s.border, s.fields.segments, gopt, s.greedy, tile.terrain);
         if (tile.stats.budget_reached && ctx.log)
-            ctx.log("tile (" + std::to_string(coord.x) + ", " + std::to_string(coord.z) + "): sampling.max_triangles (" +
+            ctx.log(describe(key) + ": sampling.max_triangles (" +
                     std::to_string(params.sampling.max_triangles) + ") reached before the error bound");
     } else {
         select_interior_points(ctx, params, s.grid, s.sampling, s.points);
@@ -57,14 +60,15 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
         TriangulationReport report;
         triangulate(ctx, s.grid, s.border, s.points, tile.terrain, topt, &report, s.fields.segments);
         if (report.checked && !report.valid)
-            throw Error("tile (" + std::to_string(coord.x) + ", " + std::to_string(coord.z) +
-                        "): CGAL reports an invalid triangulation");
+            throw Error(describe(key) + ": CGAL reports an invalid triangulation");
     }
 
     shade(ctx, ColorMapper::for_world(params, terrain.height_range()), tile.terrain);
     if (params.color.mode == "terrain") tile.stats.fields = paint_fields(ctx, fields, s.grid, s.fields, tile.terrain);
     build_water(ctx, params, s.grid, tile.water);
-    scatter(ctx, terrain, fields, s.grid, s.fields, tile.terrain, tile.objects);
+    // Objects are a few metres across: beyond level 0 they are smaller than a pixel or two
+    // wherever the selection draws such a tile, so coarser levels leave them out (DESIGN.md §8).
+    if (key.level == 0) scatter(ctx, terrain, fields, s.grid, s.fields, tile.terrain, tile.objects);
 
     {
         ScopedStageTimer timer(ctx, Stage::Finish);
@@ -83,9 +87,13 @@ Tile build_tile(const Terrain& terrain, TileCoord coord, BuildContext& ctx, cons
     return tile;
 }
 
-Tile build_tile(const WorldParams& params, TileCoord coord, BuildContext& ctx, const TileBuildOptions& options) {
+Tile build_tile(const WorldParams& params, TileKey key, BuildContext& ctx, const TileBuildOptions& options) {
     const Terrain terrain(params);
-    return build_tile(terrain, coord, ctx, options);
+    return build_tile(terrain, key, ctx, options);
+}
+
+std::string describe(TileKey key) {
+    return "tile L" + std::to_string(key.level) + " (" + std::to_string(key.x) + ", " + std::to_string(key.z) + ")";
 }
 
 } // namespace patchwork

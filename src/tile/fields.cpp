@@ -127,11 +127,15 @@ bool TileFields::is_farmland(const FieldMap& map, FieldId f) {
 }
 
 void edge_crossings(const FieldMap& map, TileFields& cache, int64_t start, int64_t line, bool along_x, int n,
-                    std::vector<FieldCrossing>& out) {
+                    int64_t step, std::vector<FieldCrossing>& out) {
     out.clear();
+    if (!crisp_fields(map, step)) return;
     const auto at = [&](int64_t k) {
-        return along_x ? cache.field_at(map, {start + k, line, 0.0, 0.0}) : cache.field_at(map, {line, start + k, 0.0, 0.0});
+        return along_x ? cache.field_at(map, {start + k * step, line, 0.0, 0.0})
+                       : cache.field_at(map, {line, start + k * step, 0.0, 0.0});
     };
+    // Coordinates in the edge's own samples: dividing by a power of two is exact.
+    const double inv_step = 1.0 / static_cast<double>(step);
     FieldId prev = at(0);
     for (int k = 1; k < n; ++k) {
         const FieldId cur = at(k);
@@ -141,10 +145,10 @@ void edge_crossings(const FieldMap& map, TileFields& cache, int64_t start, int64
             // |t - a|² + a⊥² = |t - b|² + b⊥² with coordinates relative to (start, line).
             const SamplePos sa = cache.seed(map, prev), sb = cache.seed(map, cur);
             const auto along = [&](const SamplePos& s) {
-                return along_x ? static_cast<double>(s.ix - start) + s.fx : static_cast<double>(s.iz - start) + s.fz;
+                return (along_x ? static_cast<double>(s.ix - start) + s.fx : static_cast<double>(s.iz - start) + s.fz) * inv_step;
             };
             const auto across = [&](const SamplePos& s) {
-                return along_x ? static_cast<double>(s.iz - line) + s.fz : static_cast<double>(s.ix - line) + s.fx;
+                return (along_x ? static_cast<double>(s.iz - line) + s.fz : static_cast<double>(s.ix - line) + s.fx) * inv_step;
             };
             const double a = along(sa), ap = across(sa), b = along(sb), bp = across(sb);
             double t = k - 0.5;
@@ -159,23 +163,32 @@ void edge_crossings(const FieldMap& map, TileFields& cache, int64_t start, int64
 void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& g, TileFields& out) {
     ScopedStageTimer timer(ctx, Stage::Fields);
     const int n = g.samples;
+    const int64_t step = g.step;
     for (auto& c : out.crossings) c.clear();
     out.segments.clear();
+    if (!crisp_fields(map, step)) {
+        // Too many fields to cache; painting asks the map directly.
+        out.reset(map, 0, 0, -1, -1);
+        return;
+    }
     // The cells whose Voronoi cell can reach the tile, and their neighbours.
     const int64_t cs = map.cell_samples();
-    const int64_t cx0 = FieldMap::floor_div(g.ix0, cs) - 1, cx1 = FieldMap::floor_div(g.ix0 + n - 1, cs) + 1;
-    const int64_t cz0 = FieldMap::floor_div(g.iz0, cs) - 1, cz1 = FieldMap::floor_div(g.iz0 + n - 1, cs) + 1;
+    const int64_t last = (n - 1) * step;  // global samples from the first to the last sample
+    const int64_t cx0 = FieldMap::floor_div(g.ix0, cs) - 1, cx1 = FieldMap::floor_div(g.ix0 + last, cs) + 1;
+    const int64_t cz0 = FieldMap::floor_div(g.iz0, cs) - 1, cz1 = FieldMap::floor_div(g.iz0 + last, cs) + 1;
     out.reset(map, cx0 - 2, cz0 - 2, cx1 + 2, cz1 + 2);
 
-    edge_crossings(map, out, g.ix0, g.iz0, true, n, out.crossings[kBottom]);
-    edge_crossings(map, out, g.iz0, g.ix0 + (n - 1), false, n, out.crossings[kRight]);
-    edge_crossings(map, out, g.ix0, g.iz0 + (n - 1), true, n, out.crossings[kTop]);
-    edge_crossings(map, out, g.iz0, g.ix0, false, n, out.crossings[kLeft]);
+    edge_crossings(map, out, g.ix0, g.iz0, true, n, step, out.crossings[kBottom]);
+    edge_crossings(map, out, g.iz0, g.ix0 + last, false, n, step, out.crossings[kRight]);
+    edge_crossings(map, out, g.ix0, g.iz0 + last, true, n, step, out.crossings[kTop]);
+    edge_crossings(map, out, g.iz0, g.ix0, false, n, step, out.crossings[kLeft]);
 
     const double lim = n - 1;
+    const double inv_step = 1.0 / static_cast<double>(step);  // exact: a power of two
     const auto local = [&](FieldId f) {
         const SamplePos s = out.seed(map, f);
-        return std::pair(static_cast<double>(s.ix - g.ix0) + s.fx, static_cast<double>(s.iz - g.iz0) + s.fz);
+        return std::pair((static_cast<double>(s.ix - g.ix0) + s.fx) * inv_step,
+                         (static_cast<double>(s.iz - g.iz0) + s.fz) * inv_step);
     };
 
     std::vector<PolyVertex> poly;
@@ -250,7 +263,15 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
 
 uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& g, TileFields& fields, TileMesh& mesh) {
     ScopedStageTimer timer(ctx, Stage::Shade);
-    const double inv = 1.0 / g.spacing_m;
+    // Tile-local metres to global samples: local / level spacing gives this grid's samples,
+    // times step the global ones.
+    const double inv = static_cast<double>(g.step) / g.spacing_m;
+    const bool crisp = crisp_fields(map, g.step);
+    const auto field_at = [&](double x, double z) {
+        const double xs = x * inv, zs = z * inv;
+        const double fx = std::floor(xs), fz = std::floor(zs);
+        return fields.field_at(map, {g.ix0 + static_cast<int64_t>(fx), g.iz0 + static_cast<int64_t>(fz), xs - fx, zs - fz});
+    };
     std::vector<FieldId> painted;
     for (size_t t = 0; t < mesh.triangle_count(); ++t) {
         const glm::vec3& a = mesh.positions[mesh.indices[3 * t]];
@@ -262,14 +283,33 @@ uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& 
         if (!(ny > 0.0)) continue;
         const double gradient2 = (static_cast<double>(nrm.x) * nrm.x + static_cast<double>(nrm.z) * nrm.z) / (ny * ny);
         if (!map.farmable(y, gradient2)) continue;
-        // The centroid as a global sample position (integer part + fraction).
-        const double xs = (static_cast<double>(a.x) + b.x + c.x) / 3.0 * inv;
-        const double zs = (static_cast<double>(a.z) + b.z + c.z) / 3.0 * inv;
-        const double fx = std::floor(xs), fz = std::floor(zs);
-        const FieldId f = fields.field_at(map, {g.ix0 + static_cast<int64_t>(fx), g.iz0 + static_cast<int64_t>(fz), xs - fx, zs - fz});
-        if (!fields.is_farmland(map, f)) continue;
-        mesh.face_colors[t] = map.crop_color(f);
-        painted.push_back(f);
+        const double cx = (static_cast<double>(a.x) + b.x + c.x) / 3.0;
+        const double cz = (static_cast<double>(a.z) + b.z + c.z) / 3.0;
+        if (crisp) {
+            const FieldId f = field_at(cx, cz);
+            if (!fields.is_farmland(map, f)) continue;
+            mesh.face_colors[t] = map.crop_color(f);
+            painted.push_back(f);
+            continue;
+        }
+        // Fields smaller than the triangle: the mean crop colour under it. The triangle passed
+        // the farmland test itself; asking each field's seed (five heights) would cost more
+        // than the rest of the tile, for fields a pixel across.
+        const glm::vec3* corners[3] = {&a, &b, &c};
+        double sum[3] = {0.0, 0.0, 0.0};
+        int count = 0;
+        for (int k = 0; k < 4; ++k) {
+            const double px = k == 0 ? cx : 0.5 * (cx + corners[k - 1]->x);
+            const double pz = k == 0 ? cz : 0.5 * (cz + corners[k - 1]->z);
+            const FieldId f = field_at(px, pz);
+            const glm::u8vec3 col = map.crop_color(f);
+            sum[0] += col.r, sum[1] += col.g, sum[2] += col.b;
+            ++count;
+            painted.push_back(f);
+        }
+        if (count == 0) continue;
+        const auto mean = [&](double v) { return static_cast<uint8_t>(std::floor(v / count + 0.5)); };
+        mesh.face_colors[t] = glm::u8vec3(mean(sum[0]), mean(sum[1]), mean(sum[2]));
     }
     std::sort(painted.begin(), painted.end());
     return static_cast<uint32_t>(std::unique(painted.begin(), painted.end()) - painted.begin());

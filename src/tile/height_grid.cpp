@@ -4,20 +4,22 @@
 
 namespace patchwork {
 
-void sample_heights(BuildContext& ctx, const Terrain& terrain, TileCoord coord,
+void sample_heights(BuildContext& ctx, const Terrain& terrain, TileKey key,
                     TerrainScratch& scratch, HeightGrid& g) {
     ScopedStageTimer timer(ctx, Stage::Heights);
     const WorldParams& p = terrain.params();
-    g.coord = coord;
+    g.key = key;
     g.samples = static_cast<int>(p.tile.samples);
-    g.spacing_m = p.sample_spacing_m();
-    g.size_m = p.tile.size_m;
-    g.ix0 = coord.x * (p.tile.samples - 1);
-    g.iz0 = coord.z * (p.tile.samples - 1);
+    g.step = key.span();
+    // Multiplying by a power of two is exact: level-L spacing is exactly 2^L level-0 spacings.
+    g.spacing_m = p.sample_spacing_m() * static_cast<double>(g.step);
+    g.size_m = p.tile.size_m * static_cast<double>(g.step);
+    g.ix0 = key.x * g.step * (p.tile.samples - 1);
+    g.iz0 = key.z * g.step * (p.tile.samples - 1);
 
     const int n = g.samples, w = g.stride();
     g.heights.resize(static_cast<size_t>(w) * w);
-    terrain.height_grid(g.ix0 - HeightGrid::kApron, g.iz0 - HeightGrid::kApron, w, w,
+    terrain.height_grid(key.level, g.ix0 - HeightGrid::kApron * g.step, g.iz0 - HeightGrid::kApron * g.step, w, w,
                         g.heights.data(), scratch);
 
     // Central differences over two samples; normals are unit vectors with y up.

@@ -83,7 +83,7 @@ void select_interior_points(BuildContext& ctx, const WorldParams& params, const 
                                      std::min(glm::dot(c, g.normal(i, j - 1)), glm::dot(c, g.normal(i, j + 1))));
             const size_t k = static_cast<size_t>(j - 1) * m + (i - 1);
             s.change[k] = 1.0f - d;
-            s.key[k] = hash_coords(seed, HashPurpose::InteriorSample, g.ix0 + i, g.iz0 + j);
+            s.key[k] = hash_coords(seed, HashPurpose::InteriorSample, g.ix0 + i * g.step, g.iz0 + j * g.step, g.key.level);
         }
     const size_t budget = static_cast<size_t>(std::floor(params.sampling.density * static_cast<double>(count) + 0.5));
     paper_sample(s.change, s.key, budget, params.sampling, s);

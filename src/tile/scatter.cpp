@@ -78,7 +78,7 @@ public:
 private:
     bool owned(const SamplePos& s) const {
         const int64_t n1 = g_.samples - 1;
-        return FieldMap::floor_div(s.ix, n1) == g_.coord.x && FieldMap::floor_div(s.iz, n1) == g_.coord.z;
+        return FieldMap::floor_div(s.ix, n1) == g_.key.x && FieldMap::floor_div(s.iz, n1) == g_.key.z;
     }
     glm::vec3 local(const SamplePos& s, double y) const {
         return {static_cast<float>((static_cast<double>(s.ix - g_.ix0) + s.fx) * g_.spacing_m), static_cast<float>(y),
@@ -238,7 +238,7 @@ void Placer::clouds() {
     // Up to two candidates per tile, each kept with half the expected count's chance; the
     // anchor is drawn inside the tile, so the tile owns it by construction.
     for (int64_t k = 0; k < 2; ++k) {
-        const uint64_t h = hash_coords(seed_, HashPurpose::Cloud, g_.coord.x, g_.coord.z, k);
+        const uint64_t h = hash_coords(seed_, HashPurpose::Cloud, g_.key.x, g_.key.z, k);
         if (!(hash_to_unit(h) < 0.5 * p_.objects.clouds_per_tile)) continue;
         const double n1 = static_cast<double>(g_.samples - 1);
         const SamplePos s = at_offset(g_.ix0, g_.iz0, hash_to_unit(mix64(h)) * n1, hash_to_unit(mix64(h + 1)) * n1);

@@ -33,6 +33,7 @@ public:
         for (uint32_t i : m.indices) u32(i);
         for (const auto& n : m.face_normals) f32(n.x), f32(n.y), f32(n.z);
         for (const auto& c : m.face_colors) u8(c.r), u8(c.g), u8(c.b);
+        for (float h : m.border_coarse_heights) f32(h);
     }
 
 private:
@@ -63,7 +64,8 @@ public:
         const uint32_t nv = u32(), nt = u32(), nb = u32();
         // Each vertex takes 12 bytes and each triangle 12 + 12 + 3: refuse counts the buffer
         // cannot hold before allocating anything.
-        if (static_cast<uint64_t>(nv) * 12 + static_cast<uint64_t>(nt) * 27 > in_.size() - at_) fail("mesh sizes exceed the data");
+        if (static_cast<uint64_t>(nv) * 12 + static_cast<uint64_t>(nt) * 27 + static_cast<uint64_t>(nb) * 4 > in_.size() - at_)
+            fail("mesh sizes exceed the data");
         if (nb > nv) fail("border count exceeds the vertices");
         m.clear();
         m.border_vertex_count = nb;
@@ -78,6 +80,8 @@ public:
         for (auto& n : m.face_normals) n.x = f32(), n.y = f32(), n.z = f32();
         m.face_colors.resize(nt);
         for (auto& c : m.face_colors) c.r = u8(), c.g = u8(), c.b = u8();
+        m.border_coarse_heights.resize(nb);
+        for (float& h : m.border_coarse_heights) h = f32();
     }
     size_t left() const { return in_.size() - at_; }
     [[noreturn]] static void fail(const std::string& why) { throw Error("corrupt tile encoding: " + why); }
@@ -97,8 +101,10 @@ Tile Tile::from_canonical(std::span<const uint8_t> bytes) {
     if (d.u32() != 0x31545750u) Decoder::fail("bad magic");
     if (d.u32() != kGeneratorVersion) Decoder::fail("made by another generator version");
     Tile t;
-    t.coord.x = static_cast<int64_t>(d.u64());
-    t.coord.z = static_cast<int64_t>(d.u64());
+    t.key.level = static_cast<int>(d.u32());
+    if (t.key.level > kMaxLevel) Decoder::fail("level " + std::to_string(t.key.level) + " above the maximum " + std::to_string(kMaxLevel));
+    t.key.x = static_cast<int64_t>(d.u64());
+    t.key.z = static_cast<int64_t>(d.u64());
     t.size_m = d.f64();
     d.mesh(t.terrain);
     d.mesh(t.water);
@@ -137,8 +143,9 @@ std::vector<uint8_t> Tile::canonical_encoding() const {
     Encoder e(out);
     e.u32(0x31545750u);  // "PWT1"
     e.u32(kGeneratorVersion);
-    e.u64(static_cast<uint64_t>(coord.x));
-    e.u64(static_cast<uint64_t>(coord.z));
+    e.u32(static_cast<uint32_t>(key.level));
+    e.u64(static_cast<uint64_t>(key.x));
+    e.u64(static_cast<uint64_t>(key.z));
     e.f64(size_m);
     e.mesh(terrain);
     e.mesh(water);

@@ -56,6 +56,7 @@ void triangulate(BuildContext& ctx, const HeightGrid& g, const BorderPoints& bor
 
     out.clear();
     out.border_vertex_count = nb;
+    out.border_coarse_heights = border.coarse_heights;
     out.positions.resize(total);
     for (uint32_t k = 0; k < total; ++k) {
         const glm::ivec2 s = samples[k];

@@ -1,6 +1,7 @@
 // Gradient noise and fBm; see noise.hpp for the method and the precision scheme.
 #include "patchwork/noise.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -84,9 +85,23 @@ Fbm::Fbm(uint64_t world_seed, HashPurpose purpose, int octaves, double wavelengt
     inv_norm_ = 1.0 / norm;
 }
 
-double Fbm::at(const SamplePos& p) const {
+int Fbm::octaves_for_step(int64_t step) const {
+    // Wavelength >= 2 steps  <=>  freq * 2 * step <= 2^48 (one lattice cell per two steps).
+    int n = 1;
+    while (n < static_cast<int>(octaves_.size())) {
+        const NoiseOctave& o = octaves_[static_cast<size_t>(n)];
+        const __int128 lim = static_cast<__int128>(1) << kLatticeFracBits;
+        if (static_cast<__int128>(o.freq_x) * 2 * step > lim || static_cast<__int128>(o.freq_z) * 2 * step > lim) break;
+        ++n;
+    }
+    return n;
+}
+
+double Fbm::at(const SamplePos& p, int octaves) const {
     double sum = 0.0;
-    for (const NoiseOctave& o : octaves_) {
+    const size_t count = std::min(static_cast<size_t>(std::max(octaves, 0)), octaves_.size());
+    for (size_t k = 0; k < count; ++k) {
+        const NoiseOctave& o = octaves_[k];
         int64_t cx, cz;
         double fx, fz;
         lattice_coord(p.ix, p.fx, o.freq_x, cx, fx);
@@ -96,26 +111,47 @@ double Fbm::at(const SamplePos& p) const {
     return sum * inv_norm_;
 }
 
-void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, double* out, FbmScratch& s) const {
+void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octaves, double* out,
+               FbmScratch& s) const {
+    assert(step >= 1 && "Fbm::grid: step must be at least one sample");
     const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(nz);
     for (size_t k = 0; k < count; ++k) out[k] = 0.0;
     s.cell_x.resize(nx), s.frac_x.resize(nx), s.fade_x.resize(nx);
     s.cell_z.resize(nz), s.frac_z.resize(nz), s.fade_z.resize(nz);
 
-    for (const NoiseOctave& o : octaves_) {
+    const size_t used = std::min(static_cast<size_t>(std::max(octaves, 0)), octaves_.size());
+    for (size_t oi = 0; oi < used; ++oi) {
+        const NoiseOctave& o = octaves_[oi];
         for (int j = 0; j < nx; ++j) {
-            lattice_coord(ix0 + j, 0.0, o.freq_x, s.cell_x[j], s.frac_x[j]);
+            lattice_coord(ix0 + j * step, 0.0, o.freq_x, s.cell_x[j], s.frac_x[j]);
             s.fade_x[j] = fade(s.frac_x[j]);
         }
         for (int i = 0; i < nz; ++i) {
-            lattice_coord(iz0 + i, 0.0, o.freq_z, s.cell_z[i], s.frac_z[i]);
+            lattice_coord(iz0 + i * step, 0.0, o.freq_z, s.cell_z[i], s.frac_z[i]);
             s.fade_z[i] = fade(s.frac_z[i]);
         }
         // Frequencies are positive, so cells grow with the index: the lattice points the grid
         // touches are the rectangle [cell_x[0], cell_x[nx-1]+1] × [cell_z[0], cell_z[nz-1]+1].
         const int64_t cx0 = s.cell_x[0], cz0 = s.cell_z[0];
-        const int gw = static_cast<int>(s.cell_x[nx - 1] - cx0) + 2;
-        const int gh = static_cast<int>(s.cell_z[nz - 1] - cz0) + 2;
+        const int64_t gw64 = s.cell_x[nx - 1] - cx0 + 2, gh64 = s.cell_z[nz - 1] - cz0 + 2;
+        const double amp = o.amplitude;
+        if (gw64 * gh64 > 4 * static_cast<int64_t>(count)) {
+            // A sparse grid (a coarse level's first octave: more cells than samples): hash
+            // each sample's four corners instead of the whole rectangle. Same arithmetic.
+            for (int i = 0; i < nz; ++i) {
+                const int64_t cz = s.cell_z[i];
+                double* dst = out + static_cast<size_t>(i) * nx;
+                for (int j = 0; j < nx; ++j) {
+                    const int64_t cx = s.cell_x[j];
+                    const int i00 = gradient_index(o.seed, cx, cz), i10 = gradient_index(o.seed, cx + 1, cz);
+                    const int i01 = gradient_index(o.seed, cx, cz + 1), i11 = gradient_index(o.seed, cx + 1, cz + 1);
+                    dst[j] += amp * combine(kGradX[i00], kGradZ[i00], kGradX[i10], kGradZ[i10], kGradX[i01], kGradZ[i01],
+                                            kGradX[i11], kGradZ[i11], s.frac_x[j], s.frac_z[i], s.fade_x[j], s.fade_z[i]);
+                }
+            }
+            continue;
+        }
+        const int gw = static_cast<int>(gw64), gh = static_cast<int>(gh64);
         s.grad_x.resize(static_cast<size_t>(gw) * gh);
         s.grad_z.resize(static_cast<size_t>(gw) * gh);
         for (int b = 0; b < gh; ++b)
@@ -127,7 +163,6 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, double* out, FbmScratch
 
         // Along a row, runs of samples share a lattice cell and so its four gradients: load
         // them once per run and leave the compiler a plain loop over the run to vectorise.
-        const double amp = o.amplitude;
         for (int i = 0; i < nz; ++i) {
             const size_t row0 = static_cast<size_t>(s.cell_z[i] - cz0) * gw;
             const size_t row1 = row0 + gw;

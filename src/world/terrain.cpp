@@ -23,6 +23,17 @@ Terrain::Terrain(const WorldParams& params) : params_(params) {
     const double bz = params.biome.wavelength_m * params.scale.z / spacing;
     biome_ = Fbm(static_cast<uint64_t>(params.seed), HashPurpose::BiomeGradient,
                  static_cast<int>(params.biome.octaves), bx, bz, 2.0, 0.5);
+    for (int level = 0; level <= kMaxLevel; ++level) {
+        detail_octaves_[level] = detail_.octaves_for_step(int64_t{1} << level);
+        biome_octaves_[level] = biome_.octaves_for_step(int64_t{1} << level);
+    }
+}
+
+double Terrain::mesh_max_error_m(int level) const {
+    const HeightRange r = height_range();
+    double bound = params_.sampling.max_error * (r.max_m - r.min_m);
+    for (int k = 0; k < level; ++k) bound *= params_.lod.error_growth;  // exact steps, no libm
+    return bound;
 }
 
 // The one place where the two noise fields become a height: both paths call it.
@@ -43,17 +54,18 @@ double Terrain::shape(double detail, double biome) const {
     return params_.water.level_m + params_.scale.y * lerp(seabed, land, ws);
 }
 
-double Terrain::height_at(const SamplePos& p) const {
-    return shape(detail_.at(p), biome_.at(p));
+double Terrain::height_at(const SamplePos& p, int level) const {
+    return shape(detail_.at(p, detail_octaves_[level]), biome_.at(p, biome_octaves_[level]));
 }
 
-void Terrain::height_grid(int64_t ix0, int64_t iz0, int nx, int nz, float* out,
+void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, float* out,
                           TerrainScratch& s) const {
     const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(nz);
+    const int64_t step = int64_t{1} << level;
     s.detail.resize(count);
     s.biome.resize(count);
-    detail_.grid(ix0, iz0, nx, nz, s.detail.data(), s.fbm);
-    biome_.grid(ix0, iz0, nx, nz, s.biome.data(), s.fbm);
+    detail_.grid(ix0, iz0, nx, nz, step, detail_octaves_[level], s.detail.data(), s.fbm);
+    biome_.grid(ix0, iz0, nx, nz, step, biome_octaves_[level], s.biome.data(), s.fbm);
     for (size_t k = 0; k < count; ++k) out[k] = static_cast<float>(shape(s.detail[k], s.biome[k]));
 }
 

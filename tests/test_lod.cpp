@@ -1,0 +1,202 @@
+// Levels of detail (DESIGN.md §8): level-L tiles keep the determinism, seam and error contracts
+// of level 0, their borders nest, and a mixed-level selection stitched for drawing is one
+// watertight surface.
+#include "patchwork/border.hpp"
+#include "patchwork/error.hpp"
+#include "patchwork/lod_stitch.hpp"
+#include "patchwork/region.hpp"
+#include "patchwork/tile_codec.hpp"
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <map>
+#include <set>
+
+using namespace patchwork;
+
+namespace {
+
+// Vertex positions in a frame whose origin is level-0 tile `ref`: integer tile offsets first,
+// so the doubles stay exact far from the origin.
+using Point = std::pair<double, double>;
+
+struct Surface {
+    std::map<Point, uint32_t> height_bits;
+    std::map<std::pair<Point, Point>, int> directed;
+    int height_conflicts = 0;
+};
+
+void add_mesh(Surface& s, const WorldParams& p, TileKey key, const TileMesh& m, TileCoord ref) {
+    const double S = p.tile.size_m;
+    const double ox = static_cast<double>(key.x * key.span() - ref.x) * S, oz = static_cast<double>(key.z * key.span() - ref.z) * S;
+    std::vector<Point> pts;
+    for (const auto& v : m.positions) {
+        pts.emplace_back(ox + v.x, oz + v.z);
+        auto [it, fresh] = s.height_bits.try_emplace(pts.back(), std::bit_cast<uint32_t>(v.y));
+        if (!fresh && it->second != std::bit_cast<uint32_t>(v.y)) ++s.height_conflicts;
+    }
+    for (size_t k = 0; k < m.indices.size(); k += 3)
+        for (int e = 0; e < 3; ++e) ++s.directed[{pts[m.indices[k + e]], pts[m.indices[k + (e + 1) % 3]]}];
+}
+
+// Counts the edges that break watertightness of a surface whose outline is the square
+// [0, extent]² of the frame: open edges inside it (cracks, T-junctions), edges used twice in
+// one direction (overlaps), and shared vertices with different heights.
+struct Defects {
+    int open_inside = 0, doubled = 0, height_conflicts = 0;
+};
+Defects defects(const Surface& s, double extent) {
+    Defects d;
+    d.height_conflicts = s.height_conflicts;
+    const auto on_outline = [&](const Point& a, const Point& b) {
+        return (a.first == 0.0 && b.first == 0.0) || (a.first == extent && b.first == extent) ||
+               (a.second == 0.0 && b.second == 0.0) || (a.second == extent && b.second == extent);
+    };
+    for (const auto& [edge, count] : s.directed) {
+        if (count > 1) ++d.doubled;
+        if (!s.directed.count({edge.second, edge.first}) && !on_outline(edge.first, edge.second)) ++d.open_inside;
+    }
+    return d;
+}
+
+// A balanced mixed-level selection of a square: one level-2 tile at `base`, a ring of level-1
+// tiles around it, a ring of level-0 tiles around those. Returns the keys and the level-0 tile
+// at the outline's lower corner; the outline is 12 level-0 tiles across.
+std::vector<TileKey> rings(TileCoord base2, TileCoord& corner) {
+    std::vector<TileKey> keys{{2, base2.x, base2.z}};
+    const int64_t x1 = 2 * base2.x, z1 = 2 * base2.z;  // the level-2 tile's first level-1 tile
+    for (int64_t z = z1 - 1; z <= z1 + 2; ++z)
+        for (int64_t x = x1 - 1; x <= x1 + 2; ++x)
+            if (!(x >= x1 && x <= x1 + 1 && z >= z1 && z <= z1 + 1)) keys.push_back({1, x, z});
+    const int64_t x0 = 2 * (x1 - 1), z0 = 2 * (z1 - 1);  // the level-1 ring's first level-0 tile
+    for (int64_t z = z0 - 2; z <= z0 + 9; ++z)
+        for (int64_t x = x0 - 2; x <= x0 + 9; ++x)
+            if (!(x >= x0 && x <= x0 + 7 && z >= z0 && z <= z0 + 7)) keys.push_back({0, x, z});
+    corner = {x0 - 2, z0 - 2};
+    return keys;
+}
+
+void expect_stitched_selection_watertight(const WorldParams& p, TileCoord base2) {
+    TileCoord corner;
+    const std::vector<TileKey> keys = rings(base2, corner);
+    const std::vector<Tile> tiles = build_tiles(p, keys, 0);
+    std::vector<const Tile*> ptrs;
+    for (const Tile& t : tiles) ptrs.push_back(&t);
+    StitchReport report;
+    const std::vector<TileMesh> drawn = stitch_terrain(p, ptrs, &report);
+    Surface s;
+    for (size_t k = 0; k < tiles.size(); ++k) add_mesh(s, p, tiles[k].key, drawn[k], corner);
+    const Defects d = defects(s, 12.0 * p.tile.size_m);
+    EXPECT_EQ(d.open_inside, 0) << "open edges inside the selection: a crack or a T-junction";
+    EXPECT_EQ(d.doubled, 0) << "an edge used twice in one direction: overlapping triangles";
+    EXPECT_EQ(d.height_conflicts, 0) << "a shared vertex with two heights";
+    EXPECT_EQ(report.unbalanced, 0u);
+    EXPECT_GT(report.vertices_lowered, 0u);
+    EXPECT_GT(report.vertices_inserted, 0u);
+
+    // The same tiles unstitched do crack: the test above can fail.
+    Surface raw;
+    for (const Tile& t : tiles) add_mesh(raw, p, t.key, t.terrain, corner);
+    EXPECT_GT(defects(raw, 12.0 * p.tile.size_m).open_inside, 0);
+}
+
+} // namespace
+
+TEST(Lod, StitchedMixedLevelSelectionIsWatertightNearTheOrigin) {
+    expect_stitched_selection_watertight(test::small_world(3), {0, 0});
+    expect_stitched_selection_watertight(test::small_world(8), {-1, 2});
+}
+
+TEST(Lod, StitchedMixedLevelSelectionIsWatertightNearTile2To31) {
+    const int64_t far = int64_t{1} << 29;  // level-2 x = 2^29: level-0 tile 2^31
+    expect_stitched_selection_watertight(test::small_world(3), {far, -far});
+}
+
+TEST(Lod, StitchedSelectionOfTheDefaultWorldIsWatertight) {
+    expect_stitched_selection_watertight(WorldParams{}, {0, 0});
+}
+
+TEST(Lod, SameLevelNeighboursAreWatertightAtEveryLevel) {
+    const WorldParams p = test::small_world(5);
+    for (int level : {1, 3, 6, 10, 12}) {
+        for (int64_t base : {int64_t{0}, (int64_t{1} << (31 - std::min(level, 31))) - 1}) {
+            std::vector<TileKey> keys;
+            for (int64_t z = 0; z < 3; ++z)
+                for (int64_t x = 0; x < 3; ++x) keys.push_back({level, base + x, base + z});
+            const std::vector<Tile> tiles = build_tiles(p, keys, 0);
+            Surface s;
+            const TileCoord ref{base << level, base << level};
+            for (const Tile& t : tiles) add_mesh(s, p, t.key, t.terrain, ref);
+            const Defects d = defects(s, 3.0 * p.tile.size_m * static_cast<double>(int64_t{1} << level));
+            EXPECT_EQ(d.open_inside, 0) << "level " << level << " base " << base;
+            EXPECT_EQ(d.doubled, 0) << "level " << level;
+            EXPECT_EQ(d.height_conflicts, 0) << "level " << level;
+        }
+    }
+}
+
+TEST(Lod, CoarseBorderVerticesAreASubsetOfTheFineOnes) {
+    const WorldParams p = WorldParams{};
+    for (int level : {0, 1, 4}) {
+        const TileKey fine{level, 2, -2};  // its bottom and left sides lie on the parent's lines
+        const TileKey coarse = fine.parent();
+        const std::vector<Tile> t = build_tiles(p, std::vector<TileKey>{fine, coarse}, 1);
+        const double Sf = t[0].size_m;
+        // The fine tile's bottom side (z = 0) lies on the coarse tile's bottom side, at x offset
+        // (fine.x - 2 coarse.x) Sf.
+        const double off = static_cast<double>(fine.x - 2 * coarse.x) * Sf;
+        std::set<double> fine_x, coarse_x;
+        for (uint32_t b = 0; b < t[0].terrain.border_vertex_count; ++b)
+            if (t[0].terrain.positions[b].z == 0.0f) fine_x.insert(off + t[0].terrain.positions[b].x);
+        for (uint32_t b = 0; b < t[1].terrain.border_vertex_count; ++b) {
+            const glm::vec3& v = t[1].terrain.positions[b];
+            if (v.z == 0.0f && v.x >= off && v.x <= off + Sf)
+                EXPECT_TRUE(fine_x.count(v.x)) << "level " << level << ": coarse vertex at x = " << v.x << " missing on the fine side";
+            if (v.z == 0.0f && v.x >= off && v.x <= off + Sf) coarse_x.insert(v.x);
+        }
+        EXPECT_GE(coarse_x.size(), 2u);
+    }
+}
+
+TEST(Lod, ErrorBoundHoldsAtEveryLevel) {
+    const WorldParams p;
+    const Terrain terrain(p);
+    for (int level = 0; level <= kMaxLevel; level += 2) {
+        BuildContext ctx;
+        const Tile t = build_tile(terrain, TileKey{level, 1, -1}, ctx);
+        const double bound = terrain.mesh_max_error_m(level);
+        EXPECT_DOUBLE_EQ(t.stats.max_error_bound_m, bound);
+        if (!t.stats.budget_reached) EXPECT_LE(t.stats.max_error_m, bound * (1 + 1e-9)) << "level " << level;
+        EXPECT_DOUBLE_EQ(t.size_m, p.tile.size_m * static_cast<double>(int64_t{1} << level));
+    }
+    // The bound grows by lod.error_growth per level.
+    EXPECT_DOUBLE_EQ(terrain.mesh_max_error_m(3), terrain.mesh_max_error_m(0) * 8.0);
+}
+
+TEST(Lod, LevelTilesAreBitIdenticalOnAnyThreadCountAndRoundTrip) {
+    const WorldParams p;
+    std::vector<TileKey> keys;
+    for (int level : {1, 2, 5, 9}) keys.push_back({level, 1, -2}), keys.push_back({level, -(int64_t{1} << (31 - level)), 3});
+    const std::vector<Tile> one = build_tiles(p, keys, 1), two = build_tiles(p, keys, 2);
+    for (size_t k = 0; k < keys.size(); ++k) {
+        EXPECT_EQ(one[k].content_hash(), two[k].content_hash()) << describe(keys[k]);
+        EXPECT_EQ(decode_tile(encode_tile(one[k])).canonical_encoding(), one[k].canonical_encoding());
+        EXPECT_EQ(one[k].key, keys[k]);
+        EXPECT_EQ(one[k].objects.items.size(), 0u) << "objects are left out above level 0";
+    }
+}
+
+TEST(Lod, BadLevelsAreRefused) {
+    BuildContext ctx;
+    EXPECT_THROW(build_tile(WorldParams{}, TileKey{-1, 0, 0}, ctx), Error);
+    EXPECT_THROW(build_tile(WorldParams{}, TileKey{kMaxLevel + 1, 0, 0}, ctx), Error);
+    std::string out;
+    EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --level 13", out), 2);
+    EXPECT_NE(out.find("--level"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --level -1", out), 2);
+    EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --level 3 --json", out), 0);
+    EXPECT_NE(out.find("\"level\": 3"), std::string::npos) << out;
+}
