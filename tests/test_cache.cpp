@@ -169,7 +169,7 @@ TEST(Bake, AFlippedByteIsReportedByVerifyAndRegeneratedOnLoad) {
     }
     std::string out;
     EXPECT_EQ(test::run_patchwork("cache verify '" + path + "'", out), 1);
-    EXPECT_NE(out.find("bad tile (1, 1)"), std::string::npos) << out;
+    EXPECT_NE(out.find("bad tile L0 (1, 1)"), std::string::npos) << out;
     EXPECT_NE(out.find("5 tiles good, 1 bad"), std::string::npos) << out;
     TileCache c(path, p, TileCache::Mode::ReadOnly);
     const Terrain terrain(p);

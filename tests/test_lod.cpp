@@ -169,7 +169,9 @@ TEST(Lod, ErrorBoundHoldsAtEveryLevel) {
         const Tile t = build_tile(terrain, TileKey{level, 1, -1}, ctx);
         const double bound = terrain.mesh_max_error_m(level);
         EXPECT_DOUBLE_EQ(t.stats.max_error_bound_m, bound);
-        if (!t.stats.budget_reached) EXPECT_LE(t.stats.max_error_m, bound * (1 + 1e-9)) << "level " << level;
+        if (!t.stats.budget_reached) {
+            EXPECT_LE(t.stats.max_error_m, bound * (1 + 1e-9)) << "level " << level;
+        }
         EXPECT_DOUBLE_EQ(t.size_m, p.tile.size_m * static_cast<double>(int64_t{1} << level));
     }
     // The bound grows by lod.error_growth per level.

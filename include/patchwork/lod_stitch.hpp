@@ -34,8 +34,10 @@ struct StitchReport {
 
 /// The terrain of each tile in `tiles` as drawn beside the others: out[k] for tiles[k].
 /// `tiles` must not overlap (a selection's drawn set); tiles of any level, any order. Tiles
-/// are not modified.
+/// are not modified. With `targets` (one flag per tile), only the flagged tiles' meshes are
+/// made (the others stay empty and only serve as neighbours): a tile's stitched mesh depends
+/// only on itself and the tiles that touch it, so passing those alone gives the same result.
 std::vector<TileMesh> stitch_terrain(const WorldParams& params, std::span<const Tile* const> tiles,
-                                     StitchReport* report = nullptr);
+                                     StitchReport* report = nullptr, std::span<const uint8_t> targets = {});
 
 } // namespace patchwork

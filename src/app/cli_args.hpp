@@ -7,6 +7,9 @@
 #include "patchwork/error.hpp"
 #include "patchwork/world_params.hpp"
 
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,6 +56,12 @@ private:
     std::string command_;
     std::vector<std::pair<std::string, std::string>> values_;
 };
+
+/// Parses "X,Y,Z" (finite numbers, metres) for option --`option`; throws UsageError otherwise.
+glm::dvec3 parse_vec3(const std::string& option, const std::string& text);
+
+/// Parses a --size value "WxH", each 8 .. 8192 pixels; throws UsageError otherwise.
+glm::ivec2 parse_size(const std::string& text);
 
 /// Parses a --levels value "A:B" (or "A"): 0 <= A <= B <= kMaxLevel; throws UsageError naming
 /// the option otherwise.

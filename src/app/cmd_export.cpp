@@ -5,12 +5,16 @@
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/gltf_scene.hpp"
+#include "patchwork/lod_stitch.hpp"
+#include "patchwork/lod_world.hpp"
 #include "patchwork/models.hpp"
 #include "patchwork/obj.hpp"
 #include "patchwork/region.hpp"
 #include "patchwork/scene_file.hpp"
 
 #include <cinttypes>
+#include <cmath>
+#include <fstream>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -38,10 +42,111 @@ ObjPair write_pair(const std::filesystem::path& dir, const std::string& stem, st
     return p;
 }
 
+// export --view: the level-of-detail cut for a camera, each tile stitched to its neighbours
+// exactly as the viewer draws it, one OBJ per tile in metres relative to the camera's x, z.
+int export_view(const Args& args) {
+    if (args.has("region")) throw UsageError("--view and --region exclude each other");
+    if (!args.has("per-tile")) throw UsageError("--view writes one file per tile: add --per-tile");
+    if (args.get("format").value_or("obj") != "obj") throw UsageError("--view writes OBJ files only");
+    LodView view;
+    view.camera = parse_vec3("view", args.required("view"));
+    const glm::dvec3 look_at = parse_vec3("look-at", args.required("look-at"));
+    view.direction = look_at - view.camera;
+    if (!(glm::length(view.direction) > 0.0)) throw UsageError("--look-at must differ from --view");
+    if (auto f = args.get("fov")) {
+        char* end = nullptr;
+        view.fov_y_deg = std::strtod(f->c_str(), &end);
+        if (end != f->c_str() + f->size() || !(view.fov_y_deg > 0.0 && view.fov_y_deg < 180.0))
+            throw UsageError("--fov " + *f + ": expected degrees in (0, 180)");
+    }
+    const glm::ivec2 size = parse_size(args.get("size").value_or("1280x720"));
+    view.viewport_height_px = size.y;
+    view.aspect = static_cast<double>(size.x) / size.y;
+    const auto positive = [&](const char* name, double fallback) {
+        const auto v = args.get(name);
+        if (!v) return fallback;
+        char* end = nullptr;
+        const double d = std::strtod(v->c_str(), &end);
+        if (end != v->c_str() + v->size() || !(d > 0.0) || !std::isfinite(d))
+            throw UsageError(std::string("--") + name + " " + *v + ": expected a positive number");
+        return d;
+    };
+    view.pixel_error = positive("pixel-error", 2.0);
+    view.view_distance_m = positive("view-distance", 30000.0);
+    const std::filesystem::path dir = args.required("out");
+    const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
+    const WorldParams params = args.world();
+    const Terrain terrain(params);
+    // The camera must be above the ground it stands on.
+    {
+        const double s = params.sample_spacing_m(), xs = view.camera.x / s, zs = view.camera.z / s;
+        const double fx = std::floor(xs), fz = std::floor(zs);
+        const double ground = terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), xs - fx, zs - fz});
+        if (view.camera.y < ground)
+            throw UsageError("--view " + args.required("view") + ": the camera is below the ground (" + std::to_string(ground) + " m there)");
+    }
+    const LodCut cut = select_lod(view, lod_world(terrain));
+    if (cut.tiles.size() > kMaxExportTiles)
+        throw Error("the view selects " + std::to_string(cut.tiles.size()) + " tiles; export writes at most " +
+                    std::to_string(kMaxExportTiles) + " (raise --pixel-error or lower --view-distance)");
+
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error("cannot create output directory '" + dir.string() + "': " + ec.message());
+    TileBuildOptions opt;
+    opt.measure_error = false;
+    const std::vector<TileKey> keys = cut.keys();
+    const std::vector<Tile> tiles = build_tiles(params, keys, threads, opt);
+    std::vector<const Tile*> ptrs;
+    for (const Tile& t : tiles) ptrs.push_back(&t);
+    StitchReport report;
+    const std::vector<TileMesh> drawn = stitch_terrain(params, ptrs, &report);
+
+    std::vector<ObjPair> outputs;
+    size_t triangles = 0;
+    for (size_t k = 0; k < tiles.size(); ++k) {
+        const Tile& t = tiles[k];
+        const glm::dvec3 offset(static_cast<double>(t.key.x) * t.size_m - view.camera.x, 0.0,
+                                static_cast<double>(t.key.z) * t.size_m - view.camera.z);
+        const PlacedMesh terrain_mesh{&drawn[k], offset};
+        outputs.push_back(write_pair(dir, "tile_L" + std::to_string(t.key.level) + "_" + std::to_string(t.key.x) + "_" + std::to_string(t.key.z),
+                                     {&terrain_mesh, 1}, false));
+        triangles += drawn[k].triangle_count();
+    }
+    AtomicFile selection((dir / "selection.json").string());
+    {
+        std::ostream& o = selection.stream();
+        o.precision(17);
+        o << "{\n  \"camera\": [" << view.camera.x << ", " << view.camera.y << ", " << view.camera.z << "],\n"
+          << "  \"look_at\": [" << look_at.x << ", " << look_at.y << ", " << look_at.z << "],\n"
+          << "  \"fov_deg\": " << view.fov_y_deg << ",\n  \"size\": [" << size.x << ", " << size.y << "],\n"
+          << "  \"pixel_error\": " << view.pixel_error << ",\n  \"view_distance_m\": " << view.view_distance_m << ",\n"
+          << "  \"positions\": \"metres; x and z relative to the camera's x and z, y as in the world\",\n  \"tiles\": [";
+        for (size_t k = 0; k < tiles.size(); ++k)
+            o << (k ? ",\n" : "\n") << "    {\"level\": " << tiles[k].key.level << ", \"x\": " << tiles[k].key.x << ", \"z\": "
+              << tiles[k].key.z << ", \"triangles\": " << drawn[k].triangle_count() << ", \"visible\": "
+              << (cut.tiles[k].visible ? "true" : "false") << "}";
+        o << "\n  ]\n}\n";
+    }
+    for (ObjPair& p : outputs) p.obj->finish(), p.mtl->finish();
+    selection.finish();
+    for (ObjPair& p : outputs) p.obj->commit(), p.mtl->commit();
+    selection.commit();
+    int levels_lo = kMaxLevel, levels_hi = 0;
+    for (const Tile& t : tiles) levels_lo = std::min(levels_lo, t.key.level), levels_hi = std::max(levels_hi, t.key.level);
+    std::printf("exported the view's %zu tiles (levels %d..%d, %zu triangles as drawn; %" PRIu64 " border vertices lowered, %" PRIu64
+                " inserted) of world %016" PRIx64 "\n",
+                tiles.size(), levels_lo, levels_hi, triangles, report.vertices_lowered, report.vertices_inserted, params_hash(params));
+    std::printf("wrote %zu files to %s\n", outputs.size() * 2 + 1, std::filesystem::absolute(dir).string().c_str());
+    return 0;
+}
+
 } // namespace
 
 int run_export(const std::vector<std::string>& argv) {
-    const Args args("export", argv, {{"region"}, {"format"}, {"out"}, {"per-tile", false}, {"threads"}});
+    const Args args("export", argv, {{"region"}, {"format"}, {"out"}, {"per-tile", false}, {"threads"}, {"view"}, {"look-at"},
+                                     {"fov"}, {"size"}, {"pixel-error"}, {"view-distance"}});
+    if (args.has("view")) return export_view(args);
     const TileRegion region = parse_region(args.required("region"));
     const std::string format = args.get("format").value_or("obj");
     if (format != "obj" && format != "gltf") throw UsageError("--format " + format + ": expected obj or gltf");

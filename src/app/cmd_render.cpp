@@ -15,26 +15,6 @@
 
 namespace patchwork::cli {
 
-namespace {
-
-glm::dvec3 parse_vec3(const std::string& option, const std::string& text) {
-    glm::dvec3 v;
-    const char* p = text.data();
-    const char* end = text.data() + text.size();
-    for (int k = 0; k < 3; ++k) {
-        const auto r = std::from_chars(p, end, v[k]);
-        if (r.ec != std::errc() || !std::isfinite(v[k])) throw UsageError("--" + option + " " + text + ": expected X,Y,Z in metres");
-        p = r.ptr;
-        if (k < 2) {
-            if (p == end || *p != ',') throw UsageError("--" + option + " " + text + ": expected X,Y,Z in metres");
-            ++p;
-        }
-    }
-    if (p != end) throw UsageError("--" + option + " " + text + ": expected X,Y,Z in metres");
-    return v;
-}
-
-} // namespace
 
 int run_render(const std::vector<std::string>& argv) {
     const Args args("render", argv,
@@ -50,14 +30,8 @@ int run_render(const std::vector<std::string>& argv) {
     }() : RenderMode::Final;
     const std::string out = args.required("out");
     if (auto s = args.get("size")) {
-        const size_t x = s->find('x');
-        int w = 0, h = 0;
-        const auto a = std::from_chars(s->data(), s->data() + (x == std::string::npos ? 0 : x), w);
-        const auto b = x == std::string::npos ? a : std::from_chars(s->data() + x + 1, s->data() + s->size(), h);
-        if (x == std::string::npos || a.ec != std::errc() || b.ec != std::errc() || b.ptr != s->data() + s->size() || w < 8 || h < 8 ||
-            w > 8192 || h > 8192)
-            throw UsageError("--size " + *s + ": expected WxH, each 8 .. 8192, e.g. --size 1920x1080");
-        opt.width = w, opt.height = h;
+        const glm::ivec2 size = parse_size(*s);
+        opt.width = size.x, opt.height = size.y;
     }
     opt.spp = static_cast<int>(args.get_int("spp", 1, 100000).value_or(16));
     opt.max_bounces = static_cast<int>(args.get_int("bounces", 0, 16).value_or(3));

@@ -28,7 +28,16 @@ const Command kCommands[] = {
      "       tile_<x>_<z>.obj and water_<x>_<z>.obj per tile instead), scene.json with every\n"
      "       tree, sheep and cloud and the sun, and the models it names in models/.\n"
      "  gltf: one binary glTF 2.0 file, scene.glb: terrain, water, instanced models, clouds, sun.\n"
-     "--threads N: worker threads (default: one per core). At most 4096 tiles per export.\n",
+     "--threads N: worker threads (default: one per core). At most 4096 tiles per export.\n"
+     "\n"
+     "usage: patchwork export --view X,Y,Z --look-at X,Y,Z [--fov DEG] [--size WxH]\n"
+     "                        [--pixel-error PX] [--view-distance M] --per-tile --out DIR\n"
+     "                        [--threads N] [world options]\n"
+     "Writes the level-of-detail cut a camera at --view looking at --look-at selects (the same\n"
+     "selection as the viewer: --fov default 60, --size default 1280x720, --pixel-error\n"
+     "default 2, --view-distance default 30000 m), each tile exactly as drawn, stitched to its\n"
+     "neighbours: tile_L<level>_<x>_<z>.obj, positions in metres with x and z relative to the\n"
+     "camera's x and z, and selection.json with the camera and every {level, x, z, triangles}.\n",
      run_export},
     {"heightfield", "mesh a greyscale image as a flat-shaded heightfield OBJ",
      "usage: patchwork heightfield --image FILE.png --out DIR [--scale X,Y,Z]\n"

@@ -13,6 +13,8 @@
 #include "patchwork/color_mapper.hpp"
 #include "patchwork/grid_mesh.hpp"
 #include "patchwork/image_heightfield.hpp"
+#include "patchwork/lod_stitch.hpp"
+#include "patchwork/lod_world.hpp"
 #include "patchwork/tile_streamer.hpp"
 
 #include <GLFW/glfw3.h>
@@ -31,6 +33,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <unistd.h>
 
 namespace patchwork::viewer {
@@ -44,17 +47,20 @@ using Clock = std::chrono::steady_clock;
 using Streamer = TileStreamer<ViewerTile>;
 
 const char* const kUsage =
-    "usage: patchwork-viewer [--world FILE] [--seed N] [--set KEY=VALUE]... [--radius M]\n"
+    "usage: patchwork-viewer [--world FILE] [--seed N] [--set KEY=VALUE]... [--view-distance M]\n"
+    "                        [--pixel-error PX]\n"
     "                        [--width W --height H] [--frames N --autopilot]\n"
     "                        [--screenshot FILE.png] [--stats-json FILE]\n"
     "Opens the default world. Controls: W A S D move, mouse with the right button held looks,\n"
     "Shift runs, Space / C up and down (fly), F toggles walk and fly, 1-4 view modes (final,\n"
-    "normal, height, fields), G wireframe, Tab the panel, Esc quits.\n"
+    "normal, height, fields), 5 tiles coloured by level, G wireframe, Tab the panel, Esc quits.\n"
     "Headless: --frames N quits after N frames; --autopilot flies a fixed path\n"
     "(--autopilot-speed metres a frame, default 14); --screenshot writes the last frame;\n"
-    "--stats-json writes frame and streaming figures. --radius M is the load radius (1200);\n"
+    "--stats-json writes frame and streaming figures. The world is drawn to --view-distance M\n"
+    "(30000; --radius is the same) as a level-of-detail quadtree whose tiles are within\n"
+    "--pixel-error PX (2) on screen;\n"
     "--upload-budget-mb caps the tile data uploaded per frame (2). --mode final|normal|height|\n"
-    "fields and --wireframe pick the view. --cache FILE reads baked tiles (patchwork bake)\n"
+    "fields|level and --wireframe pick the view. --cache FILE reads baked tiles (patchwork bake)\n"
     "instead of generating them; missing or corrupt ones are generated. --wait-for-tiles lets\n"
     "the workers finish each frame's requests before the frame (reproducible headless runs).\n";
 
@@ -89,6 +95,29 @@ struct SharedCache {
     std::unique_ptr<TileCache> cache;
 };
 
+// The drawn tiles that touch tile k (along an edge or at a corner): probes just outside its
+// sides at the quarter points (a finer neighbour covers half a side) and at its corners.
+std::vector<TileKey> touching(TileKey k, const std::set<TileKey>& drawn) {
+    const int64_t s = k.span();
+    const TileCoord c = k.first_level0();
+    const int64_t q1 = s / 4, q3 = (3 * s) / 4;
+    const TileCoord probes[12] = {{c.x + q1, c.z - 1}, {c.x + q3, c.z - 1}, {c.x + q1, c.z + s}, {c.x + q3, c.z + s},
+                                  {c.x - 1, c.z + q1}, {c.x - 1, c.z + q3}, {c.x + s, c.z + q1}, {c.x + s, c.z + q3},
+                                  {c.x - 1, c.z - 1},  {c.x + s, c.z - 1},  {c.x - 1, c.z + s},  {c.x + s, c.z + s}};
+    std::vector<TileKey> out;
+    for (const TileCoord& p : probes)
+        for (int level = 0; level <= kMaxLevel; ++level) {
+            const TileKey a{level, TileKey::floor_shift(p.x, level), TileKey::floor_shift(p.z, level)};
+            if (drawn.count(a)) {
+                out.push_back(a);
+                break;
+            }
+        }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
 std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_ptr<const Terrain> terrain, double radius,
                                         std::shared_ptr<SharedCache> cache) {
     StreamerOptions o;
@@ -96,7 +125,7 @@ std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_p
     o.load_radius_m = radius;
     o.drop_margin_m = 0.25 * radius;
     o.max_in_flight = 8;
-    o.lru_tiles = 48;
+    o.lru_tiles = 256;
     return std::make_unique<Streamer>(o, [terrain, cache](TileKey c) {
         // Read on the worker thread; a missing tile is built, a corrupt one reported and rebuilt.
         std::optional<std::vector<uint8_t>> row;
@@ -118,14 +147,22 @@ int run(int argc, char** argv) {
         }
     const cli::Args opts("patchwork-viewer", args,
                          {{"frames"}, {"autopilot", false}, {"autopilot-speed"}, {"screenshot"}, {"stats-json"}, {"width"},
-                          {"height"}, {"radius"}, {"upload-budget-mb"}, {"mode"}, {"wireframe", false}, {"cache"},
+                          {"height"}, {"radius"}, {"view-distance"}, {"pixel-error"}, {"upload-budget-mb"}, {"mode"}, {"wireframe", false}, {"cache"},
                           {"wait-for-tiles", false}});
     WorldParams params = opts.world();
     const int64_t frames = opts.get_int("frames", 1, 100000000).value_or(0);
     const bool autopilot = opts.has("autopilot");
     int width = static_cast<int>(opts.get_int("width", 64, 8192).value_or(1280));
     int height = static_cast<int>(opts.get_int("height", 64, 8192).value_or(720));
-    double radius = static_cast<double>(opts.get_int("radius", 100, 20000).value_or(1200));
+    // How far the world is drawn (--radius is the older name) and the screen-space error bound.
+    double radius = static_cast<double>(opts.get_int("view-distance", 100, 1000000).value_or(opts.get_int("radius", 100, 1000000).value_or(30000)));
+    double pixel_error = 2.0;
+    if (auto pe = opts.get("pixel-error")) {
+        char* end = nullptr;
+        pixel_error = std::strtod(pe->c_str(), &end);
+        if (end != pe->c_str() + pe->size() || !(pixel_error >= 0.25 && pixel_error <= 64.0))
+            throw cli::UsageError("--pixel-error " + *pe + ": expected pixels in [0.25, 64]");
+    }
     const size_t budget = static_cast<size_t>(opts.get_int("upload-budget-mb", 1, 4096).value_or(2)) << 20;
     const double pilot_speed = static_cast<double>(opts.get_int("autopilot-speed", 1, 1000).value_or(14));  // m per frame
 
@@ -159,14 +196,25 @@ int run(int argc, char** argv) {
         cam.eye.y = ground_at(*terrain, params, cam.eye.x, cam.eye.z) + 80.0;
         render::ViewMode mode = render::ViewMode::Final;
         if (auto m = opts.get("mode")) {
-            const char* names[] = {"final", "normal", "height", "fields"};
+            const char* names[] = {"final", "normal", "height", "fields", "level"};
             const auto it = std::find(std::begin(names), std::end(names), *m);
-            if (it == std::end(names)) throw cli::UsageError("--mode " + *m + ": expected final, normal, height or fields");
+            if (it == std::end(names)) throw cli::UsageError("--mode " + *m + ": expected final, normal, height, fields or level");
             mode = static_cast<render::ViewMode>(it - std::begin(names));
         }
         bool wireframe = opts.has("wireframe"), panel = !frames;
         std::vector<double> frame_ms, upload_ms;
         size_t peak_resident = 0, max_backlog = 0;
+        // Levels of detail: the wanted cut, what is drawn, the uploaded payloads, and for each
+        // drawn tile the neighbours its uploaded terrain was stitched against.
+        LodWorld lod = lod_world(*terrain);
+        LodCut cut;
+        bool have_cut = false;
+        DrawnCut drawn;
+        std::map<TileKey, std::shared_ptr<const ViewerTile>> uploaded;
+        std::map<TileKey, std::vector<TileKey>> stitched_with;
+        size_t max_triangles_drawn = 0, max_tiles_drawn = 0;
+        double view_distance_drawn = 0.0;
+        std::map<int, size_t> tiles_per_level;
         double full_view_s = -1.0;  // when the first view was fully loaded
         double distance = 0.0;
         const auto start = Clock::now();
@@ -218,6 +266,7 @@ int run(int argc, char** argv) {
                 f_was = f_now, g_was = g_now, tab_was = tab_now;
                 for (int k = 0; k < 4; ++k)
                     if (glfwGetKey(window, GLFW_KEY_1 + k) == GLFW_PRESS) mode = static_cast<render::ViewMode>(k);
+                if (glfwGetKey(window, GLFW_KEY_5) == GLFW_PRESS) mode = render::ViewMode::Level;
                 double mx, my;
                 glfwGetCursorPos(window, &mx, &my);
                 if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse) {
@@ -231,24 +280,69 @@ int run(int argc, char** argv) {
             }
             distance += glm::length(glm::dvec2(cam.eye.x - before.x, cam.eye.z - before.z));
 
-            // Stream: request, then upload finished tiles within the frame's byte budget.
+            // Stream the level-of-detail cut: request it, upload finished tiles within the
+            // frame's byte budget, choose what to draw, stitch what changed (DESIGN.md §8).
             const glm::vec3 fwd = cam.forward();
-            streamer->update(cam.eye, glm::dvec3(fwd));
+            LodView lv;
+            lv.camera = cam.eye;
+            lv.direction = glm::dvec3(fwd);
+            lv.fov_y_deg = 60.0;
+            lv.viewport_height_px = std::max(height, 1);
+            lv.aspect = static_cast<double>(std::max(width, 1)) / std::max(height, 1);
+            lv.pixel_error = pixel_error;
+            lv.view_distance_m = radius;
+            LodCut next = select_lod(lv, lod, have_cut ? &cut : nullptr);
+            cut = std::move(next);
+            have_cut = true;
+            const std::vector<TileKey> wanted = cut.keys();
+            streamer->update(wanted, drawn.tiles);
             // Reproducible runs (tests): let the workers finish each frame's requests first, so
             // what is loaded depends on the path only, not on how fast this machine is.
             if (opts.has("wait-for-tiles")) streamer->wait_idle();
-            for (TileKey c : streamer->take_dropped()) renderer.drop(c);
+            for (TileKey c : streamer->take_dropped()) renderer.drop(c), uploaded.erase(c), stitched_with.erase(c);
             const auto up0 = Clock::now();
             size_t sent = 0;
             Streamer::Finished f;
             // The budget is checked before each tile, so one tile larger than it still goes.
-            while (sent < budget && streamer->pop_finished(f)) sent += renderer.upload(*f.payload);
+            while (sent < budget && streamer->pop_finished(f)) {
+                sent += renderer.upload(*f.payload);
+                uploaded[f.key] = f.payload;
+                stitched_with.erase(f.key);
+            }
+            drawn = drawn_tiles(cut, [&](const TileKey& k) { return uploaded.count(k) > 0; });
+            {
+                const std::set<TileKey> drawn_set(drawn.tiles.begin(), drawn.tiles.end());
+                for (const TileKey& k : drawn.tiles) {
+                    std::vector<TileKey> around = touching(k, drawn_set);
+                    const auto it = stitched_with.find(k);
+                    if (it != stitched_with.end() && it->second == around) continue;
+                    std::vector<const Tile*> group{&uploaded[k]->tile};
+                    for (const TileKey& a : around) group.push_back(&uploaded[a]->tile);
+                    std::vector<uint8_t> targets(group.size(), 0);
+                    targets[0] = 1;
+                    const std::vector<TileMesh> mesh = stitch_terrain(params, group, nullptr, targets);
+                    sent += renderer.replace_terrain(k, pack_flat_vertices(mesh[0]));
+                    stitched_with[k] = std::move(around);
+                }
+            }
             upload_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - up0).count());
             const StreamerStats st = streamer->stats();
             peak_resident = std::max(peak_resident, renderer.tile_count());
             if (frame > 0) max_backlog = std::max(max_backlog, st.in_flight + st.ready);
-            if (full_view_s < 0 && st.wanted > 0 && st.resident >= st.wanted && st.in_flight == 0)
+            if (full_view_s < 0 && !wanted.empty() && drawn.tiles.size() == wanted.size() && drawn.holes == 0 &&
+                std::all_of(wanted.begin(), wanted.end(), [&](const TileKey& k) { return uploaded.count(k) > 0; }))
                 full_view_s = std::chrono::duration<double>(Clock::now() - start).count();
+            tiles_per_level.clear();
+            view_distance_drawn = 0.0;
+            for (const TileKey& k : drawn.tiles) {
+                ++tiles_per_level[k.level];
+                // The farthest point of the tile's square from the camera, in x and z.
+                const double s = params.tile.size_m * static_cast<double>(k.span());
+                const double fx = std::max(std::abs(static_cast<double>(k.x) * s - cam.eye.x), std::abs(static_cast<double>(k.x + 1) * s - cam.eye.x));
+                const double fz = std::max(std::abs(static_cast<double>(k.z) * s - cam.eye.z), std::abs(static_cast<double>(k.z + 1) * s - cam.eye.z));
+                view_distance_drawn = std::max(view_distance_drawn, std::hypot(fx, fz));
+            }
+            max_tiles_drawn = std::max(max_tiles_drawn, drawn.tiles.size());
 
             render::View v;
             v.eye = cam.eye;
@@ -262,7 +356,9 @@ int run(int argc, char** argv) {
             const HeightRange hr = terrain->height_range();
             v.min_height_m = static_cast<float>(hr.min_m);
             v.max_height_m = static_cast<float>(hr.max_m);
-            renderer.draw(v);
+            // Depth precision at 30 km: a near plane that grows with the height above ground.
+            v.near_m = static_cast<float>(std::clamp(0.25 * (cam.eye.y - ground_at(*terrain, params, cam.eye.x, cam.eye.z)), 0.5, 50.0));
+            max_triangles_drawn = std::max(max_triangles_drawn, renderer.draw(v, &drawn.tiles));
 
             ImGui_ImplOpenGL3_NewFrame();
             ImGui_ImplGlfw_NewFrame();
@@ -271,17 +367,16 @@ int run(int argc, char** argv) {
                 ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
                 ImGui::Begin("Patchwork");
                 ImGui::Text("%s mode at (%.0f, %.0f, %.0f)", cam.walk ? "walk" : "fly", cam.eye.x, cam.eye.y, cam.eye.z);
-                const char* modes[] = {"final", "grey by normal", "grey by height", "field patchwork"};
+                const char* modes[] = {"final", "grey by normal", "grey by height", "field patchwork", "tiles by level"};
                 int m = static_cast<int>(mode);
-                if (ImGui::Combo("view", &m, modes, 4)) mode = static_cast<render::ViewMode>(m);
+                if (ImGui::Combo("view", &m, modes, 5)) mode = static_cast<render::ViewMode>(m);
                 ImGui::Checkbox("wireframe", &wireframe);
                 float r = static_cast<float>(radius);
-                if (ImGui::SliderFloat("load radius (m)", &r, 300.0f, 4000.0f)) radius = r;
-                if (ImGui::IsItemDeactivatedAfterEdit()) {  // a new radius: a new streamer, same world
-                    streamer.reset();
-                    renderer.clear();
-                    streamer = make_streamer(params, terrain, radius, cache);
-                }
+                if (ImGui::SliderFloat("view distance (m)", &r, 1000.0f, 100000.0f, "%.0f", ImGuiSliderFlags_Logarithmic)) radius = r;
+                float pe = static_cast<float>(pixel_error);
+                if (ImGui::SliderFloat("pixel error", &pe, 0.5f, 16.0f, "%.1f", ImGuiSliderFlags_Logarithmic)) pixel_error = pe;
+                ImGui::Text("drawn: %zu tiles, levels", drawn.tiles.size());
+                for (const auto& [level, count] : tiles_per_level) ImGui::SameLine(), ImGui::Text("L%d:%zu", level, count);
                 ImGui::Separator();
                 int seed = static_cast<int>(edit.seed);
                 if (ImGui::InputInt("seed", &seed)) edit.seed = std::max(0, seed);
@@ -304,7 +399,9 @@ int run(int argc, char** argv) {
                         params = edit;
                         streamer.reset();  // waits for its workers
                         renderer.clear();
+                        uploaded.clear(), stitched_with.clear(), drawn = {}, have_cut = false;
                         terrain = std::make_shared<const Terrain>(params);
+                        lod = lod_world(*terrain);
                         // A baked cache belongs to the world it was made for.
                         if (cache->cache && cache->cache->world_hash() != params_hash(params)) cache->cache.reset();
                         streamer = make_streamer(params, terrain, radius, cache);
@@ -379,7 +476,11 @@ int run(int argc, char** argv) {
                 << ", \"peak_tiles_resident\": " << peak_resident << ", \"peak_rss_mb\": " << peak_rss_mb()
                 << ", \"distance_m\": " << distance << ", \"seconds\": " << std::chrono::duration<double>(Clock::now() - start).count()
                 << ", \"time_to_full_view_s\": " << full_view_s << ", \"max_backlog_tiles\": " << max_backlog
-                << ", \"start\": [" << start_eye.x << ", " << start_eye.z << "]}\n";
+                << ", \"view_distance_m\": " << view_distance_drawn << ", \"triangles_drawn\": " << max_triangles_drawn
+                << ", \"tiles_drawn\": " << max_tiles_drawn << ", \"tiles_per_level\": {";
+            bool first = true;
+            for (const auto& [level, count] : tiles_per_level) out << (first ? "" : ", ") << "\"" << level << "\": " << count, first = false;
+            out << "}, \"start\": [" << start_eye.x << ", " << start_eye.z << "]}\n";
             out.close();
             if (!out || std::rename((*path + ".tmp").c_str(), path->c_str()) != 0) {
                 std::fprintf(stderr, "patchwork-viewer: cannot write '%s'\n", path->c_str());

@@ -87,6 +87,14 @@ size_t Renderer::upload(const ViewerTile& vt) {
 
 void Renderer::drop(TileKey k) { tiles_.erase(k); }
 
+size_t Renderer::replace_terrain(TileKey k, const std::vector<PackedVertex>& terrain) {
+    auto it = tiles_.find(k);
+    if (it == tiles_.end()) return 0;
+    size_t bytes = 0;
+    it->second->terrain = make_mesh(terrain, bytes);
+    return bytes;
+}
+
 void Renderer::set_standalone(const TileMesh* mesh) {
     if (!mesh) {
         standalone_.reset();
@@ -96,14 +104,24 @@ void Renderer::set_standalone(const TileMesh* mesh) {
     standalone_ = std::make_unique<Mesh>(make_mesh(pack_flat_vertices(*mesh), bytes));
 }
 
-void Renderer::draw(const View& v) {
+size_t Renderer::draw(const View& v, const std::vector<TileKey>* drawn) {
+    // The tiles to draw, in a stable order.
+    std::vector<const TileGpu*> list;
+    std::vector<int> levels;
+    if (drawn) {
+        for (const TileKey& k : *drawn)
+            if (auto it = tiles_.find(k); it != tiles_.end()) list.push_back(it->second.get()), levels.push_back(k.level);
+    } else {
+        for (const auto& [k, t] : tiles_) list.push_back(t.get()), levels.push_back(k.level);
+    }
+    size_t triangles = 0;
     glViewport(0, 0, v.width, v.height);
     glClearColor(kHorizon.r, kHorizon.g, kHorizon.b, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
     // Camera-centred frame: the eye at the origin.
     const float aspect = v.height > 0 ? static_cast<float>(v.width) / static_cast<float>(v.height) : 1.0f;
-    const glm::mat4 proj = glm::perspective(glm::radians(v.fov_deg), aspect, 0.5f, v.fog_end_m * 1.6f + 2000.0f);
+    const glm::mat4 proj = glm::perspective(glm::radians(v.fov_deg), aspect, v.near_m, v.fog_end_m * 1.05f + 2000.0f);
     const glm::mat4 view = glm::lookAt(glm::vec3(0.0f), v.forward, glm::vec3(0, 1, 0));
     const glm::mat4 vp = proj * view;
     const glm::vec3 sun = glm::normalize(SceneFile::Sun{}.direction);
@@ -124,7 +142,8 @@ void Renderer::draw(const View& v) {
     glUniformMatrix4fv(world_.uniform("u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
     glUniform3fv(world_.uniform("u_sun"), 1, glm::value_ptr(sun));
     glUniform3fv(world_.uniform("u_horizon"), 1, glm::value_ptr(kHorizon));
-    glUniform2f(world_.uniform("u_fog"), v.fog_end_m * 0.55f, v.fog_end_m);
+    // Haze from a tenth of the way out: the near view stays clear, the horizon melts into the sky.
+    glUniform2f(world_.uniform("u_fog"), v.fog_end_m * 0.1f, v.fog_end_m);
     glUniform1i(world_.uniform("u_mode"), static_cast<int>(v.mode));
     glUniform2f(world_.uniform("u_height_range"), v.min_height_m, v.max_height_m);
     glUniform1f(world_.uniform("u_time"), v.time_s);
@@ -145,11 +164,17 @@ void Renderer::draw(const View& v) {
         glUniform1i(world_.uniform("u_water"), 0);
         draw_mesh(*standalone_);
     } else {
-        for (const auto& [c, t] : tiles_) {
+        for (size_t k = 0; k < list.size(); ++k) {
+            const TileGpu* t = list[k];
             offset(t->origin);
             glUniform1i(world_.uniform("u_placement"), 0);
             glUniform1i(world_.uniform("u_water"), 0);
+            // Mode "by level": one hue per level, repeating every six.
+            static const glm::vec3 kLevelColors[6] = {{0.90f, 0.30f, 0.25f}, {0.95f, 0.70f, 0.20f}, {0.45f, 0.80f, 0.30f},
+                                                      {0.25f, 0.70f, 0.85f}, {0.35f, 0.40f, 0.90f}, {0.80f, 0.40f, 0.85f}};
+            glUniform3fv(world_.uniform("u_level_color"), 1, glm::value_ptr(kLevelColors[levels[k] % 6]));
             draw_mesh(t->terrain);
+            triangles += static_cast<size_t>(t->terrain.vertices) / 3;
             glUniform1i(world_.uniform("u_placement"), 1);
             for (const auto& [kind, in] : t->objects) {
                 glBindVertexArray(in.vao.id());
@@ -166,7 +191,7 @@ void Renderer::draw(const View& v) {
         // Water last, over the terrain it covers.
         glUniform1i(world_.uniform("u_placement"), 0);
         glUniform1i(world_.uniform("u_water"), 1);
-        for (const auto& [c, t] : tiles_) {
+        for (const TileGpu* t : list) {
             offset(t->origin);
             draw_mesh(t->water);
         }
@@ -182,7 +207,7 @@ void Renderer::draw(const View& v) {
             offset(glm::dvec3(0.0));
             draw_mesh(*standalone_);
         }
-        for (const auto& [c, t] : tiles_) {
+        for (const TileGpu* t : list) {
             if (standalone_) break;
             offset(t->origin);
             draw_mesh(t->terrain);
@@ -192,6 +217,7 @@ void Renderer::draw(const View& v) {
         glUniform1i(world_.uniform("u_lines"), 0);
     }
     glBindVertexArray(0);
+    return triangles;
 }
 
 } // namespace patchwork::render

@@ -20,7 +20,7 @@
 
 namespace patchwork::render {
 
-enum class ViewMode : int { Final = 0, Normal = 1, Height = 2, Fields = 3 };
+enum class ViewMode : int { Final = 0, Normal = 1, Height = 2, Fields = 3, Level = 4 };
 
 struct View {
     glm::dvec3 eye{0.0};           ///< world metres
@@ -30,7 +30,8 @@ struct View {
     ViewMode mode = ViewMode::Final;
     bool wireframe = false;
     float time_s = 0.0f;
-    float fog_end_m = 1200.0f;     ///< fully fogged here (the edge of the loaded world)
+    float fog_end_m = 1200.0f;     ///< fully fogged here (the edge of the drawn world); the far plane lies just beyond
+    float near_m = 0.5f;           ///< near plane: raise it with altitude to keep depth precision at 30 km
     float min_height_m = -30.0f, max_height_m = 560.0f;  ///< grey-by-height range
 };
 
@@ -41,6 +42,11 @@ public:
 
     /// Uploads a tile (replacing one at the same coordinate); returns the bytes sent.
     size_t upload(const ViewerTile& tile);
+    /// Replaces an uploaded tile's terrain (its stitched form, lod_stitch.hpp); returns the bytes
+    /// sent, 0 when the tile is not uploaded.
+    size_t replace_terrain(TileKey key, const std::vector<PackedVertex>& terrain);
+    /// Whether a tile is uploaded.
+    bool has(TileKey key) const { return tiles_.count(key) > 0; }
     /// Frees a tile's GPU buffers.
     void drop(TileKey key);
     void clear() { tiles_.clear(); }
@@ -50,7 +56,9 @@ public:
     /// the tiles, or nothing with nullptr.
     void set_standalone(const TileMesh* mesh);
 
-    void draw(const View& view);
+    /// Draws the uploaded tiles listed in `drawn` (all uploaded tiles when null), and returns
+    /// the terrain triangles drawn.
+    size_t draw(const View& view, const std::vector<TileKey>* drawn = nullptr);
 
 private:
     struct Mesh {

@@ -32,7 +32,8 @@ struct TileFrame {
 
 } // namespace
 
-std::vector<TileMesh> stitch_terrain(const WorldParams& params, std::span<const Tile* const> tiles, StitchReport* report) {
+std::vector<TileMesh> stitch_terrain(const WorldParams& params, std::span<const Tile* const> tiles, StitchReport* report,
+                                     std::span<const uint8_t> targets) {
     StitchReport rep;
     const int64_t n1 = params.tile.samples - 1;
     std::map<TileKey, size_t> index;
@@ -62,24 +63,26 @@ std::vector<TileMesh> stitch_terrain(const WorldParams& params, std::span<const 
     std::vector<TileMesh> out(tiles.size());
     // Pass 1: each tile's own vertices onto coarser polylines. The heights a finer tile puts on
     // a coarser tile's edge are its coarse heights: remember them for pass 2.
+    const auto wanted = [&](size_t k) { return targets.empty() || targets[k] != 0; };
     std::map<GlobalPoint, float> lowered;
     for (size_t k = 0; k < tiles.size(); ++k) {
         const TileFrame& f = frames[k];
+        const TileMesh& src = f.tile->terrain;
+        const uint32_t nb = src.border_vertex_count;
         TileMesh& m = out[k];
-        m = f.tile->terrain;
-        const uint32_t nb = m.border_vertex_count;
-        std::vector<uint8_t> moved(m.positions.size(), 0);
+        if (wanted(k)) m = src;
+        std::vector<uint8_t> moved(wanted(k) ? m.positions.size() : 0, 0);
         bool any = false;
-        for (uint32_t b = 0; b < nb && b < m.border_coarse_heights.size(); ++b) {
+        for (uint32_t b = 0; b < nb && b < src.border_coarse_heights.size(); ++b) {
             const GlobalPoint g = f.global(b);
             const int c = coarsest_around(g);
             if (c <= f.level) continue;
             if (c > f.level + 1) {
-                ++rep.unbalanced;
+                rep.unbalanced += wanted(k);
                 continue;
             }
-            lowered[g] = m.border_coarse_heights[b];
-            if (m.positions[b].y != m.border_coarse_heights[b]) {
+            lowered[g] = src.border_coarse_heights[b];
+            if (wanted(k) && m.positions[b].y != m.border_coarse_heights[b]) {
                 m.positions[b].y = m.border_coarse_heights[b];
                 moved[b] = 1;
                 any = true;
@@ -102,7 +105,7 @@ std::vector<TileMesh> stitch_terrain(const WorldParams& params, std::span<const 
         const TileFrame& f = frames[k];
         TileMesh& m = out[k];
         const uint32_t nb = m.border_vertex_count;
-        if (f.level == 0 || nb == 0) continue;
+        if (!wanted(k) || f.level == 0 || nb == 0) continue;
         const int64_t extent = f.n1 * f.step;
         std::vector<GlobalPoint> chain(nb);
         for (uint32_t b = 0; b < nb; ++b) chain[b] = f.global(b);
