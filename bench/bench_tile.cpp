@@ -5,6 +5,8 @@
 #include "patchwork/build_tile.hpp"
 #include "patchwork/color_mapper.hpp"
 #include "patchwork/height_grid.hpp"
+#include "patchwork/lod_stitch.hpp"
+#include "patchwork/lod_world.hpp"
 #include "patchwork/mesh_error.hpp"
 #include "patchwork/point_selection.hpp"
 #include "patchwork/region.hpp"
@@ -15,6 +17,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <set>
 #include <thread>
 
 using namespace patchwork;
@@ -187,6 +190,72 @@ void BM_WholeTile(benchmark::State& st) {
     st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_WholeTile)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// A level-L tile (DESIGN.md §8) over the same bench tiles' positions at that level, single
+// thread, as bake and the viewer build it (no error measurement). Arg: the level. Compare with
+// BM_WholeTileLevel/0 in the same run.
+void BM_WholeTileLevel(benchmark::State& st) {
+    const WorldParams params;
+    const Terrain terrain(params);
+    const int level = static_cast<int>(st.range(0));
+    const auto tiles = bench_tiles();
+    TileBuildOptions options;
+    options.measure_error = false;
+    size_t k = 0, triangles = 0;
+    for (auto _ : st) {
+        BuildContext ctx;
+        const TileCoord c = tiles[k++ % tiles.size()];
+        const Tile t = build_tile(terrain, TileKey{level, c.x, c.z}, ctx, options);
+        triangles += t.stats.triangles;
+    }
+    st.counters["triangles/tile"] = static_cast<double>(triangles) / static_cast<double>(k);
+}
+BENCHMARK(BM_WholeTileLevel)->DenseRange(0, 8, 2)->Arg(12)->Unit(benchmark::kMillisecond);
+
+// The stitched drawing of the 300 m horizon view's cut: what export --view and the viewer do
+// on top of building the tiles.
+void BM_StitchHorizonCut(benchmark::State& st) {
+    const WorldParams params;
+    const Terrain terrain(params);
+    LodView view;
+    view.camera = {0.0, 300.0, 0.0};
+    view.direction = {0.0, -0.01, -1.0};
+    const LodCut cut = select_lod(view, lod_world(terrain));
+    TileBuildOptions options;
+    options.measure_error = false;
+    const std::vector<TileKey> keys = cut.keys();
+    const std::vector<Tile> tiles = build_tiles(params, keys, 0, options);
+    std::vector<const Tile*> ptrs;
+    for (const Tile& t : tiles) ptrs.push_back(&t);
+    size_t triangles = 0;
+    for (auto _ : st) {
+        const std::vector<TileMesh> drawn = stitch_terrain(params, ptrs);
+        triangles = 0;
+        for (const TileMesh& m : drawn) triangles += m.triangle_count();
+    }
+    st.counters["tiles"] = static_cast<double>(tiles.size());
+    st.counters["triangles"] = static_cast<double>(triangles);
+}
+BENCHMARK(BM_StitchHorizonCut)->Unit(benchmark::kMillisecond);
+
+// Selecting that cut.
+void BM_SelectHorizonCut(benchmark::State& st) {
+    const Terrain terrain{WorldParams{}};
+    LodView view;
+    view.camera = {0.0, 300.0, 0.0};
+    view.direction = {0.0, -0.01, -1.0};
+    const LodWorld world = lod_world(terrain);
+    LodCut cut = select_lod(view, world);
+    for (auto _ : st) {
+        view.camera.z -= 0.25;  // flying: each call sees the previous cut
+        cut = select_lod(view, world, &cut);
+    }
+    std::set<int> levels;
+    for (const LodTile& t : cut.tiles) levels.insert(t.key.level);
+    st.counters["tiles"] = static_cast<double>(cut.tiles.size());
+    st.counters["levels"] = static_cast<double>(levels.size());
+}
+BENCHMARK(BM_SelectHorizonCut)->Unit(benchmark::kMicrosecond);
 
 // Tiles/s through build_tiles with 1 thread and with every core.
 void BM_Region(benchmark::State& st) {
