@@ -12,6 +12,9 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <map>
 #include <set>
 
@@ -201,4 +204,46 @@ TEST(Lod, BadLevelsAreRefused) {
     EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --level -1", out), 2);
     EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --level 3 --json", out), 0);
     EXPECT_NE(out.find("\"level\": 3"), std::string::npos) << out;
+}
+
+TEST(Lod, ExportViewWritesTheStitchedCutAndRefusesBadViews) {
+    test::TempDir dir;
+    const std::string out = (dir.path() / "view").string();
+    std::string log;
+    ASSERT_EQ(test::run_patchwork("export --view 0,300,0 --look-at 0,250,-5000 --per-tile --out '" + out + "'", log), 0) << log;
+    std::ifstream in(out + "/selection.json");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string json = ss.str();
+    for (const char* key : {"\"camera\"", "\"pixel_error\"", "\"view_distance_m\"", "\"tiles\"", "\"level\": 6", "\"level\": 0"})
+        EXPECT_NE(json.find(key), std::string::npos) << key << " missing in selection.json";
+    EXPECT_TRUE(std::filesystem::exists(out + "/tile_L0_0_-1.obj")) << log;
+
+    const std::string base = "export --per-tile --out '" + (dir.path() / "bad").string() + "' ";
+    EXPECT_EQ(test::run_patchwork(base + "--view 0,-300,0 --look-at 0,0,-100", log), 2);
+    EXPECT_NE(log.find("below the ground"), std::string::npos) << log;
+    EXPECT_EQ(test::run_patchwork(base + "--view 0,300,0 --look-at 0,0,-100 --size 0x0", log), 2);
+    EXPECT_NE(log.find("--size"), std::string::npos) << log;
+    EXPECT_EQ(test::run_patchwork(base + "--view 0,300,0 --look-at 0,300,0", log), 2);
+    EXPECT_NE(log.find("--look-at"), std::string::npos) << log;
+    EXPECT_EQ(test::run_patchwork(base + "--view 0,300,0 --look-at 0,0,-100 --pixel-error 0", log), 2);
+    EXPECT_NE(log.find("--pixel-error"), std::string::npos) << log;
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "bad"));
+}
+
+TEST(Lod, BakeWithLevelsStoresEveryLevelAndCacheInfoCountsThem) {
+    test::TempDir dir;
+    const std::string db = (dir.path() / "w.db").string();
+    std::string log;
+    const std::string world = " --set tile.size_m=64 --set tile.samples=33";
+    ASSERT_EQ(test::run_patchwork("bake --region 0:3,0:3 --levels 0:2 --cache '" + db + "' --quiet" + world, log), 0) << log;
+    // 16 level-0 tiles, 4 level-1, 1 level-2.
+    EXPECT_NE(log.find("baked 21 tiles"), std::string::npos) << log;
+    ASSERT_EQ(test::run_patchwork("cache info '" + db + "'", log), 0) << log;
+    EXPECT_NE(log.find("level 0        16 tiles"), std::string::npos) << log;
+    EXPECT_NE(log.find("level 2        1 tiles"), std::string::npos) << log;
+    ASSERT_EQ(test::run_patchwork("cache verify '" + db + "' --regenerate", log), 0) << log;
+    EXPECT_NE(log.find("21 tiles good, 0 bad"), std::string::npos) << log;
+    EXPECT_EQ(test::run_patchwork("bake --region 0:1,0:1 --levels 3:1 --cache '" + db + "'" + world, log), 2);
+    EXPECT_NE(log.find("--levels"), std::string::npos) << log;
 }

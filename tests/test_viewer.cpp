@@ -84,3 +84,27 @@ TEST(Viewer, BadArgumentsAndMissingShadersGiveClearErrors) {
     EXPECT_EQ(test::run_command("PATCHWORK_SHADER_DIR=/nonexistent " + xvfb() + " '" + viewer + "' --frames 1", out), 1);
     EXPECT_NE(out.find("/nonexistent/world.vert"), std::string::npos) << out;
 }
+
+TEST(Viewer, TheDefaultViewReachesThe30kmHorizonThroughFourOrMoreLevels) {
+    ASSERT_EQ(std::system("command -v xvfb-run >/dev/null 2>&1"), 0) << "xvfb-run missing: scripts/setup.sh installs xvfb";
+    test::TempDir dir;
+    const std::string stats = (dir.path() / "stats.json").string();
+    const std::string cmd = xvfb() + " -s '-screen 0 800x600x24' '" PATCHWORK_VIEWER "' --frames 12 --autopilot --wait-for-tiles "
+                            "--width 640 --height 360 --mode level --stats-json '" + stats + "' 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::ifstream in(stats);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string json = ss.str();
+    EXPECT_GE(number(json, "view_distance_m"), 30000.0) << json;
+    EXPECT_LE(number(json, "tiles_drawn"), 600.0) << json;
+    EXPECT_GT(number(json, "triangles_drawn"), 0.0) << json;
+    EXPECT_LE(number(json, "triangles_drawn"), 1.5e6) << json;
+    const size_t at = json.find("\"tiles_per_level\": {");
+    ASSERT_NE(at, std::string::npos) << json;
+    const std::string per_level = json.substr(at, json.find('}', at) - at);
+    int levels = 0;
+    for (int level = 0; level <= 12; ++level)
+        if (per_level.find("\"" + std::to_string(level) + "\": ") != std::string::npos) ++levels;
+    EXPECT_GE(levels, 4) << "tiles_per_level: " << json;
+}
