@@ -3,6 +3,7 @@
 // watertight surface.
 #include "patchwork/border.hpp"
 #include "patchwork/error.hpp"
+#include "patchwork/field_map.hpp"
 #include "patchwork/lod_stitch.hpp"
 #include "patchwork/region.hpp"
 #include "patchwork/tile_codec.hpp"
@@ -246,4 +247,34 @@ TEST(Lod, BakeWithLevelsStoresEveryLevelAndCacheInfoCountsThem) {
     EXPECT_NE(log.find("21 tiles good, 0 bad"), std::string::npos) << log;
     EXPECT_EQ(test::run_patchwork("bake --region 0:1,0:1 --levels 3:1 --cache '" + db + "'" + world, log), 2);
     EXPECT_NE(log.find("--levels"), std::string::npos) << log;
+}
+
+// The level-0 bug this replaced: triangles inside a farmland field that were steeper or higher
+// than the farmland rule kept the grass colour, so yellow fields showed green wedges.
+TEST(Lod, AFarmlandFieldIsOneColourOutToItsBoundaryAtEveryCrispLevel) {
+    WorldParams p;
+    p.seed = 4;
+    const Terrain terrain(p);
+    const FieldMap map(terrain);
+    size_t checked = 0;
+    for (const TileKey key : {TileKey{0, 1, 1}, TileKey{0, 2, 2}, TileKey{0, 3, 1}, TileKey{1, 0, 0}, TileKey{2, 0, 0}}) {
+        BuildContext ctx;
+        const Tile t = build_tile(terrain, key, ctx);
+        const double spacing = t.size_m / static_cast<double>(p.tile.samples - 1), step = static_cast<double>(key.span());
+        const int64_t ix0 = key.x * key.span() * (p.tile.samples - 1), iz0 = key.z * key.span() * (p.tile.samples - 1);
+        for (size_t k = 0; k < t.terrain.triangle_count(); ++k) {
+            const glm::vec3& a = t.terrain.positions[t.terrain.indices[3 * k]];
+            const glm::vec3& b = t.terrain.positions[t.terrain.indices[3 * k + 1]];
+            const glm::vec3& c = t.terrain.positions[t.terrain.indices[3 * k + 2]];
+            if ((static_cast<double>(a.y) + b.y + c.y) / 3.0 < p.water.level_m || t.terrain.face_normals[k].y <= 0.0f) continue;
+            const double xs = (static_cast<double>(a.x) + b.x + c.x) / 3.0 / spacing * step;
+            const double zs = (static_cast<double>(a.z) + b.z + c.z) / 3.0 / spacing * step;
+            const FieldId f = map.field_at({ix0 + static_cast<int64_t>(std::floor(xs)), iz0 + static_cast<int64_t>(std::floor(zs)),
+                                            xs - std::floor(xs), zs - std::floor(zs)});
+            if (!map.is_farmland(f)) continue;
+            ++checked;
+            EXPECT_EQ(t.terrain.face_colors[k], map.crop_color(f)) << describe(key) << " triangle " << k;
+        }
+    }
+    EXPECT_GT(checked, 500u);
 }

@@ -60,6 +60,9 @@ public:
     /// The sRGB colour of the field's crop, with a small per-field variation in shade.
     glm::u8vec3 crop_color(FieldId f) const;
 
+    /// The world's water level in metres (farmland is painted only above it).
+    double water_level_m() const { return terrain_.params().water.level_m; }
+
     /// Whether ground at height_m (metres) with gradient² = gradient2 qualifies as farmland.
     bool farmable(double height_m, double gradient2) const;
 

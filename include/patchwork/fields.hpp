@@ -98,9 +98,10 @@ void edge_crossings(const FieldMap& map, TileFields& cache, int64_t start, int64
 /// Computes the tile's crossings and constraint segments.
 void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& grid, TileFields& out);
 
-/// Part of the shade stage: recolours each terrain triangle that lies in a farmland field, on
-/// farmable ground (FieldMap::farmable at its centroid, with its own slope), with its field's
-/// crop colour. On levels without crisp fields a farmable triangle takes the mean crop colour
+/// Part of the shade stage: recolours each terrain triangle whose centroid lies in a farmland
+/// field (FieldMap::is_farmland: the rule is the field's, decided at its seed) and above the
+/// water, with its field's crop colour, so a field is one colour out to its constrained
+/// boundary. On levels without crisp fields a farmable triangle takes the mean crop colour
 /// of the fields at four points of it (its centroid and the midpoints towards its corners;
 /// the triangle's own farmland test stands for theirs). Returns the number of distinct fields
 /// painted.

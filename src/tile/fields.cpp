@@ -267,6 +267,7 @@ uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& 
     // times step the global ones.
     const double inv = static_cast<double>(g.step) / g.spacing_m;
     const bool crisp = crisp_fields(map, g.step);
+    const double water_level = map.water_level_m();
     const auto field_at = [&](double x, double z) {
         const double xs = x * inv, zs = z * inv;
         const double fx = std::floor(xs), fz = std::floor(zs);
@@ -281,20 +282,24 @@ uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& 
         const double y = (static_cast<double>(a.y) + b.y + c.y) / 3.0;
         const double ny = nrm.y;
         if (!(ny > 0.0)) continue;
-        const double gradient2 = (static_cast<double>(nrm.x) * nrm.x + static_cast<double>(nrm.z) * nrm.z) / (ny * ny);
-        if (!map.farmable(y, gradient2)) continue;
         const double cx = (static_cast<double>(a.x) + b.x + c.x) / 3.0;
         const double cz = (static_cast<double>(a.z) + b.z + c.z) / 3.0;
         if (crisp) {
+            // The farmland rule belongs to the field (its seed's ground), so a field is one
+            // colour out to its constrained boundary: no wedges of grass where a triangle inside
+            // it is steeper or higher than the rule. Only ground under the water stays unpainted.
+            if (y < water_level) continue;
             const FieldId f = field_at(cx, cz);
             if (!fields.is_farmland(map, f)) continue;
             mesh.face_colors[t] = map.crop_color(f);
             painted.push_back(f);
             continue;
         }
-        // Fields smaller than the triangle: the mean crop colour under it. The triangle passed
-        // the farmland test itself; asking each field's seed (five heights) would cost more
-        // than the rest of the tile, for fields a pixel across.
+        // Fields smaller than the triangle: the mean crop colour under it, where the triangle
+        // itself passes the farmland test (asking each field's seed, five heights, would cost
+        // more than the rest of the tile, for fields a pixel across).
+        const double gradient2 = (static_cast<double>(nrm.x) * nrm.x + static_cast<double>(nrm.z) * nrm.z) / (ny * ny);
+        if (!map.farmable(y, gradient2)) continue;
         const glm::vec3* corners[3] = {&a, &b, &c};
         double sum[3] = {0.0, 0.0, 0.0};
         int count = 0;

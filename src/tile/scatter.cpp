@@ -180,7 +180,7 @@ void Placer::trees() {
             // Fewer on the mountains.
             if (above > 0.5 * snow && chance > 0.3 * p_.objects.forest_density * mask) continue;
             const FieldId f = fields_.field_at(map_, s);
-            if (fields_.is_farmland(map_, f) && map_.farmable(y, grad2)) continue;  // not in the fields
+            if (fields_.is_farmland(map_, f)) continue;  // not in the fields (a farmland field is crop out to its boundary)
             const ModelKind kind = above > 0.3 * snow || hash_to_unit(mix64(h + 2)) < 0.2 ? ModelKind::Conifer : ModelKind::RoundTree;
             out_.items.push_back({kind, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
                                   static_cast<float>(0.75 + 0.6 * hash_to_unit(mix64(h + 4)))});
