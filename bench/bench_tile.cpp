@@ -212,6 +212,25 @@ void BM_WholeTileLevel(benchmark::State& st) {
 }
 BENCHMARK(BM_WholeTileLevel)->DenseRange(0, 8, 2)->Arg(12)->Unit(benchmark::kMillisecond);
 
+// Level-0 tiles spread over 100 km × 100 km (sea, farmland, hills and mountains in the world's
+// proportions), the fair reference for coarse tiles, which each span all of those.
+void BM_WholeTileSpread(benchmark::State& st) {
+    const WorldParams params;
+    const Terrain terrain(params);
+    TileBuildOptions options;
+    options.measure_error = false;
+    std::vector<TileCoord> tiles;
+    for (int64_t k = 0; k < 97; ++k) tiles.push_back({(k * 7919) % 401 - 200, (k * 104729) % 397 - 198});
+    size_t k = 0, triangles = 0;
+    for (auto _ : st) {
+        BuildContext ctx;
+        const Tile t = build_tile(terrain, tiles[k++ % tiles.size()], ctx, options);
+        triangles += t.stats.triangles;
+    }
+    st.counters["triangles/tile"] = static_cast<double>(triangles) / static_cast<double>(k);
+}
+BENCHMARK(BM_WholeTileSpread)->Unit(benchmark::kMillisecond)->Iterations(291);
+
 // The stitched drawing of the 300 m horizon view's cut: what export --view and the viewer do
 // on top of building the tiles.
 void BM_StitchHorizonCut(benchmark::State& st) {

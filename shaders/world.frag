@@ -15,6 +15,7 @@ uniform int u_water;          // 1: animate the tint
 uniform float u_time;
 uniform int u_lines;          // 1: wireframe overlay colour
 uniform vec3 u_level_color;   // mode 4: the tile's level as a colour
+uniform int u_cloud;          // 1: a cloud
 out vec4 frag;
 
 void main() {
@@ -33,6 +34,9 @@ void main() {
         float sky = 0.5 + 0.5 * n.y;
         lit = c * (0.40 + 0.22 * sky + 0.60 * sun);
         if (u_water == 1) lit *= 0.93 + 0.07 * sin(u_time * 1.3 + v_view.x * 0.045 + v_view.z * 0.061);
+        // Clouds scatter light through themselves: a soft, wrapped, nearly white shade instead
+        // of the hard facets that made them look like rocks (the path tracer's look).
+        if (u_cloud == 1) lit = vec3(1.0, 1.0, 1.02) * (0.80 + 0.20 * (0.5 + 0.5 * dot(n, -u_sun))) * (0.92 + 0.08 * n.y);
     }
     // Aerial perspective: a haze that thickens with distance and ends in the horizon colour
     // at the edge of the drawn world (u_fog.y), so the far view fades out instead of ending.

@@ -14,6 +14,7 @@ uniform int u_placement;     // 0 plain, 1 per-instance attributes, 2 u_model_*
 uniform vec4 u_model_rot;
 uniform float u_model_scale;
 uniform vec3 u_model_pos;
+uniform vec2 u_object_fade;  // instanced objects shrink away between these distances (metres)
 
 out vec3 v_normal;
 out vec3 v_color;
@@ -26,7 +27,11 @@ void main() {
     vec3 p = a_pos;
     vec3 n = a_normal;
     if (u_placement == 1) {
-        p = rotate(i_rot, p * i_pos_scale.w) + i_pos_scale.xyz;
+        // Objects live on level-0 tiles only: they sink into the ground before those end, so
+        // nothing pops where the coarser levels begin.
+        float d = length(i_pos_scale.xyz + u_offset);
+        float keep = 1.0 - smoothstep(u_object_fade.x, u_object_fade.y, d);
+        p = rotate(i_rot, p * (i_pos_scale.w * keep)) + i_pos_scale.xyz;
         n = rotate(i_rot, n);
     } else if (u_placement == 2) {
         p = rotate(u_model_rot, p * u_model_scale) + u_model_pos;

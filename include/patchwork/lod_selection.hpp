@@ -46,6 +46,10 @@ struct LodView {
     double pixel_error = 2.0;             ///< screen-space error bound [Units: pixels] [Limit: > 0]
     double view_distance_m = 30000.0;     ///< tiles whose nearest point in (x, z) is farther are left out [Units: metres] [Limit: > 0]
     double aspect = 16.0 / 9.0;           ///< viewport width / height, for the frustum [Limit: > 0]
+    /// Visible tiles whose box is nearer than this are split down to level 0 whatever their
+    /// error: trees, hedgerows and sheep live on level 0 only, so this is how far they are
+    /// drawn (the viewer fades them out before it) [Units: metres] [Limit: finite, >= 0]
+    double full_detail_m = 0.0;
 };
 
 /// What the selection needs to know about the world's tiles.

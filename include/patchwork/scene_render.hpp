@@ -37,6 +37,9 @@ struct RenderOptions {
     int width = 960, height = 540;
     int spp = 16;             ///< path tracing: samples per pixel
     int max_bounces = 3;      ///< path tracing
+    /// Distance where the aerial haze is complete [Units: metres]; 0: the scene's farthest
+    /// corner from the eye. The haze starts at a tenth of it.
+    double haze_end_m = 0.0;
     std::function<void(double)> progress;  ///< fraction done, from the calling thread
 };
 
@@ -50,8 +53,12 @@ struct RenderImage {
 class RenderScene {
 public:
     /// Builds the scene from `tiles` of `region` (each tile's objects expanded into triangles,
-    /// clouds meshed).
+    /// clouds meshed). Coordinates are metres from the region's minimum corner.
     RenderScene(std::span<const Tile> tiles, const TileRegion& region);
+    /// Tiles of any level (a level-of-detail selection), with their terrain as drawn
+    /// (`terrain[k]` for tiles[k], stitched; empty: the tiles' own). Coordinates are metres from
+    /// the world point `origin` (y ignored).
+    RenderScene(std::span<const Tile> tiles, std::span<const TileMesh> terrain, const glm::dvec3& origin);
     ~RenderScene();
     RenderScene(const RenderScene&) = delete;
     RenderScene& operator=(const RenderScene&) = delete;

@@ -60,11 +60,14 @@ private:
 } // namespace
 
 int run_bench(const std::vector<std::string>& argv) {
-    const Args args("bench", argv, {{"quick", false}, {"sizes", false}, {"csv"}, {"plot"}, {"tiles"}});
+    const Args args("bench", argv, {{"quick", false}, {"sizes", false}, {"csv"}, {"plot"}, {"tiles"}, {"level"}});
     const bool quick = args.has("quick");
     const WorldParams params = args.world();
     const size_t n = static_cast<size_t>(args.get_int("tiles", 1, 100000).value_or(quick ? 8 : 32));
-    const std::vector<TileCoord> coords = bench_tiles(n);
+    // --level L: the same tile positions, in level-L tiles (DESIGN.md §8).
+    const int level = static_cast<int>(args.get_int("level", 0, kMaxLevel).value_or(0));
+    std::vector<TileKey> coords;
+    for (TileCoord c : bench_tiles(n)) coords.push_back({level, c.x, c.z});
     std::vector<Row> rows;
     std::vector<size_t> sizes = {65, 129, 257, 513, 1025};
     if (quick) sizes = {33, 65, 129};
@@ -79,7 +82,7 @@ int run_bench(const std::vector<std::string>& argv) {
     std::vector<std::vector<double>> stage(kStageCount);
     std::vector<double> whole;
     double triangles = 0, objects = 0;
-    for (TileCoord c : coords) {
+    for (TileKey c : coords) {
         BuildContext ctx;
         ctx.timing = true;
         const auto t0 = Clock::now();
@@ -92,8 +95,8 @@ int run_bench(const std::vector<std::string>& argv) {
     }
     double stage_total = 0;
     for (int s = 0; s < kStageCount; ++s) stage_total += median(stage[s]);
-    std::printf("patchwork bench: %zu tiles of world %016" PRIx64 ", %" PRId64 " samples per edge, %g m tiles\n\n", n,
-                params_hash(params), params.tile.samples, params.tile.size_m);
+    std::printf("patchwork bench: %zu level-%d tiles of world %016" PRIx64 ", %" PRId64 " samples per edge, %g m tiles\n\n", n,
+                level, params_hash(params), params.tile.samples, params.tile.size_m * static_cast<double>(int64_t{1} << level));
     std::printf("%-10s %10s %7s\n", "stage", "median ms", "share");
     for (int s = 0; s < kStageCount; ++s) {
         const double m = median(stage[s]);

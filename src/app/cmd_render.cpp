@@ -2,6 +2,8 @@
 #include "cli_args.hpp"
 #include "commands.hpp"
 
+#include "patchwork/lod_stitch.hpp"
+#include "patchwork/lod_world.hpp"
 #include "patchwork/region.hpp"
 #include "patchwork/scene_render.hpp"
 
@@ -11,6 +13,7 @@
 #include <cmath>
 #include <chrono>
 #include <cstdio>
+#include <memory>
 #include <unistd.h>
 
 namespace patchwork::cli {
@@ -18,7 +21,7 @@ namespace patchwork::cli {
 
 int run_render(const std::vector<std::string>& argv) {
     const Args args("render", argv,
-                    {{"mode"}, {"out"}, {"size"}, {"camera"}, {"look-at"}, {"fov"}, {"region"}, {"spp"}, {"bounces"},
+                    {{"mode"}, {"out"}, {"size"}, {"camera"}, {"look-at"}, {"fov"}, {"region"}, {"spp"}, {"bounces"}, {"view-distance"}, {"pixel-error"},
                      {"above-ground", false}});
     RenderOptions opt;
     opt.mode = args.has("mode") ? [&] {
@@ -35,30 +38,81 @@ int run_render(const std::vector<std::string>& argv) {
     }
     opt.spp = static_cast<int>(args.get_int("spp", 1, 100000).value_or(16));
     opt.max_bounces = static_cast<int>(args.get_int("bounces", 0, 16).value_or(3));
+    // Without --region, a --camera sees the world to the horizon: the level-of-detail cut for
+    // it (the viewer's selection), stitched, coordinates in world metres.
+    const bool far_view = !args.has("region") && args.has("camera");
     const TileRegion region = parse_region(args.get("region").value_or("-4:4,-4:4"));
-    if (region.tile_count() > 1024) throw Error("region has " + std::to_string(region.tile_count()) + " tiles; render takes at most 1024");
+    if (!far_view && region.tile_count() > 1024) throw Error("region has " + std::to_string(region.tile_count()) + " tiles; render takes at most 1024");
     const WorldParams params = args.world();
+    const Terrain terrain(params);
+    const auto positive = [&](const char* name, double fallback) {
+        const auto v = args.get(name);
+        if (!v) return fallback;
+        char* end = nullptr;
+        const double d = std::strtod(v->c_str(), &end);
+        if (end != v->c_str() + v->size() || !(d > 0.0) || !std::isfinite(d))
+            throw UsageError(std::string("--") + name + " " + *v + ": expected a positive number");
+        return d;
+    };
+    const double view_distance = positive("view-distance", 30000.0);
+    const double pixel_error = positive("pixel-error", 1.0);
 
     const auto start = std::chrono::steady_clock::now();
     TileBuildOptions bo;
     bo.measure_error = false;
-    const std::vector<Tile> tiles = build_tiles(params, region.coords(), 0, bo);
-    const RenderScene scene(tiles, region);
-    RenderCamera cam = scene.default_camera();
-    // With --above-ground, the Y of --camera and --look-at counts from the ground below them.
-    const Terrain terrain(params);
+    // --above-ground: the Y of --camera and --look-at counts from the ground below them. The
+    // frame is the region's minimum corner, or the world's origin for a far view.
+    const glm::dvec3 frame = far_view ? glm::dvec3(0.0)
+                                      : glm::dvec3(static_cast<double>(region.x0) * params.tile.size_m, 0.0,
+                                                   static_cast<double>(region.z0) * params.tile.size_m);
     const auto ground = [&](const glm::dvec3& p) {
         if (!args.has("above-ground")) return p;
-        const double s = params.sample_spacing_m();
-        const double gx = p.x / s + static_cast<double>(region.x0 * (params.tile.samples - 1));
-        const double gz = p.z / s + static_cast<double>(region.z0 * (params.tile.samples - 1));
+        const double sp = params.sample_spacing_m();
+        const double gx = (p.x + frame.x) / sp, gz = (p.z + frame.z) / sp;
         const double fx = std::floor(gx), fz = std::floor(gz);
         const double h = std::max(params.water.level_m, terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), gx - fx, gz - fz}));
         return glm::dvec3(p.x, p.y + h, p.z);
     };
-    if (auto c = args.get("camera")) cam.eye = ground(parse_vec3("camera", *c));
-    if (auto l = args.get("look-at")) cam.look_at = ground(parse_vec3("look-at", *l));
-    if (auto f = args.get_int("fov", 5, 170)) cam.fov_deg = static_cast<double>(*f);
+    std::vector<Tile> tiles;
+    std::unique_ptr<RenderScene> scene_ptr;
+    RenderCamera cam;
+    if (far_view) {
+        cam.eye = ground(parse_vec3("camera", *args.get("camera")));
+        cam.look_at = args.has("look-at") ? ground(parse_vec3("look-at", *args.get("look-at"))) : cam.eye + glm::dvec3(1.0, -0.1, 0.0);
+        if (auto f = args.get_int("fov", 5, 170)) cam.fov_deg = static_cast<double>(*f);
+        LodView view;
+        view.camera = cam.eye;
+        view.direction = cam.look_at - cam.eye;
+        if (!(glm::length(view.direction) > 0.0)) throw UsageError("--look-at must differ from --camera");
+        view.fov_y_deg = cam.fov_deg;
+        view.viewport_height_px = opt.height;
+        view.aspect = static_cast<double>(opt.width) / opt.height;
+        view.pixel_error = pixel_error;
+        view.view_distance_m = view_distance;
+        const LodCut cut = select_lod(view, lod_world(terrain));
+        std::vector<TileKey> keys;
+        for (const LodTile& t : cut.tiles)
+            if (t.visible) keys.push_back(t.key);
+        // Stitch against the whole cut so the visible tiles meet their hidden neighbours too.
+        const std::vector<TileKey> all = cut.keys();
+        tiles = build_tiles(params, all, 0, bo);
+        std::vector<const Tile*> ptrs;
+        for (const Tile& t : tiles) ptrs.push_back(&t);
+        const std::vector<TileMesh> drawn = stitch_terrain(params, ptrs);
+        // The scene's origin is the camera's x, z: floats stay precise anywhere in the world.
+        const glm::dvec3 origin(cam.eye.x, 0.0, cam.eye.z);
+        scene_ptr = std::make_unique<RenderScene>(tiles, drawn, origin);
+        cam.eye -= origin, cam.look_at -= origin;
+        opt.haze_end_m = view_distance;
+    } else {
+        tiles = build_tiles(params, region.coords(), 0, bo);
+        scene_ptr = std::make_unique<RenderScene>(tiles, region);
+        cam = scene_ptr->default_camera();
+        if (auto c = args.get("camera")) cam.eye = ground(parse_vec3("camera", *c));
+        if (auto l = args.get("look-at")) cam.look_at = ground(parse_vec3("look-at", *l));
+        if (auto f = args.get_int("fov", 5, 170)) cam.fov_deg = static_cast<double>(*f);
+    }
+    const RenderScene& scene = *scene_ptr;
     const bool tty = ::isatty(STDERR_FILENO);
     opt.progress = [&](double done) {
         if (tty) std::fprintf(stderr, "\rrender: [%-30.*s] %3.0f%%", static_cast<int>(done * 30), "##############################", 100.0 * done);
@@ -72,7 +126,7 @@ int run_render(const std::vector<std::string>& argv) {
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("rendered %dx%d (%zu triangles, %llu tiles)%s in %.1f s to %s\n", img.width, img.height, scene.triangle_count(),
-                static_cast<unsigned long long>(region.tile_count()),
+                static_cast<unsigned long long>(tiles.size()),
                 opt.mode == RenderMode::Pathtrace ? (" at " + std::to_string(opt.spp) + " spp").c_str() : "", s, out.c_str());
     return 0;
 }

@@ -82,9 +82,10 @@ const Command kCommands[] = {
      "caches of different world parameters are refused.\n",
      run_cache},
     {"bench", "measure per-tile throughput, per stage and against tile size",
-     "usage: patchwork bench [--quick] [--sizes] [--tiles N] [--csv FILE] [--plot FILE.png]\n"
-     "                       [world options]\n"
-     "Builds a fixed, seeded set of tiles (32, or 8 with --quick) and prints the median time\n"
+     "usage: patchwork bench [--quick] [--sizes] [--tiles N] [--level L] [--csv FILE]\n"
+     "                       [--plot FILE.png] [world options]\n"
+     "Builds a fixed, seeded set of tiles (32, or 8 with --quick; --level L: the same positions\n"
+     "in level-L tiles, default 0) and prints the median time\n"
      "of each stage and its share, the whole tile's median and p95, tiles/s on one thread and\n"
      "on all (parallel efficiency), triangles and objects per tile, and peak memory. --sizes\n"
      "sweeps samples per tile edge (65..1025 at 1 m spacing; 33..129 with --quick) and fits the\n"

@@ -17,6 +17,9 @@
 #include "patchwork/lod_world.hpp"
 #include "patchwork/tile_streamer.hpp"
 
+#include <tbb/concurrent_queue.h>
+#include <tbb/task_group.h>
+
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 #include <imgui_impl_glfw.h>
@@ -45,6 +48,10 @@ using cli::percentile;
 
 using Clock = std::chrono::steady_clock;
 using Streamer = TileStreamer<ViewerTile>;
+
+// How far trees, hedgerows and sheep are drawn (level-0 tiles reach this far; the objects fade
+// out over its last 30%). A 6 m tree is about 4 px tall there in a 720-line, 60° view.
+constexpr double kObjectDistance = 1000.0;
 
 const char* const kUsage =
     "usage: patchwork-viewer [--world FILE] [--seed N] [--set KEY=VALUE]... [--view-distance M]\n"
@@ -124,7 +131,7 @@ std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_p
     o.tile_size_m = params.tile.size_m;
     o.load_radius_m = radius;
     o.drop_margin_m = 0.25 * radius;
-    o.max_in_flight = 8;
+    o.max_in_flight = 24;  // a far view is ~100-170 tiles: keep every worker busy between frames
     o.lru_tiles = 256;
     return std::make_unique<Streamer>(o, [terrain, cache](TileKey c) {
         // Read on the worker thread; a missing tile is built, a corrupt one reported and rebuilt.
@@ -202,7 +209,7 @@ int run(int argc, char** argv) {
             mode = static_cast<render::ViewMode>(it - std::begin(names));
         }
         bool wireframe = opts.has("wireframe"), panel = !frames;
-        std::vector<double> frame_ms, upload_ms;
+        std::vector<double> frame_ms, upload_ms, lod_ms;
         size_t peak_resident = 0, max_backlog = 0;
         // Levels of detail: the wanted cut, what is drawn, the uploaded payloads, and for each
         // drawn tile the neighbours its uploaded terrain was stitched against.
@@ -212,10 +219,26 @@ int run(int argc, char** argv) {
         DrawnCut drawn;
         std::map<TileKey, std::shared_ptr<const ViewerTile>> uploaded;
         std::map<TileKey, std::vector<TileKey>> stitched_with;
+        // Stitching runs on the workers: the main thread only sends the packed result. A job
+        // carries the neighbours it was made for; a result whose neighbourhood has changed again
+        // meanwhile is dropped (a newer job is on its way).
+        struct Stitched {
+            TileKey key;
+            std::vector<TileKey> around;
+            std::vector<PackedVertex> vertices;
+        };
+        tbb::task_group stitch_workers;
+        tbb::concurrent_queue<Stitched> stitched_done;
+        std::map<TileKey, std::vector<TileKey>> stitch_pending;
+        struct WaitOnExit {
+            tbb::task_group& group;
+            ~WaitOnExit() { group.wait(); }
+        } wait_on_exit{stitch_workers};
         size_t max_triangles_drawn = 0, max_tiles_drawn = 0;
         double view_distance_drawn = 0.0;
         std::map<int, size_t> tiles_per_level;
         double full_view_s = -1.0;  // when the first view was fully loaded
+        size_t full_view_frame = 0;  // and at which frame: the flight's figures start there
         double distance = 0.0;
         const auto start = Clock::now();
         auto last = start;
@@ -283,6 +306,7 @@ int run(int argc, char** argv) {
             // Stream the level-of-detail cut: request it, upload finished tiles within the
             // frame's byte budget, choose what to draw, stitch what changed (DESIGN.md §8).
             const glm::vec3 fwd = cam.forward();
+            const auto lod0 = Clock::now();
             LodView lv;
             lv.camera = cam.eye;
             lv.direction = glm::dvec3(fwd);
@@ -291,6 +315,7 @@ int run(int argc, char** argv) {
             lv.aspect = static_cast<double>(std::max(width, 1)) / std::max(height, 1);
             lv.pixel_error = pixel_error;
             lv.view_distance_m = radius;
+            lv.full_detail_m = kObjectDistance;
             LodCut next = select_lod(lv, lod, have_cut ? &cut : nullptr);
             cut = std::move(next);
             have_cut = true;
@@ -303,35 +328,65 @@ int run(int argc, char** argv) {
             const auto up0 = Clock::now();
             size_t sent = 0;
             Streamer::Finished f;
-            // The budget is checked before each tile, so one tile larger than it still goes.
-            while (sent < budget && streamer->pop_finished(f)) {
+            // The budget is checked before each tile, so one tile larger than it still goes. While
+            // part of the view has nothing to show at all (the start, a jump), four times more.
+            const size_t frame_budget = drawn.holes > 0 || drawn.tiles.empty() ? 4 * budget : budget;
+            while (sent < frame_budget && streamer->pop_finished(f)) {
                 sent += renderer.upload(*f.payload);
                 uploaded[f.key] = f.payload;
                 stitched_with.erase(f.key);
             }
+            const auto up1 = Clock::now();
             drawn = drawn_tiles(cut, [&](const TileKey& k) { return uploaded.count(k) > 0; });
+            auto lod1 = up1;
             {
                 const std::set<TileKey> drawn_set(drawn.tiles.begin(), drawn.tiles.end());
+                std::map<TileKey, std::vector<TileKey>> now_around;
                 for (const TileKey& k : drawn.tiles) {
                     std::vector<TileKey> around = touching(k, drawn_set);
-                    const auto it = stitched_with.find(k);
-                    if (it != stitched_with.end() && it->second == around) continue;
-                    std::vector<const Tile*> group{&uploaded[k]->tile};
-                    for (const TileKey& a : around) group.push_back(&uploaded[a]->tile);
-                    std::vector<uint8_t> targets(group.size(), 0);
-                    targets[0] = 1;
-                    const std::vector<TileMesh> mesh = stitch_terrain(params, group, nullptr, targets);
-                    sent += renderer.replace_terrain(k, pack_flat_vertices(mesh[0]));
-                    stitched_with[k] = std::move(around);
+                    const auto done = stitched_with.find(k);
+                    const auto pending = stitch_pending.find(k);
+                    const bool current = done != stitched_with.end() && done->second == around;
+                    const bool asked = pending != stitch_pending.end() && pending->second == around;
+                    if (!current && !asked) {
+                        std::vector<std::shared_ptr<const ViewerTile>> group{uploaded[k]};
+                        for (const TileKey& a : around) group.push_back(uploaded[a]);
+                        stitch_pending[k] = around;
+                        stitch_workers.run([&stitched_done, &params, k, around, group = std::move(group)] {
+                            std::vector<const Tile*> tiles;
+                            for (const auto& g : group) tiles.push_back(&g->tile);
+                            std::vector<uint8_t> targets(tiles.size(), 0);
+                            targets[0] = 1;
+                            const std::vector<TileMesh> mesh = stitch_terrain(params, tiles, nullptr, targets);
+                            stitched_done.push({k, around, pack_flat_vertices(mesh[0])});
+                        });
+                    }
+                    now_around[k] = std::move(around);
+                }
+                if (opts.has("wait-for-tiles")) stitch_workers.wait();
+                lod1 = Clock::now();
+                // Stitched terrain shares the frame's upload budget; what does not fit waits.
+                Stitched r;
+                while (sent < budget && stitched_done.try_pop(r)) {
+                    const auto p = stitch_pending.find(r.key);
+                    if (p != stitch_pending.end() && p->second == r.around) stitch_pending.erase(p);
+                    const auto a = now_around.find(r.key);
+                    if (a == now_around.end() || a->second != r.around || !renderer.has(r.key)) continue;
+                    sent += renderer.replace_terrain(r.key, r.vertices);
+                    stitched_with[r.key] = std::move(r.around);
                 }
             }
-            upload_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - up0).count());
+            // Main-thread time: GL uploads (new tiles and stitched terrain) apart from the level-of-
+            // detail bookkeeping (selection, streamer update, drawn set, stitch jobs).
+            const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
+            upload_ms.push_back(ms(up1 - up0) + ms(Clock::now() - lod1));
+            lod_ms.push_back(ms(up0 - lod0) + ms(lod1 - up1));
             const StreamerStats st = streamer->stats();
             peak_resident = std::max(peak_resident, renderer.tile_count());
             if (frame > 0) max_backlog = std::max(max_backlog, st.in_flight + st.ready);
             if (full_view_s < 0 && !wanted.empty() && drawn.tiles.size() == wanted.size() && drawn.holes == 0 &&
                 std::all_of(wanted.begin(), wanted.end(), [&](const TileKey& k) { return uploaded.count(k) > 0; }))
-                full_view_s = std::chrono::duration<double>(Clock::now() - start).count();
+                full_view_s = std::chrono::duration<double>(Clock::now() - start).count(), full_view_frame = upload_ms.size();
             tiles_per_level.clear();
             view_distance_drawn = 0.0;
             for (const TileKey& k : drawn.tiles) {
@@ -357,6 +412,7 @@ int run(int argc, char** argv) {
             v.min_height_m = static_cast<float>(hr.min_m);
             v.max_height_m = static_cast<float>(hr.max_m);
             // Depth precision at 30 km: a near plane that grows with the height above ground.
+            v.object_fade_end_m = static_cast<float>(kObjectDistance);
             v.near_m = static_cast<float>(std::clamp(0.25 * (cam.eye.y - ground_at(*terrain, params, cam.eye.x, cam.eye.z)), 0.5, 50.0));
             max_triangles_drawn = std::max(max_triangles_drawn, renderer.draw(v, &drawn.tiles));
 
@@ -398,8 +454,10 @@ int run(int argc, char** argv) {
                         edit.validate();
                         params = edit;
                         streamer.reset();  // waits for its workers
+                        stitch_workers.wait();
+                        stitched_done.clear();
                         renderer.clear();
-                        uploaded.clear(), stitched_with.clear(), drawn = {}, have_cut = false;
+                        uploaded.clear(), stitched_with.clear(), stitch_pending.clear(), drawn = {}, have_cut = false;
                         terrain = std::make_shared<const Terrain>(params);
                         lod = lod_world(*terrain);
                         // A baked cache belongs to the world it was made for.
@@ -471,6 +529,19 @@ int run(int argc, char** argv) {
             std::ofstream out(*path + ".tmp");
             out << "{\"frames\": " << frame_ms.size() << ", \"frame_ms_median\": " << percentile(frame_ms, 0.5)
                 << ", \"frame_ms_p99\": " << percentile(frame_ms, 0.99) << ", \"upload_ms_p99\": " << percentile(upload_ms, 0.99)
+                << ", \"upload_ms_p99_flying\": "
+                << (full_view_frame < upload_ms.size()
+                        ? percentile(std::vector<double>(upload_ms.begin() + static_cast<std::ptrdiff_t>(full_view_frame), upload_ms.end()), 0.99)
+                        : -1.0)
+                << ", \"frame_ms_median_flying\": "
+                << (full_view_frame < frame_ms.size()
+                        ? percentile(std::vector<double>(frame_ms.begin() + static_cast<std::ptrdiff_t>(full_view_frame), frame_ms.end()), 0.5)
+                        : -1.0)
+                << ", \"frame_ms_p99_flying\": "
+                << (full_view_frame < frame_ms.size()
+                        ? percentile(std::vector<double>(frame_ms.begin() + static_cast<std::ptrdiff_t>(full_view_frame), frame_ms.end()), 0.99)
+                        : -1.0)
+                << ", \"lod_ms_median\": " << percentile(lod_ms, 0.5) << ", \"lod_ms_p99\": " << percentile(lod_ms, 0.99)
                 << ", \"tiles_generated\": " << st.generated << ", \"tiles_dropped\": " << st.dropped
                 << ", \"tiles_from_cache\": " << st.from_cache << ", \"tiles_cancelled\": " << st.cancelled
                 << ", \"peak_tiles_resident\": " << peak_resident << ", \"peak_rss_mb\": " << peak_rss_mb()

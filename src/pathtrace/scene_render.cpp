@@ -126,14 +126,14 @@ struct RenderScene::Impl {
         return c;
     }
     glm::vec3 sun_radiance() const { return glm::vec3(1.0f, 0.95f, 0.85f) * 1.7f; }
-    // Aerial perspective: 0 near, 1 at the far edge of the region.
-    float haze(float t) const {
-        const float e = static_cast<float>(std::max(extent.x, extent.z));
-        const float f = std::clamp((t - 0.08f * e) / (0.45f * e), 0.0f, 1.0f);
-        return f * f;
+    // Aerial perspective: clear for the first tenth of the way, then thickening linearly into
+    // the horizon colour, complete at `end` (the edge of the scene): the far view fades out at
+    // the horizon instead of a few hundred metres away.
+    static float haze(float t, float end) {
+        return std::clamp((t - 0.1f * end) / (0.9f * end), 0.0f, 1.0f);
     }
 
-    glm::vec3 trace(glm::vec3 o, glm::vec3 d, Rng& rng, int bounces) const {
+    glm::vec3 trace(glm::vec3 o, glm::vec3 d, Rng& rng, int bounces, float haze_end) const {
         glm::vec3 throughput(1.0f), radiance(0.0f);
         for (int b = 0; b <= bounces; ++b) {
             float t, u, v;
@@ -146,7 +146,7 @@ struct RenderScene::Impl {
             const Face& face = faces[static_cast<size_t>(f)];
             if (b == 0) {
                 // Aerial perspective on the first hit: part of the path is the haze's colour.
-                const float h = haze(t);
+                const float h = haze(t, haze_end);
                 radiance += throughput * kHorizon * 0.9f * h;
                 throughput *= 1.0f - h;
             }
@@ -179,15 +179,21 @@ struct RenderScene::Impl {
     }
 };
 
-RenderScene::RenderScene(std::span<const Tile> tiles, const TileRegion& region) : impl_(std::make_unique<Impl>()) {
+RenderScene::RenderScene(std::span<const Tile> tiles, const TileRegion& region)
+    : RenderScene(tiles, {}, glm::dvec3(static_cast<double>(region.x0) * (tiles.empty() ? 0.0 : tiles[0].size_m), 0.0,
+                                       static_cast<double>(region.z0) * (tiles.empty() ? 0.0 : tiles[0].size_m))) {}
+
+RenderScene::RenderScene(std::span<const Tile> tiles, std::span<const TileMesh> terrain, const glm::dvec3& origin)
+    : impl_(std::make_unique<Impl>()) {
     Impl& s = *impl_;
     const glm::quat identity(1, 0, 0, 0);
     std::vector<TileMesh> models;
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) models.push_back(make_model(static_cast<ModelKind>(k)));
-    for (const Tile& t : tiles) {
-        const glm::dvec3 off(static_cast<double>(t.key.x - region.x0) * t.size_m, 0.0, static_cast<double>(t.key.z - region.z0) * t.size_m);
+    for (size_t k = 0; k < tiles.size(); ++k) {
+        const Tile& t = tiles[k];
+        const glm::dvec3 off(static_cast<double>(t.key.x) * t.size_m - origin.x, 0.0, static_cast<double>(t.key.z) * t.size_m - origin.z);
         s.extent = glm::max(s.extent, off + glm::dvec3(t.size_m, 0.0, t.size_m));
-        s.add(t.terrain, off, identity, 1.0f, kGround, ModelKind::Count);
+        s.add(terrain.empty() ? t.terrain : terrain[k], off, identity, 1.0f, kGround, ModelKind::Count);
         s.add(t.water, off, identity, 1.0f, kWater, ModelKind::Count);
         for (const glm::vec3& p : t.terrain.positions) s.min_h = std::min(s.min_h, p.y), s.max_h = std::max(s.max_h, p.y);
         for (const Instance& i : t.objects.items) {
@@ -241,6 +247,13 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
     };
     const bool pt = opt.mode == RenderMode::Pathtrace;
     const int passes = pt ? std::max(1, opt.spp) : 1;
+    // The haze is complete at the scene's farthest corner from the eye, unless the caller says.
+    float haze_end = static_cast<float>(opt.haze_end_m);
+    if (!(haze_end > 0.0f)) {
+        const double fx = std::max(std::abs(cam.eye.x), std::abs(cam.eye.x - s.extent.x));
+        const double fz = std::max(std::abs(cam.eye.z), std::abs(cam.eye.z - s.extent.z));
+        haze_end = static_cast<float>(std::max(1.0, std::hypot(fx, fz)));
+    }
     std::vector<glm::vec3> accum(static_cast<size_t>(opt.width) * opt.height, glm::vec3(0.0f));
     constexpr int kBlock = 16;
     const int bx = (opt.width + kBlock - 1) / kBlock, by = (opt.height + kBlock - 1) / kBlock;
@@ -256,7 +269,7 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
                     if (pt) {
                         for (int smp = pass; smp < upto; ++smp) {
                             Rng rng{hash_coords(7, HashPurpose::PathTrace, x, y, smp)};
-                            accum[k] += s.trace(eye, ray(x + rng.next(), y + rng.next()), rng, opt.max_bounces);
+                            accum[k] += s.trace(eye, ray(x + rng.next(), y + rng.next()), rng, opt.max_bounces, haze_end);
                         }
                         continue;
                     }
@@ -312,7 +325,7 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
                         case RenderMode::Pathtrace: break;
                         }
                         // Distance haze, so the edge of the region fades into the sky.
-                        if (opt.mode == RenderMode::Final || opt.mode == RenderMode::Flat) c = glm::mix(c, kHorizon * 0.9f, s.haze(t));
+                        if (opt.mode == RenderMode::Final || opt.mode == RenderMode::Flat) c = glm::mix(c, kHorizon * 0.9f, Impl::haze(t, haze_end));
                     }
                     accum[k] = c;
                 }

@@ -90,9 +90,18 @@ void Renderer::drop(TileKey k) { tiles_.erase(k); }
 size_t Renderer::replace_terrain(TileKey k, const std::vector<PackedVertex>& terrain) {
     auto it = tiles_.find(k);
     if (it == tiles_.end()) return 0;
-    size_t bytes = 0;
-    it->second->terrain = make_mesh(terrain, bytes);
-    return bytes;
+    Mesh& m = it->second->terrain;
+    if (m.vertices == 0 || terrain.empty()) {
+        size_t bytes = 0;
+        m = make_mesh(terrain, bytes);
+        return bytes;
+    }
+    // Refill the tile's own buffer (its vertex array keeps pointing at it): no new GL objects.
+    glBindBuffer(GL_ARRAY_BUFFER, m.vbo.id());
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(terrain.size() * sizeof(PackedVertex)), terrain.data(), GL_STATIC_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    m.vertices = static_cast<GLsizei>(terrain.size());
+    return terrain.size() * sizeof(PackedVertex);
 }
 
 void Renderer::set_standalone(const TileMesh* mesh) {
@@ -148,6 +157,8 @@ size_t Renderer::draw(const View& v, const std::vector<TileKey>* drawn) {
     glUniform2f(world_.uniform("u_height_range"), v.min_height_m, v.max_height_m);
     glUniform1f(world_.uniform("u_time"), v.time_s);
     glUniform1i(world_.uniform("u_lines"), 0);
+    glUniform1i(world_.uniform("u_cloud"), 0);
+    glUniform2f(world_.uniform("u_object_fade"), 0.7f * v.object_fade_end_m, v.object_fade_end_m);
     const auto offset = [&](const glm::dvec3& origin) {
         const glm::dvec3 d = origin - v.eye;
         glUniform3f(world_.uniform("u_offset"), static_cast<float>(d.x), static_cast<float>(d.y), static_cast<float>(d.z));
@@ -181,12 +192,14 @@ size_t Renderer::draw(const View& v, const std::vector<TileKey>* drawn) {
                 glDrawArraysInstanced(GL_TRIANGLES, 0, models_[static_cast<int>(kind)].vertices, in.count);
             }
             glUniform1i(world_.uniform("u_placement"), 2);
+            glUniform1i(world_.uniform("u_cloud"), 1);
             for (const Cloud& cl : t->clouds) {
                 glUniform3fv(world_.uniform("u_model_pos"), 1, glm::value_ptr(cl.position));
                 glUniform4fv(world_.uniform("u_model_rot"), 1, glm::value_ptr(cl.rotation));
                 glUniform1f(world_.uniform("u_model_scale"), cl.scale);
                 draw_mesh(cl.mesh);
             }
+            glUniform1i(world_.uniform("u_cloud"), 0);
         }
         // Water last, over the terrain it covers.
         glUniform1i(world_.uniform("u_placement"), 0);

@@ -32,6 +32,7 @@ struct View {
     float time_s = 0.0f;
     float fog_end_m = 1200.0f;     ///< fully fogged here (the edge of the drawn world); the far plane lies just beyond
     float near_m = 0.5f;           ///< near plane: raise it with altitude to keep depth precision at 30 km
+    float object_fade_end_m = 1e9f;  ///< trees and sheep shrink to nothing between 70% of this and this
     float min_height_m = -30.0f, max_height_m = 560.0f;  ///< grey-by-height range
 };
 

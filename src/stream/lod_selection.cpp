@@ -75,6 +75,7 @@ void check(const LodView& v, const LodWorld& w, double hysteresis) {
     if (!(v.fov_y_deg > 0 && v.fov_y_deg < 180)) bad("view: fov_y_deg must be in (0, 180) (got " + num(v.fov_y_deg) + ")");
     if (v.viewport_height_px <= 0) bad("view: viewport_height_px must be > 0 (got " + std::to_string(v.viewport_height_px) + ")");
     if (!(v.pixel_error > 0) || !std::isfinite(v.pixel_error)) bad("view: pixel_error must be > 0 (got " + num(v.pixel_error) + ")");
+    if (!(v.full_detail_m >= 0) || !std::isfinite(v.full_detail_m)) bad("view: full_detail_m must be >= 0 (got " + num(v.full_detail_m) + ")");
     if (!(v.view_distance_m > 0) || !std::isfinite(v.view_distance_m))
         bad("view: view_distance_m must be > 0 and finite (got " + num(v.view_distance_m) + ")");
     if (!(v.aspect > 0) || !std::isfinite(v.aspect)) bad("view: aspect must be > 0 (got " + num(v.aspect) + ")");
@@ -267,6 +268,8 @@ LodCut select_lod(const LodView& view, const LodWorld& world, const LodCut* prev
         bool want;
         if (d == 0) {
             want = true;  // camera inside the box: no finite distance bounds the error
+        } else if (d < (was_split.count(k) ? view.full_detail_m * hysteresis : view.full_detail_m)) {
+            want = true;  // near enough for the level-0 objects
         } else {
             const double e = geo.screen_error(world.geometric_error_m[static_cast<size_t>(k.level)], d);
             want = was_split.count(k) ? e >= keep_bound : e > fine_bound;
