@@ -278,3 +278,30 @@ TEST(Lod, AFarmlandFieldIsOneColourOutToItsBoundaryAtEveryCrispLevel) {
     }
     EXPECT_GT(checked, 500u);
 }
+
+// The water's depth tint is per vertex, from the depth at that corner sample: water seen from
+// the air shades smoothly instead of showing its cells as a grid.
+TEST(Lod, WaterTintIsTheSameAtEveryCornerSharedByQuadsAndTiles) {
+    const WorldParams p;
+    std::vector<TileKey> keys;
+    for (int64_t z = 0; z < 3; ++z)
+        for (int64_t x = 0; x < 3; ++x) keys.push_back({0, 3 + x, 1 + z});  // a coast near the origin
+    const std::vector<Tile> tiles = build_tiles(p, keys, 0);
+    std::map<std::pair<double, double>, glm::u8vec3> tint;
+    size_t shared = 0, quads = 0;
+    for (const Tile& t : tiles) {
+        ASSERT_EQ(t.water.vertex_colors.size(), t.water.positions.size());
+        quads += t.water.positions.size() / 4;
+        for (size_t k = 0; k < t.water.positions.size(); ++k) {
+            const glm::vec3& v = t.water.positions[k];
+            const std::pair<double, double> at{static_cast<double>(t.key.x) * t.size_m + v.x, static_cast<double>(t.key.z) * t.size_m + v.z};
+            auto [it, fresh] = tint.try_emplace(at, t.water.vertex_colors[k]);
+            if (!fresh) {
+                ++shared;
+                EXPECT_EQ(it->second, t.water.vertex_colors[k]) << "at " << at.first << ", " << at.second;
+            }
+        }
+    }
+    EXPECT_GT(quads, 50u) << "the region should hold water";
+    EXPECT_GT(shared, quads);
+}

@@ -19,6 +19,10 @@ struct TileMesh {
     std::vector<glm::vec3> face_normals;
     /// One sRGB colour per triangle.
     std::vector<glm::u8vec3> face_colors;
+    /// Optional (water): one sRGB colour per vertex, for a smooth tint where a renderer can
+    /// interpolate; empty otherwise. Vertices at the same place have the same colour, across
+    /// quads and tiles.
+    std::vector<glm::u8vec3> vertex_colors;
     /// The first border_vertex_count vertices are the border chain (terrain only; 0 for water).
     uint32_t border_vertex_count = 0;
     /// Per border vertex (terrain only), metres: its height on the next coarser level's edge
@@ -32,6 +36,7 @@ struct TileMesh {
         indices.clear();
         face_normals.clear();
         face_colors.clear();
+        vertex_colors.clear();
         border_vertex_count = 0;
         border_coarse_heights.clear();
     }

@@ -29,6 +29,7 @@ struct Face {
     glm::vec3 normal;  // unit, facing out
     Material material;
     ModelKind kind;    // for objects
+    int32_t tint = -1; // water: index of its three vertex colours in Impl::tints, or -1
 };
 
 constexpr glm::vec3 kHorizon{0.62f, 0.74f, 0.88f};
@@ -79,6 +80,7 @@ struct RenderScene::Impl {
     std::vector<glm::vec3> vertices;
     std::vector<uint32_t> indices;
     std::vector<Face> faces;
+    std::vector<glm::vec3> tints;  // linear RGB, three per tinted face (TileMesh::vertex_colors)
     glm::dvec3 extent{0.0};
     float min_h = 1e9f, max_h = -1e9f;
     glm::vec3 sun = glm::normalize(SceneFile::Sun{}.direction);  // the way light travels
@@ -86,11 +88,24 @@ struct RenderScene::Impl {
     void add(const TileMesh& m, const glm::dvec3& offset, const glm::quat& rot, float scale, Material mat, ModelKind kind) {
         const uint32_t base = static_cast<uint32_t>(vertices.size());
         for (const glm::vec3& p : m.positions) vertices.push_back(glm::vec3(offset) + rot * (p * scale));
+        const bool tinted = m.vertex_colors.size() == m.positions.size();
         for (size_t t = 0; t < m.triangle_count(); ++t) {
             indices.insert(indices.end(), {base + m.indices[3 * t], base + m.indices[3 * t + 1], base + m.indices[3 * t + 2]});
             const glm::u8vec3 c = m.face_colors[t];
             faces.push_back({{to_linear(c.r), to_linear(c.g), to_linear(c.b)}, glm::normalize(rot * m.face_normals[t]), mat, kind});
+            if (!tinted) continue;
+            faces.back().tint = static_cast<int32_t>(tints.size());
+            for (int k = 0; k < 3; ++k) {
+                const glm::u8vec3 v = m.vertex_colors[m.indices[3 * t + k]];
+                tints.emplace_back(to_linear(v.r), to_linear(v.g), to_linear(v.b));
+            }
         }
+    }
+    // The colour at barycentrics (u, v) of a hit: smooth where the mesh has vertex colours.
+    glm::vec3 color_at(const Face& f, float u, float v) const {
+        if (f.tint < 0) return f.color;
+        const glm::vec3* c = &tints[static_cast<size_t>(f.tint)];
+        return (1.0f - u - v) * c[0] + u * c[1] + v * c[2];
     }
 
     // The first hit along a ray: face index or -1, distance, barycentrics.
@@ -160,7 +175,7 @@ struct RenderScene::Impl {
                 throughput *= glm::vec3(0.9f);
                 continue;
             }
-            const glm::vec3 albedo = face.material == kCloud ? glm::vec3(0.92f) : face.color;
+            const glm::vec3 albedo = face.material == kCloud ? glm::vec3(0.92f) : color_at(face, u, v);
             // Direct sun through a soft cone (soft shadows), clouds included as occluders.
             const glm::vec3 jitter = 0.015f * glm::vec3(rng.next() - 0.5f, rng.next() - 0.5f, rng.next() - 0.5f);
             const glm::vec3 l = glm::normalize(-sun + jitter);
@@ -281,6 +296,7 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
                         c = opt.mode == RenderMode::Final || opt.mode == RenderMode::Flat ? s.sky(d) : glm::vec3(0.55f, 0.65f, 0.8f);
                     } else {
                         const Face& face = s.faces[static_cast<size_t>(f)];
+                        const glm::vec3 colour = s.color_at(face, u, v);
                         const glm::vec3 p = eye + d * t;
                         img.hit_height[k] = p.y;
                         glm::vec3 n = face.normal;
@@ -290,7 +306,7 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
                         switch (opt.mode) {
                         case RenderMode::Normal: c = glm::vec3(std::clamp((n.y - 0.5f) / 0.5f, 0.0f, 1.0f)); break;
                         case RenderMode::Height: c = glm::vec3(std::clamp((p.y - s.min_h) / std::max(1.0f, s.max_h - s.min_h), 0.0f, 1.0f)); break;
-                        case RenderMode::Flat: c = face.color * lit; break;
+                        case RenderMode::Flat: c = colour * lit; break;
                         case RenderMode::Wire: {
                             // A line about 1.2 pixels wide whatever the distance: compare the
                             // distance to the nearest edge (barycentric × altitude) with a pixel's
@@ -304,20 +320,20 @@ RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& op
                             c = edge ? glm::vec3(0.02f) : glm::vec3(grey) * lit;
                             break;
                         }
-                        case RenderMode::Fields: c = face.material == kGround || face.material == kWater ? face.color : glm::vec3(0.3f); break;
+                        case RenderMode::Fields: c = face.material == kGround || face.material == kWater ? colour : glm::vec3(0.3f); break;
                         case RenderMode::Trees:
                             c = face.kind == ModelKind::HedgerowTree || face.kind == ModelKind::RoundTree || face.kind == ModelKind::Conifer
                                     ? glm::vec3(0.05f, 0.6f, 0.08f) * lit * 1.4f : glm::vec3(grey) * lit;
                             break;
                         case RenderMode::Sheep:
                             c = face.kind == ModelKind::Sheep ? glm::vec3(1.0f, 0.1f, 0.1f)
-                                : (face.color.g > face.color.r * 1.2f && face.material == kGround ? glm::vec3(0.35f, 0.55f, 0.35f) : glm::vec3(grey)) * lit;
+                                : (colour.g > colour.r * 1.2f && face.material == kGround ? glm::vec3(0.35f, 0.55f, 0.35f) : glm::vec3(grey)) * lit;
                             break;
                         case RenderMode::Final: {
                             const glm::vec3 l = -s.sun;
                             const float sunlit = glm::dot(n, l) > 0.0f && !s.occluded(p + n * 0.02f, l) ? glm::dot(n, l) : 0.0f;
-                            c = face.color * (0.5f * s.sky(n) + sunlit * s.sun_radiance());
-                            if (face.material == kCloud) c = face.color * (0.75f + 0.5f * sunlit);  // lit through
+                            c = colour * (0.5f * s.sky(n) + sunlit * s.sun_radiance());
+                            if (face.material == kCloud) c = colour * (0.75f + 0.5f * sunlit);  // lit through
                             c = tonemap(c * 1.25f);
                             c = glm::pow(c, glm::vec3(2.2f));  // back to linear for the sRGB encode below
                             break;

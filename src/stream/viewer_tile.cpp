@@ -22,9 +22,11 @@ std::vector<PackedVertex> pack_flat_vertices(const TileMesh& m) {
     v.reserve(m.triangle_count() * 3);
     for (size_t t = 0; t < m.triangle_count(); ++t) {
         const uint32_t n = pack_normal(m.face_normals[t]);
-        const glm::u8vec3 k = m.face_colors[t];
+        const bool smooth = m.vertex_colors.size() == m.positions.size();
         for (int c = 0; c < 3; ++c) {
-            const glm::vec3& p = m.positions[m.indices[3 * t + c]];
+            const uint32_t i = m.indices[3 * t + c];
+            const glm::vec3& p = m.positions[i];
+            const glm::u8vec3 k = smooth ? m.vertex_colors[i] : m.face_colors[t];
             v.push_back({p.x, p.y, p.z, n, k.r, k.g, k.b, 255});
         }
     }

@@ -34,6 +34,8 @@ public:
         for (const auto& n : m.face_normals) f32(n.x), f32(n.y), f32(n.z);
         for (const auto& c : m.face_colors) u8(c.r), u8(c.g), u8(c.b);
         for (float h : m.border_coarse_heights) f32(h);
+        u32(static_cast<uint32_t>(m.vertex_colors.size()));
+        for (const auto& c : m.vertex_colors) u8(c.r), u8(c.g), u8(c.b);
     }
 
 private:
@@ -82,6 +84,10 @@ public:
         for (auto& c : m.face_colors) c.r = u8(), c.g = u8(), c.b = u8();
         m.border_coarse_heights.resize(nb);
         for (float& h : m.border_coarse_heights) h = f32();
+        const uint32_t nc = u32();
+        if (nc != 0 && nc != nv) fail("vertex colour count is neither 0 nor the vertex count");
+        m.vertex_colors.resize(nc);
+        for (auto& c : m.vertex_colors) c.r = u8(), c.g = u8(), c.b = u8();
     }
     size_t left() const { return in_.size() - at_; }
     [[noreturn]] static void fail(const std::string& why) { throw Error("corrupt tile encoding: " + why); }

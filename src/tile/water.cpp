@@ -12,6 +12,13 @@ void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid&
     const float level = static_cast<float>(params.water.level_m);
     if (g.min_m >= level) return;
 
+    // Shallow to deep over kTintDepth metres (× scale.y): turquoise shallows, blue deeps.
+    constexpr double kTintDepth = 15.0;
+    const auto tint = [&](double depth) {
+        const double t = smoothstep(0.0, kTintDepth * params.scale.y, depth);
+        const auto shade = [&](double shallow, double deep) { return static_cast<uint8_t>(lerp(shallow, deep, t) * 255.0 + 0.5); };
+        return glm::u8vec3{shade(0.30, 0.10), shade(0.64, 0.32), shade(0.78, 0.56)};
+    };
     const int n = g.samples;
     const int cells = static_cast<int>(std::min<int64_t>(params.water.cells_per_tile, n - 1));
     std::vector<int> edge(static_cast<size_t>(cells) + 1);
@@ -28,15 +35,14 @@ void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid&
             const float x0 = g.local_coord(edge[a]), x1 = g.local_coord(edge[a + 1]);
             const float z0 = g.local_coord(edge[b]), z1 = g.local_coord(edge[b + 1]);
             out.positions.insert(out.positions.end(), {{x0, level, z0}, {x1, level, z0}, {x1, level, z1}, {x0, level, z1}});
+            // The smooth tint: the depth at each corner sample (shared by the quads and tiles
+            // around it), so from the air the water shades gradually instead of in 16 m cells.
+            for (const auto [i, j] : {std::pair{edge[a], edge[b]}, {edge[a + 1], edge[b]}, {edge[a + 1], edge[b + 1]}, {edge[a], edge[b + 1]}})
+                out.vertex_colors.push_back(tint(static_cast<double>(level) - g.height(i, j)));
             // Front faces up: (x0,z0) → (x0,z1) → (x1,z1) is counter-clockwise seen from above.
             out.indices.insert(out.indices.end(), {base, base + 3, base + 2, base, base + 2, base + 1});
 
-            const double depth = static_cast<double>(level) - lowest;
-            const double t = smoothstep(0.0, 15.0 * params.scale.y, depth);
-            const auto shade = [&](double shallow, double deep) {
-                return static_cast<uint8_t>(lerp(shallow, deep, t) * 255.0 + 0.5);
-            };
-            const glm::u8vec3 color{shade(0.30, 0.10), shade(0.64, 0.32), shade(0.78, 0.56)};
+            const glm::u8vec3 color = tint(static_cast<double>(level) - lowest);
             for (int k = 0; k < 2; ++k) {
                 out.face_normals.emplace_back(0.0f, 1.0f, 0.0f);
                 out.face_colors.push_back(color);
