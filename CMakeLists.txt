@@ -105,9 +105,9 @@ target_link_libraries(patchwork_io PUBLIC patchwork_assets PRIVATE PkgConfig::ST
 add_library(patchwork_pathtrace STATIC src/pathtrace/scene_render.cpp)
 target_link_libraries(patchwork_pathtrace PUBLIC patchwork_io PRIVATE embree TBB::tbb)
 
-# Level-of-detail selection (src/stream: no GL): the quadtree cut for a camera.
-add_library(patchwork_stream STATIC src/stream/lod_selection.cpp)
-target_link_libraries(patchwork_stream PUBLIC patchwork_core)
+# Level-of-detail selection and the sky's clouds (src/stream: no GL).
+add_library(patchwork_stream STATIC src/stream/lod_selection.cpp src/stream/cloud_sky.cpp)
+target_link_libraries(patchwork_stream PUBLIC patchwork_tile)
 
 # The SQLite tile cache and the bake driver.
 add_library(patchwork_cache STATIC src/cache/tile_cache.cpp src/cache/bake.cpp)

@@ -3,6 +3,7 @@
 // cloud is unique and faceted. OpenVDB is included by src/assets/cloud_model.cpp only.
 #pragma once
 
+#include "patchwork/instances.hpp"
 #include "patchwork/tile_mesh.hpp"
 
 #include <cstdint>
@@ -10,7 +11,9 @@
 namespace patchwork {
 
 /// The cloud of seed `variant`: metres, y up, centred on the origin, about 30–70 m long.
-/// Cost: a few milliseconds (voxels of 2 m).
-TileMesh make_cloud(uint32_t variant);
+/// `voxel_m` sets the facet size: 2 m (the default) is the close-up look; a far cloud a few
+/// pixels across can take 6 m (about a tenth of the triangles, the same silhouette).
+/// Cost: a few milliseconds.
+TileMesh make_cloud(uint32_t variant, float voxel_m = 2.0f);
 
 } // namespace patchwork

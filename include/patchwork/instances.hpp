@@ -9,6 +9,10 @@
 
 namespace patchwork {
 
+/// Clouds come in this many shapes (a cloud's Instance::variant is in [0, kCloudShapes)), so a
+/// renderer can draw every cloud to the horizon as instances of a few meshes (make_cloud).
+inline constexpr uint32_t kCloudShapes = 32;
+
 enum class ModelKind : uint8_t { HedgerowTree, RoundTree, Conifer, Sheep, Cloud, Count };
 
 /// Lower-case model name ("hedgerow_tree", "round_tree", "conifer", "sheep", "cloud").

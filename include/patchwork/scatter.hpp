@@ -23,7 +23,22 @@
 #include "patchwork/terrain.hpp"
 #include "patchwork/tile_mesh.hpp"
 
+#include <vector>
+
 namespace patchwork {
+
+/// One cloud, as the world's rule places it: position in metres from its level-0 tile's
+/// origin (y above the water), yaw (radians), scale, shape in [0, kCloudShapes).
+struct CloudAnchor {
+    glm::vec3 position;
+    float yaw, scale;
+    uint32_t variant;
+};
+
+/// The clouds owned by level-0 tile `c` (0 to 2). They do not depend on the terrain, so anyone
+/// can enumerate them without building the tile: the viewer draws them to the horizon this way.
+/// scatter() places exactly these.
+void tile_clouds(const WorldParams& params, TileCoord c, std::vector<CloudAnchor>& out);
 
 /// Places the tile's objects into `out` (sorted by kind, then placement order). Where they go
 /// is decided by the terrain; they stand on `surface` (the tile's terrain mesh, as drawn), and

@@ -1,5 +1,5 @@
 // What the viewer streams per tile: the tile, and everything the GPU needs from it packed on
-// the worker thread (cloud meshes from OpenVDB, interleaved vertex arrays, instance arrays),
+// the worker thread (interleaved vertex arrays, instance arrays),
 // so that the main thread only copies bytes to the GPU (DESIGN.md §4: uploads within a budget).
 #pragma once
 
@@ -31,18 +31,13 @@ struct ViewerTile {
     std::vector<PackedVertex> water;
     /// Per instanced model kind: 8 floats per instance (position, scale, rotation quaternion x y z w).
     std::array<std::vector<float>, static_cast<size_t>(ModelKind::Cloud)> instances;
-    struct Cloud {
-        std::vector<PackedVertex> vertices;  ///< pack_flat_vertices of its own mesh
-        glm::vec3 position;
-        glm::vec4 rotation;           ///< x y z w
-        float scale;
-    };
-    std::vector<Cloud> clouds;
+    // Clouds are not packed here: the viewer's sky (cloud_sky.hpp) draws every cloud to the
+    // horizon, the tile's own included.
 
     size_t bytes() const;
 };
 
-/// Packs a tile for the viewer (meshes its clouds). Thread-safe.
+/// Packs a tile for the viewer. Thread-safe.
 ViewerTile pack_viewer_tile(Tile tile);
 
 } // namespace patchwork

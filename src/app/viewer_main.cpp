@@ -10,6 +10,7 @@
 #include "patchwork/bake.hpp"
 #include "patchwork/build_tile.hpp"
 #include "patchwork/cloud_model.hpp"
+#include "patchwork/cloud_sky.hpp"
 #include "patchwork/color_mapper.hpp"
 #include "patchwork/grid_mesh.hpp"
 #include "patchwork/image_heightfield.hpp"
@@ -52,6 +53,9 @@ using Streamer = TileStreamer<ViewerTile>;
 // How far trees, hedgerows and sheep are drawn (level-0 tiles reach this far; the objects fade
 // out over its last 30%). A 6 m tree is about 4 px tall there in a 720-line, 60° view.
 constexpr double kObjectDistance = 1000.0;
+// How far the sky's clouds are drawn: a 50 m cloud is about 2 px there; the detailed shapes
+// serve the nearest kilometres.
+constexpr double kCloudDistance = 15000.0, kCloudNear = 2500.0;
 
 const char* const kUsage =
     "usage: patchwork-viewer [--world FILE] [--seed N] [--set KEY=VALUE]... [--view-distance M]\n"
@@ -214,6 +218,7 @@ int run(int argc, char** argv) {
         // Levels of detail: the wanted cut, what is drawn, the uploaded payloads, and for each
         // drawn tile the neighbours its uploaded terrain was stitched against.
         LodWorld lod = lod_world(*terrain);
+        auto sky = std::make_unique<CloudSky>(params, kCloudDistance, kCloudNear);
         LodCut cut;
         bool have_cut = false;
         DrawnCut drawn;
@@ -378,6 +383,13 @@ int run(int argc, char** argv) {
             }
             // Main-thread time: GL uploads (new tiles and stitched terrain) apart from the level-of-
             // detail bookkeeping (selection, streamer update, drawn set, stitch jobs).
+            // The sky's clouds in the view cone (half the diagonal field of view, plus a margin).
+            {
+                const double half_v = 0.5 * lv.fov_y_deg * 3.14159265358979 / 180.0;
+                const double half_diag = std::atan(std::tan(half_v) * std::sqrt(1.0 + lv.aspect * lv.aspect)) + 0.1;
+                sky->update(cam.eye, lv.direction, std::cos(std::min(half_diag, 3.0)));
+                sent += renderer.set_sky_clouds(sky->near(), sky->far());
+            }
             const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
             upload_ms.push_back(ms(up1 - up0) + ms(Clock::now() - lod1));
             lod_ms.push_back(ms(up0 - lod0) + ms(lod1 - up1));
@@ -413,6 +425,7 @@ int run(int argc, char** argv) {
             v.max_height_m = static_cast<float>(hr.max_m);
             // Depth precision at 30 km: a near plane that grows with the height above ground.
             v.object_fade_end_m = static_cast<float>(kObjectDistance);
+            v.cloud_fade_end_m = static_cast<float>(kCloudDistance);
             v.near_m = static_cast<float>(std::clamp(0.25 * (cam.eye.y - ground_at(*terrain, params, cam.eye.x, cam.eye.z)), 0.5, 50.0));
             max_triangles_drawn = std::max(max_triangles_drawn, renderer.draw(v, &drawn.tiles));
 
@@ -460,6 +473,7 @@ int run(int argc, char** argv) {
                         uploaded.clear(), stitched_with.clear(), stitch_pending.clear(), drawn = {}, have_cut = false;
                         terrain = std::make_shared<const Terrain>(params);
                         lod = lod_world(*terrain);
+                        sky = std::make_unique<CloudSky>(params, kCloudDistance, kCloudNear);
                         // A baked cache belongs to the world it was made for.
                         if (cache->cache && cache->cache->world_hash() != params_hash(params)) cache->cache.reset();
                         streamer = make_streamer(params, terrain, radius, cache);

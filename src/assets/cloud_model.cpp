@@ -15,12 +15,12 @@
 
 namespace patchwork {
 
-TileMesh make_cloud(uint32_t variant) {
+TileMesh make_cloud(uint32_t variant, float voxel_m) {
     static std::once_flag once;
     std::call_once(once, [] { openvdb::initialize(); });
 
     // Voxels of 2 m and an adaptivity of 0.6 keep the facets large: the low-poly look.
-    constexpr float kVoxel = 2.0f;
+    const float kVoxel = voxel_m;
     const auto u = [&](int k) { return static_cast<float>(hash_to_unit(hash_coords(variant, HashPurpose::Cloud, k))); };
     const int puffs = 4 + static_cast<int>(u(0) * 5.0f);  // 4..8
     const float length = 18.0f + 20.0f * u(1);           // half-length along x

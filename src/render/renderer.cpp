@@ -1,5 +1,6 @@
 #include "renderer.hpp"
 
+#include "patchwork/cloud_model.hpp"
 #include "patchwork/models.hpp"
 #include "patchwork/scene_file.hpp"
 
@@ -35,6 +36,44 @@ Renderer::Renderer(const std::string& dir)
     size_t bytes = 0;
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k)
         models_.push_back(make_mesh(pack_flat_vertices(make_model(static_cast<ModelKind>(k))), bytes));
+    // The cloud shapes, close-up (2 m facets) and far (6 m: a tenth of the triangles).
+    for (uint32_t k = 0; k < kCloudShapes; ++k) {
+        cloud_shapes_near_.push_back(make_mesh(pack_flat_vertices(make_cloud(k, 2.0f)), bytes));
+        cloud_shapes_far_.push_back(make_mesh(pack_flat_vertices(make_cloud(k, 6.0f)), bytes));
+    }
+    sky_near_.resize(kCloudShapes);
+    sky_far_.resize(kCloudShapes);
+}
+
+Renderer::Instanced Renderer::make_instanced(const Mesh& model, const std::vector<float>& inst, size_t& bytes) {
+    Instanced in;
+    in.count = static_cast<GLsizei>(inst.size() / 8);
+    if (inst.empty() || model.vertices == 0) return in;
+    in.vao = make_vertex_array();
+    in.instances = make_buffer();
+    glBindVertexArray(in.vao.id());
+    glBindBuffer(GL_ARRAY_BUFFER, model.vbo.id());
+    vertex_layout();
+    glBindBuffer(GL_ARRAY_BUFFER, in.instances.id());
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst.size() * sizeof(float)), inst.data(), GL_STATIC_DRAW);
+    for (GLuint a = 3; a < 5; ++a) {
+        glEnableVertexAttribArray(a);
+        glVertexAttribPointer(a, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), reinterpret_cast<const void*>(static_cast<uintptr_t>((a - 3) * 4 * sizeof(float))));
+        glVertexAttribDivisor(a, 1);
+    }
+    glBindVertexArray(0);
+    bytes += inst.size() * sizeof(float);
+    return in;
+}
+
+size_t Renderer::set_sky_clouds(const std::array<std::vector<float>, kCloudShapes>& near,
+                                const std::array<std::vector<float>, kCloudShapes>& far) {
+    size_t bytes = 0;
+    for (uint32_t k = 0; k < kCloudShapes; ++k) {
+        sky_near_[k] = make_instanced(cloud_shapes_near_[k], near[k], bytes);
+        sky_far_[k] = make_instanced(cloud_shapes_far_[k], far[k], bytes);
+    }
+    return bytes;
 }
 
 Renderer::Mesh Renderer::make_mesh(const std::vector<PackedVertex>& v, size_t& bytes) {
@@ -62,25 +101,8 @@ size_t Renderer::upload(const ViewerTile& vt) {
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) {
         const std::vector<float>& inst = vt.instances[static_cast<size_t>(k)];
         if (inst.empty() || models_[k].vertices == 0) continue;
-        Instanced in;
-        in.vao = make_vertex_array();
-        in.instances = make_buffer();
-        in.count = static_cast<GLsizei>(inst.size() / 8);
-        glBindVertexArray(in.vao.id());
-        glBindBuffer(GL_ARRAY_BUFFER, models_[k].vbo.id());
-        vertex_layout();
-        glBindBuffer(GL_ARRAY_BUFFER, in.instances.id());
-        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst.size() * sizeof(float)), inst.data(), GL_STATIC_DRAW);
-        for (GLuint a = 3; a < 5; ++a) {
-            glEnableVertexAttribArray(a);
-            glVertexAttribPointer(a, 4, GL_FLOAT, GL_FALSE, 8 * sizeof(float), reinterpret_cast<const void*>(static_cast<uintptr_t>((a - 3) * 4 * sizeof(float))));
-            glVertexAttribDivisor(a, 1);
-        }
-        glBindVertexArray(0);
-        bytes += inst.size() * sizeof(float);
-        gpu->objects.emplace_back(static_cast<ModelKind>(k), std::move(in));
+        gpu->objects.emplace_back(static_cast<ModelKind>(k), make_instanced(models_[k], inst, bytes));
     }
-    for (const ViewerTile::Cloud& c : vt.clouds) gpu->clouds.push_back({make_mesh(c.vertices, bytes), c.position, c.rotation, c.scale});
     tiles_[t.key] = std::move(gpu);
     return bytes;
 }
@@ -191,16 +213,23 @@ size_t Renderer::draw(const View& v, const std::vector<TileKey>* drawn) {
                 glBindVertexArray(in.vao.id());
                 glDrawArraysInstanced(GL_TRIANGLES, 0, models_[static_cast<int>(kind)].vertices, in.count);
             }
-            glUniform1i(world_.uniform("u_placement"), 2);
-            glUniform1i(world_.uniform("u_cloud"), 1);
-            for (const Cloud& cl : t->clouds) {
-                glUniform3fv(world_.uniform("u_model_pos"), 1, glm::value_ptr(cl.position));
-                glUniform4fv(world_.uniform("u_model_rot"), 1, glm::value_ptr(cl.rotation));
-                glUniform1f(world_.uniform("u_model_scale"), cl.scale);
-                draw_mesh(cl.mesh);
-            }
-            glUniform1i(world_.uniform("u_cloud"), 0);
         }
+        // The sky's clouds, instanced per shape, positions relative to the eye.
+        offset(v.eye);
+        glUniform1i(world_.uniform("u_placement"), 1);
+        glUniform1i(world_.uniform("u_cloud"), 1);
+        glUniform2f(world_.uniform("u_object_fade"), 0.8f * v.cloud_fade_end_m, v.cloud_fade_end_m);
+        for (uint32_t k = 0; k < kCloudShapes; ++k) {
+            for (const auto* sky : {&sky_near_, &sky_far_}) {
+                const Instanced& in = (*sky)[k];
+                if (in.count == 0) continue;
+                const Mesh& shape = sky == &sky_near_ ? cloud_shapes_near_[k] : cloud_shapes_far_[k];
+                glBindVertexArray(in.vao.id());
+                glDrawArraysInstanced(GL_TRIANGLES, 0, shape.vertices, in.count);
+            }
+        }
+        glUniform1i(world_.uniform("u_cloud"), 0);
+        glUniform2f(world_.uniform("u_object_fade"), 0.7f * v.object_fade_end_m, v.object_fade_end_m);
         // Water last, over the terrain it covers.
         glUniform1i(world_.uniform("u_placement"), 0);
         glUniform1i(world_.uniform("u_water"), 1);

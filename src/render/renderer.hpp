@@ -33,6 +33,7 @@ struct View {
     float fog_end_m = 1200.0f;     ///< fully fogged here (the edge of the drawn world); the far plane lies just beyond
     float near_m = 0.5f;           ///< near plane: raise it with altitude to keep depth precision at 30 km
     float object_fade_end_m = 1e9f;  ///< trees and sheep shrink to nothing between 70% of this and this
+    float cloud_fade_end_m = 12000.0f;  ///< the sky's clouds shrink away between 80% of this and this
     float min_height_m = -30.0f, max_height_m = 560.0f;  ///< grey-by-height range
 };
 
@@ -53,6 +54,12 @@ public:
     void clear() { tiles_.clear(); }
     size_t tile_count() const { return tiles_.size(); }
 
+    /// The sky's clouds (cloud_sky.hpp): per shape, near (detailed mesh) and far (coarse mesh)
+    /// instances, positions relative to the camera; drawn until the next call. Returns the
+    /// bytes sent.
+    size_t set_sky_clouds(const std::array<std::vector<float>, kCloudShapes>& near,
+                          const std::array<std::vector<float>, kCloudShapes>& far);
+
     /// Shows a standalone mesh (the heightfield-from-image mode) at the world origin instead of
     /// the tiles, or nothing with nullptr.
     void set_standalone(const TileMesh* mesh);
@@ -72,26 +79,24 @@ private:
         GlBuffer instances;
         GLsizei count = 0;
     };
-    struct Cloud {
-        Mesh mesh;
-        glm::vec3 position;
-        glm::vec4 rotation;
-        float scale;
-    };
     struct TileGpu {
         glm::dvec3 origin;
         Mesh terrain, water;
         std::vector<std::pair<ModelKind, Instanced>> objects;
-        std::vector<Cloud> clouds;
     };
 
     Mesh make_mesh(const std::vector<PackedVertex>& flat_vertices, size_t& bytes);
+    // An instanced draw of `model` (its vertex buffer) with per-instance data (8 floats each).
+    Instanced make_instanced(const Mesh& model, const std::vector<float>& instances, size_t& bytes);
 
     GlProgram world_, sky_;
     GlVertexArray empty_vao_;
     std::vector<Mesh> models_;          // by ModelKind, for the instanced kinds
     std::vector<GlBuffer> model_vbos_;  // kept alive for the per-tile VAOs
     std::map<TileKey, std::unique_ptr<TileGpu>> tiles_;
+    std::vector<Mesh> cloud_shapes_near_, cloud_shapes_far_;  // by shape
+    std::vector<Instanced> sky_near_, sky_far_;
+    float cloud_distance_m_ = 0.0f;
     std::unique_ptr<Mesh> standalone_;
 };
 

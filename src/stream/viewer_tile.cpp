@@ -36,7 +36,6 @@ std::vector<PackedVertex> pack_flat_vertices(const TileMesh& m) {
 size_t ViewerTile::bytes() const {
     size_t n = (terrain.size() + water.size()) * sizeof(PackedVertex);
     for (const auto& i : instances) n += i.size() * sizeof(float);
-    for (const Cloud& c : clouds) n += c.vertices.size() * sizeof(PackedVertex);
     return n;
 }
 
@@ -47,10 +46,7 @@ ViewerTile pack_viewer_tile(Tile tile) {
     vt.water = pack_flat_vertices(vt.tile.water);
     for (const Instance& i : vt.tile.objects.items) {
         const glm::quat q = instance_rotation(i);
-        if (i.kind == ModelKind::Cloud) {
-            vt.clouds.push_back({pack_flat_vertices(make_cloud(i.variant)), i.position, glm::vec4(q.x, q.y, q.z, q.w), i.scale});
-            continue;
-        }
+        if (i.kind == ModelKind::Cloud) continue;  // the sky draws them
         vt.instances[static_cast<size_t>(i.kind)].insert(vt.instances[static_cast<size_t>(i.kind)].end(),
                                                          {i.position.x, i.position.y, i.position.z, i.scale, q.x, q.y, q.z, q.w});
     }

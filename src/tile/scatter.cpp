@@ -235,20 +235,32 @@ void Placer::sheep() {
 }
 
 void Placer::clouds() {
-    // Up to two candidates per tile, each kept with half the expected count's chance; the
-    // anchor is drawn inside the tile, so the tile owns it by construction.
-    for (int64_t k = 0; k < 2; ++k) {
-        const uint64_t h = hash_coords(seed_, HashPurpose::Cloud, g_.key.x, g_.key.z, k);
-        if (!(hash_to_unit(h) < 0.5 * p_.objects.clouds_per_tile)) continue;
-        const double n1 = static_cast<double>(g_.samples - 1);
-        const SamplePos s = at_offset(g_.ix0, g_.iz0, hash_to_unit(mix64(h)) * n1, hash_to_unit(mix64(h + 1)) * n1);
-        const double y = p_.water.level_m + p_.objects.cloud_height_m * (0.85 + 0.3 * hash_to_unit(mix64(h + 2)));
-        out_.items.push_back({ModelKind::Cloud, local(s, y), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
-                              static_cast<float>(0.8 + 0.5 * hash_to_unit(mix64(h + 4))), static_cast<uint32_t>(mix64(h + 5) >> 32)});
-    }
+    thread_local std::vector<CloudAnchor> anchors;
+    tile_clouds(p_, {g_.key.x, g_.key.z}, anchors);
+    for (const CloudAnchor& a : anchors) out_.items.push_back({ModelKind::Cloud, a.position, {0, 1, 0}, a.yaw, a.scale, a.variant});
 }
 
 } // namespace
+
+void tile_clouds(const WorldParams& p, TileCoord c, std::vector<CloudAnchor>& out) {
+    out.clear();
+    const uint64_t seed = static_cast<uint64_t>(p.seed);
+    const int64_t n1 = p.tile.samples - 1;
+    const int64_t ix0 = c.x * n1, iz0 = c.z * n1;
+    const double spacing = p.sample_spacing_m();
+    // Up to two candidates per tile, each kept with half the expected count's chance; the
+    // anchor is drawn inside the tile, so the tile owns it by construction.
+    for (int64_t k = 0; k < 2; ++k) {
+        const uint64_t h = hash_coords(seed, HashPurpose::Cloud, c.x, c.z, k);
+        if (!(hash_to_unit(h) < 0.5 * p.objects.clouds_per_tile)) continue;
+        const SamplePos s = at_offset(ix0, iz0, hash_to_unit(mix64(h)) * static_cast<double>(n1), hash_to_unit(mix64(h + 1)) * static_cast<double>(n1));
+        const double y = p.water.level_m + p.objects.cloud_height_m * (0.85 + 0.3 * hash_to_unit(mix64(h + 2)));
+        const glm::vec3 at{static_cast<float>((static_cast<double>(s.ix - ix0) + s.fx) * spacing), static_cast<float>(y),
+                           static_cast<float>((static_cast<double>(s.iz - iz0) + s.fz) * spacing)};
+        out.push_back({at, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))), static_cast<float>(0.8 + 0.5 * hash_to_unit(mix64(h + 4))),
+                       static_cast<uint32_t>(mix64(h + 5) >> 32) % kCloudShapes});
+    }
+}
 
 void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid, TileFields& fields,
              const TileMesh& surface, Instances& out) {
