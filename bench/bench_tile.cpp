@@ -81,6 +81,19 @@ void BM_StageHeights(benchmark::State& st) {
 }
 BENCHMARK(BM_StageHeights)->Unit(benchmark::kMillisecond);
 
+// The heights stage of level-L tiles (a band-limited h every 2^L samples). Arg: the level.
+void BM_StageHeightsLevel(benchmark::State& st) {
+    Staged s;
+    const auto tiles = bench_tiles();
+    const int level = static_cast<int>(st.range(0));
+    size_t k = 0;
+    for (auto _ : st) {
+        const TileCoord c = tiles[k++ % tiles.size()];
+        sample_heights(s.ctx, s.terrain, TileKey{level, c.x, c.z}, s.ts, s.grid);
+    }
+}
+BENCHMARK(BM_StageHeightsLevel)->Arg(0)->Arg(2)->Arg(4)->Arg(6)->Arg(8)->Unit(benchmark::kMillisecond);
+
 void BM_StageFields(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});

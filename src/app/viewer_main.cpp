@@ -28,6 +28,7 @@
 #include <stb_image_write.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -214,6 +215,7 @@ int run(int argc, char** argv) {
         }
         bool wireframe = opts.has("wireframe"), panel = !frames;
         std::vector<double> frame_ms, upload_ms, lod_ms;
+        std::array<std::vector<double>, 3> upload_parts_ms;  // new tiles, stitched terrain, sky clouds
         size_t peak_resident = 0, max_backlog = 0;
         // Levels of detail: the wanted cut, what is drawn, the uploaded payloads, and for each
         // drawn tile the neighbours its uploaded terrain was stitched against.
@@ -384,6 +386,7 @@ int run(int argc, char** argv) {
             // Main-thread time: GL uploads (new tiles and stitched terrain) apart from the level-of-
             // detail bookkeeping (selection, streamer update, drawn set, stitch jobs).
             // The sky's clouds in the view cone (half the diagonal field of view, plus a margin).
+            const auto sky0 = Clock::now();
             {
                 const double half_v = 0.5 * lv.fov_y_deg * 3.14159265358979 / 180.0;
                 const double half_diag = std::atan(std::tan(half_v) * std::sqrt(1.0 + lv.aspect * lv.aspect)) + 0.1;
@@ -392,6 +395,9 @@ int run(int argc, char** argv) {
             }
             const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
             upload_ms.push_back(ms(up1 - up0) + ms(Clock::now() - lod1));
+            upload_parts_ms[0].push_back(ms(up1 - up0));
+            upload_parts_ms[1].push_back(ms(sky0 - lod1));
+            upload_parts_ms[2].push_back(ms(Clock::now() - sky0));
             lod_ms.push_back(ms(up0 - lod0) + ms(lod1 - up1));
             const StreamerStats st = streamer->stats();
             peak_resident = std::max(peak_resident, renderer.tile_count());
@@ -555,6 +561,9 @@ int run(int argc, char** argv) {
                 << (full_view_frame < frame_ms.size()
                         ? percentile(std::vector<double>(frame_ms.begin() + static_cast<std::ptrdiff_t>(full_view_frame), frame_ms.end()), 0.99)
                         : -1.0)
+                << ", \"upload_tiles_ms_p99\": " << percentile(upload_parts_ms[0], 0.99)
+                << ", \"upload_stitched_ms_p99\": " << percentile(upload_parts_ms[1], 0.99)
+                << ", \"upload_clouds_ms_p99\": " << percentile(upload_parts_ms[2], 0.99)
                 << ", \"lod_ms_median\": " << percentile(lod_ms, 0.5) << ", \"lod_ms_p99\": " << percentile(lod_ms, 0.99)
                 << ", \"tiles_generated\": " << st.generated << ", \"tiles_dropped\": " << st.dropped
                 << ", \"tiles_from_cache\": " << st.from_cache << ", \"tiles_cancelled\": " << st.cancelled

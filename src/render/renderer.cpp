@@ -68,10 +68,23 @@ Renderer::Instanced Renderer::make_instanced(const Mesh& model, const std::vecto
 
 size_t Renderer::set_sky_clouds(const std::array<std::vector<float>, kCloudShapes>& near,
                                 const std::array<std::vector<float>, kCloudShapes>& far) {
+    // Called every frame: refill each shape's instance buffer in place (no new GL objects).
     size_t bytes = 0;
+    const auto refill = [&](Instanced& in, const Mesh& shape, const std::vector<float>& inst) {
+        if (in.vao.id() == 0) {
+            if (!inst.empty()) in = make_instanced(shape, inst, bytes);
+            return;
+        }
+        in.count = static_cast<GLsizei>(inst.size() / 8);
+        if (inst.empty()) return;
+        glBindBuffer(GL_ARRAY_BUFFER, in.instances.id());
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst.size() * sizeof(float)), inst.data(), GL_STREAM_DRAW);
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
+        bytes += inst.size() * sizeof(float);
+    };
     for (uint32_t k = 0; k < kCloudShapes; ++k) {
-        sky_near_[k] = make_instanced(cloud_shapes_near_[k], near[k], bytes);
-        sky_far_[k] = make_instanced(cloud_shapes_far_[k], far[k], bytes);
+        refill(sky_near_[k], cloud_shapes_near_[k], near[k]);
+        refill(sky_far_[k], cloud_shapes_far_[k], far[k]);
     }
     return bytes;
 }
