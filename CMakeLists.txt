@@ -73,6 +73,7 @@ add_library(patchwork_tile STATIC
   src/tile/shade.cpp
   src/tile/water.cpp
   src/tile/lod_stitch.cpp
+  src/tile/terrain_stages.cpp
   src/tile/scatter.cpp
   src/tile/mesh_error.cpp
   src/tile/tile.cpp

@@ -1,6 +1,7 @@
 // Tile pipeline benchmarks: each stage alone, the whole tile single-threaded, and tiles/s with
 // all threads. Default world, 257×257 samples. Run: build/bench/patchwork_bench
 #include "patchwork/adaptive_mesh.hpp"
+#include "patchwork/terrain_stages.hpp"
 #include "patchwork/border.hpp"
 #include "patchwork/build_tile.hpp"
 #include "patchwork/color_mapper.hpp"
@@ -38,19 +39,23 @@ WorldParams paper_world() {
 }
 
 struct Staged {
-    explicit Staged(WorldParams p = {}) : params(p), terrain(p) {}
+    explicit Staged(WorldParams p = {}) : params(p), terrain(p), map(terrain) {}
+    Staged(const Staged&) = delete;  // the aliases below refer to this object's own stages
     WorldParams params;
     Terrain terrain;
-    TerrainScratch ts;
-    SamplingScratch ss;
-    BorderScratch bs;
-    HeightGrid grid;
-    BorderPoints border;
-    PointSet points;
-    TileMesh mesh;
+    FieldMap map;
+    TerrainStages stages;
+    // Aliases for the single-stage benchmarks.
+    HeightGrid& grid = stages.grid;
+    TileFields& fields = stages.fields;
+    BorderPoints& border = stages.border;
+    PointSet& points = stages.points;
+    TileMesh& mesh = stages.mesh;
+    TerrainScratch& ts = stages.terrain_scratch;
+    SamplingScratch& ss = stages.sampling;
+    BorderScratch& bs = stages.border_scratch;
+    GreedyMeshResult& greedy = stages.greedy;
     TileMesh water;
-    TileFields fields;
-    GreedyMeshResult greedy;
     BuildContext ctx;
     GreedyMeshOptions adaptive(int level = 0) const {
         GreedyMeshOptions o;
@@ -58,19 +63,7 @@ struct Staged {
         o.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
         return o;
     }
-    void up_to_mesh(TileCoord coord, int level = 0) {
-        const TileKey c{level, coord.x, coord.z};
-        const FieldMap map(terrain);
-        sample_heights(ctx, terrain, c, ts, grid);
-        build_tile_fields(ctx, map, grid, fields);
-        select_border(ctx, terrain, map, grid, fields, bs, border);
-        if (params.sampling.mode == "adaptive") {
-            mesh_adaptive(ctx, grid, border, fields.segments, adaptive(level), greedy, mesh);
-        } else {
-            select_interior_points(ctx, params, grid, ss, points);
-            triangulate(ctx, grid, border, points, mesh, {}, nullptr, fields.segments);
-        }
-    }
+    void up_to_mesh(TileCoord coord, int level = 0) { stages.run(ctx, terrain, map, TileKey{level, coord.x, coord.z}); }
 };
 
 void BM_StageHeights(benchmark::State& st) {
@@ -97,8 +90,7 @@ BENCHMARK(BM_StageHeightsLevel)->Arg(0)->Arg(2)->Arg(4)->Arg(6)->Arg(8)->Unit(be
 void BM_StageFields(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
-    const FieldMap map(s.terrain);
-    for (auto _ : st) build_tile_fields(s.ctx, map, s.grid, s.fields);
+    for (auto _ : st) build_tile_fields(s.ctx, s.map, s.grid, s.fields);
     st.counters["segments"] = static_cast<double>(s.fields.segments.size());
 }
 BENCHMARK(BM_StageFields)->Unit(benchmark::kMillisecond);
@@ -106,8 +98,7 @@ BENCHMARK(BM_StageFields)->Unit(benchmark::kMillisecond);
 void BM_StageBorder(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
-    const FieldMap map(s.terrain);
-    for (auto _ : st) select_border(s.ctx, s.terrain, map, s.grid, s.fields, s.bs, s.border);
+    for (auto _ : st) select_border(s.ctx, s.terrain, s.map, s.grid, s.fields, s.bs, s.border);
 }
 BENCHMARK(BM_StageBorder)->Unit(benchmark::kMillisecond);
 
@@ -168,10 +159,9 @@ BENCHMARK(BM_StageWater)->Unit(benchmark::kMillisecond);
 void BM_StageScatter(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({0, 0});  // farmland: hedgerows and sheep
-    const FieldMap map(s.terrain);
     Instances objects;
     shade(s.ctx, ColorMapper::for_world(s.params, s.terrain.height_range()), s.mesh);
-    for (auto _ : st) scatter(s.ctx, s.terrain, map, s.grid, s.fields, s.mesh, objects);
+    for (auto _ : st) scatter(s.ctx, s.terrain, s.map, s.grid, s.fields, s.mesh, objects);
     st.counters["objects"] = static_cast<double>(objects.items.size());
 }
 BENCHMARK(BM_StageScatter)->Unit(benchmark::kMillisecond);

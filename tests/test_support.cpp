@@ -1,6 +1,5 @@
 #include "test_support.hpp"
 
-#include "patchwork/adaptive_mesh.hpp"
 #include "patchwork/terrain.hpp"
 
 #include <array>
@@ -23,32 +22,12 @@ WorldParams small_world(int64_t seed) {
     return p;
 }
 
-StagedTile run_stages(const WorldParams& params, TileKey coord) {
+StagedTile run_stages(const WorldParams& params, TileKey key) {
     StagedTile t;
     BuildContext ctx;
     const Terrain terrain(params);
-    TerrainScratch ts;
-    SamplingScratch ss;
-    sample_heights(ctx, terrain, coord, ts, t.grid);
     const FieldMap fields(terrain);
-    build_tile_fields(ctx, fields, t.grid, t.fields);
-    BorderScratch bs;
-    select_border(ctx, terrain, fields, t.grid, t.fields, bs, t.border);
-    if (params.sampling.mode == "adaptive") {
-        GreedyMeshOptions opt;
-        opt.max_error = terrain.mesh_max_error_m(coord.level);
-        opt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
-        opt.check_validity = true;
-        GreedyMeshResult r;
-        mesh_adaptive(ctx, t.grid, t.border, t.fields.segments, opt, r, t.mesh);
-        t.report.checked = true;
-        t.report.valid = r.valid;
-    } else {
-        select_interior_points(ctx, params, t.grid, ss, t.points);
-        TriangulateOptions opt;
-        opt.check_validity = true;
-        triangulate(ctx, t.grid, t.border, t.points, t.mesh, opt, &t.report, t.fields.segments);
-    }
+    t.run(ctx, terrain, fields, key, true);
     return t;
 }
 

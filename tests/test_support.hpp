@@ -2,11 +2,8 @@
 // the patchwork binary.
 #pragma once
 
-#include "patchwork/border.hpp"
-#include "patchwork/height_grid.hpp"
-#include "patchwork/point_selection.hpp"
+#include "patchwork/terrain_stages.hpp"
 #include "patchwork/tile.hpp"
-#include "patchwork/triangulate.hpp"
 #include "patchwork/world_params.hpp"
 
 #include <filesystem>
@@ -18,15 +15,8 @@ namespace patchwork::test {
 /// mountains and water both present near the origin.
 WorldParams small_world(int64_t seed = 7);
 
-/// The stages up to the mesh, kept for inspection.
-struct StagedTile {
-    HeightGrid grid;
-    TileFields fields;
-    BorderPoints border;
-    PointSet points;
-    TileMesh mesh;
-    TriangulationReport report;
-};
+/// The stages up to the mesh (TerrainStages, with CGAL's validity check), kept for inspection.
+using StagedTile = TerrainStages;
 StagedTile run_stages(const WorldParams& params, TileKey key);
 inline StagedTile run_stages(const WorldParams& params, TileCoord coord) { return run_stages(params, TileKey::level0(coord)); }
 

@@ -1,10 +1,9 @@
-// build_tile: the one driver of the tile pipeline, and the only code that knows the order of
-// the stages (DESIGN.md §1):
+// build_tile: the one driver of the tile pipeline (DESIGN.md §1):
 //
-//   heights ─► fields ─► border ─► (points) ─► mesh ─► shade ─► water ─► finish (stats, error)
+//   [heights ─► fields ─► border ─► (points) ─► mesh] ─► shade ─► water ─► scatter ─► finish
 //
-// Fields come before the border because every place a field boundary crosses a tile edge is
-// a border vertex; points run in the paper sampler's mode only.
+// The bracketed half is TerrainStages::run (terrain_stages.hpp), which the tests and the
+// benchmarks run too; the rest is written here only.
 //
 // It is single-threaded and re-entrant: call it from any number of threads at once. Each
 // thread keeps its own scratch buffers between calls (fresh memory is slow on this VM).

@@ -1,40 +1,22 @@
 #include "patchwork/build_tile.hpp"
 
-#include "patchwork/adaptive_mesh.hpp"
-#include "patchwork/border.hpp"
 #include "patchwork/color_mapper.hpp"
 #include "patchwork/error.hpp"
-#include "patchwork/fields.hpp"
-#include "patchwork/height_grid.hpp"
 #include "patchwork/mesh_error.hpp"
-#include "patchwork/point_selection.hpp"
 #include "patchwork/scatter.hpp"
 #include "patchwork/shade.hpp"
-#include "patchwork/triangulate.hpp"
+#include "patchwork/terrain_stages.hpp"
 #include "patchwork/water.hpp"
 
+#include <utility>
+
 namespace patchwork {
-
-namespace {
-
-// Buffers reused by every tile a thread builds.
-struct TileScratch {
-    TerrainScratch terrain;
-    HeightGrid grid;
-    SamplingScratch sampling;
-    BorderScratch border_scratch;
-    BorderPoints border;
-    PointSet points;
-    GreedyMeshResult greedy;
-    TileFields fields;
-};
-
-} // namespace
 
 Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const TileBuildOptions& options) {
     if (key.level < 0 || key.level > kMaxLevel)
         throw Error("tile level " + std::to_string(key.level) + " is outside [0, " + std::to_string(kMaxLevel) + "]");
-    thread_local TileScratch s;
+    // Buffers reused by every tile a thread builds (fresh memory is slow on this VM).
+    thread_local TerrainStages s;
     const WorldParams& params = terrain.params();
     Tile tile;
     tile.key = key;
@@ -42,26 +24,13 @@ Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const Ti
 
     const double max_error_m = terrain.mesh_max_error_m(key.level);
     const FieldMap fields(terrain);
-    sample_heights(ctx, terrain, key, s.terrain, s.grid);
-    build_tile_fields(ctx, fields, s.grid, s.fields);
-    select_border(ctx, terrain, fields, s.grid, s.fields, s.border_scratch, s.border);
-    if (params.sampling.mode == "adaptive") {
-        GreedyMeshOptions gopt;
-        gopt.max_error = max_error_m;
-        gopt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);
-        tile.stats.budget_reached = mesh_adaptive(ctx, s.grid, s.border, s.fields.segments, gopt, s.greedy, tile.terrain);
-        if (tile.stats.budget_reached && ctx.log)
-            ctx.log(describe(key) + ": sampling.max_triangles (" +
-                    std::to_string(params.sampling.max_triangles) + ") reached before the error bound");
-    } else {
-        select_interior_points(ctx, params, s.grid, s.sampling, s.points);
-        TriangulateOptions topt;
-        topt.check_validity = options.check_triangulation;
-        TriangulationReport report;
-        triangulate(ctx, s.grid, s.border, s.points, tile.terrain, topt, &report, s.fields.segments);
-        if (report.checked && !report.valid)
-            throw Error(describe(key) + ": CGAL reports an invalid triangulation");
-    }
+    s.run(ctx, terrain, fields, key, options.check_triangulation);
+    tile.terrain = std::move(s.mesh);
+    tile.stats.budget_reached = s.budget_reached;
+    if (s.budget_reached && ctx.log)
+        ctx.log(describe(key) + ": sampling.max_triangles (" + std::to_string(params.sampling.max_triangles) +
+                ") reached before the error bound");
+    if (s.report.checked && !s.report.valid) throw Error(describe(key) + ": CGAL reports an invalid triangulation");
 
     shade(ctx, ColorMapper::for_world(params, terrain.height_range()), tile.terrain);
     if (params.color.mode == "terrain") tile.stats.fields = paint_fields(ctx, fields, s.grid, s.fields, tile.terrain);
