@@ -15,6 +15,7 @@ uniform int u_water;          // 1: animate the tint
 uniform float u_time;
 uniform int u_lines;          // 1: wireframe overlay colour
 uniform vec3 u_level_color;   // mode 4: the tile's level as a colour
+uniform int u_level_tile;     // mode 4: 1 while drawing terrain (the rest is drawn as in mode 0)
 uniform int u_cloud;          // 1: a cloud
 out vec4 frag;
 
@@ -25,11 +26,12 @@ void main() {
     }
     vec3 n = normalize(v_normal);
     vec3 c = v_color;
-    if (u_mode == 1) c = vec3(clamp((n.y - 0.5) / 0.5, 0.0, 1.0));
-    else if (u_mode == 2) c = vec3(clamp((v_height - u_height_range.x) / (u_height_range.y - u_height_range.x), 0.0, 1.0));
-    else if (u_mode == 4) c = u_level_color * (0.55 + 0.45 * max(dot(n, -u_sun), 0.0));
+    int mode = (u_mode == 4 && u_level_tile == 0) ? 0 : u_mode;
+    if (mode == 1) c = vec3(clamp((n.y - 0.5) / 0.5, 0.0, 1.0));
+    else if (mode == 2) c = vec3(clamp((v_height - u_height_range.x) / (u_height_range.y - u_height_range.x), 0.0, 1.0));
+    else if (mode == 4) c = u_level_color * (0.55 + 0.45 * max(dot(n, -u_sun), 0.0));
     vec3 lit = c;
-    if (u_mode == 0) {
+    if (mode == 0) {
         float sun = max(dot(n, -u_sun), 0.0);
         float sky = 0.5 + 0.5 * n.y;
         lit = c * (0.40 + 0.22 * sky + 0.60 * sun);

@@ -67,7 +67,8 @@ const char* const kUsage =
     "Shift runs, Space / C up and down (fly), F toggles walk and fly, 1-4 view modes (final,\n"
     "normal, height, fields), 5 tiles coloured by level, G wireframe, Tab the panel, Esc quits.\n"
     "Headless: --frames N quits after N frames; --autopilot flies a fixed path\n"
-    "(--autopilot-speed metres a frame, default 14); --screenshot writes the last frame;\n"
+    "(--autopilot-speed metres a frame, default 14; --autopilot-height metres over the ground,\n"
+    "default 70; --autopilot-pitch degrees, default -11); --screenshot writes the last frame;\n"
     "--stats-json writes frame and streaming figures. The world is drawn to --view-distance M\n"
     "(30000; --radius is the same) as a level-of-detail quadtree whose tiles are within\n"
     "--pixel-error PX (2) on screen;\n"
@@ -158,7 +159,7 @@ int run(int argc, char** argv) {
             return 0;
         }
     const cli::Args opts("patchwork-viewer", args,
-                         {{"frames"}, {"autopilot", false}, {"autopilot-speed"}, {"screenshot"}, {"stats-json"}, {"width"},
+                         {{"frames"}, {"autopilot", false}, {"autopilot-speed"}, {"autopilot-height"}, {"autopilot-pitch"}, {"screenshot"}, {"stats-json"}, {"width"},
                           {"height"}, {"radius"}, {"view-distance"}, {"pixel-error"}, {"upload-budget-mb"}, {"mode"}, {"wireframe", false}, {"cache"},
                           {"wait-for-tiles", false}});
     WorldParams params = opts.world();
@@ -177,6 +178,8 @@ int run(int argc, char** argv) {
     }
     const size_t budget = static_cast<size_t>(opts.get_int("upload-budget-mb", 1, 4096).value_or(2)) << 20;
     const double pilot_speed = static_cast<double>(opts.get_int("autopilot-speed", 1, 1000).value_or(14));  // m per frame
+    const double pilot_height = static_cast<double>(opts.get_int("autopilot-height", 2, 10000).value_or(70));  // m over the ground
+    const double pilot_pitch = static_cast<double>(opts.get_int("autopilot-pitch", -89, 89).value_or(-11)) * 3.14159265358979 / 180.0;
 
     if (!glfwInit()) throw Error("cannot initialise GLFW (is there a display? run under xvfb-run for headless use)");
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
@@ -268,14 +271,14 @@ int run(int argc, char** argv) {
             // Move the camera.
             const glm::dvec3 before = cam.eye;
             if (autopilot) {
-                // A fixed path: pilot_speed metres a frame along a heading, riding 70 m over the ground.
+                // A fixed path: pilot_speed metres a frame along a heading, riding pilot_height over the ground.
                 const double heading = 0.35;
                 cam.eye.x += pilot_speed * std::cos(heading);
                 cam.eye.z += pilot_speed * std::sin(heading);
-                const double target = ground_at(*terrain, params, cam.eye.x, cam.eye.z) + 70.0;
+                const double target = ground_at(*terrain, params, cam.eye.x, cam.eye.z) + pilot_height;
                 cam.eye.y = frame == 0 ? target : 0.9 * cam.eye.y + 0.1 * target;
                 cam.yaw = heading;
-                cam.pitch = -0.2;
+                cam.pitch = pilot_pitch;
             } else if (!ImGui::GetIO().WantCaptureKeyboard) {
                 const bool run_fast = glfwGetKey(window, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS;
                 const double speed = (cam.walk ? 6.0 : 60.0) * (run_fast ? 5.0 : 1.0) * dt;

@@ -193,6 +193,7 @@ size_t Renderer::draw(const View& v, const std::vector<TileKey>* drawn) {
     glUniform1f(world_.uniform("u_time"), v.time_s);
     glUniform1i(world_.uniform("u_lines"), 0);
     glUniform1i(world_.uniform("u_cloud"), 0);
+    glUniform1i(world_.uniform("u_level_tile"), 0);
     glUniform2f(world_.uniform("u_object_fade"), 0.7f * v.object_fade_end_m, v.object_fade_end_m);
     const auto offset = [&](const glm::dvec3& origin) {
         const glm::dvec3 d = origin - v.eye;
@@ -219,7 +220,9 @@ size_t Renderer::draw(const View& v, const std::vector<TileKey>* drawn) {
             static const glm::vec3 kLevelColors[6] = {{0.90f, 0.30f, 0.25f}, {0.95f, 0.70f, 0.20f}, {0.45f, 0.80f, 0.30f},
                                                       {0.25f, 0.70f, 0.85f}, {0.35f, 0.40f, 0.90f}, {0.80f, 0.40f, 0.85f}};
             glUniform3fv(world_.uniform("u_level_color"), 1, glm::value_ptr(kLevelColors[levels[k] % 6]));
+            glUniform1i(world_.uniform("u_level_tile"), 1);
             draw_mesh(t->terrain);
+            glUniform1i(world_.uniform("u_level_tile"), 0);
             triangles += static_cast<size_t>(t->terrain.vertices) / 3;
             glUniform1i(world_.uniform("u_placement"), 1);
             for (const auto& [kind, in] : t->objects) {
