@@ -24,4 +24,6 @@ $pw render $region --mode pathtrace --spp 64 --size 960x540 --camera 2050,14,100
 $pw render $region --mode pathtrace --spp 64 --size 960x540 --camera 2300,60,1100 --look-at 800,250,1000 --out "$out/mountains.png"
 $pw render $region --mode pathtrace --spp 64 --size 960x540 --camera 1700,40,700 --look-at 2200,200,1600 --fov 70 --out "$out/clouds.png"
 $pw render $region --mode pathtrace --spp 128 --size 1600x900 --camera 2400,70,1200 --look-at 900,230,1000 --fov 60 --out "$out/hero.png"
+# To the horizon: the level-of-detail cut for a camera 300 m up (no --region), path traced.
+$pw render --camera 0,300,0 --look-at 3000,150,3000 --mode pathtrace --spp 48 --size 1280x720 --out "$out/horizon.png"
 echo "gallery: wrote $(ls "$out" | wc -l) images to $out"

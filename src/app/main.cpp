@@ -96,13 +96,16 @@ const Command kCommands[] = {
      "usage: patchwork render --out FILE.png [--mode normal|height|flat|wire|fields|trees|sheep|\n"
      "                        final|pathtrace] [--size WxH] [--camera X,Y,Z --look-at X,Y,Z]\n"
      "                        [--above-ground] [--fov DEG] [--region X0:X1,Z0:Z1] [--spp N]\n"
-     "                        [--bounces N]\n"
+     "                        [--bounces N] [--view-distance M] [--pixel-error PX]\n"
      "Renders the region (default -4:4,-4:4) headlessly on the CPU (Embree): grey by normal\n"
      "(steep dark), grey by height (high white), flat shading, the simplified mesh's wireframe,\n"
      "the field patchwork, trees or sheep highlighted, the final colours with sun shadows, or a\n"
      "path-traced image (--spp samples per pixel, default 16). Camera in metres from the region's\n"
      "minimum corner (--above-ground: their Y counts from the ground); by default a view across\n"
-     "the region. Default size 960x540.\n",
+     "the region. Default size 960x540. With --camera and no --region, the world to the horizon:\n"
+     "the level-of-detail cut for that camera (--view-distance default 30000 m, --pixel-error\n"
+     "default 1), stitched as the viewer draws it, camera in world metres. The haze ends at the\n"
+     "view distance (or the region's far corner).\n",
      run_render},
 };
 
