@@ -5,8 +5,17 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace patchwork::cli {
+
+namespace {
+std::string format_number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+} // namespace
 
 const char* const kWorldOptionsHelp =
     "World options (every command):\n"
@@ -75,6 +84,18 @@ std::optional<int64_t> Args::get_int(const std::string& name, int64_t lo, int64_
         throw UsageError("--" + name + " " + *v + ": expected an integer");
     if (out < lo || out > hi)
         throw UsageError("--" + name + " " + *v + ": out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return out;
+}
+
+std::optional<double> Args::get_number(const std::string& name, double lo, double hi) const {
+    const auto v = get(name);
+    if (!v) return std::nullopt;
+    double out = 0.0;
+    const auto res = std::from_chars(v->data(), v->data() + v->size(), out);
+    if (res.ec != std::errc() || res.ptr != v->data() + v->size() || v->empty() || !std::isfinite(out))
+        throw UsageError("--" + name + " " + *v + ": expected a number");
+    if (!(out > lo && out <= hi))
+        throw UsageError("--" + name + " " + *v + ": out of range (" + format_number(lo) + ", " + format_number(hi) + "]");
     return out;
 }
 

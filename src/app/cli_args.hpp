@@ -48,6 +48,9 @@ public:
     std::vector<std::string> all(const std::string& name) const;
     /// Integer option in [lo, hi]; throws UsageError for non-integers and out-of-range values.
     std::optional<int64_t> get_int(const std::string& name, int64_t lo, int64_t hi) const;
+    /// Number option in (lo, hi] (lo excluded, so "positive" is lo = 0); throws UsageError for
+    /// non-numbers, NaN, infinities and out-of-range values.
+    std::optional<double> get_number(const std::string& name, double lo, double hi) const;
 
     /// --world FILE (or the built-in default world), then --seed, then each --set, then validate().
     WorldParams world() const;

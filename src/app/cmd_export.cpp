@@ -53,26 +53,12 @@ int export_view(const Args& args) {
     const glm::dvec3 look_at = parse_vec3("look-at", args.required("look-at"));
     view.direction = look_at - view.camera;
     if (!(glm::length(view.direction) > 0.0)) throw UsageError("--look-at must differ from --view");
-    if (auto f = args.get("fov")) {
-        char* end = nullptr;
-        view.fov_y_deg = std::strtod(f->c_str(), &end);
-        if (end != f->c_str() + f->size() || !(view.fov_y_deg > 0.0 && view.fov_y_deg < 180.0))
-            throw UsageError("--fov " + *f + ": expected degrees in (0, 180)");
-    }
+    view.fov_y_deg = args.get_number("fov", 0.0, 179.0).value_or(60.0);
     const glm::ivec2 size = parse_size(args.get("size").value_or("1280x720"));
     view.viewport_height_px = size.y;
     view.aspect = static_cast<double>(size.x) / size.y;
-    const auto positive = [&](const char* name, double fallback) {
-        const auto v = args.get(name);
-        if (!v) return fallback;
-        char* end = nullptr;
-        const double d = std::strtod(v->c_str(), &end);
-        if (end != v->c_str() + v->size() || !(d > 0.0) || !std::isfinite(d))
-            throw UsageError(std::string("--") + name + " " + *v + ": expected a positive number");
-        return d;
-    };
-    view.pixel_error = positive("pixel-error", 2.0);
-    view.view_distance_m = positive("view-distance", 30000.0);
+    view.pixel_error = args.get_number("pixel-error", 0.0, 1000.0).value_or(2.0);
+    view.view_distance_m = args.get_number("view-distance", 0.0, 1e7).value_or(30000.0);
     const std::filesystem::path dir = args.required("out");
     const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
     const WorldParams params = args.world();

@@ -45,17 +45,8 @@ int run_render(const std::vector<std::string>& argv) {
     if (!far_view && region.tile_count() > 1024) throw Error("region has " + std::to_string(region.tile_count()) + " tiles; render takes at most 1024");
     const WorldParams params = args.world();
     const Terrain terrain(params);
-    const auto positive = [&](const char* name, double fallback) {
-        const auto v = args.get(name);
-        if (!v) return fallback;
-        char* end = nullptr;
-        const double d = std::strtod(v->c_str(), &end);
-        if (end != v->c_str() + v->size() || !(d > 0.0) || !std::isfinite(d))
-            throw UsageError(std::string("--") + name + " " + *v + ": expected a positive number");
-        return d;
-    };
-    const double view_distance = positive("view-distance", 30000.0);
-    const double pixel_error = positive("pixel-error", 1.0);
+    const double view_distance = args.get_number("view-distance", 0.0, 1e7).value_or(30000.0);
+    const double pixel_error = args.get_number("pixel-error", 0.0, 1000.0).value_or(1.0);
 
     const auto start = std::chrono::steady_clock::now();
     TileBuildOptions bo;

@@ -169,13 +169,7 @@ int run(int argc, char** argv) {
     int height = static_cast<int>(opts.get_int("height", 64, 8192).value_or(720));
     // How far the world is drawn (--radius is the older name) and the screen-space error bound.
     double radius = static_cast<double>(opts.get_int("view-distance", 100, 1000000).value_or(opts.get_int("radius", 100, 1000000).value_or(30000)));
-    double pixel_error = 2.0;
-    if (auto pe = opts.get("pixel-error")) {
-        char* end = nullptr;
-        pixel_error = std::strtod(pe->c_str(), &end);
-        if (end != pe->c_str() + pe->size() || !(pixel_error >= 0.25 && pixel_error <= 64.0))
-            throw cli::UsageError("--pixel-error " + *pe + ": expected pixels in [0.25, 64]");
-    }
+    double pixel_error = opts.get_number("pixel-error", 0.0, 64.0).value_or(2.0);
     const size_t budget = static_cast<size_t>(opts.get_int("upload-budget-mb", 1, 4096).value_or(2)) << 20;
     const double pilot_speed = static_cast<double>(opts.get_int("autopilot-speed", 1, 1000).value_or(14));  // m per frame
     const double pilot_height = static_cast<double>(opts.get_int("autopilot-height", 2, 10000).value_or(70));  // m over the ground
