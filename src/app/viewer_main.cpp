@@ -468,10 +468,10 @@ int run(int argc, char** argv) {
                 if (ImGui::Button("Generate")) {
                     try {
                         edit.validate();
-                        params = edit;
-                        streamer.reset();  // waits for its workers
-                        stitch_workers.wait();
+                        streamer.reset();        // waits for its workers
+                        stitch_workers.wait();   // stitch jobs read params: finish them first
                         stitched_done.clear();
+                        params = edit;
                         renderer.clear();
                         uploaded.clear(), stitched_with.clear(), stitch_pending.clear(), drawn = {}, have_cut = false;
                         terrain = std::make_shared<const Terrain>(params);
