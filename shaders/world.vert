@@ -27,8 +27,8 @@ void main() {
     vec3 p = a_pos;
     vec3 n = a_normal;
     if (u_placement == 1) {
-        // Objects live on level-0 tiles only: they sink into the ground before those end, so
-        // nothing pops where the coarser levels begin.
+        // Objects live on level-0 tiles only: they shrink away about their anchors before those
+        // end, so nothing pops where the coarser levels begin.
         float d = length(i_pos_scale.xyz + u_offset);
         float keep = 1.0 - smoothstep(u_object_fade.x, u_object_fade.y, d);
         p = rotate(i_rot, p * (i_pos_scale.w * keep)) + i_pos_scale.xyz;

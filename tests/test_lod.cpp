@@ -126,6 +126,13 @@ TEST(Lod, StitchedSelectionOfTheDefaultWorldIsWatertight) {
     expect_stitched_selection_watertight(WorldParams{}, {0, 0});
 }
 
+TEST(Lod, StitchedSelectionIsWatertightWithThePaperSampler) {
+    WorldParams p = test::small_world(9);
+    p.sampling.mode = "paper";
+    expect_stitched_selection_watertight(p, {0, 0});
+    expect_stitched_selection_watertight(p, {3, -2});
+}
+
 TEST(Lod, SameLevelNeighboursAreWatertightAtEveryLevel) {
     const WorldParams p = test::small_world(5);
     for (int level : {1, 3, 6, 10, 12}) {

@@ -9,6 +9,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 using namespace patchwork;
@@ -294,4 +295,25 @@ TEST(Streamer, AKeptParentIsNotDroppedUntilItsChildrenAreResident) {
     s.update(children, drawn());
     EXPECT_EQ(s.take_dropped(), std::vector<TileKey>{parent});
     EXPECT_FALSE(s.resident(parent));
+}
+
+// A build that throws must not take the process down (an exception escaping a worker would
+// terminate it) nor leave its tile stuck: it is counted, reported, and asked for again.
+TEST(TileStreamer, AFailingBuildIsReportedAndRetriedNotFatal) {
+    std::atomic<int> calls{0};
+    TileStreamer<int> s(small_options(), [&](TileKey k) -> std::shared_ptr<const int> {
+        if (k.x == 1 && calls++ < 2) throw std::runtime_error("disk on fire");
+        return std::make_shared<const int>(static_cast<int>(k.x));
+    });
+    const std::vector<TileKey> wanted = {{0, 0, 0}, {0, 1, 0}};
+    std::set<TileKey> got;
+    for (int round = 0; round < 20 && got.size() < 2; ++round) {
+        s.update(wanted, {});
+        s.wait_idle();
+        TileStreamer<int>::Finished f;
+        while (s.pop_finished(f)) got.insert(f.key);
+    }
+    EXPECT_EQ(got.size(), 2u) << "the failed tile is built once its builder stops failing";
+    EXPECT_EQ(s.stats().failed, 2u);
+    EXPECT_NE(s.last_error().find("tile L0 (1, 0): disk on fire"), std::string::npos) << s.last_error();
 }

@@ -58,7 +58,7 @@ struct BorderScratch {
     SamplingScratch sampling;
     TerrainScratch terrain;
     std::vector<float> profile;
-    std::vector<int> piece, forced;
+    std::vector<int> piece;
     std::vector<FieldCrossing> crossings;
 };
 

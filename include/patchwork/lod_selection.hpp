@@ -50,6 +50,9 @@ struct LodView {
     /// error: trees, hedgerows and sheep live on level 0 only, so this is how far they are
     /// drawn (the viewer fades them out before it) [Units: metres] [Limit: finite, >= 0]
     double full_detail_m = 0.0;
+    /// The most tiles the cut may hold; a view that needs more (a tiny pixel_error over a long
+    /// view distance) throws instead of growing without bound [Limit: >= 1]
+    size_t max_tiles = size_t{1} << 16;
 };
 
 /// What the selection needs to know about the world's tiles.

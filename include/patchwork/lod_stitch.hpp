@@ -15,7 +15,8 @@
 // A vertex touched by a tile two or more levels coarser cannot be joined; such contacts are
 // counted (a balanced selection, lod_selection.hpp, has none).
 //
-// Cost: linear in the border vertices, plus a copy of each mesh.
+// Cost: a copy of each target mesh, and a few ordered-map look-ups per border vertex (about
+// 12 ms for a whole 88-tile cut of the default world on the development machine).
 #pragma once
 
 #include "patchwork/tile.hpp"

@@ -11,7 +11,8 @@
 //    resident until drawn_tiles stops drawing it. Keep starts no requests. There is no
 //    distance hysteresis here: select_lod has its own, and the LRU catches quick returns.
 //
-// update(camera, forward) — level 0 only, by radius (the first viewer's rule, kept for it):
+// update(camera, forward) — level 0 only, by radius (the first viewer's rule; kept for callers
+// that stream a ring of level-0 tiles, and tested):
 //  * the wanted set is every level-0 tile whose centre lies within load_radius_m of the camera
 //    (in x, z), ordered nearest first with tiles in front of the camera ahead of those behind;
 //  * tiles whose centre is beyond load_radius_m + drop_margin_m are dropped (the margin is
@@ -47,6 +48,7 @@
 #include <memory>
 #include <span>
 #include <utility>
+#include <string>
 #include <vector>
 
 namespace patchwork {
@@ -69,6 +71,7 @@ struct StreamerStats {
     uint64_t generated = 0;     ///< tiles built since the start
     uint64_t dropped = 0;       ///< tiles dropped since the start
     uint64_t cancelled = 0;     ///< requests cancelled before they started
+    uint64_t failed = 0;        ///< builds that threw (asked for again by a later update)
     uint64_t from_cache = 0;    ///< tiles that came back from the LRU
     double tiles_per_s = 0.0;   ///< built per second over the last two seconds
 };
@@ -194,6 +197,9 @@ public:
         return s;
     }
 
+    /// The last build failure ("tile L<level> (x, z): message"), empty if none.
+    const std::string& last_error() const { return last_error_; }
+
     /// Blocks until every running request has finished (tests, shutdown).
     void wait_idle() {
         arena_.execute([&] { group_.wait(); });
@@ -212,7 +218,8 @@ private:
     };
     struct Done {
         std::shared_ptr<Request> request;
-        std::shared_ptr<const Payload> payload;  // null: cancelled
+        std::shared_ptr<const Payload> payload;  // null: cancelled, or the build failed
+        std::string error;                       // the build's exception message, if it threw
     };
 
     // Moves finished work from the workers' queue into the main thread's state.
@@ -221,7 +228,15 @@ private:
         while (done_.try_pop(d)) {
             --in_flight_;
             if (!d.payload) {
-                ++stats_.cancelled;
+                if (d.error.empty()) {
+                    ++stats_.cancelled;
+                    continue;
+                }
+                // Failed: forget the request so that a later update asks again.
+                ++stats_.failed;
+                last_error_ = describe_key(d.request->key) + ": " + d.error;
+                auto it = state_.find(d.request->key);
+                if (it != state_.end() && it->second.request == d.request) state_.erase(it);
                 continue;
             }
             ++stats_.generated;
@@ -272,10 +287,16 @@ private:
             arena_.execute([&, req] {
                 group_.run([this, req] {
                     if (req->cancelled) {
-                        done_.push({req, nullptr});
+                        done_.push({req, nullptr, {}});
                         return;
                     }
-                    done_.push({req, build_(req->key)});
+                    // An exception must not escape a worker (task_group::wait would rethrow it in
+                    // a destructor): it comes back as a failed request instead.
+                    try {
+                        done_.push({req, build_(req->key), {}});
+                    } catch (const std::exception& e) {
+                        done_.push({req, nullptr, e.what()});
+                    }
                 });
             });
         }
@@ -312,6 +333,10 @@ private:
     std::map<TileKey, typename std::list<Finished>::iterator> lru_index_;
     size_t in_flight_ = 0;
     StreamerStats stats_;
+    std::string last_error_;
+    static std::string describe_key(const TileKey& k) {
+        return "tile L" + std::to_string(k.level) + " (" + std::to_string(k.x) + ", " + std::to_string(k.z) + ")";
+    }
     std::deque<std::chrono::steady_clock::time_point> built_at_;
 };
 

@@ -124,6 +124,12 @@ glm::dvec3 parse_vec3(const std::string& option, const std::string& text) {
     return v;
 }
 
+void check_in_world(const std::string& option, const glm::dvec3& p, double tile_size_m) {
+    const double limit = 1125899906842624.0 * tile_size_m;  // 2^50 tiles
+    if (!(std::abs(p.x) <= limit && std::abs(p.z) <= limit))
+        throw UsageError("--" + option + ": x and z must lie within ±2^50 tiles (±" + format_number(limit) + " m) of the origin");
+}
+
 glm::ivec2 parse_size(const std::string& s) {
     const size_t x = s.find('x');
     int w = 0, h = 0;

@@ -63,6 +63,10 @@ private:
 /// Parses "X,Y,Z" (finite numbers, metres) for option --`option`; throws UsageError otherwise.
 glm::dvec3 parse_vec3(const std::string& option, const std::string& text);
 
+/// Throws UsageError naming --`option` when a position's x or z lies beyond 2^50 tiles of
+/// `tile_size_m` from the origin (the world's extent for any view; DESIGN.md §2).
+void check_in_world(const std::string& option, const glm::dvec3& p, double tile_size_m);
+
 /// Parses a --size value "WxH", each 8 .. 8192 pixels; throws UsageError otherwise.
 glm::ivec2 parse_size(const std::string& text);
 

@@ -62,6 +62,8 @@ int export_view(const Args& args) {
     const std::filesystem::path dir = args.required("out");
     const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
     const WorldParams params = args.world();
+    check_in_world("view", view.camera, params.tile.size_m);
+    check_in_world("look-at", look_at, params.tile.size_m);
     const Terrain terrain(params);
     // The camera must be above the ground it stands on.
     {
@@ -71,7 +73,13 @@ int export_view(const Args& args) {
         if (view.camera.y < ground)
             throw UsageError("--view " + args.required("view") + ": the camera is below the ground (" + std::to_string(ground) + " m there)");
     }
-    const LodCut cut = select_lod(view, lod_world(terrain));
+    view.max_tiles = kMaxExportTiles;
+    LodCut cut;
+    try {
+        cut = select_lod(view, lod_world(terrain));
+    } catch (const Error& e) {
+        throw Error(std::string(e.what()) + " (--pixel-error, --view-distance)");
+    }
     if (cut.tiles.size() > kMaxExportTiles)
         throw Error("the view selects " + std::to_string(cut.tiles.size()) + " tiles; export writes at most " +
                     std::to_string(kMaxExportTiles) + " (raise --pixel-error or lower --view-distance)");
@@ -133,6 +141,8 @@ int run_export(const std::vector<std::string>& argv) {
     const Args args("export", argv, {{"region"}, {"format"}, {"out"}, {"per-tile", false}, {"threads"}, {"view"}, {"look-at"},
                                      {"fov"}, {"size"}, {"pixel-error"}, {"view-distance"}});
     if (args.has("view")) return export_view(args);
+    for (const char* view_only : {"look-at", "fov", "size", "pixel-error", "view-distance"})
+        if (args.has(view_only)) throw UsageError(std::string("--") + view_only + " applies to --view exports only");
     const TileRegion region = parse_region(args.required("region"));
     const std::string format = args.get("format").value_or("obj");
     if (format != "obj" && format != "gltf") throw UsageError("--format " + format + ": expected obj or gltf");

@@ -41,8 +41,13 @@ int run_render(const std::vector<std::string>& argv) {
     // Without --region, a --camera sees the world to the horizon: the level-of-detail cut for
     // it (the viewer's selection), stitched, coordinates in world metres.
     const bool far_view = !args.has("region") && args.has("camera");
+    if (!far_view)
+        for (const char* far_only : {"view-distance", "pixel-error"})
+            if (args.has(far_only)) throw UsageError(std::string("--") + far_only + " applies to far views only (--camera without --region)");
     const TileRegion region = parse_region(args.get("region").value_or("-4:4,-4:4"));
-    if (!far_view && region.tile_count() > 1024) throw Error("region has " + std::to_string(region.tile_count()) + " tiles; render takes at most 1024");
+    constexpr size_t kMaxRenderTiles = 1024;
+    if (!far_view && region.tile_count() > kMaxRenderTiles)
+        throw Error("region has " + std::to_string(region.tile_count()) + " tiles; render takes at most " + std::to_string(kMaxRenderTiles));
     const WorldParams params = args.world();
     const Terrain terrain(params);
     const double view_distance = args.get_number("view-distance", 0.0, 1e7).value_or(30000.0);
@@ -68,8 +73,16 @@ int run_render(const std::vector<std::string>& argv) {
     std::unique_ptr<RenderScene> scene_ptr;
     RenderCamera cam;
     if (far_view) {
-        cam.eye = ground(parse_vec3("camera", *args.get("camera")));
-        cam.look_at = args.has("look-at") ? ground(parse_vec3("look-at", *args.get("look-at"))) : cam.eye + glm::dvec3(1.0, -0.1, 0.0);
+        const glm::dvec3 eye = parse_vec3("camera", *args.get("camera"));
+        check_in_world("camera", eye, params.tile.size_m);
+        cam.eye = ground(eye);
+        if (args.has("look-at")) {
+            const glm::dvec3 at = parse_vec3("look-at", *args.get("look-at"));
+            check_in_world("look-at", at, params.tile.size_m);
+            cam.look_at = ground(at);
+        } else {
+            cam.look_at = cam.eye + glm::dvec3(1.0, -0.1, 0.0);
+        }
         if (auto f = args.get_int("fov", 5, 170)) cam.fov_deg = static_cast<double>(*f);
         LodView view;
         view.camera = cam.eye;
@@ -80,11 +93,17 @@ int run_render(const std::vector<std::string>& argv) {
         view.aspect = static_cast<double>(opt.width) / opt.height;
         view.pixel_error = pixel_error;
         view.view_distance_m = view_distance;
-        const LodCut cut = select_lod(view, lod_world(terrain));
-        std::vector<TileKey> keys;
-        for (const LodTile& t : cut.tiles)
-            if (t.visible) keys.push_back(t.key);
-        // Stitch against the whole cut so the visible tiles meet their hidden neighbours too.
+        view.max_tiles = kMaxRenderTiles;
+        LodCut cut;
+        try {
+            cut = select_lod(view, lod_world(terrain));
+        } catch (const Error& e) {
+            throw Error(std::string(e.what()) + " (--pixel-error, --view-distance)");
+        }
+        if (cut.tiles.size() > kMaxRenderTiles)
+            throw Error("the view selects " + std::to_string(cut.tiles.size()) + " tiles; render takes at most " +
+                        std::to_string(kMaxRenderTiles) + " (raise --pixel-error or lower --view-distance)");
+        // The whole cut, hidden tiles too: they cast shadows and show in reflections.
         const std::vector<TileKey> all = cut.keys();
         tiles = build_tiles(params, all, 0, bo);
         std::vector<const Tile*> ptrs;

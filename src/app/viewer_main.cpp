@@ -131,12 +131,12 @@ std::vector<TileKey> touching(TileKey k, const std::set<TileKey>& drawn) {
     return out;
 }
 
-std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_ptr<const Terrain> terrain, double radius,
+// The viewer streams the level-of-detail cut (update with an explicit list), so the radius
+// options of StreamerOptions do not apply.
+std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_ptr<const Terrain> terrain,
                                         std::shared_ptr<SharedCache> cache) {
     StreamerOptions o;
     o.tile_size_m = params.tile.size_m;
-    o.load_radius_m = radius;
-    o.drop_margin_m = 0.25 * radius;
     o.max_in_flight = 24;  // a far view is ~100-170 tiles: keep every worker busy between frames
     o.lru_tiles = 256;
     return std::make_unique<Streamer>(o, [terrain, cache](TileKey c) {
@@ -169,7 +169,7 @@ int run(int argc, char** argv) {
     int height = static_cast<int>(opts.get_int("height", 64, 8192).value_or(720));
     // How far the world is drawn (--radius is the older name) and the screen-space error bound.
     double radius = static_cast<double>(opts.get_int("view-distance", 100, 1000000).value_or(opts.get_int("radius", 100, 1000000).value_or(30000)));
-    double pixel_error = opts.get_number("pixel-error", 0.0, 64.0).value_or(2.0);
+    double pixel_error = opts.get_number("pixel-error", 0.2, 64.0).value_or(2.0);
     const size_t budget = static_cast<size_t>(opts.get_int("upload-budget-mb", 1, 4096).value_or(2)) << 20;
     const double pilot_speed = static_cast<double>(opts.get_int("autopilot-speed", 1, 1000).value_or(14));  // m per frame
     const double pilot_height = static_cast<double>(opts.get_int("autopilot-height", 2, 10000).value_or(70));  // m over the ground
@@ -200,7 +200,7 @@ int run(int argc, char** argv) {
         auto terrain = std::make_shared<const Terrain>(params);
         auto cache = std::make_shared<SharedCache>();
         if (auto path = opts.get("cache")) cache->cache = std::make_unique<TileCache>(*path, params, TileCache::Mode::ReadOnly);
-        std::unique_ptr<Streamer> streamer = make_streamer(params, terrain, radius, cache);
+        std::unique_ptr<Streamer> streamer = make_streamer(params, terrain, cache);
         Camera cam;
         cam.eye.y = ground_at(*terrain, params, cam.eye.x, cam.eye.z) + 80.0;
         render::ViewMode mode = render::ViewMode::Final;
@@ -230,6 +230,7 @@ int run(int argc, char** argv) {
             TileKey key;
             std::vector<TileKey> around;
             std::vector<PackedVertex> vertices;
+            std::string error;  // the job threw: nothing to upload, ask again
         };
         tbb::task_group stitch_workers;
         tbb::concurrent_queue<Stitched> stitched_done;
@@ -238,7 +239,8 @@ int run(int argc, char** argv) {
             tbb::task_group& group;
             ~WaitOnExit() { group.wait(); }
         } wait_on_exit{stitch_workers};
-        size_t max_triangles_drawn = 0, max_tiles_drawn = 0;
+        size_t max_triangles_drawn = 0, max_tiles_drawn = 0, max_cracks = 0;
+        uint64_t failures_reported = 0;
         double view_distance_drawn = 0.0;
         std::map<int, size_t> tiles_per_level;
         double full_view_s = -1.0;  // when the first view was fully loaded
@@ -314,7 +316,7 @@ int run(int argc, char** argv) {
             LodView lv;
             lv.camera = cam.eye;
             lv.direction = glm::dvec3(fwd);
-            lv.fov_y_deg = 60.0;
+            lv.fov_y_deg = render::View{}.fov_deg;  // the renderer's field of view
             lv.viewport_height_px = std::max(height, 1);
             lv.aspect = static_cast<double>(std::max(width, 1)) / std::max(height, 1);
             lv.pixel_error = pixel_error;
@@ -357,12 +359,16 @@ int run(int argc, char** argv) {
                         for (const TileKey& a : around) group.push_back(uploaded[a]);
                         stitch_pending[k] = around;
                         stitch_workers.run([&stitched_done, &params, k, around, group = std::move(group)] {
-                            std::vector<const Tile*> tiles;
-                            for (const auto& g : group) tiles.push_back(&g->tile);
-                            std::vector<uint8_t> targets(tiles.size(), 0);
-                            targets[0] = 1;
-                            const std::vector<TileMesh> mesh = stitch_terrain(params, tiles, nullptr, targets);
-                            stitched_done.push({k, around, pack_flat_vertices(mesh[0])});
+                            try {
+                                std::vector<const Tile*> tiles;
+                                for (const auto& g : group) tiles.push_back(&g->tile);
+                                std::vector<uint8_t> targets(tiles.size(), 0);
+                                targets[0] = 1;
+                                const std::vector<TileMesh> mesh = stitch_terrain(params, tiles, nullptr, targets);
+                                stitched_done.push({k, around, pack_flat_vertices(mesh[0]), {}});
+                            } catch (const std::exception& e) {
+                                stitched_done.push({k, around, {}, e.what()});
+                            }
                         });
                     }
                     now_around[k] = std::move(around);
@@ -374,6 +380,10 @@ int run(int argc, char** argv) {
                 while (sent < budget && stitched_done.try_pop(r)) {
                     const auto p = stitch_pending.find(r.key);
                     if (p != stitch_pending.end() && p->second == r.around) stitch_pending.erase(p);
+                    if (!r.error.empty()) {
+                        std::fprintf(stderr, "patchwork-viewer: stitching %s: %s\n", describe(r.key).c_str(), r.error.c_str());
+                        continue;
+                    }
                     const auto a = now_around.find(r.key);
                     if (a == now_around.end() || a->second != r.around || !renderer.has(r.key)) continue;
                     sent += renderer.replace_terrain(r.key, r.vertices);
@@ -413,6 +423,13 @@ int run(int argc, char** argv) {
                 view_distance_drawn = std::max(view_distance_drawn, std::hypot(fx, fz));
             }
             max_tiles_drawn = std::max(max_tiles_drawn, drawn.tiles.size());
+            // Drawn neighbours more than a level apart can crack (a parent standing in next to
+            // a finer tile); the selection itself is balanced, so this counts stand-ins only.
+            max_cracks = std::max(max_cracks, drawn.cracks);
+            if (st.failed > failures_reported) {
+                std::fprintf(stderr, "patchwork-viewer: %s\n", streamer->last_error().c_str());
+                failures_reported = st.failed;
+            }
 
             render::View v;
             v.eye = cam.eye;
@@ -479,7 +496,7 @@ int run(int argc, char** argv) {
                         sky = std::make_unique<CloudSky>(params, kCloudDistance, kCloudNear);
                         // A baked cache belongs to the world it was made for.
                         if (cache->cache && cache->cache->world_hash() != params_hash(params)) cache->cache.reset();
-                        streamer = make_streamer(params, terrain, radius, cache);
+                        streamer = make_streamer(params, terrain, cache);
                         message.clear();
                     } catch (const Error& e) {
                         message = e.what();
@@ -568,7 +585,8 @@ int run(int argc, char** argv) {
                 << ", \"distance_m\": " << distance << ", \"seconds\": " << std::chrono::duration<double>(Clock::now() - start).count()
                 << ", \"time_to_full_view_s\": " << full_view_s << ", \"max_backlog_tiles\": " << max_backlog
                 << ", \"view_distance_m\": " << view_distance_drawn << ", \"triangles_drawn\": " << max_triangles_drawn
-                << ", \"tiles_drawn\": " << max_tiles_drawn << ", \"tiles_per_level\": {";
+                << ", \"tiles_drawn\": " << max_tiles_drawn << ", \"seam_cracks_max\": " << max_cracks
+                << ", \"tiles_failed\": " << st.failed << ", \"tiles_per_level\": {";
             bool first = true;
             for (const auto& [level, count] : tiles_per_level) out << (first ? "" : ", ") << "\"" << level << "\": " << count, first = false;
             out << "}, \"start\": [" << start_eye.x << ", " << start_eye.z << "]}\n";

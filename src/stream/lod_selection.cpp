@@ -76,6 +76,7 @@ void check(const LodView& v, const LodWorld& w, double hysteresis) {
     if (v.viewport_height_px <= 0) bad("view: viewport_height_px must be > 0 (got " + std::to_string(v.viewport_height_px) + ")");
     if (!(v.pixel_error > 0) || !std::isfinite(v.pixel_error)) bad("view: pixel_error must be > 0 (got " + num(v.pixel_error) + ")");
     if (!(v.full_detail_m >= 0) || !std::isfinite(v.full_detail_m)) bad("view: full_detail_m must be >= 0 (got " + num(v.full_detail_m) + ")");
+    if (v.max_tiles < 1) bad("view: max_tiles must be >= 1");
     if (!(v.view_distance_m > 0) || !std::isfinite(v.view_distance_m))
         bad("view: view_distance_m must be > 0 and finite (got " + num(v.view_distance_m) + ")");
     if (!(v.aspect > 0) || !std::isfinite(v.aspect)) bad("view: aspect must be > 0 (got " + num(v.aspect) + ")");
@@ -276,6 +277,8 @@ LodCut select_lod(const LodView& view, const LodWorld& world, const LodCut* prev
         }
         if (!want) continue;
         split.insert(k);
+        if (split.size() > view.max_tiles)
+            bad("view: the cut needs more than " + std::to_string(view.max_tiles) + " tiles (raise pixel_error or lower view_distance_m)");
         for (int c = 0; c < 4; ++c)
             if (const TileKey ch = k.child(c); geo.in_view_disk(ch)) stack.push_back(ch);
     }

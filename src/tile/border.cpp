@@ -65,8 +65,8 @@ float polyline_height(const EdgeVertices& e, double k) {
     return static_cast<float>(e.heights[a] + (static_cast<double>(e.heights[b]) - e.heights[a]) * t);
 }
 
-// The coarser edge containing a level-`level` edge on a coarser line, and the offset of the
-// fine edge's start in the coarser edge's samples... in fine samples (0 or N-1).
+// The coarser edge containing a level-`level` edge on a coarser line: its start (a global
+// sample index) and the fine edge's start relative to it, in fine samples (0 or N-1).
 struct CoarserEdge {
     int64_t start;
     int64_t offset;  // fine-edge start minus coarse-edge start, in fine samples

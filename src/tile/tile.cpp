@@ -6,6 +6,7 @@
 #include "patchwork/error.hpp"
 
 #include <bit>
+#include <cassert>
 #include <string>
 #include <cstring>
 
@@ -33,6 +34,7 @@ public:
         for (uint32_t i : m.indices) u32(i);
         for (const auto& n : m.face_normals) f32(n.x), f32(n.y), f32(n.z);
         for (const auto& c : m.face_colors) u8(c.r), u8(c.g), u8(c.b);
+        assert(m.border_coarse_heights.size() == m.border_vertex_count && "Encoder: one coarse height per border vertex");
         for (float h : m.border_coarse_heights) f32(h);
         u32(static_cast<uint32_t>(m.vertex_colors.size()));
         for (const auto& c : m.vertex_colors) u8(c.r), u8(c.g), u8(c.b);
@@ -107,8 +109,9 @@ Tile Tile::from_canonical(std::span<const uint8_t> bytes) {
     if (d.u32() != 0x31545750u) Decoder::fail("bad magic");
     if (d.u32() != kGeneratorVersion) Decoder::fail("made by another generator version");
     Tile t;
-    t.key.level = static_cast<int>(d.u32());
-    if (t.key.level > kMaxLevel) Decoder::fail("level " + std::to_string(t.key.level) + " above the maximum " + std::to_string(kMaxLevel));
+    const uint32_t level = d.u32();
+    if (level > static_cast<uint32_t>(kMaxLevel)) Decoder::fail("level " + std::to_string(level) + " above the maximum " + std::to_string(kMaxLevel));
+    t.key.level = static_cast<int>(level);
     t.key.x = static_cast<int64_t>(d.u64());
     t.key.z = static_cast<int64_t>(d.u64());
     t.size_m = d.f64();
