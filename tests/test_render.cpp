@@ -100,3 +100,17 @@ TEST(Render, TheCommandWritesAPngAndRejectsBadModes) {
     EXPECT_NE(out.find("cubist"), std::string::npos) << out;
     EXPECT_EQ(test::run_patchwork("render --size 12 --out '" + png + "'", out), 2);
 }
+
+// Straight down is a common aerial shot: no roll is defined there, and the renderer picks
+// north as the image's up instead of tripping over a zero-length cross product.
+TEST(Render, ACameraStraightAboveItsTargetRendersAndACameraOnItsTargetIsRefused) {
+    test::TempDir dir;
+    std::string out;
+    const std::string png = (dir.path() / "down.png").string();
+    EXPECT_EQ(test::run_patchwork("render --region 0:1,0:1 --mode flat --size 64x64 --camera 128,400,128 --look-at 128,0,128 --out '" + png + "'", out), 0) << out;
+    EXPECT_TRUE(std::filesystem::exists(png));
+    EXPECT_EQ(test::run_patchwork("render --region 0:1,0:1 --size 64x64 --camera 128,400,128 --look-at 128,400,128 --out '" + png + "x'", out), 2) << out;
+    EXPECT_NE(out.find("--look-at"), std::string::npos) << out;
+    // The far view (no --region) takes a straight-down camera too.
+    EXPECT_EQ(test::run_patchwork("render --mode flat --size 64x64 --camera 0,3000,0 --look-at 0,0,0 --pixel-error 8 --out '" + png + "'", out), 0) << out;
+}

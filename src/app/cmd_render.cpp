@@ -121,6 +121,7 @@ int run_render(const std::vector<std::string>& argv) {
         if (auto c = args.get("camera")) cam.eye = ground(parse_vec3("camera", *c));
         if (auto l = args.get("look-at")) cam.look_at = ground(parse_vec3("look-at", *l));
         if (auto f = args.get_int("fov", 5, 170)) cam.fov_deg = static_cast<double>(*f);
+        if (!(glm::length(cam.look_at - cam.eye) > 0.0)) throw UsageError("--look-at must differ from --camera");
     }
     const RenderScene& scene = *scene_ptr;
     const bool tty = ::isatty(STDERR_FILENO);

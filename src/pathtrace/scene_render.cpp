@@ -248,12 +248,16 @@ RenderCamera RenderScene::default_camera() const {
 
 RenderImage RenderScene::render(const RenderCamera& cam, const RenderOptions& opt) const {
     const Impl& s = *impl_;
+    if (!(glm::length(cam.look_at - cam.eye) > 0.0)) throw Error("render: the camera and the point it looks at must differ");
     RenderImage img;
     img.width = opt.width, img.height = opt.height;
     img.rgb.assign(static_cast<size_t>(opt.width) * opt.height * 3, 0);
     img.hit_height.assign(static_cast<size_t>(opt.width) * opt.height, std::numeric_limits<float>::quiet_NaN());
     const glm::vec3 eye(cam.eye), fwd = glm::normalize(glm::vec3(cam.look_at - cam.eye));
-    const glm::vec3 right = glm::normalize(glm::cross(fwd, glm::vec3(0, 1, 0))), up = glm::cross(right, fwd);
+    // Looking straight up or down, "up" is undefined: take north (-z) as the image's up then.
+    const glm::vec3 side = glm::cross(fwd, glm::vec3(0, 1, 0));
+    const glm::vec3 right = glm::length(side) > 1e-6f ? glm::normalize(side) : glm::normalize(glm::cross(fwd, glm::vec3(0, 0, -1)));
+    const glm::vec3 up = glm::cross(right, fwd);
     const float th = std::tan(static_cast<float>(cam.fov_deg) * 0.5f * 3.14159265f / 180.0f);
     const float aspect = static_cast<float>(opt.width) / static_cast<float>(opt.height);
     const auto ray = [&](float px, float py) {
