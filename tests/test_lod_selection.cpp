@@ -523,3 +523,16 @@ TEST(DrawnTiles, ARealCutWithPartialResidencyIsDrawnDisjointly) {
         EXPECT_EQ(holes, d.holes);
     }
 }
+
+// The same stand-in, but the level-1 parents of the level-0 neighbours are resident: they
+// replace those tiles, and every drawn neighbour is within one level again.
+TEST(DrawnTiles, ResidentAncestorsRebalanceAStandInsNeighbours) {
+    const TileKey p{2, 0, 0};
+    const LodCut wanted = cut_of({p.child(0), p.child(1), p.child(2), p.child(3), {0, 4, 0}, {0, 4, 1}, {0, 4, 2}, {0, 4, 3}});
+    const std::set<TileKey> resident{p, p.child(0), p.child(2), p.child(3), {0, 4, 0}, {0, 4, 1}, {0, 4, 2}, {0, 4, 3},
+                                     {1, 2, 0}, {1, 2, 1}};
+    const DrawnCut d = drawn_tiles(wanted, resident_in(resident));
+    EXPECT_EQ(as_set(d.tiles), (std::set<TileKey>{p, {1, 2, 0}, {1, 2, 1}}));
+    EXPECT_EQ(d.cracks, 0u);
+    expect_disjoint(d.tiles);
+}

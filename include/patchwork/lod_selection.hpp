@@ -127,9 +127,10 @@ struct DrawnCut {
     /// Disjoint tiles, in the wanted cut's priority order (a stand-in takes the place of the
     /// first wanted tile it stands in for).
     std::vector<TileKey> tiles;
-    /// Pairs of drawn tiles sharing a stretch of edge whose levels differ by more than one:
-    /// their seam may crack (the caller logs it). 0 whenever every tile of a select_lod cut is
-    /// resident, since that cut is balanced.
+    /// Drawn tiles that touch (along an edge or at a corner) a drawn tile two or more levels
+    /// coarser, after rebalancing with resident ancestors: their seam may crack (the viewer
+    /// counts them in its stats). 0 whenever every tile of a select_lod cut is resident, since
+    /// that cut is balanced.
     size_t cracks = 0;
     /// Wanted tiles with nothing drawn over them (not resident, no resident stand-in).
     size_t holes = 0;
@@ -147,6 +148,9 @@ struct DrawnCut {
 ///    wanted tile under that ancestor is hidden, resident or not. So a parent stays drawn until
 ///    all of its children are resident, then they replace it at once.
 ///  * Otherwise nothing is drawn there (a hole).
+///  * A stand-in can put a coarse tile next to tiles two levels finer, which cannot be joined:
+///    where the finer side's ancestor one level below the coarse tile is resident, it replaces
+///    the drawn tiles under it (the viewer asks for the cut's parents too, so it often is).
 /// Nested stand-ins resolve to the outermost. The result is disjoint; it is also the set to pass
 /// as TileStreamer::update's `keep`, so nothing drawn is dropped before its replacement arrives.
 /// Cost: O(wanted tiles · levels + resident tiles under non-resident wanted ones) calls of

@@ -240,6 +240,7 @@ int run(int argc, char** argv) {
             ~WaitOnExit() { group.wait(); }
         } wait_on_exit{stitch_workers};
         size_t max_triangles_drawn = 0, max_tiles_drawn = 0, max_cracks = 0;
+        bool cut_complete = false;  // every tile of the last frame's cut was uploaded
         uint64_t failures_reported = 0;
         double view_distance_drawn = 0.0;
         std::map<int, size_t> tiles_per_level;
@@ -326,7 +327,16 @@ int run(int argc, char** argv) {
             cut = std::move(next);
             have_cut = true;
             const std::vector<TileKey> wanted = cut.keys();
-            streamer->update(wanted, drawn.tiles);
+            // The cut's parents too, after it: stand-ins for tiles still being built, and the
+            // tiles drawn_tiles rebalances a stand-in's neighbours with. Only once the last
+            // frame's cut was all there: after a start or a jump the cut itself comes first.
+            std::vector<TileKey> requests = wanted;
+            if (cut_complete) {
+                std::set<TileKey> parents;
+                for (const TileKey& k : wanted)
+                    if (k.level < kMaxLevel && parents.insert(k.parent()).second) requests.push_back(k.parent());
+            }
+            streamer->update(requests, drawn.tiles);
             // Reproducible runs (tests): let the workers finish each frame's requests first, so
             // what is loaded depends on the path only, not on how fast this machine is.
             if (opts.has("wait-for-tiles")) streamer->wait_idle();
@@ -409,8 +419,8 @@ int run(int argc, char** argv) {
             const StreamerStats st = streamer->stats();
             peak_resident = std::max(peak_resident, renderer.tile_count());
             if (frame > 0) max_backlog = std::max(max_backlog, st.in_flight + st.ready);
-            if (full_view_s < 0 && !wanted.empty() && drawn.tiles.size() == wanted.size() && drawn.holes == 0 &&
-                std::all_of(wanted.begin(), wanted.end(), [&](const TileKey& k) { return uploaded.count(k) > 0; }))
+            cut_complete = !wanted.empty() && std::all_of(wanted.begin(), wanted.end(), [&](const TileKey& k) { return uploaded.count(k) > 0; });
+            if (full_view_s < 0 && cut_complete)
                 full_view_s = std::chrono::duration<double>(Clock::now() - start).count(), full_view_frame = upload_ms.size();
             tiles_per_level.clear();
             view_distance_drawn = 0.0;

@@ -408,18 +408,51 @@ DrawnCut drawn_tiles(const LodCut& wanted, const std::function<bool(const TileKe
         for (size_t j = r.begin; j < r.end; ++j) emit(direct[j]);
     }
 
-    // Cracks: from the finer tile of each pair, look up the edge neighbour's ancestors two or
-    // more levels coarser. A coarser tile touches a finer one along one side only, so each
-    // pair is counted once.
-    for (const TileKey& t : out.tiles)
-        for (int s = 0; s < 4; ++s) {
-            const TileKey n{t.level, t.x + kNeighbours[s][0], t.z + kNeighbours[s][1]};
-            for (int l = t.level + 1; l <= kMaxLevel; ++l) {
-                if (!drawn.count(n.ancestor(l))) continue;
-                if (l >= t.level + 2) ++out.cracks;
-                break;  // drawn tiles are disjoint: no other ancestor of n is drawn
-            }
+    // Balance what a stand-in broke: a drawn tile touching (along an edge or at a corner) a
+    // drawn tile two or more levels coarser would crack, because a tile carries the heights of
+    // the next coarser level only. Where the finer side's ancestor one level below the coarse
+    // tile is resident, it replaces every drawn tile under it; repeat until nothing changes.
+    // What still touches two levels away counts as a crack.
+    const auto coarser_neighbour = [&](const TileKey& t) {
+        int worst = -1;
+        for (const auto& d : kNeighbours) {
+            const TileKey n{t.level, t.x + d[0], t.z + d[1]};
+            for (int l = t.level + 1; l <= kMaxLevel; ++l)
+                if (drawn.count(n.ancestor(l))) {
+                    worst = std::max(worst, l);
+                    break;  // drawn tiles are disjoint: no other ancestor of n is drawn
+                }
         }
+        return worst;
+    };
+    for (bool changed = true; changed;) {
+        changed = false;
+        for (size_t i = 0; i < out.tiles.size() && !changed; ++i) {
+            const TileKey t = out.tiles[i];
+            const int c = coarser_neighbour(t);
+            if (c < t.level + 2) continue;
+            const TileKey a = t.ancestor(c - 1);
+            if (!resident(a)) continue;
+            // a replaces the drawn tiles under it, at the place of the first of them.
+            size_t at = out.tiles.size();
+            std::vector<TileKey> kept;
+            kept.reserve(out.tiles.size());
+            for (const TileKey& k : out.tiles) {
+                if (k.level < a.level && k.ancestor(a.level) == a) {
+                    drawn.erase(k);
+                    if (at == out.tiles.size()) at = kept.size();
+                    continue;
+                }
+                kept.push_back(k);
+            }
+            kept.insert(kept.begin() + static_cast<std::ptrdiff_t>(std::min(at, kept.size())), a);
+            drawn.insert(a);
+            out.tiles.swap(kept);
+            changed = true;
+        }
+    }
+    for (const TileKey& t : out.tiles)
+        if (coarser_neighbour(t) >= t.level + 2) ++out.cracks;
     return out;
 }
 
