@@ -128,6 +128,7 @@ add_executable(patchwork
   src/app/cmd_cache.cpp
   src/app/cmd_bench.cpp
   src/app/cmd_render.cpp
+  src/app/stitched_view.cpp
 )
 target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_pathtrace patchwork_stream PkgConfig::STB TBB::tbbmalloc_proxy)
 target_compile_definitions(patchwork PRIVATE

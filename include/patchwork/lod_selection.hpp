@@ -59,7 +59,8 @@ struct LodView {
 struct LodWorld {
     double tile_size_m = 256.0;  ///< level-0 tile edge [Units: metres] [Limit: > 0]
     /// Each level's mesh error bound [Units: metres] [Limit: finite, >= 0, non-decreasing with
-    /// level]. The default (0.5 m · 2^L) is a placeholder: pass the bound the mesher guarantees.
+    /// level]. The default (0.5 m · 2^L) is about the default world's; lod_world() (lod_world.hpp)
+    /// gives any world's own bounds.
     std::array<double, kMaxLevel + 1> geometric_error_m = [] {
         std::array<double, kMaxLevel + 1> e{};
         for (int l = 0; l <= kMaxLevel; ++l) e[static_cast<size_t>(l)] = 0.5 * static_cast<double>(int64_t{1} << l);

@@ -1,12 +1,11 @@
 // patchwork export: a region of tiles as OBJ/MTL files.
 #include "cli_args.hpp"
 #include "commands.hpp"
+#include "stitched_view.hpp"
 
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/gltf_scene.hpp"
-#include "patchwork/lod_stitch.hpp"
-#include "patchwork/lod_world.hpp"
 #include "patchwork/models.hpp"
 #include "patchwork/obj.hpp"
 #include "patchwork/region.hpp"
@@ -73,28 +72,16 @@ int export_view(const Args& args) {
         if (view.camera.y < ground)
             throw UsageError("--view " + args.required("view") + ": the camera is below the ground (" + std::to_string(ground) + " m there)");
     }
-    view.max_tiles = kMaxExportTiles;
-    LodCut cut;
-    try {
-        cut = select_lod(view, lod_world(terrain));
-    } catch (const Error& e) {
-        throw Error(std::string(e.what()) + " (--pixel-error, --view-distance)");
-    }
-    if (cut.tiles.size() > kMaxExportTiles)
-        throw Error("the view selects " + std::to_string(cut.tiles.size()) + " tiles; export writes at most " +
-                    std::to_string(kMaxExportTiles) + " (raise --pixel-error or lower --view-distance)");
-
+    TileBuildOptions opt;
+    opt.measure_error = false;
+    const StitchedView sv = build_stitched_view(params, terrain, view, kMaxExportTiles, "export writes", threads, opt);
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) throw Error("cannot create output directory '" + dir.string() + "': " + ec.message());
-    TileBuildOptions opt;
-    opt.measure_error = false;
-    const std::vector<TileKey> keys = cut.keys();
-    const std::vector<Tile> tiles = build_tiles(params, keys, threads, opt);
-    std::vector<const Tile*> ptrs;
-    for (const Tile& t : tiles) ptrs.push_back(&t);
-    StitchReport report;
-    const std::vector<TileMesh> drawn = stitch_terrain(params, ptrs, &report);
+    const LodCut& cut = sv.cut;
+    const std::vector<Tile>& tiles = sv.tiles;
+    const std::vector<TileMesh>& drawn = sv.drawn;
+    const StitchReport& report = sv.report;
 
     std::vector<ObjPair> outputs;
     size_t triangles = 0;

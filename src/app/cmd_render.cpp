@@ -1,9 +1,8 @@
 // patchwork render: the world from a camera, to PNG, without a window.
 #include "cli_args.hpp"
 #include "commands.hpp"
+#include "stitched_view.hpp"
 
-#include "patchwork/lod_stitch.hpp"
-#include "patchwork/lod_world.hpp"
 #include "patchwork/region.hpp"
 #include "patchwork/scene_render.hpp"
 
@@ -93,22 +92,9 @@ int run_render(const std::vector<std::string>& argv) {
         view.aspect = static_cast<double>(opt.width) / opt.height;
         view.pixel_error = pixel_error;
         view.view_distance_m = view_distance;
-        view.max_tiles = kMaxRenderTiles;
-        LodCut cut;
-        try {
-            cut = select_lod(view, lod_world(terrain));
-        } catch (const Error& e) {
-            throw Error(std::string(e.what()) + " (--pixel-error, --view-distance)");
-        }
-        if (cut.tiles.size() > kMaxRenderTiles)
-            throw Error("the view selects " + std::to_string(cut.tiles.size()) + " tiles; render takes at most " +
-                        std::to_string(kMaxRenderTiles) + " (raise --pixel-error or lower --view-distance)");
-        // The whole cut, hidden tiles too: they cast shadows and show in reflections.
-        const std::vector<TileKey> all = cut.keys();
-        tiles = build_tiles(params, all, 0, bo);
-        std::vector<const Tile*> ptrs;
-        for (const Tile& t : tiles) ptrs.push_back(&t);
-        const std::vector<TileMesh> drawn = stitch_terrain(params, ptrs);
+        StitchedView sv = build_stitched_view(params, terrain, view, kMaxRenderTiles, "render takes", 0, bo);
+        tiles = std::move(sv.tiles);
+        const std::vector<TileMesh> drawn = std::move(sv.drawn);
         // The scene's origin is the camera's x, z: floats stay precise anywhere in the world.
         const glm::dvec3 origin(cam.eye.x, 0.0, cam.eye.z);
         scene_ptr = std::make_unique<RenderScene>(tiles, drawn, origin);
