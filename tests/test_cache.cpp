@@ -215,3 +215,16 @@ TEST(Bake, AFullDiskIsAClearErrorAndKeepsWhatWasCommitted) {
     }
     for (const auto& [c, bytes] : after) EXPECT_NO_THROW(decode_tile(bytes));
 }
+
+// A tile that cannot be built (here: beyond the world's coordinate range) stops the bake with
+// a message naming it; before, the exception escaped a worker while the writer ran and the
+// process aborted.
+TEST(Bake, ATileThatCannotBeBuiltStopsTheBakeWithItsNameNotAnAbort) {
+    test::TempDir dir;
+    std::string out;
+    const std::string db = (dir.path() / "far.db").string();
+    EXPECT_EQ(test::run_patchwork("bake --quiet --region 9000000000000000:9000000000000001,0:0 --cache '" + db + "'", out), 1) << out;
+    EXPECT_NE(out.find("tile L0 (9000000000000000, 0)"), std::string::npos) << out;
+    EXPECT_NE(out.find("outside the world"), std::string::npos) << out;
+    EXPECT_EQ(out.find("terminate"), std::string::npos) << out;
+}

@@ -115,3 +115,13 @@ TEST(WorldParams, HashIsStableAndSeesEveryParameter) {
     });
     EXPECT_EQ(changed, total);
 }
+
+// -0 passes a ">= 0" comparison but is a different number: the mesher keys its queue on the
+// bits of the error bound, so it must be refused, not passed on.
+TEST(WorldParams, NegativeZeroIsOutOfRangeForANonNegativeParameter) {
+    WorldParams p;
+    p.sampling.max_error = -0.0;
+    EXPECT_THROW(p.validate(), Error);
+    p.sampling.max_error = 0.0;
+    EXPECT_NO_THROW(p.validate());
+}

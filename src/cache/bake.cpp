@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -55,6 +56,7 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     tbb::concurrent_bounded_queue<std::optional<Row>> queue;
     queue.set_capacity(512);  // back-pressure: workers wait rather than fill memory
     std::atomic<bool> failed{false};
+    std::mutex error_lock;  // the first failure's message, from the writer or a worker
     std::string error;
     std::atomic<uint64_t> committed{0};
     std::thread writer([&] {
@@ -67,8 +69,8 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
                 committed += batch.size();
                 if (opt.progress) opt.progress({committed, pending.size(), std::chrono::duration<double>(Clock::now() - start).count()});
             } catch (const Error& e) {
-                error = e.what();
-                failed = true;
+                std::lock_guard<std::mutex> guard(error_lock);
+                if (!failed.exchange(true)) error = e.what();
             }
             batch.clear();
             last = Clock::now();
@@ -88,10 +90,18 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<size_t>(0, pending.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
             for (size_t k = range.begin(); k != range.end() && !failed; ++k) {
-                BuildContext ctx;
-                TileBuildOptions bo;
-                bo.measure_error = false;
-                queue.push(Row{pending[k], encode_tile(build_tile(terrain, pending[k], ctx, bo))});
+                // A tile that cannot be built stops the bake with its message; the exception
+                // must not leave the worker while the writer thread runs (that terminates).
+                try {
+                    BuildContext ctx;
+                    TileBuildOptions bo;
+                    bo.measure_error = false;
+                    queue.push(Row{pending[k], encode_tile(build_tile(terrain, pending[k], ctx, bo))});
+                } catch (const std::exception& e) {
+                    std::lock_guard<std::mutex> guard(error_lock);
+                    const std::string what = e.what();
+                    if (!failed.exchange(true)) error = what.rfind("tile L", 0) == 0 ? what : describe(pending[k]) + ": " + what;
+                }
             }
         });
     });

@@ -78,7 +78,10 @@ void WorldParams::validate() const {
                         "\" is not allowed: expected " + format_range(info));
         } else {
             const double d = static_cast<double>(v);
-            if (std::isnan(d) || !(d >= info.min && d <= info.max)) out_of_range(info, format_value(v));
+            // -0 compares equal to 0 but is not the same number: code that keys on a value's bits
+            // (the mesher's error queue) would treat it as a huge one.
+            if (std::isnan(d) || !(d >= info.min && d <= info.max) || (d == 0.0 && std::signbit(d) && info.min >= 0.0))
+                out_of_range(info, format_value(v));
         }
     });
     if (!(biome.water_threshold < biome.mountain_threshold))
