@@ -72,7 +72,8 @@ const char* const kUsage =
     "--stats-json writes frame and streaming figures. The world is drawn to --view-distance M\n"
     "(30000; --radius is the same) as a level-of-detail quadtree whose tiles are within\n"
     "--pixel-error PX (2) on screen;\n"
-    "--upload-budget-mb caps the tile data uploaded per frame (2). --mode final|normal|height|\n"
+    "--upload-budget-mb caps the tile data uploaded per frame (2), --upload-budget-ms its time\n"
+    "(1.5; the first tile of a frame always goes). --mode final|normal|height|\n"
     "fields|level and --wireframe pick the view. --cache FILE reads baked tiles (patchwork bake)\n"
     "instead of generating them; missing or corrupt ones are generated. --wait-for-tiles lets\n"
     "the workers finish each frame's requests before the frame (reproducible headless runs).\n";
@@ -160,7 +161,7 @@ int run(int argc, char** argv) {
         }
     const cli::Args opts("patchwork-viewer", args,
                          {{"frames"}, {"autopilot", false}, {"autopilot-speed"}, {"autopilot-height"}, {"autopilot-pitch"}, {"screenshot"}, {"stats-json"}, {"width"},
-                          {"height"}, {"radius"}, {"view-distance"}, {"pixel-error"}, {"upload-budget-mb"}, {"mode"}, {"wireframe", false}, {"cache"},
+                          {"height"}, {"radius"}, {"view-distance"}, {"pixel-error"}, {"upload-budget-mb"}, {"upload-budget-ms"}, {"mode"}, {"wireframe", false}, {"cache"},
                           {"wait-for-tiles", false}});
     WorldParams params = opts.world();
     const int64_t frames = opts.get_int("frames", 1, 100000000).value_or(0);
@@ -171,6 +172,7 @@ int run(int argc, char** argv) {
     double radius = static_cast<double>(opts.get_int("view-distance", 100, 1000000).value_or(opts.get_int("radius", 100, 1000000).value_or(30000)));
     double pixel_error = opts.get_number("pixel-error", 0.2, 64.0).value_or(2.0);
     const size_t budget = static_cast<size_t>(opts.get_int("upload-budget-mb", 1, 4096).value_or(2)) << 20;
+    const double upload_ms_budget = opts.get_number("upload-budget-ms", 0.0, 1000.0).value_or(1.5);
     const double pilot_speed = static_cast<double>(opts.get_int("autopilot-speed", 1, 1000).value_or(14));  // m per frame
     const double pilot_height = static_cast<double>(opts.get_int("autopilot-height", 2, 10000).value_or(70));  // m over the ground
     const double pilot_pitch = static_cast<double>(opts.get_int("autopilot-pitch", -89, 89).value_or(-11)) * 3.14159265358979 / 180.0;
@@ -218,6 +220,8 @@ int run(int argc, char** argv) {
         // drawn tile the neighbours its uploaded terrain was stitched against.
         LodWorld lod = lod_world(*terrain);
         auto sky = std::make_unique<CloudSky>(params, kCloudDistance, kCloudNear);
+        glm::dvec3 sky_eye(0.0), sky_dir(1.0, 0.0, 0.0);  // where the sky's instances were made
+        bool sky_fresh = false;
         LodCut cut;
         bool have_cut = false;
         DrawnCut drawn;
@@ -346,8 +350,14 @@ int run(int argc, char** argv) {
             Streamer::Finished f;
             // The budget is checked before each tile, so one tile larger than it still goes. While
             // part of the view has nothing to show at all (the start, a jump), four times more.
-            const size_t frame_budget = drawn.holes > 0 || drawn.tiles.empty() ? 4 * budget : budget;
-            while (sent < frame_budget && streamer->pop_finished(f)) {
+            // Time counts too: past upload_ms_budget of GL work the frame's uploads stop (the
+            // first tile always goes, so loading never stalls). While part of the view is
+            // empty there is nothing to keep smooth: four times the bytes and no time limit.
+            const bool filling = drawn.holes > 0 || drawn.tiles.empty();
+            const size_t frame_budget = filling ? 4 * budget : budget;
+            const double time_budget_ms = filling ? 1e9 : upload_ms_budget;
+            const auto spent_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - up0).count(); };
+            while (sent < frame_budget && (sent == 0 || spent_ms() < time_budget_ms) && streamer->pop_finished(f)) {
                 sent += renderer.upload(*f.payload);
                 uploaded[f.key] = f.payload;
                 stitched_with.erase(f.key);
@@ -387,7 +397,9 @@ int run(int argc, char** argv) {
                 lod1 = Clock::now();
                 // Stitched terrain shares the frame's upload budget; what does not fit waits.
                 Stitched r;
-                while (sent < budget && stitched_done.try_pop(r)) {
+                const auto stitch0 = Clock::now();
+                const auto stitch_ms = [&] { return std::chrono::duration<double, std::milli>(Clock::now() - stitch0).count(); };
+                while (sent < budget && stitch_ms() < 0.5 * upload_ms_budget && stitched_done.try_pop(r)) {
                     const auto p = stitch_pending.find(r.key);
                     if (p != stitch_pending.end() && p->second == r.around) stitch_pending.erase(p);
                     if (!r.error.empty()) {
@@ -407,8 +419,14 @@ int run(int argc, char** argv) {
             {
                 const double half_v = 0.5 * lv.fov_y_deg * 3.14159265358979 / 180.0;
                 const double half_diag = std::atan(std::tan(half_v) * std::sqrt(1.0 + lv.aspect * lv.aspect)) + 0.1;
-                sky->update(cam.eye, lv.direction, std::cos(std::min(half_diag, 3.0)));
-                sent += renderer.set_sky_clouds(sky->near(), sky->far());
+                // Refreshed when the camera has moved or turned enough to matter (the cone has a
+                // margin), not every frame: the instance upload is a millisecond on llvmpipe.
+                const bool moved = glm::length(cam.eye - sky_eye) > 20.0 || glm::dot(glm::normalize(lv.direction), sky_dir) < 0.9995 || !sky_fresh;
+                if (moved) {
+                    sky->update(cam.eye, lv.direction, std::cos(std::min(half_diag, 3.0)));
+                    sent += renderer.set_sky_clouds(sky->near(), sky->far());
+                    sky_eye = cam.eye, sky_dir = glm::normalize(lv.direction), sky_fresh = true;
+                }
             }
             const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
             upload_ms.push_back(ms(up1 - up0) + ms(Clock::now() - lod1));
@@ -504,6 +522,7 @@ int run(int argc, char** argv) {
                         terrain = std::make_shared<const Terrain>(params);
                         lod = lod_world(*terrain);
                         sky = std::make_unique<CloudSky>(params, kCloudDistance, kCloudNear);
+                        sky_fresh = false;
                         // A baked cache belongs to the world it was made for.
                         if (cache->cache && cache->cache->world_hash() != params_hash(params)) cache->cache.reset();
                         streamer = make_streamer(params, terrain, cache);
