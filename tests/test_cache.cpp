@@ -216,15 +216,31 @@ TEST(Bake, AFullDiskIsAClearErrorAndKeepsWhatWasCommitted) {
     for (const auto& [c, bytes] : after) EXPECT_NO_THROW(decode_tile(bytes));
 }
 
-// A tile that cannot be built (here: beyond the world's coordinate range) stops the bake with
-// a message naming it; before, the exception escaped a worker while the writer ran and the
-// process aborted.
+// A tile that cannot be built (here: beyond the world's coordinate range, a region that only
+// code can make: parse_region refuses it) stops the bake with a message naming it; before, the
+// exception escaped a worker while the writer ran and the process aborted.
 TEST(Bake, ATileThatCannotBeBuiltStopsTheBakeWithItsNameNotAnAbort) {
     test::TempDir dir;
+    BakeOptions o;
+    const int64_t far = max_tile_coord(0) + 1;
+    o.region = {far, far + 1, 0, 0};
+    try {
+        bake((dir.path() / "far.db").string(), test::small_world(), o);
+        FAIL() << "the bake should have stopped";
+    } catch (const Error& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("tile L0 (" + std::to_string(far)), std::string::npos) << what;
+        EXPECT_NE(what.find("outside the world"), std::string::npos) << what;
+    }
+}
+
+TEST(Bake, ARegionTooLargeForOneBakeIsRefusedBeforeTheCacheIsMade) {
+    test::TempDir dir;
     std::string out;
-    const std::string db = (dir.path() / "far.db").string();
-    EXPECT_EQ(test::run_patchwork("bake --quiet --region 9000000000000000:9000000000000001,0:0 --cache '" + db + "'", out), 1) << out;
-    EXPECT_NE(out.find("tile L0 (9000000000000000, 0)"), std::string::npos) << out;
+    const std::string db = (dir.path() / "big.db").string();
+    EXPECT_EQ(test::run_patchwork("bake --quiet --region -20000:20000,-20000:20000 --cache '" + db + "'", out), 1) << out;
+    EXPECT_NE(out.find("1600080001 tiles"), std::string::npos) << out;
+    EXPECT_FALSE(std::filesystem::exists(db));
+    EXPECT_EQ(test::run_patchwork("bake --quiet --region 0:9223372036854775807,0:0 --cache '" + db + "'", out), 1) << out;
     EXPECT_NE(out.find("outside the world"), std::string::npos) << out;
-    EXPECT_EQ(out.find("terminate"), std::string::npos) << out;
 }

@@ -16,6 +16,7 @@ namespace patchwork {
 struct TileRegion {
     int64_t x0 = 0, x1 = 0, z0 = 0, z1 = 0;
 
+    /// At most 2^62 for a parsed region.
     uint64_t tile_count() const {
         return static_cast<uint64_t>(x1 - x0 + 1) * static_cast<uint64_t>(z1 - z0 + 1);
     }
@@ -23,8 +24,12 @@ struct TileRegion {
     std::vector<TileCoord> coords() const;
 };
 
-/// Parses "X0:X1,Z0:Z1" (inclusive, X0 <= X1, Z0 <= Z1, each fits in int64). Throws
-/// patchwork::Error with the reason otherwise.
+/// The largest |x| or |z| a region may name: half the level-0 limit, so that the tile of any
+/// level containing a region's tile is a valid tile too (bake --levels).
+inline constexpr int64_t kMaxTileCoord = max_tile_coord(0) / 2;
+
+/// Parses "X0:X1,Z0:Z1" (inclusive, X0 <= X1, Z0 <= Z1, each within ±kMaxTileCoord, fewer than
+/// 2^31 tiles along each axis). Throws patchwork::Error with the reason otherwise.
 TileRegion parse_region(std::string_view text);
 
 /// Builds `coords` with up to `threads` worker threads (0 = one per core) and returns the tiles

@@ -13,6 +13,7 @@
 
 #include <compare>
 #include <cstdint>
+#include <limits>
 
 namespace patchwork {
 
@@ -54,6 +55,10 @@ struct TileKey {
     /// floor(v / 2^s) for any sign of v (an arithmetic shift).
     static int64_t floor_shift(int64_t v, int s) { return v >> s; }
 };
+
+/// The largest |x| or |z| of a level-`level` tile: its global sample indices (x·2^level
+/// times up to 4096 samples per edge, plus an apron sample) stay inside int64.
+inline constexpr int64_t max_tile_coord(int level) { return ((INT64_MAX / 4096) >> level) - 1; }
 
 /// A position in the world as an integer global sample index plus a fraction of a sample in
 /// [0, 1) along each axis. This keeps full precision at any distance from the origin

@@ -14,7 +14,7 @@ int run_tile(const std::vector<std::string>& argv) {
     if (!args.has("x") || !args.has("z")) throw UsageError("'tile' needs --x and --z");
     const int level = static_cast<int>(args.get_int("level", 0, kMaxLevel).value_or(0));
     // Tile coordinates times 2^level times (samples - 1) must fit in int64 global sample indices.
-    const int64_t limit = (INT64_MAX / 4096) >> level;
+    const int64_t limit = max_tile_coord(level);
     const int64_t tx = *args.get_int("x", -limit, limit);
     const int64_t tz = *args.get_int("z", -limit, limit);
     const WorldParams params = args.world();

@@ -34,12 +34,24 @@ std::vector<TileKey> level_keys(const TileRegion& region, int level) {
 BakeResult bake(const std::string& path, const WorldParams& params, const BakeOptions& opt) {
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();
-    TileCache cache(path, params, TileCache::Mode::ReadWrite, opt.force_new);
-
     BakeResult r;
     if (opt.level_min < 0 || opt.level_max > kMaxLevel || opt.level_min > opt.level_max)
         throw Error("bake: levels " + std::to_string(opt.level_min) + ":" + std::to_string(opt.level_max) + " must satisfy 0 <= A <= B <= " +
                     std::to_string(kMaxLevel));
+    // The tiles to make are listed up front: a region that would not fit in memory is refused
+    // here with its size, not discovered as an allocation failure (or an endless loop).
+    constexpr uint64_t kMaxBakeTiles = uint64_t{1} << 24;
+    uint64_t total = 0;
+    for (int level = opt.level_min; level <= opt.level_max; ++level) {
+        const TileRegion r{TileKey::floor_shift(opt.region.x0, level), TileKey::floor_shift(opt.region.x1, level),
+                           TileKey::floor_shift(opt.region.z0, level), TileKey::floor_shift(opt.region.z1, level)};
+        total += r.tile_count();
+    }
+    if (total > kMaxBakeTiles)
+        throw Error("bake: the region holds " + std::to_string(total) + " tiles over levels " + std::to_string(opt.level_min) + ":" +
+                    std::to_string(opt.level_max) + "; one bake makes at most " + std::to_string(kMaxBakeTiles) +
+                    " (bake it in smaller regions into the same cache)");
+    TileCache cache(path, params, TileCache::Mode::ReadWrite, opt.force_new);
     std::set<TileKey> stored;
     for (const TileKey& k : cache.keys()) stored.insert(k);
     std::vector<TileKey> pending;

@@ -16,7 +16,7 @@ Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const Ti
     if (key.level < 0 || key.level > kMaxLevel)
         throw Error("tile level " + std::to_string(key.level) + " is outside [0, " + std::to_string(kMaxLevel) + "]");
     // Global sample indices x·2^L·(N-1) (and one apron step) must stay inside int64.
-    const int64_t limit = (INT64_MAX / 4096 >> key.level) - 1;
+    const int64_t limit = max_tile_coord(key.level);
     if (key.x < -limit || key.x > limit || key.z < -limit || key.z > limit)
         throw Error(describe(key) + " is outside the world: coordinates at this level are limited to ±" + std::to_string(limit));
     // Buffers reused by every tile a thread builds (fresh memory is slow on this VM).

@@ -38,10 +38,12 @@ TileRegion parse_region(std::string_view text) {
     TileRegion r{v[0], v[1], v[2], v[3]};
     if (r.x0 > r.x1) return fail("X0 > X1");
     if (r.z0 > r.z1) return fail("Z0 > Z1");
-    // x1 - x0 + 1 must not overflow.
-    if (static_cast<uint64_t>(r.x1) - static_cast<uint64_t>(r.x0) >= (uint64_t{1} << 32) ||
-        static_cast<uint64_t>(r.z1) - static_cast<uint64_t>(r.z0) >= (uint64_t{1} << 32))
-        return fail("more than 2^32 tiles along an axis");
+    // Tiles exist where their global sample indices fit in int64 (the `tile` command's limit).
+    for (int64_t c : v)
+        if (c < -kMaxTileCoord || c > kMaxTileCoord)
+            return fail("coordinate " + std::to_string(c) + " is outside the world (|x|, |z| <= " + std::to_string(kMaxTileCoord) + ")");
+    // Each axis below 2^31 tiles, so that tile_count() (up to 2^62) cannot overflow.
+    if (r.x1 - r.x0 >= (int64_t{1} << 31) || r.z1 - r.z0 >= (int64_t{1} << 31)) return fail("2^31 or more tiles along an axis");
     return r;
 }
 
