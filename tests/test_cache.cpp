@@ -229,7 +229,10 @@ TEST(Bake, ATileThatCannotBeBuiltStopsTheBakeWithItsNameNotAnAbort) {
         FAIL() << "the bake should have stopped";
     } catch (const Error& e) {
         const std::string what = e.what();
-        EXPECT_NE(what.find("tile L0 (" + std::to_string(far)), std::string::npos) << what;
+        // Either of the two tiles may fail first (workers run in any order).
+        EXPECT_TRUE(what.find("tile L0 (" + std::to_string(far) + ", 0)") != std::string::npos ||
+                    what.find("tile L0 (" + std::to_string(far + 1) + ", 0)") != std::string::npos)
+            << what;
         EXPECT_NE(what.find("outside the world"), std::string::npos) << what;
     }
 }
