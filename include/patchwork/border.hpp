@@ -81,10 +81,11 @@ void select_edge_samples(const WorldParams& params, std::span<const float> profi
 /// global line `line` (nested: includes the coarser edge's vertices on this stretch).
 /// `crossings` are the edge's field crossings if the caller has them (else they are found).
 /// Where the line is also a line of level + 1, the coarser edge containing this one goes to
-/// `coarser` (when given).
+/// `coarser` (when given). `profile`: the N heights along the edge if the caller has them (a
+/// tile's own side, from its grid); otherwise they are sampled.
 void edge_vertices(const Terrain& terrain, const FieldMap& map, TileFields& fields, int level, int64_t start,
                    int64_t line, bool along_x, const std::vector<FieldCrossing>* crossings, BorderScratch& scratch,
-                   EdgeVertices& out, EdgeVertices* coarser = nullptr);
+                   EdgeVertices& out, EdgeVertices* coarser = nullptr, std::span<const float> profile = {});
 
 /// Builds the border chain of a tile and its coarse heights. Every field crossing in `fields`
 /// becomes a border vertex, and so does every vertex of a coarser edge on the tile's sides.

@@ -81,7 +81,7 @@ CoarserEdge coarser_edge(const WorldParams& p, int level, int64_t start) {
 
 void edge_vertices(const Terrain& terrain, const FieldMap& map, TileFields& fields, int level, int64_t start,
                    int64_t line, bool along_x, const std::vector<FieldCrossing>* crossings, BorderScratch& s,
-                   EdgeVertices& out, EdgeVertices* coarser) {
+                   EdgeVertices& out, EdgeVertices* coarser, std::span<const float> profile) {
     const WorldParams& params = terrain.params();
     const int n = static_cast<int>(params.tile.samples);
 
@@ -106,9 +106,15 @@ void edge_vertices(const Terrain& terrain, const FieldMap& map, TileFields& fiel
     std::sort(forced.begin(), forced.end());
     forced.erase(std::unique(forced.begin(), forced.end()), forced.end());
 
-    s.profile.resize(static_cast<size_t>(n));
-    terrain.height_grid(level, along_x ? start : line, along_x ? line : start, along_x ? n : 1, along_x ? 1 : n,
-                        s.profile.data(), s.terrain);
+    // The heights along the edge: the caller's (a tile's own side, from its grid) or sampled
+    // here (a coarser edge). Both are the batch path's bits at the same global samples.
+    if (profile.size() == static_cast<size_t>(n)) {
+        s.profile.assign(profile.begin(), profile.end());
+    } else {
+        s.profile.resize(static_cast<size_t>(n));
+        terrain.height_grid(level, along_x ? start : line, along_x ? line : start, along_x ? n : 1, along_x ? 1 : n,
+                            s.profile.data(), s.terrain);
+    }
 
     std::vector<int>& result = out.positions;
     if (params.sampling.mode != "adaptive") {
@@ -153,9 +159,14 @@ void select_border(BuildContext& ctx, const Terrain& terrain, const FieldMap& ma
     EdgeVertices edge[4], coarse[4];
     double offset[4] = {0, 0, 0, 0};
     bool has_coarse[4] = {false, false, false, false};
+    std::vector<float> side_profile(static_cast<size_t>(n));
     for (int k = 0; k < 4; ++k) {
+        for (int a = 0; a < n; ++a)
+            side_profile[static_cast<size_t>(a)] = k == kBottom ? g.height(a, 0) : k == kRight ? g.height(n - 1, a)
+                                                 : k == kTop    ? g.height(a, n - 1)
+                                                                : g.height(0, a);
         edge_vertices(terrain, map, fields, level, sides[k].start, sides[k].line, sides[k].along_x, &fields.crossings[k],
-                      s, edge[k], &coarse[k]);
+                      s, edge[k], &coarse[k], side_profile);
         if (!on_coarser_line(params, level, sides[k].line)) continue;
         const CoarserEdge c = coarser_edge(params, level, sides[k].start);
         for (int& p : coarse[k].positions) p *= 2;  // in this tile's samples from the coarse start
