@@ -236,6 +236,8 @@ int run(int argc, char** argv) {
             std::vector<PackedVertex> vertices;
             std::string error;  // the job threw: nothing to upload, ask again
         };
+        std::vector<TileKey> around_of;                      // the drawn set now_around was made for
+        std::map<TileKey, std::vector<TileKey>> now_around;  // each drawn tile's touching drawn tiles
         tbb::task_group stitch_workers;
         tbb::concurrent_queue<Stitched> stitched_done;
         std::map<TileKey, std::vector<TileKey>> stitch_pending;
@@ -366,10 +368,16 @@ int run(int argc, char** argv) {
             drawn = drawn_tiles(cut, [&](const TileKey& k) { return uploaded.count(k) > 0; });
             auto lod1 = up1;
             {
-                const std::set<TileKey> drawn_set(drawn.tiles.begin(), drawn.tiles.end());
-                std::map<TileKey, std::vector<TileKey>> now_around;
+                // A tile's neighbourhood depends on the drawn set alone: work it out again only
+                // when that set changes (most frames it does not).
+                if (drawn.tiles != around_of) {
+                    const std::set<TileKey> drawn_set(drawn.tiles.begin(), drawn.tiles.end());
+                    now_around.clear();
+                    for (const TileKey& k : drawn.tiles) now_around[k] = touching(k, drawn_set);
+                    around_of = drawn.tiles;
+                }
                 for (const TileKey& k : drawn.tiles) {
-                    std::vector<TileKey> around = touching(k, drawn_set);
+                    const std::vector<TileKey>& around = now_around[k];
                     const auto done = stitched_with.find(k);
                     const auto pending = stitch_pending.find(k);
                     const bool current = done != stitched_with.end() && done->second == around;
@@ -391,7 +399,6 @@ int run(int argc, char** argv) {
                             }
                         });
                     }
-                    now_around[k] = std::move(around);
                 }
                 if (opts.has("wait-for-tiles")) stitch_workers.wait();
                 lod1 = Clock::now();
@@ -519,6 +526,7 @@ int run(int argc, char** argv) {
                         params = edit;
                         renderer.clear();
                         uploaded.clear(), stitched_with.clear(), stitch_pending.clear(), drawn = {}, have_cut = false;
+                        around_of.clear(), now_around.clear();
                         terrain = std::make_shared<const Terrain>(params);
                         lod = lod_world(*terrain);
                         sky = std::make_unique<CloudSky>(params, kCloudDistance, kCloudNear);
