@@ -23,9 +23,16 @@ bool in_shard(TileKey c, uint32_t k, uint32_t n) {
     return hash_coords(0x5348415244ull, HashPurpose::InteriorSample, c.x, c.z, c.level) % n == k;
 }
 
+namespace {
+// The level-`level` tiles overlapping a region of level-0 tiles, as a region of that level.
+TileRegion level_region(const TileRegion& region, int level) {
+    return {TileKey::floor_shift(region.x0, level), TileKey::floor_shift(region.x1, level), TileKey::floor_shift(region.z0, level),
+            TileKey::floor_shift(region.z1, level)};
+}
+} // namespace
+
 std::vector<TileKey> level_keys(const TileRegion& region, int level) {
-    const TileRegion r{TileKey::floor_shift(region.x0, level), TileKey::floor_shift(region.x1, level),
-                       TileKey::floor_shift(region.z0, level), TileKey::floor_shift(region.z1, level)};
+    const TileRegion r = level_region(region, level);
     std::vector<TileKey> out;
     for (TileCoord c : r.coords()) out.push_back({level, c.x, c.z});
     return out;
@@ -42,11 +49,7 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     // here with its size, not discovered as an allocation failure (or an endless loop).
     constexpr uint64_t kMaxBakeTiles = uint64_t{1} << 24;
     uint64_t total = 0;
-    for (int level = opt.level_min; level <= opt.level_max; ++level) {
-        const TileRegion r{TileKey::floor_shift(opt.region.x0, level), TileKey::floor_shift(opt.region.x1, level),
-                           TileKey::floor_shift(opt.region.z0, level), TileKey::floor_shift(opt.region.z1, level)};
-        total += r.tile_count();
-    }
+    for (int level = opt.level_min; level <= opt.level_max; ++level) total += level_region(opt.region, level).tile_count();
     if (total > kMaxBakeTiles)
         throw Error("bake: the region holds " + std::to_string(total) + " tiles over levels " + std::to_string(opt.level_min) + ":" +
                     std::to_string(opt.level_max) + "; one bake makes at most " + std::to_string(kMaxBakeTiles) +
