@@ -21,24 +21,25 @@ endif()
 
 option(PATCHWORK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PATCHWORK_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# scripts/sanitize.sh: the whole suite under AddressSanitizer and UndefinedBehaviorSanitizer,
+# with assertions on (no NDEBUG), every UB report fatal.
+option(PATCHWORK_SANITIZE "Build with -fsanitize=address,undefined and assertions" OFF)
+if(PATCHWORK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -UNDEBUG)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # ---------------------------------------------------------------------------------------------
 # Dependencies: all from Debian packages (scripts/setup.sh installs them).
 # ---------------------------------------------------------------------------------------------
+# The generator alone (world, tiles) needs CGAL, GLM, oneTBB and toml++; with
+# PATCHWORK_GENERATOR_ONLY nothing else is looked for or built (scripts/golden-arm64.sh
+# cross-builds it for arm64 that way).
+option(PATCHWORK_GENERATOR_ONLY "Build only the generator libraries and patchwork-golden" OFF)
 find_package(CGAL REQUIRED)
 find_package(glm REQUIRED)
-find_package(TBB REQUIRED COMPONENTS tbb tbbmalloc tbbmalloc_proxy)
+find_package(TBB REQUIRED COMPONENTS tbb)
 find_package(tomlplusplus REQUIRED)
-find_package(TinyGLTF REQUIRED)
-# Debian ships OpenVDB's own Find module beside its library.
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
-find_package(OpenVDB REQUIRED)
-find_package(embree 3 REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
-pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 # ---------------------------------------------------------------------------------------------
 # Libraries, one per layer of DESIGN.md §3. Arrows point down: core <- world <- tile <- io <- app.
@@ -84,6 +85,27 @@ add_library(patchwork_tile STATIC
 )
 target_link_libraries(patchwork_tile PUBLIC patchwork_world TBB::tbb PRIVATE CGAL::CGAL)
 
+# The golden content hashes (tests/golden): built whenever the generator is.
+if(PATCHWORK_BUILD_TESTS)
+  enable_testing()
+endif()
+add_subdirectory(tests/golden)
+if(PATCHWORK_GENERATOR_ONLY)
+  return()
+endif()
+
+find_package(TBB REQUIRED COMPONENTS tbb tbbmalloc tbbmalloc_proxy)
+find_package(TinyGLTF REQUIRED)
+# Debian ships OpenVDB's own Find module beside its library.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+
 # Procedural models. OpenVDB is included by src/assets/cloud_model.cpp only.
 add_library(patchwork_assets STATIC
   src/assets/models.cpp
@@ -111,7 +133,7 @@ add_library(patchwork_stream STATIC src/stream/lod_selection.cpp src/stream/clou
 target_link_libraries(patchwork_stream PUBLIC patchwork_tile)
 
 # The SQLite tile cache and the bake driver.
-add_library(patchwork_cache STATIC src/cache/tile_cache.cpp src/cache/bake.cpp)
+add_library(patchwork_cache STATIC src/cache/tile_cache.cpp src/cache/bake_request.cpp src/cache/bake.cpp)
 target_link_libraries(patchwork_cache PUBLIC patchwork_io PRIVATE PkgConfig::SQLITE3)
 
 # The command-line tool. oneTBB's scalable allocator replaces malloc in the executables: fresh
@@ -130,7 +152,12 @@ add_executable(patchwork
   src/app/cmd_render.cpp
   src/app/stitched_view.cpp
 )
-target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_pathtrace patchwork_stream PkgConfig::STB TBB::tbbmalloc_proxy)
+# (Not under the sanitizers: AddressSanitizer must own malloc.)
+set(PATCHWORK_MALLOC_PROXY TBB::tbbmalloc_proxy)
+if(PATCHWORK_SANITIZE)
+  set(PATCHWORK_MALLOC_PROXY "")
+endif()
+target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_pathtrace patchwork_stream PkgConfig::STB ${PATCHWORK_MALLOC_PROXY})
 target_compile_definitions(patchwork PRIVATE
   PATCHWORK_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data-files")
 
@@ -150,14 +177,13 @@ add_library(patchwork_render STATIC src/render/gl_objects.cpp src/render/rendere
 target_link_libraries(patchwork_render PUBLIC patchwork_assets patchwork_io PkgConfig::EPOXY)
 
 add_executable(patchwork-viewer src/app/viewer_main.cpp src/app/cli_args.cpp)
-target_link_libraries(patchwork-viewer PRIVATE patchwork_render patchwork_cache patchwork_stream imgui_backends glfw PkgConfig::STB TBB::tbbmalloc_proxy)
+target_link_libraries(patchwork-viewer PRIVATE patchwork_render patchwork_cache patchwork_stream imgui_backends glfw PkgConfig::STB ${PATCHWORK_MALLOC_PROXY})
 target_compile_definitions(patchwork-viewer PRIVATE PATCHWORK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 # Shaders are found next to the binary (or in the source tree, or $PATCHWORK_SHADER_DIR).
 add_custom_command(TARGET patchwork-viewer POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_directory ${CMAKE_CURRENT_SOURCE_DIR}/shaders $<TARGET_FILE_DIR:patchwork-viewer>/shaders)
 
 if(PATCHWORK_BUILD_TESTS)
-  enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()

@@ -18,6 +18,8 @@ packages=(
   xvfb xauth libgl1-mesa-dri                          # headless viewer runs (tests): Xvfb and Mesa's llvmpipe
   gnuplot-nox                                         # patchwork bench --plot
   libembree-dev                                       # patchwork render (ray casting, path tracing)
+  clang-14 libclang-rt-14-dev                         # the libFuzzer targets (scripts/fuzz.sh)
+  slurm-wlm munge sqlite3                             # the one-node Slurm test (tests/slurm)
 )
 
 # The test suite validates glTF output with the Khronos validator, a Node.js package.

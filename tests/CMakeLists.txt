@@ -16,9 +16,10 @@ add_executable(patchwork_tests
   test_lod.cpp
   test_lod_selection.cpp
   test_render.cpp
+  test_abuse.cpp
   test_support.cpp
 )
-target_link_libraries(patchwork_tests PRIVATE patchwork_cache patchwork_pathtrace patchwork_stream GTest::gtest_main PkgConfig::STB)
+target_link_libraries(patchwork_tests PRIVATE patchwork_cache patchwork_pathtrace patchwork_stream GTest::gtest_main PkgConfig::STB PkgConfig::SQLITE3)
 target_compile_definitions(patchwork_tests PRIVATE
   PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PATCHWORK_BINARY="$<TARGET_FILE:patchwork>"
@@ -26,3 +27,8 @@ target_compile_definitions(patchwork_tests PRIVATE
 add_dependencies(patchwork_tests patchwork patchwork-viewer)
 include(GoogleTest)
 gtest_discover_tests(patchwork_tests DISCOVERY_TIMEOUT 60)
+
+# The README's Slurm recipe on a one-node cluster the test starts and stops (tests/slurm).
+add_test(NAME Slurm.TheReadmeRecipeBakesCancelsResumesAndMerges
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_bake.sh $<TARGET_FILE:patchwork>)
+set_tests_properties(Slurm.TheReadmeRecipeBakesCancelsResumesAndMerges PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)

@@ -244,6 +244,6 @@ TEST(Bake, ARegionTooLargeForOneBakeIsRefusedBeforeTheCacheIsMade) {
     EXPECT_EQ(test::run_patchwork("bake --quiet --region -20000:20000,-20000:20000 --cache '" + db + "'", out), 1) << out;
     EXPECT_NE(out.find("1600080001 tiles"), std::string::npos) << out;
     EXPECT_FALSE(std::filesystem::exists(db));
-    EXPECT_EQ(test::run_patchwork("bake --quiet --region 0:9223372036854775807,0:0 --cache '" + db + "'", out), 1) << out;
+    EXPECT_EQ(test::run_patchwork("bake --quiet --region 0:9223372036854775807,0:0 --cache '" + db + "'", out), 2) << out;
     EXPECT_NE(out.find("outside the world"), std::string::npos) << out;
 }

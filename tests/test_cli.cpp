@@ -42,7 +42,7 @@ TEST(Cli, BadArgumentsGiveAOneLineReasonAndExitStatus2) {
     EXPECT_NE(out.find("--x and --z"), std::string::npos) << out;
     EXPECT_EQ(test::run_patchwork("tile --x zero --z 0", out), 2);
     EXPECT_NE(out.find("expected an integer"), std::string::npos) << out;
-    EXPECT_EQ(test::run_patchwork("export --region 1:0,0:0 --out /tmp/x", out), 1);
+    EXPECT_EQ(test::run_patchwork("export --region 1:0,0:0 --out /tmp/x", out), 2);
     EXPECT_NE(out.find("X0 > X1"), std::string::npos) << out;
     EXPECT_EQ(test::run_patchwork("tile --x 0 --z 0 --bogus", out), 2);
     EXPECT_NE(out.find("--bogus"), std::string::npos) << out;

@@ -121,7 +121,7 @@ TEST(Images, MissingUnreadableAndTinyImagesGiveClearErrors) {
     const std::string tiny = (dir.path() / "tiny.png").string();
     const unsigned char one = 7;
     ASSERT_TRUE(stbi_write_png(tiny.c_str(), 1, 1, 1, &one, 1));
-    EXPECT_NE(load_error(tiny).find("at least 2x2"), std::string::npos);
+    EXPECT_NE(load_error(tiny).find("is 1x1: a heightfield image must be 2 .."), std::string::npos);
 }
 
 TEST(AtomicFiles, NothingAppearsUnderTheRealNameUntilCommit) {

@@ -5,6 +5,7 @@
 // sharded or not, stores the same rows.
 #pragma once
 
+#include "patchwork/bake_request.hpp"
 #include "patchwork/region.hpp"
 #include "patchwork/tile_cache.hpp"
 #include "patchwork/world_params.hpp"
@@ -15,10 +16,6 @@
 #include <string>
 
 namespace patchwork {
-
-/// Shard k of n (0 <= k < n): a deterministic slice of any region, by a hash of the tile
-/// coordinate, so n machines bake disjoint sets without talking to each other.
-bool in_shard(TileKey c, uint32_t k, uint32_t n);
 
 /// The level-`level` tiles that overlap a region given in level-0 tiles, row by row.
 std::vector<TileKey> level_keys(const TileRegion& region, int level);

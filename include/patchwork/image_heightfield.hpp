@@ -4,6 +4,8 @@
 
 #include "patchwork/grid_view.hpp"
 
+#include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,8 +20,19 @@ struct ImageHeightfield {
     GridView view() const { return GridView{width, height, values.data(), static_cast<size_t>(width)}; }
 };
 
-/// Loads `path`. A missing, unreadable or non-image file, or one smaller than 2×2 pixels,
-/// throws patchwork::Error naming the file and the reason.
+/// The largest image read: a side of at most 16385 pixels (16384 cells, e.g. hmm's largest maps)
+/// and 2^26 pixels in all (256 MiB of heights), checked from the header before decoding.
+constexpr int kMaxImageSide = 16385;
+constexpr int64_t kMaxImagePixels = int64_t{1} << 26;
+
+/// Loads `path`. A missing, unreadable or non-image file, one smaller than 2×2 pixels or beyond
+/// the limits above throws patchwork::Error naming the file and the reason.
 ImageHeightfield load_heightfield_image(const std::string& path);
+
+/// The same from the bytes of an image file; `name` is used in messages. Whatever the bytes, it
+/// either returns an image within the limits (and at most `max_pixels`, which only lowers the
+/// limit: the fuzz target keeps each run fast with it) or throws patchwork::Error.
+ImageHeightfield decode_heightfield_image(std::span<const uint8_t> bytes, const std::string& name,
+                                          int64_t max_pixels = kMaxImagePixels);
 
 } // namespace patchwork

@@ -7,6 +7,7 @@
 #include "patchwork/world_params.hpp"
 
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -27,6 +28,13 @@ struct TileRegion {
 /// The largest |x| or |z| a region may name: half the level-0 limit, so that the tile of any
 /// level containing a region's tile is a valid tile too (bake --levels).
 inline constexpr int64_t kMaxTileCoord = max_tile_coord(0) / 2;
+
+/// Why `region` is not a valid region (reversed, outside ±kMaxTileCoord, 2^31 tiles or more
+/// along an axis), or an empty string when it is.
+std::string region_problem(const TileRegion& region);
+
+/// "X0:X1,Z0:Z1", as parse_region reads it.
+std::string to_string(const TileRegion& region);
 
 /// Parses "X0:X1,Z0:Z1" (inclusive, X0 <= X1, Z0 <= Z1, each within ±kMaxTileCoord, fewer than
 /// 2^31 tiles along each axis). Throws patchwork::Error with the reason otherwise.

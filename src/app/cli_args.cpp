@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 namespace patchwork::cli {
 
@@ -128,6 +129,24 @@ void check_in_world(const std::string& option, const glm::dvec3& p, double tile_
     const double limit = 1125899906842624.0 * tile_size_m;  // 2^50 tiles
     if (!(std::abs(p.x) <= limit && std::abs(p.z) <= limit))
         throw UsageError("--" + option + ": x and z must lie within ±2^50 tiles (±" + format_number(limit) + " m) of the origin");
+}
+
+TileRegion parse_region_option(const std::string& option, const std::string& text) {
+    try {
+        return parse_region(text);
+    } catch (const Error& e) {
+        throw UsageError("--" + option + ": " + e.what());
+    }
+}
+
+void check_output_file(const std::string& option, const std::string& path) {
+    std::error_code ec;
+    const std::filesystem::path target(path);
+    if (path.empty()) throw UsageError("--" + option + ": expected a file name");
+    if (std::filesystem::is_directory(target, ec)) throw UsageError("--" + option + " " + path + ": is a directory");
+    const std::filesystem::path parent = target.parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+        throw UsageError("--" + option + " " + path + ": no directory '" + parent.string() + "'");
 }
 
 glm::ivec2 parse_size(const std::string& s) {

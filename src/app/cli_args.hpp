@@ -5,6 +5,7 @@
 #pragma once
 
 #include "patchwork/error.hpp"
+#include "patchwork/region.hpp"
 #include "patchwork/world_params.hpp"
 
 #include <glm/vec2.hpp>
@@ -66,6 +67,14 @@ glm::dvec3 parse_vec3(const std::string& option, const std::string& text);
 /// Throws UsageError naming --`option` when a position's x or z lies beyond 2^50 tiles of
 /// `tile_size_m` from the origin (the world's extent for any view; DESIGN.md §2).
 void check_in_world(const std::string& option, const glm::dvec3& p, double tile_size_m);
+
+/// Parses a region option ("X0:X1,Z0:Z1", level-0 tiles, inclusive); throws UsageError naming
+/// --`option` when it is malformed, reversed, outside the world or 2^31 tiles or more along an axis.
+TileRegion parse_region_option(const std::string& option, const std::string& text);
+
+/// Throws UsageError naming --`option` when `path` cannot be an output file: it is a directory,
+/// or its directory does not exist. Checked before the work that writes it.
+void check_output_file(const std::string& option, const std::string& path);
 
 /// Parses a --size value "WxH", each 8 .. 8192 pixels; throws UsageError otherwise.
 glm::ivec2 parse_size(const std::string& text);

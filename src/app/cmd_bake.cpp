@@ -7,6 +7,8 @@
 #include <charconv>
 #include <cinttypes>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <unistd.h>
 
 namespace patchwork::cli {
@@ -29,10 +31,17 @@ void parse_shard(const std::string& text, uint32_t& k, uint32_t& n) {
 int run_bake(const std::vector<std::string>& argv) {
     const Args args("bake", argv, {{"region"}, {"levels"}, {"cache"}, {"threads"}, {"shard"}, {"force-new", false}, {"quiet", false}});
     BakeOptions opt;
-    opt.region = parse_region(args.required("region"));
+    opt.region = parse_region_option("region", args.required("region"));
     if (auto l = args.get("levels")) parse_levels(*l, opt.level_min, opt.level_max);
     const std::string path = args.required("cache");
     opt.threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
+    // Under Slurm, the cores the job asked for (--cpus-per-task), not every core of the node.
+    if (!args.has("threads"))
+        if (const char* env = std::getenv("SLURM_CPUS_PER_TASK")) {
+            int n = 0;
+            const auto r = std::from_chars(env, env + std::strlen(env), n);
+            if (r.ec == std::errc() && *r.ptr == '\0' && n >= 1 && n <= 1024) opt.threads = n;
+        }
     if (auto s = args.get("shard")) parse_shard(*s, opt.shard_k, opt.shard_n);
     opt.force_new = args.has("force-new");
     const WorldParams params = args.world();

@@ -63,6 +63,8 @@ int run_bench(const std::vector<std::string>& argv) {
     const Args args("bench", argv, {{"quick", false}, {"sizes", false}, {"csv"}, {"plot"}, {"tiles"}, {"level"}});
     const bool quick = args.has("quick");
     const WorldParams params = args.world();
+    for (const char* file : {"csv", "plot"})
+        if (auto path = args.get(file)) check_output_file(file, *path);
     const size_t n = static_cast<size_t>(args.get_int("tiles", 1, 100000).value_or(quick ? 8 : 32));
     // --level L: the same tile positions, in level-L tiles (DESIGN.md §8).
     const int level = static_cast<int>(args.get_int("level", 0, kMaxLevel).value_or(0));

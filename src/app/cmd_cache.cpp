@@ -8,22 +8,36 @@
 
 #include <cinttypes>
 #include <cstdio>
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <ctime>
+#include <filesystem>
+#include <unistd.h>
 
 namespace patchwork::cli {
 
 namespace {
 
-// A cache's own world, from its metadata.
-WorldParams world_of(const TileCache& c) { return parse_world_toml(c.world_toml(), c.path() + " (metadata)"); }
+// What each bake of `requests` asked for against the stored keys, one line per region; true when
+// every one is complete.
+bool print_coverage(std::FILE* out, const char* prefix, const std::vector<BakeRequest>& requests, const std::vector<TileKey>& keys) {
+    bool complete = true;
+    for (const RequestCoverage& c : coverage(requests, keys)) {
+        std::fprintf(out, "%s%s\n", prefix, c.describe().c_str());
+        complete = complete && c.complete();
+    }
+    return complete;
+}
 
 int info(const std::vector<std::string>& files) {
     if (files.size() != 1) throw UsageError("usage: patchwork cache info FILE");
     TileCache c = TileCache::open_existing(files[0], TileCache::Mode::ReadOnly);
     const uint64_t n = c.count(), bytes = c.data_bytes();
-    const auto keys = c.keys();
-    std::printf("%s\n  world          %s (generator version %s)\n  created        %s (unix time)\n  tiles          %" PRIu64 "\n",
-                c.path().c_str(), hash_hex(c.world_hash()).c_str(), c.metadata("generator_version").c_str(), c.metadata("created").c_str(), n);
+    std::vector<std::string> bad_rows;
+    const auto keys = c.keys(&bad_rows);
+    std::printf("%s\n  world          %s (generator version %u)\n  created        %s (unix time)\n  tiles          %" PRIu64 "\n",
+                c.path().c_str(), hash_hex(c.world_hash()).c_str(), c.generator_version(), c.metadata("created").c_str(), n);
     std::printf("  tile data      %" PRIu64 " bytes (%.0f bytes per tile)\n", bytes, n ? static_cast<double>(bytes) / static_cast<double>(n) : 0.0);
     // Keys come sorted by level: one line per level, with its bounds in that level's tiles.
     for (size_t a = 0; a < keys.size();) {
@@ -35,19 +49,25 @@ int info(const std::vector<std::string>& files) {
         std::printf("  level %-2d       %zu tiles, bounds %" PRId64 ":%" PRId64 ",%" PRId64 ":%" PRId64 "\n", level, b - a, x0, x1, z0, z1);
         a = b;
     }
+    if (!bad_rows.empty()) std::printf("  damaged rows   %zu (run 'patchwork cache verify')\n", bad_rows.size());
+    const std::vector<BakeRequest> requests = c.requests();
+    if (requests.empty()) std::printf("  requested      (not recorded)\n");
+    print_coverage(stdout, "  requested      ", requests, keys);
     return 0;
 }
 
 int verify(const std::vector<std::string>& files, bool regenerate) {
     if (files.size() != 1) throw UsageError("usage: patchwork cache verify FILE [--regenerate]");
     TileCache c = TileCache::open_existing(files[0], TileCache::Mode::ReadOnly);
-    const WorldParams params = world_of(c);
-    const Terrain terrain(params);
+    const Terrain terrain(c.world());
     uint64_t good = 0, bad = 0;
-    for (const TileKey& k : c.keys()) {
+    std::vector<std::string> bad_rows;
+    const std::vector<TileKey> keys = c.keys(&bad_rows);
+    for (const std::string& row : bad_rows) std::printf("bad %s\n", row.c_str());
+    bad += bad_rows.size();
+    for (const TileKey& k : keys) {
         const auto row = c.get(k);
         try {
-            if (k.level < 0 || k.level > kMaxLevel) throw Error("level outside [0, " + std::to_string(kMaxLevel) + "]");
             const Tile t = decode_tile(*row);
             if (!(t.key == k)) throw Error("the row holds " + describe(t.key));
             if (regenerate) {
@@ -61,29 +81,105 @@ int verify(const std::vector<std::string>& files, bool regenerate) {
             std::printf("bad %s: %s\n", describe(k).c_str(), e.what());
         }
     }
-    std::printf("%s: %" PRIu64 " tiles good, %" PRIu64 " bad%s\n", c.path().c_str(), good, bad, regenerate ? " (compared with fresh builds)" : "");
-    return bad ? 1 : 0;
+    if (c.generator_version() != kGeneratorVersion) {
+        ++bad;
+        std::printf("bad metadata: the cache was made by generator version %u (this is version %u): its tiles are stale\n",
+                    c.generator_version(), kGeneratorVersion);
+    }
+    const bool complete = print_coverage(stdout, "requested: ", c.requests(), keys);
+    std::printf("%s: %" PRIu64 " tiles good, %" PRIu64 " bad%s%s\n", c.path().c_str(), good, bad,
+                regenerate ? " (compared with fresh builds)" : "", complete ? "" : "; tiles missing (above)");
+    return bad || !complete ? 1 : 0;
 }
 
-int merge(const std::vector<std::string>& files) {
-    if (files.size() < 2) throw UsageError("usage: patchwork cache merge OUT IN...");
+int merge(const std::vector<std::string>& files, bool require_complete) {
+    if (files.size() < 2) throw UsageError("usage: patchwork cache merge [--require-complete] OUT IN...");
+    namespace fs = std::filesystem;
+    const std::string& out_path = files[0];
+    std::error_code ec;
+    for (size_t k = 1; k < files.size(); ++k)
+        if (fs::equivalent(out_path, files[k], ec))
+            throw UsageError("'" + files[k] + "' is both the output and an input");
+
+    // Everything is checked before OUT is touched: the inputs' metadata, their worlds, their keys.
     std::vector<TileCache> inputs;
     for (size_t k = 1; k < files.size(); ++k) inputs.push_back(TileCache::open_existing(files[k], TileCache::Mode::ReadOnly));
-    for (const TileCache& in : inputs)
+    for (const TileCache& in : inputs) {
         if (in.world_hash() != inputs[0].world_hash())
             throw Error("cannot merge '" + in.path() + "' (world " + hash_hex(in.world_hash()) + ") with '" + inputs[0].path() + "' (world " +
                         hash_hex(inputs[0].world_hash()) + "): different world parameters");
-    TileCache out(files[0], world_of(inputs[0]), TileCache::Mode::ReadWrite);
-    uint64_t copied = 0;
-    for (TileCache& in : inputs) {
-        std::vector<std::pair<TileKey, std::vector<uint8_t>>> batch;
-        for (const TileKey& k : in.keys()) {
-            batch.emplace_back(k, *in.get(k));
-            if (batch.size() >= 256) out.put(batch), copied += batch.size(), batch.clear();
-        }
-        out.put(batch), copied += batch.size();
+        if (in.generator_version() != kGeneratorVersion)
+            throw Error("cannot merge '" + in.path() + "': its tiles are of generator version " + std::to_string(in.generator_version()) +
+                        ", this is version " + std::to_string(kGeneratorVersion));
     }
-    std::printf("merged %" PRIu64 " tiles from %zu caches into %s (%" PRIu64 " tiles now)\n", copied, inputs.size(), files[0].c_str(), out.count());
+    std::vector<std::vector<TileKey>> input_keys;
+    std::vector<BakeRequest> requests;
+    std::vector<TileKey> all_keys;
+    for (TileCache& in : inputs) {
+        input_keys.push_back(in.keys());
+        all_keys.insert(all_keys.end(), input_keys.back().begin(), input_keys.back().end());
+        for (const BakeRequest& r : in.requests()) requests.push_back(r);
+    }
+    const bool out_exists = fs::exists(out_path, ec);
+    if (out_exists) {
+        TileCache existing = TileCache::open_existing(out_path, TileCache::Mode::ReadOnly);
+        const auto keys = existing.keys();
+        all_keys.insert(all_keys.end(), keys.begin(), keys.end());
+        for (const BakeRequest& r : existing.requests()) requests.push_back(r);
+    }
+    std::sort(all_keys.begin(), all_keys.end());
+    all_keys.erase(std::unique(all_keys.begin(), all_keys.end()), all_keys.end());
+    if (requests.empty()) {
+        if (require_complete) throw Error("--require-complete: no input records what its bake asked for, so completeness is unknown; nothing was written");
+        std::fprintf(stderr, "cache merge: warning: no input records what its bake asked for: completeness unknown\n");
+    }
+    std::string missing;
+    for (const RequestCoverage& c : coverage(requests, all_keys)) {
+        std::printf("requested: %s\n", c.describe().c_str());
+        if (!c.complete()) missing += (missing.empty() ? "" : "; and ") + c.describe();
+    }
+    if (!missing.empty()) {
+        if (require_complete) throw Error("--require-complete: incomplete: " + missing + "; nothing was written");
+        std::fprintf(stderr, "cache merge: warning: the result is incomplete: %s\n", missing.c_str());
+    }
+
+    // A new OUT is built under a temporary name and renamed into place; an existing one takes
+    // the whole merge as one transaction. Either way a failure leaves OUT as it was.
+    const std::string target = out_exists ? out_path : out_path + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
+    const auto remove_temp = [&] {
+        if (out_exists) return;
+        for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(target + suffix, ec);
+    };
+    uint64_t copied = 0, now = 0;
+    try {
+        {
+            TileCache out(target, inputs[0].world(), TileCache::Mode::ReadWrite);
+            out.begin();
+            for (size_t i = 0; i < inputs.size(); ++i) {
+                std::vector<std::pair<TileKey, std::vector<uint8_t>>> batch;
+                for (const TileKey& k : input_keys[i]) {
+                    std::vector<uint8_t> row = *inputs[i].get(k);
+                    try {
+                        if (!(decode_tile(row).key == k)) throw Error("the row holds another tile");
+                    } catch (const Error& e) {
+                        throw Error("'" + inputs[i].path() + "': " + describe(k) + ": " + e.what() + "; nothing was merged");
+                    }
+                    batch.emplace_back(k, std::move(row));
+                    if (batch.size() >= 256) out.put(batch), copied += batch.size(), batch.clear();
+                }
+                out.put(batch), copied += batch.size();
+            }
+            for (const BakeRequest& r : requests) out.add_request(r);
+            out.commit();
+            now = out.count();
+        }
+        if (!out_exists && std::rename(target.c_str(), out_path.c_str()) != 0)
+            throw Error("cannot rename '" + target + "' to '" + out_path + "': " + std::strerror(errno));
+    } catch (...) {
+        remove_temp();
+        throw;
+    }
+    std::printf("merged %" PRIu64 " tiles from %zu caches into %s (%" PRIu64 " tiles now)\n", copied, inputs.size(), out_path.c_str(), now);
     return 0;
 }
 
@@ -93,15 +189,16 @@ int run_cache(const std::vector<std::string>& argv) {
     if (argv.empty()) throw UsageError("expected a subcommand: info, verify or merge");
     const std::string sub = argv[0];
     std::vector<std::string> files;
-    bool regenerate = false;
+    bool regenerate = false, require_complete = false;
     for (size_t k = 1; k < argv.size(); ++k) {
         if (argv[k] == "--regenerate" && sub == "verify") regenerate = true;
+        else if (argv[k] == "--require-complete" && sub == "merge") require_complete = true;
         else if (argv[k].rfind("--", 0) == 0) throw UsageError("unknown option '" + argv[k] + "' for 'cache " + sub + "'");
         else files.push_back(argv[k]);
     }
     if (sub == "info") return info(files);
     if (sub == "verify") return verify(files, regenerate);
-    if (sub == "merge") return merge(files);
+    if (sub == "merge") return merge(files, require_complete);
     throw UsageError("unknown subcommand '" + sub + "': expected info, verify or merge");
 }
 

@@ -29,6 +29,14 @@ struct ObjPair {
     ObjWriteResult result;
 };
 
+// Every file of an export appears together or not at all (AtomicFile::commit_all).
+void commit_outputs(std::vector<ObjPair>& outputs, AtomicFile& index) {
+    std::vector<AtomicFile*> files;
+    for (ObjPair& p : outputs) files.push_back(p.obj.get()), files.push_back(p.mtl.get());
+    files.push_back(&index);
+    AtomicFile::commit_all(files);
+}
+
 ObjPair write_pair(const std::filesystem::path& dir, const std::string& stem, std::span<const PlacedMesh> meshes, bool glossy) {
     ObjPair p;
     p.obj = std::make_unique<AtomicFile>((dir / (stem + ".obj")).string());
@@ -75,9 +83,7 @@ int export_view(const Args& args) {
     TileBuildOptions opt;
     opt.measure_error = false;
     const StitchedView sv = build_stitched_view(params, terrain, view, kMaxExportTiles, "export writes", threads, opt);
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) throw Error("cannot create output directory '" + dir.string() + "': " + ec.message());
+    OutputDirectory out_dir(dir);
     const LodCut& cut = sv.cut;
     const std::vector<Tile>& tiles = sv.tiles;
     const std::vector<TileMesh>& drawn = sv.drawn;
@@ -109,10 +115,8 @@ int export_view(const Args& args) {
               << (cut.tiles[k].visible ? "true" : "false") << "}";
         o << "\n  ]\n}\n";
     }
-    for (ObjPair& p : outputs) p.obj->finish(), p.mtl->finish();
-    selection.finish();
-    for (ObjPair& p : outputs) p.obj->commit(), p.mtl->commit();
-    selection.commit();
+    commit_outputs(outputs, selection);
+    out_dir.keep();
     int levels_lo = kMaxLevel, levels_hi = 0;
     for (const Tile& t : tiles) levels_lo = std::min(levels_lo, t.key.level), levels_hi = std::max(levels_hi, t.key.level);
     std::printf("exported the view's %zu tiles (levels %d..%d, %zu triangles as drawn; %" PRIu64 " border vertices lowered, %" PRIu64
@@ -130,7 +134,7 @@ int run_export(const std::vector<std::string>& argv) {
     if (args.has("view")) return export_view(args);
     for (const char* view_only : {"look-at", "fov", "size", "pixel-error", "view-distance"})
         if (args.has(view_only)) throw UsageError(std::string("--") + view_only + " applies to --view exports only");
-    const TileRegion region = parse_region(args.required("region"));
+    const TileRegion region = parse_region_option("region", args.required("region"));
     const std::string format = args.get("format").value_or("obj");
     if (format != "obj" && format != "gltf") throw UsageError("--format " + format + ": expected obj or gltf");
     const std::filesystem::path dir = args.required("out");
@@ -140,10 +144,7 @@ int run_export(const std::vector<std::string>& argv) {
         throw Error("region " + args.required("region") + " has " + std::to_string(region.tile_count()) +
                     " tiles; export writes at most " + std::to_string(kMaxExportTiles) + " at once");
 
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) throw Error("cannot create output directory '" + dir.string() + "': " + ec.message());
-
+    OutputDirectory out_dir(dir);
     const std::vector<TileCoord> coords = region.coords();
     TileBuildOptions opt;
     opt.measure_error = false;
@@ -156,6 +157,7 @@ int run_export(const std::vector<std::string>& argv) {
         AtomicFile glb((dir / "scene.glb").string());
         const GltfSummary g = write_scene_glb(glb.stream(), tiles, region);
         glb.commit();
+        out_dir.keep();
         std::printf("exported %" PRIu64 " tiles (%zu terrain triangles, %zu objects) of world %016" PRIx64 "\n",
                     region.tile_count(), triangles, objects, params_hash(params));
         std::printf("  %s  (%zu meshes, %zu nodes, %zu instances, %zu triangles)\n", glb.path().c_str(), g.meshes, g.nodes,
@@ -191,8 +193,7 @@ int run_export(const std::vector<std::string>& argv) {
         outputs.push_back(write_pair(dir, "water", water, true));
     }
     // The placed objects: scene.json (the paper's SceneFile) and the models it names.
-    std::filesystem::create_directories(dir / "models", ec);
-    if (ec) throw Error("cannot create '" + (dir / "models").string() + "': " + ec.message());
+    out_dir.sub("models");
     SceneFile scene;
     std::vector<TileMesh> model_meshes;
     std::vector<std::pair<std::string, size_t>> model_files;  // file stem, index into model_meshes
@@ -228,10 +229,8 @@ int run_export(const std::vector<std::string>& argv) {
     AtomicFile scene_json((dir / "scene.json").string());
     scene.write(scene_json.stream());
 
-    for (ObjPair& p : outputs) p.obj->finish(), p.mtl->finish();
-    scene_json.finish();
-    for (ObjPair& p : outputs) p.obj->commit(), p.mtl->commit();
-    scene_json.commit();
+    commit_outputs(outputs, scene_json);
+    out_dir.keep();
 
     std::printf("exported %" PRIu64 " tiles (%zu vertices, %zu triangles, %zu objects) of world %016" PRIx64 "\n",
                 region.tile_count(), vertices, triangles, objects, params_hash(params));

@@ -16,21 +16,25 @@ namespace patchwork::cli {
 
 namespace {
 
+// Metres per pixel (x, z) and per unit of height (y). With the image's 16385-pixel limit this
+// keeps every coordinate below 2^34 m, finite in the float OBJ.
+constexpr double kMaxScale = 1e6;
+
 glm::dvec3 parse_scale(const std::string& text) {
     glm::dvec3 s;
     const char* p = text.data();
     const char* end = text.data() + text.size();
     for (int k = 0; k < 3; ++k) {
         auto res = std::from_chars(p, end, s[k]);
-        if (res.ec != std::errc() || !(s[k] > 0.0) || !std::isfinite(s[k]))
-            throw UsageError("--scale " + text + ": expected three positive numbers X,Y,Z");
+        if (res.ec != std::errc() || !(s[k] > 0.0) || !(s[k] <= kMaxScale))
+            throw UsageError("--scale " + text + ": expected three numbers X,Y,Z in (0, 1e6] metres");
         p = res.ptr;
         if (k < 2) {
-            if (p == end || *p != ',') throw UsageError("--scale " + text + ": expected three positive numbers X,Y,Z");
+            if (p == end || *p != ',') throw UsageError("--scale " + text + ": expected three numbers X,Y,Z in (0, 1e6] metres");
             ++p;
         }
     }
-    if (p != end) throw UsageError("--scale " + text + ": expected three positive numbers X,Y,Z");
+    if (p != end) throw UsageError("--scale " + text + ": expected three numbers X,Y,Z in (0, 1e6] metres");
     return s;
 }
 
@@ -65,16 +69,15 @@ int run_heightfield(const std::vector<std::string>& argv) {
     bands.snow_line_m = 0.75 * range;
     const TileMesh mesh = grid_mesh(img.width, img.height, img.values, scale, ColorMapper(mode, bands));
 
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) throw Error("cannot create output directory '" + dir.string() + "': " + ec.message());
+    OutputDirectory out_dir(dir);
     AtomicFile obj((dir / "heightfield.obj").string()), mtl((dir / "heightfield.mtl").string());
     const PlacedMesh placed{&mesh, glm::dvec3(0.0)};
     ObjWriteOptions opt;
     opt.mtl_file_name = "heightfield.mtl";
     const ObjWriteResult r = write_obj(obj.stream(), mtl.stream(), {&placed, 1}, opt);
-    obj.finish(), mtl.finish();
-    obj.commit(), mtl.commit();
+    AtomicFile* files[] = {&obj, &mtl};
+    AtomicFile::commit_all(files);
+    out_dir.keep();
     std::printf("heightfield %dx%d (%d-bit) from %s: %zu vertices, %zu triangles, %zu materials\n", img.width,
                 img.height, img.bit_depth, image_path.c_str(), r.vertices, r.triangles, r.materials);
     std::printf("wrote %s and %s\n", obj.path().c_str(), mtl.path().c_str());

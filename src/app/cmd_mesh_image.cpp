@@ -26,6 +26,7 @@ int run_mesh_image(const std::vector<std::string>& argv) {
     }
     const uint64_t max_triangles = static_cast<uint64_t>(args.get_int("max-triangles", 0, INT64_MAX).value_or(0));
     (void)args.world();  // world options do not apply here, but bad ones are still reported
+    if (auto out = args.get("out")) check_output_file("out", *out);
 
     const ImageHeightfield img = load_heightfield_image(path);
     const ImageMesh m = mesh_image(img.view(), max_error, max_triangles);

@@ -16,9 +16,7 @@ int run_models(const std::vector<std::string>& argv) {
     const Args args("models", argv, {{"out"}});
     const std::filesystem::path dir = args.get("out").value_or("data-files/models");
     (void)args.world();
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) throw Error("cannot create output directory '" + dir.string() + "': " + ec.message());
+    OutputDirectory out_dir(dir);
     std::vector<std::pair<std::string, TileMesh>> models;
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k)
         models.emplace_back(model_name(static_cast<ModelKind>(k)), make_model(static_cast<ModelKind>(k)));
@@ -29,10 +27,11 @@ int run_models(const std::vector<std::string>& argv) {
         ObjWriteOptions opt;
         opt.mtl_file_name = name + ".mtl";
         const ObjWriteResult r = write_obj(obj.stream(), mtl.stream(), {&pm, 1}, opt);
-        obj.finish(), mtl.finish();
-        obj.commit(), mtl.commit();
+        AtomicFile* pair[] = {&obj, &mtl};
+        AtomicFile::commit_all(pair);
         std::printf("  %s  (%zu vertices, %zu triangles)\n", obj.path().c_str(), r.vertices, r.triangles);
     }
+    out_dir.keep();
     std::printf("wrote %zu models to %s\n", models.size(), std::filesystem::absolute(dir).string().c_str());
     return 0;
 }

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <unistd.h>
 
 namespace patchwork::cli {
@@ -37,13 +38,22 @@ int run_render(const std::vector<std::string>& argv) {
     }
     opt.spp = static_cast<int>(args.get_int("spp", 1, 100000).value_or(16));
     opt.max_bounces = static_cast<int>(args.get_int("bounces", 0, 16).value_or(3));
+    const std::optional<int64_t> fov = args.get_int("fov", 5, 170);
+    // A bound on the work one command line can ask for: 2^30 path-traced samples take minutes
+    // here, not days.
+    constexpr uint64_t kMaxSamples = uint64_t{1} << 30;
+    if (opt.mode == RenderMode::Pathtrace &&
+        static_cast<uint64_t>(opt.width) * static_cast<uint64_t>(opt.height) * static_cast<uint64_t>(opt.spp) > kMaxSamples)
+        throw UsageError("--spp " + std::to_string(opt.spp) + " at " + std::to_string(opt.width) + "x" + std::to_string(opt.height) +
+                         ": more than 2^30 samples in all");
+    check_output_file("out", out);
     // Without --region, a --camera sees the world to the horizon: the level-of-detail cut for
     // it (the viewer's selection), stitched, coordinates in world metres.
     const bool far_view = !args.has("region") && args.has("camera");
     if (!far_view)
         for (const char* far_only : {"view-distance", "pixel-error"})
             if (args.has(far_only)) throw UsageError(std::string("--") + far_only + " applies to far views only (--camera without --region)");
-    const TileRegion region = parse_region(args.get("region").value_or("-4:4,-4:4"));
+    const TileRegion region = parse_region_option("region", args.get("region").value_or("-4:4,-4:4"));
     constexpr size_t kMaxRenderTiles = 1024;
     if (!far_view && region.tile_count() > kMaxRenderTiles)
         throw Error("region has " + std::to_string(region.tile_count()) + " tiles; render takes at most " + std::to_string(kMaxRenderTiles));
@@ -68,21 +78,26 @@ int run_render(const std::vector<std::string>& argv) {
         const double h = std::max(params.water.level_m, terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), gx - fx, gz - fz}));
         return glm::dvec3(p.x, p.y + h, p.z);
     };
+    // The camera options are parsed before any tile is built.
+    const std::optional<glm::dvec3> camera_arg =
+        args.has("camera") ? std::optional<glm::dvec3>(parse_vec3("camera", *args.get("camera"))) : std::nullopt;
+    const std::optional<glm::dvec3> look_at_arg =
+        args.has("look-at") ? std::optional<glm::dvec3>(parse_vec3("look-at", *args.get("look-at"))) : std::nullopt;
     std::vector<Tile> tiles;
     std::unique_ptr<RenderScene> scene_ptr;
     RenderCamera cam;
     if (far_view) {
-        const glm::dvec3 eye = parse_vec3("camera", *args.get("camera"));
+        const glm::dvec3 eye = *camera_arg;
         check_in_world("camera", eye, params.tile.size_m);
         cam.eye = ground(eye);
-        if (args.has("look-at")) {
-            const glm::dvec3 at = parse_vec3("look-at", *args.get("look-at"));
+        if (look_at_arg) {
+            const glm::dvec3 at = *look_at_arg;
             check_in_world("look-at", at, params.tile.size_m);
             cam.look_at = ground(at);
         } else {
             cam.look_at = cam.eye + glm::dvec3(1.0, -0.1, 0.0);
         }
-        if (auto f = args.get_int("fov", 5, 170)) cam.fov_deg = static_cast<double>(*f);
+        if (fov) cam.fov_deg = static_cast<double>(*fov);
         LodView view;
         view.camera = cam.eye;
         view.direction = cam.look_at - cam.eye;
@@ -104,9 +119,9 @@ int run_render(const std::vector<std::string>& argv) {
         tiles = build_tiles(params, region.coords(), 0, bo);
         scene_ptr = std::make_unique<RenderScene>(tiles, region);
         cam = scene_ptr->default_camera();
-        if (auto c = args.get("camera")) cam.eye = ground(parse_vec3("camera", *c));
-        if (auto l = args.get("look-at")) cam.look_at = ground(parse_vec3("look-at", *l));
-        if (auto f = args.get_int("fov", 5, 170)) cam.fov_deg = static_cast<double>(*f);
+        if (camera_arg) cam.eye = ground(*camera_arg);
+        if (look_at_arg) cam.look_at = ground(*look_at_arg);
+        if (fov) cam.fov_deg = static_cast<double>(*fov);
         if (!(glm::length(cam.look_at - cam.eye) > 0.0)) throw UsageError("--look-at must differ from --camera");
     }
     const RenderScene& scene = *scene_ptr;

@@ -68,18 +68,25 @@ const Command kCommands[] = {
      "Generates the tiles of the region (level-0 tiles; with --levels A:B, every level-A..B\n"
      "tile overlapping it, default 0:0) not yet in the cache (an SQLite file, created if\n"
      "missing), so a rerun resumes a killed bake. --shard K/N bakes only the K-th of N\n"
-     "deterministic slices of the region (merge the N files with 'cache merge'). A cache made\n"
-     "for other world parameters is refused unless --force-new starts it afresh. Shows a\n"
-     "progress bar on a terminal, periodic lines otherwise.\n",
+     "deterministic slices of the region (merge the N files with 'cache merge'). The region,\n"
+     "levels and shard are recorded in the cache, so 'cache info', 'verify' and 'merge' can say\n"
+     "what is missing. --threads N: worker threads (default: $SLURM_CPUS_PER_TASK under Slurm,\n"
+     "else one per core). A cache made for other world parameters or another generator version\n"
+     "is refused unless --force-new starts it afresh. Shows a progress bar on a terminal,\n"
+     "periodic lines otherwise.\n",
      run_bake},
     {"cache", "info, verify or merge tile caches",
      "usage: patchwork cache info FILE\n"
      "       patchwork cache verify FILE [--regenerate]\n"
-     "       patchwork cache merge OUT IN...\n"
-     "info: world, tile count, bytes per tile, bounds. verify: decodes every tile and checks\n"
-     "its checksum (with --regenerate also compares it with a fresh build); lists each bad\n"
-     "tile and exits 1 if there is one. merge: copies the tiles of the IN caches into OUT;\n"
-     "caches of different world parameters are refused.\n",
+     "       patchwork cache merge [--require-complete] OUT IN...\n"
+     "info: world, tile count, bytes per tile, bounds per level, and what each bake asked for\n"
+     "with what is missing of it. verify: decodes every tile and checks its checksum (with\n"
+     "--regenerate also compares it with a fresh build); lists each bad tile and each missing\n"
+     "one, and exits 1 if there is one. merge: checks every tile of the IN caches and copies\n"
+     "them into OUT in one transaction (a new OUT appears only when the merge succeeds); caches\n"
+     "of different worlds or generator versions are refused. It reports what the merged bakes\n"
+     "asked for and did not store (a shard that never ran, a cancelled task); with\n"
+     "--require-complete that is an error (exit 1) and OUT is left as it was.\n",
      run_cache},
     {"bench", "measure per-tile throughput, per stage and against tile size",
      "usage: patchwork bench [--quick] [--sizes] [--tiles N] [--level L] [--csv FILE]\n"

@@ -177,6 +177,17 @@ int run(int argc, char** argv) {
     const double pilot_height = static_cast<double>(opts.get_int("autopilot-height", 2, 10000).value_or(70));  // m over the ground
     const double pilot_pitch = static_cast<double>(opts.get_int("autopilot-pitch", -89, 89).value_or(-11)) * 3.14159265358979 / 180.0;
 
+    // Everything the command line names is checked before a window opens.
+    render::ViewMode mode = render::ViewMode::Final;
+    if (auto m = opts.get("mode")) {
+        const char* names[] = {"final", "normal", "height", "fields", "level"};
+        const auto it = std::find(std::begin(names), std::end(names), *m);
+        if (it == std::end(names)) throw cli::UsageError("--mode " + *m + ": expected final, normal, height, fields or level");
+        mode = static_cast<render::ViewMode>(it - std::begin(names));
+    }
+    std::unique_ptr<TileCache> opened_cache;
+    if (auto path = opts.get("cache")) opened_cache = std::make_unique<TileCache>(*path, params, TileCache::Mode::ReadOnly);
+
     if (!glfwInit()) throw Error("cannot initialise GLFW (is there a display? run under xvfb-run for headless use)");
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
     glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
@@ -201,17 +212,10 @@ int run(int argc, char** argv) {
         render::Renderer renderer(shader_dir(argv[0]));
         auto terrain = std::make_shared<const Terrain>(params);
         auto cache = std::make_shared<SharedCache>();
-        if (auto path = opts.get("cache")) cache->cache = std::make_unique<TileCache>(*path, params, TileCache::Mode::ReadOnly);
+        cache->cache = std::move(opened_cache);
         std::unique_ptr<Streamer> streamer = make_streamer(params, terrain, cache);
         Camera cam;
         cam.eye.y = ground_at(*terrain, params, cam.eye.x, cam.eye.z) + 80.0;
-        render::ViewMode mode = render::ViewMode::Final;
-        if (auto m = opts.get("mode")) {
-            const char* names[] = {"final", "normal", "height", "fields", "level"};
-            const auto it = std::find(std::begin(names), std::end(names), *m);
-            if (it == std::end(names)) throw cli::UsageError("--mode " + *m + ": expected final, normal, height, fields or level");
-            mode = static_cast<render::ViewMode>(it - std::begin(names));
-        }
         bool wireframe = opts.has("wireframe"), panel = !frames;
         std::vector<double> frame_ms, upload_ms, lod_ms;
         std::array<std::vector<double>, 3> upload_parts_ms;  // new tiles, stitched terrain, sky clouds

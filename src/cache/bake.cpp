@@ -17,20 +17,6 @@
 
 namespace patchwork {
 
-bool in_shard(TileKey c, uint32_t k, uint32_t n) {
-    if (n <= 1) return true;
-    // Independent of the world seed, so a shard is the same slice for every world.
-    return hash_coords(0x5348415244ull, HashPurpose::InteriorSample, c.x, c.z, c.level) % n == k;
-}
-
-namespace {
-// The level-`level` tiles overlapping a region of level-0 tiles, as a region of that level.
-TileRegion level_region(const TileRegion& region, int level) {
-    return {TileKey::floor_shift(region.x0, level), TileKey::floor_shift(region.x1, level), TileKey::floor_shift(region.z0, level),
-            TileKey::floor_shift(region.z1, level)};
-}
-} // namespace
-
 std::vector<TileKey> level_keys(const TileRegion& region, int level) {
     const TileRegion r = level_region(region, level);
     std::vector<TileKey> out;
@@ -55,6 +41,8 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
                     std::to_string(opt.level_max) + "; one bake makes at most " + std::to_string(kMaxBakeTiles) +
                     " (bake it in smaller regions into the same cache)");
     TileCache cache(path, params, TileCache::Mode::ReadWrite, opt.force_new);
+    // Recorded first, so that a bake killed before its first commit still says what is missing.
+    cache.add_request({opt.region, opt.level_min, opt.level_max, opt.shard_k, opt.shard_n});
     std::set<TileKey> stored;
     for (const TileKey& k : cache.keys()) stored.insert(k);
     std::vector<TileKey> pending;

@@ -5,6 +5,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <vector>
 #include <unistd.h>
 
 namespace patchwork {
@@ -35,6 +37,72 @@ void AtomicFile::commit() {
     if (std::rename(temp_.c_str(), path_.c_str()) != 0)
         throw Error("cannot rename '" + temp_ + "' to '" + path_ + "': " + std::strerror(errno));
     committed_ = true;
+}
+
+void AtomicFile::commit_all(std::span<AtomicFile* const> files) {
+    for (AtomicFile* f : files) f->finish();
+    namespace fs = std::filesystem;
+    for (AtomicFile* f : files) {
+        std::error_code ec;
+        const fs::file_status st = fs::symlink_status(f->path_, ec);
+        if (fs::exists(st) && !fs::is_regular_file(st))
+            throw Error("cannot write '" + f->path_ + "': it exists and is not a regular file");
+    }
+    // Existing targets are moved aside, so that a failed rename can put every one of them back.
+    const std::string suffix = ".old-" + std::to_string(static_cast<long>(::getpid()));
+    std::vector<AtomicFile*> moved_aside;
+    const auto restore = [&] {
+        for (AtomicFile* f : moved_aside) std::rename((f->path_ + suffix).c_str(), f->path_.c_str());
+    };
+    for (AtomicFile* f : files) {
+        if (::access(f->path_.c_str(), F_OK) != 0) continue;
+        if (std::rename(f->path_.c_str(), (f->path_ + suffix).c_str()) != 0) {
+            const std::string why = std::strerror(errno);
+            restore();
+            throw Error("cannot replace '" + f->path_ + "': " + why);
+        }
+        moved_aside.push_back(f);
+    }
+    for (size_t k = 0; k < files.size(); ++k) {
+        if (std::rename(files[k]->temp_.c_str(), files[k]->path_.c_str()) == 0) continue;
+        const std::string why = std::strerror(errno);
+        for (size_t j = 0; j < k; ++j) std::rename(files[j]->path_.c_str(), files[j]->temp_.c_str());
+        restore();
+        throw Error("cannot rename '" + files[k]->temp_ + "' to '" + files[k]->path_ + "': " + why + " (no file was changed)");
+    }
+    for (AtomicFile* f : files) f->committed_ = true;
+    for (AtomicFile* f : moved_aside) std::remove((f->path_ + suffix).c_str());
+}
+
+OutputDirectory::OutputDirectory(std::filesystem::path path) : path_(std::move(path)) { create(path_); }
+
+void OutputDirectory::create(const std::filesystem::path& p) {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> missing;
+    std::error_code ec;
+    for (fs::path q = p; !q.empty() && !fs::exists(fs::symlink_status(q, ec)); q = q.parent_path()) {
+        missing.push_back(q);
+        if (q == q.parent_path()) break;
+    }
+    for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+        if (!fs::create_directory(*it, ec) || ec)
+            throw Error("cannot create output directory '" + it->string() + "': " + (ec ? ec.message() : "it exists"));
+        created_.push_back(*it);
+    }
+    if (!fs::is_directory(p, ec)) throw Error("output directory '" + p.string() + "' is not a directory");
+}
+
+std::filesystem::path OutputDirectory::sub(const std::string& name) {
+    const std::filesystem::path p = path_ / name;
+    create(p);
+    return p;
+}
+
+OutputDirectory::~OutputDirectory() {
+    if (kept_) return;
+    std::error_code ec;
+    for (auto it = created_.rbegin(); it != created_.rend(); ++it)
+        if (std::filesystem::is_empty(*it, ec) && !ec) std::filesystem::remove(*it, ec);
 }
 
 } // namespace patchwork

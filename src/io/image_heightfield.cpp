@@ -2,41 +2,68 @@
 
 #include "patchwork/error.hpp"
 
+#include <algorithm>
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include <stb_image.h>
 
 namespace patchwork {
 
-ImageHeightfield load_heightfield_image(const std::string& path) {
-    std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
-    if (!file) throw Error("cannot open image '" + path + "': " + std::strerror(errno));
+ImageHeightfield decode_heightfield_image(std::span<const uint8_t> bytes, const std::string& name, int64_t max_pixels) {
+    max_pixels = std::min(max_pixels, kMaxImagePixels);
+    if (bytes.size() > static_cast<size_t>(INT32_MAX)) throw Error("image '" + name + "' is larger than 2 GiB");
+    const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
+    const int size = static_cast<int>(bytes.size());
     int w = 0, h = 0, channels = 0;
-    if (!stbi_info_from_file(file.get(), &w, &h, &channels))
-        throw Error("'" + path + "' is not a readable image: " + stbi_failure_reason());
-    const bool sixteen = stbi_is_16_bit_from_file(file.get()) != 0;
+    if (!stbi_info_from_memory(data, size, &w, &h, &channels))
+        throw Error("'" + name + "' is not a readable image: " + stbi_failure_reason());
+    // Refuse by the header, before decoding: a few hundred compressed bytes can claim an image
+    // of gigabytes.
+    if (w < 2 || h < 2 || w > kMaxImageSide || h > kMaxImageSide || static_cast<int64_t>(w) * h > max_pixels)
+        throw Error("image '" + name + "' is " + std::to_string(w) + "x" + std::to_string(h) + ": a heightfield image must be 2 .. " +
+                    std::to_string(kMaxImageSide) + " pixels a side and at most " + std::to_string(max_pixels) + " pixels");
+    const bool sixteen = stbi_is_16_bit_from_memory(data, size) != 0;
 
     ImageHeightfield img;
+    int dw = 0, dh = 0;
     if (sixteen) {
-        std::unique_ptr<stbi_us, void (*)(void*)> px(stbi_load_from_file_16(file.get(), &w, &h, &channels, 1), &stbi_image_free);
-        if (!px) throw Error("cannot decode image '" + path + "': " + stbi_failure_reason());
+        std::unique_ptr<stbi_us, void (*)(void*)> px(stbi_load_16_from_memory(data, size, &dw, &dh, &channels, 1), &stbi_image_free);
+        if (!px) throw Error("cannot decode image '" + name + "': " + stbi_failure_reason());
+        if (dw != w || dh != h) throw Error("cannot decode image '" + name + "': its size changed while decoding");
         img.values.resize(static_cast<size_t>(w) * h);
         for (size_t k = 0; k < img.values.size(); ++k) img.values[k] = static_cast<float>(px.get()[k] / 65535.0);
         img.bit_depth = 16;
     } else {
-        std::unique_ptr<stbi_uc, void (*)(void*)> px(stbi_load_from_file(file.get(), &w, &h, &channels, 1), &stbi_image_free);
-        if (!px) throw Error("cannot decode image '" + path + "': " + stbi_failure_reason());
+        std::unique_ptr<stbi_uc, void (*)(void*)> px(stbi_load_from_memory(data, size, &dw, &dh, &channels, 1), &stbi_image_free);
+        if (!px) throw Error("cannot decode image '" + name + "': " + stbi_failure_reason());
+        if (dw != w || dh != h) throw Error("cannot decode image '" + name + "': its size changed while decoding");
         img.values.resize(static_cast<size_t>(w) * h);
         for (size_t k = 0; k < img.values.size(); ++k) img.values[k] = static_cast<float>(px.get()[k] / 255.0);
         img.bit_depth = 8;
     }
-    if (w < 2 || h < 2) throw Error("image '" + path + "' is " + std::to_string(w) + "x" + std::to_string(h) + ": a heightfield needs at least 2x2 pixels");
     img.width = w;
     img.height = h;
     return img;
+}
+
+ImageHeightfield load_heightfield_image(const std::string& path) {
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);
+    if (!std::filesystem::exists(status)) throw Error("cannot open image '" + path + "': no such file");
+    if (!std::filesystem::is_regular_file(status)) throw Error("cannot open image '" + path + "': not a regular file");
+    // The largest image allowed holds 2^26 16-bit pixels: 128 MiB raw, and PNG never needs much
+    // more than that; anything larger is refused before it is read.
+    constexpr uintmax_t kMaxFileBytes = uintmax_t{256} << 20;
+    if (std::filesystem::file_size(path, ec) > kMaxFileBytes) throw Error("image '" + path + "' is larger than 256 MiB");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error("cannot open image '" + path + "': " + std::strerror(errno));
+    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) throw Error("cannot read image '" + path + "'");
+    return decode_heightfield_image(bytes, path);
 }
 
 } // namespace patchwork

@@ -11,7 +11,12 @@ namespace patchwork {
 namespace {
 
 constexpr uint32_t kMagic = 0x43545750u;  // "PWTC"
-constexpr uint64_t kMaxRawBytes = uint64_t{1} << 30;
+// A tile's canonical encoding compresses about 1.5-3x with zstd (floats, indices); a row whose
+// header claims more than 64x its payload (plus slack for tiny tiles) is not a tile, whatever
+// its checksum says, and is refused before anything is allocated for it.
+constexpr uint64_t kMaxRawBytes = uint64_t{1} << 28;
+constexpr uint64_t kMaxRatio = 64;
+constexpr uint64_t kRatioSlack = 4096;
 
 void put32(std::vector<uint8_t>& out, size_t at, uint32_t v) {
     for (int k = 0; k < 4; ++k) out[at + k] = static_cast<uint8_t>(v >> (8 * k));
@@ -57,7 +62,8 @@ Tile decode_tile(std::span<const uint8_t> in) {
     if (get32(in, 12) != 0) return fail("reserved header field is not 0");
     const uint64_t raw_size = get64(in, 16), payload = get64(in, 24);
     if (payload != in.size() - kTileHeaderBytes) return fail("payload size " + std::to_string(payload) + " does not match the row");
-    if (raw_size > kMaxRawBytes) return fail("uncompressed size too large");
+    if (raw_size > kMaxRawBytes || raw_size > payload * kMaxRatio + kRatioSlack)
+        return fail("claims " + std::to_string(raw_size) + " uncompressed bytes from a payload of " + std::to_string(payload));
     const std::span<const uint8_t> body = in.subspan(kTileHeaderBytes);
     if (XXH3_64bits(body.data(), body.size()) != get64(in, 32)) return fail("checksum mismatch");
     const unsigned long long frame = ZSTD_getFrameContentSize(body.data(), body.size());

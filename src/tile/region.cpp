@@ -35,16 +35,25 @@ TileRegion parse_region(std::string_view text) {
                 return fail("'" + std::string(nums[b]) + "' is not a 64-bit integer");
         }
     }
-    TileRegion r{v[0], v[1], v[2], v[3]};
-    if (r.x0 > r.x1) return fail("X0 > X1");
-    if (r.z0 > r.z1) return fail("Z0 > Z1");
-    // Tiles exist where their global sample indices fit in int64 (the `tile` command's limit).
-    for (int64_t c : v)
-        if (c < -kMaxTileCoord || c > kMaxTileCoord)
-            return fail("coordinate " + std::to_string(c) + " is outside the world (|x|, |z| <= " + std::to_string(kMaxTileCoord) + ")");
-    // Each axis below 2^31 tiles, so that tile_count() (up to 2^62) cannot overflow.
-    if (r.x1 - r.x0 >= (int64_t{1} << 31) || r.z1 - r.z0 >= (int64_t{1} << 31)) return fail("2^31 or more tiles along an axis");
+    const TileRegion r{v[0], v[1], v[2], v[3]};
+    if (const std::string why = region_problem(r); !why.empty()) return fail(why);
     return r;
+}
+
+std::string region_problem(const TileRegion& r) {
+    if (r.x0 > r.x1) return "X0 > X1";
+    if (r.z0 > r.z1) return "Z0 > Z1";
+    // Tiles exist where their global sample indices fit in int64 (the `tile` command's limit).
+    for (int64_t c : {r.x0, r.x1, r.z0, r.z1})
+        if (c < -kMaxTileCoord || c > kMaxTileCoord)
+            return "coordinate " + std::to_string(c) + " is outside the world (|x|, |z| <= " + std::to_string(kMaxTileCoord) + ")";
+    // Each axis below 2^31 tiles, so that tile_count() (up to 2^62) cannot overflow.
+    if (r.x1 - r.x0 >= (int64_t{1} << 31) || r.z1 - r.z0 >= (int64_t{1} << 31)) return "2^31 or more tiles along an axis";
+    return {};
+}
+
+std::string to_string(const TileRegion& r) {
+    return std::to_string(r.x0) + ":" + std::to_string(r.x1) + "," + std::to_string(r.z0) + ":" + std::to_string(r.z1);
 }
 
 std::vector<Tile> build_tiles(const WorldParams& params, std::span<const TileKey> keys, int threads,

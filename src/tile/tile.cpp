@@ -7,6 +7,7 @@
 
 #include <bit>
 #include <cassert>
+#include <cmath>
 #include <string>
 #include <cstring>
 
@@ -74,7 +75,10 @@ public:
         m.clear();
         m.border_vertex_count = nb;
         m.positions.resize(nv);
-        for (auto& p : m.positions) p.x = f32(), p.y = f32(), p.z = f32();
+        for (auto& p : m.positions) {
+            p.x = f32(), p.y = f32(), p.z = f32();
+            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) fail("a vertex position is not finite");
+        }
         m.indices.resize(static_cast<size_t>(nt) * 3);
         for (auto& i : m.indices) {
             i = u32();
@@ -114,7 +118,11 @@ Tile Tile::from_canonical(std::span<const uint8_t> bytes) {
     t.key.level = static_cast<int>(level);
     t.key.x = static_cast<int64_t>(d.u64());
     t.key.z = static_cast<int64_t>(d.u64());
+    if (t.key.x < -max_tile_coord(t.key.level) || t.key.x > max_tile_coord(t.key.level) || t.key.z < -max_tile_coord(t.key.level) ||
+        t.key.z > max_tile_coord(t.key.level))
+        Decoder::fail("tile coordinates outside the world");
     t.size_m = d.f64();
+    if (!(t.size_m > 0.0 && t.size_m <= 1e9)) Decoder::fail("tile size is not a positive length");
     d.mesh(t.terrain);
     d.mesh(t.water);
     const uint32_t n = d.u32();

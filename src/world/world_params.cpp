@@ -32,7 +32,9 @@ std::string format_range(const ParamInfo& info) {
     char lo[64], hi[64];
     auto a = std::to_chars(lo, lo + sizeof lo, info.min);
     auto b = std::to_chars(hi, hi + sizeof hi, info.max);
-    std::string s = "[" + std::string(lo, a.ptr) + ", " + std::string(hi, b.ptr) + "]";
+    // The seed's bound, 2^63 - 1, is not a double: say it the way the documentation does.
+    const std::string high = info.max >= 9223372036854775807.0 ? "2^63-1" : std::string(hi, b.ptr);
+    std::string s = "[" + std::string(lo, a.ptr) + ", " + high + "]";
     if (!info.unit.empty()) s += " " + std::string(info.unit);
     return s;
 }

@@ -3,6 +3,7 @@
 #include "patchwork/error.hpp"
 #include "patchwork/world_params.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <type_traits>
@@ -20,7 +21,10 @@ std::string where(std::string_view source, const toml::node& node) {
 
 void apply_table(WorldParams& params, const toml::table& table, const std::string& prefix,
                  std::string_view source) {
-    for (const auto& [k, node] : table) {
+    for (const auto& [k, entry] : table) {
+        // A plain reference: a lambda may not capture a structured binding before C++20's
+        // P1091 (clang 14 rejects it).
+        const toml::node& node = entry;
         const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
         if (const auto* sub = node.as_table()) {
             apply_table(params, *sub, key, source);
@@ -59,6 +63,15 @@ WorldParams parse_world_toml(std::string_view text, std::string_view source) {
 }
 
 WorldParams load_world_file(const std::string& path) {
+    // A directory opens as a stream on Linux and reads as empty (the default world): refuse
+    // anything that is not a regular file, and anything too large to be a world file.
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);
+    if (ec || !std::filesystem::exists(status)) throw Error("cannot read world file '" + path + "': no such file");
+    if (!std::filesystem::is_regular_file(status)) throw Error("world file '" + path + "' is not a regular file");
+    constexpr uintmax_t kMaxWorldFileBytes = 1 << 20;
+    if (std::filesystem::file_size(path, ec) > kMaxWorldFileBytes)
+        throw Error("world file '" + path + "' is larger than 1 MiB: not a world file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error("cannot read world file '" + path + "'");
     std::ostringstream ss;
