@@ -172,6 +172,11 @@ add_library(imgui_backends STATIC ${IMGUI_BACKEND_DIR}/imgui_impl_glfw.cpp ${IMG
 target_include_directories(imgui_backends PUBLIC /usr/include/imgui/backends)
 target_link_libraries(imgui_backends PUBLIC PkgConfig::IMGUI glfw)
 target_compile_options(imgui_backends PRIVATE -w)
+if(PATCHWORK_SANITIZE)
+  # Dear ImGui's bundled GL loader (imgui_impl_opengl3_loader.h, Debian's copy) indexes one past
+  # its function table by design of its union; it is not our code to change.
+  target_compile_options(imgui_backends PRIVATE -fno-sanitize=all)
+endif()
 
 add_library(patchwork_render STATIC src/render/gl_objects.cpp src/render/renderer.cpp src/stream/viewer_tile.cpp)
 target_link_libraries(patchwork_render PUBLIC patchwork_assets patchwork_io PkgConfig::EPOXY)

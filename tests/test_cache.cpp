@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sys/wait.h>
@@ -246,4 +248,75 @@ TEST(Bake, ARegionTooLargeForOneBakeIsRefusedBeforeTheCacheIsMade) {
     EXPECT_FALSE(std::filesystem::exists(db));
     EXPECT_EQ(test::run_patchwork("bake --quiet --region 0:9223372036854775807,0:0 --cache '" + db + "'", out), 2) << out;
     EXPECT_NE(out.find("outside the world"), std::string::npos) << out;
+}
+
+TEST(BakeRequest, EachBakeRecordsItsRequestAndCoverageNamesMissingShardsAndTiles) {
+    test::TempDir dir;
+    const WorldParams p = test::small_world();
+    std::vector<std::string> shards;
+    for (uint32_t k : {0u, 1u, 3u}) {
+        shards.push_back((dir.path() / ("s" + std::to_string(k) + ".db")).string());
+        BakeOptions o = region(-4, 3, -4, 3);
+        o.level_max = 1;
+        o.shard_k = k, o.shard_n = 4;
+        bake(shards.back(), p, o);
+    }
+    std::vector<BakeRequest> requests;
+    std::vector<TileKey> keys;
+    for (const std::string& s : shards) {
+        TileCache c = TileCache::open_existing(s, TileCache::Mode::ReadOnly);
+        const auto r = c.requests();
+        ASSERT_EQ(r.size(), 1u);
+        EXPECT_EQ(r[0].region.x0, -4);
+        EXPECT_EQ(r[0].level_max, 1);
+        EXPECT_EQ(r[0].shard_n, 4u);
+        requests.insert(requests.end(), r.begin(), r.end());
+        for (const TileKey& k : c.keys()) keys.push_back(k);
+    }
+    std::sort(keys.begin(), keys.end());
+    // Each shard alone is complete; together they lack shard 2, counted exactly.
+    auto cov = coverage(requests, keys);
+    ASSERT_EQ(cov.size(), 1u);
+    EXPECT_EQ(cov[0].shards_missing, std::vector<uint32_t>{2});
+    EXPECT_EQ(cov[0].tiles_missing, 0u);
+    EXPECT_EQ(cov[0].tiles_expected + cov[0].tiles_in_missing_shards, 64u + 16u);
+    uint64_t in_shard2 = 0;
+    for (int level = 0; level <= 1; ++level)
+        for (const TileKey& k : level_keys({-4, 3, -4, 3}, level)) in_shard2 += in_shard(k, 2, 4);
+    EXPECT_EQ(cov[0].tiles_in_missing_shards, in_shard2);
+    EXPECT_FALSE(cov[0].complete());
+    EXPECT_NE(cov[0].describe().find("shards missing: 2"), std::string::npos) << cov[0].describe();
+    // A shard that ran but lost tiles (a cancelled task) is named as incomplete.
+    keys.erase(std::find_if(keys.begin(), keys.end(), [](const TileKey& k) { return in_shard(k, 1, 4); }));
+    cov = coverage(requests, keys);
+    EXPECT_EQ(cov[0].tiles_missing, 1u);
+    EXPECT_EQ(cov[0].shards_incomplete, std::vector<uint32_t>{1});
+    EXPECT_NE(cov[0].describe().find("1 tiles missing in shard 1"), std::string::npos) << cov[0].describe();
+}
+
+TEST(BakeRequest, MergeRequireCompleteRefusesAMissingShardAndAcceptsTheFullSet) {
+    test::TempDir dir;
+    const WorldParams p = test::small_world();
+    std::vector<std::string> shards;
+    for (uint32_t k = 0; k < 3; ++k) {
+        shards.push_back((dir.path() / ("s" + std::to_string(k) + ".db")).string());
+        BakeOptions o = region(-2, 2, -2, 2);
+        o.shard_k = k, o.shard_n = 3;
+        bake(shards.back(), p, o);
+    }
+    const std::string merged = (dir.path() / "merged.db").string();
+    std::string out;
+    EXPECT_EQ(test::run_patchwork("cache merge --require-complete '" + merged + "' '" + shards[0] + "' '" + shards[2] + "'", out), 1) << out;
+    EXPECT_NE(out.find("shards missing: 1"), std::string::npos) << out;
+    EXPECT_FALSE(std::filesystem::exists(merged)) << "a refused merge writes nothing";
+    // Without the flag it merges and warns.
+    EXPECT_EQ(test::run_patchwork("cache merge '" + merged + "' '" + shards[0] + "' '" + shards[2] + "'", out), 0) << out;
+    EXPECT_NE(out.find("warning: the result is incomplete"), std::string::npos) << out;
+    EXPECT_EQ(test::run_patchwork("cache verify '" + merged + "'", out), 1) << out;
+    EXPECT_NE(out.find("tiles missing"), std::string::npos) << out;
+    // Adding the missing shard completes it; the merged cache records every request.
+    EXPECT_EQ(test::run_patchwork("cache merge --require-complete '" + merged + "' '" + shards[1] + "'", out), 0) << out;
+    EXPECT_EQ(test::run_patchwork("cache verify '" + merged + "'", out), 0) << out;
+    EXPECT_EQ(TileCache::open_existing(merged, TileCache::Mode::ReadOnly).requests().size(), 3u);
+    EXPECT_FALSE(std::filesystem::exists(merged + "-wal")) << "a closed cache is one file";
 }

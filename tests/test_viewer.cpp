@@ -18,7 +18,15 @@ namespace {
 
 // xvfb-run with its own display range per test process: CTest runs tests in parallel, and two
 // xvfb-run -a starting at the same number can race for it.
-std::string xvfb() { return "xvfb-run -a -n " + std::to_string(100 + ::getpid() % 800); }
+//
+// Under AddressSanitizer (scripts/sanitize.sh) the viewer runs with leak detection off: Mesa's
+// driver leaks a few bytes and is unloaded at exit, so LeakSanitizer cannot even name the module
+// to suppress. Every other ASan and UBSan check stays on.
+std::string xvfb() {
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    const std::string env = asan ? "env ASAN_OPTIONS='" + std::string(asan) + ":detect_leaks=0' " : "";
+    return env + "xvfb-run -a -n " + std::to_string(100 + ::getpid() % 800);
+}
 
 double number(const std::string& json, const std::string& key) {
     const size_t at = json.find("\"" + key + "\": ");

@@ -11,7 +11,7 @@ namespace patchwork {
 namespace {
 
 constexpr uint32_t kMagic = 0x43545750u;  // "PWTC"
-// A tile's canonical encoding compresses about 1.5-3x with zstd (floats, indices); a row whose
+// A tile's canonical encoding compresses 1.5-7x with zstd (7x: water-heavy tiles); a row whose
 // header claims more than 64x its payload (plus slack for tiny tiles) is not a tile, whatever
 // its checksum says, and is refused before anything is allocated for it.
 constexpr uint64_t kMaxRawBytes = uint64_t{1} << 28;

@@ -32,7 +32,7 @@ TileRegion parse_region(std::string_view text) {
         for (int b = 0; b < 2; ++b) {
             const auto res = std::from_chars(nums[b].data(), nums[b].data() + nums[b].size(), v[2 * a + b]);
             if (res.ec != std::errc() || res.ptr != nums[b].data() + nums[b].size() || nums[b].empty())
-                return fail("'" + std::string(nums[b]) + "' is not a 64-bit integer");
+                return fail(std::string(1, '\'').append(nums[b]).append("' is not a 64-bit integer"));
         }
     }
     const TileRegion r{v[0], v[1], v[2], v[3]};
