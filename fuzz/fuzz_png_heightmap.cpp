@@ -8,9 +8,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     try {
-        // At most 2^20 pixels a run (the limit check is the same code at any limit), so that
-        // millions of runs fit in hours.
-        const patchwork::ImageHeightfield img = patchwork::decode_heightfield_image({data, size}, "fuzz.png", int64_t{1} << 20);
+        // At most 2^16 pixels a run (the limit check is the same code at any limit), so that
+        // ten million runs fit in an hour on two cores.
+        const patchwork::ImageHeightfield img = patchwork::decode_heightfield_image({data, size}, "fuzz.png", int64_t{1} << 16);
         if (img.values.size() != static_cast<size_t>(img.width) * img.height) __builtin_trap();
         for (float v : img.values)
             if (!(v >= 0.0f && v <= 1.0f)) __builtin_trap();

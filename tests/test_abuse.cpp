@@ -165,6 +165,16 @@ protected:
             }
             sql(d / "row-claims.db", "UPDATE tiles SET data = x'" + hex + "' WHERE x = 1");
         }
+        // A cache left in WAL mode at rest (as caches written before the writer switched back):
+        // reading it must still create nothing beside it.
+        fs::copy_file(d / "good.db", d / "wal-at-rest.db");
+        {
+            sqlite3* h = nullptr;
+            ASSERT_EQ(sqlite3_open((d / "wal-at-rest.db").c_str(), &h), SQLITE_OK);
+            ASSERT_EQ(sqlite3_exec(h, "PRAGMA journal_mode=WAL", nullptr, nullptr, nullptr), SQLITE_OK);
+            sqlite3_close(h);
+            ASSERT_FALSE(fs::exists(d / "wal-at-rest.db-wal"));
+        }
         // A shard set with one shard missing.
         for (int k : {0, 1, 3})
             ASSERT_EQ(test::run_patchwork("bake --region -2:1,-2:1 --shard " + std::to_string(k) + "/4 --cache '" +
@@ -519,6 +529,8 @@ TEST_F(Abuse, ReadOnlyCommandsLeaveACacheAsItWas) {
         {"cache info good.db", 0, "requested      region 0:1,0:0 levels 0:0: 2 of 2 tiles, complete"},
         {"cache verify good.db", 0, "2 tiles good, 0 bad"},
         {"cache info shard-1.db", 0, "in 4 shards"},
+        {"cache info wal-at-rest.db", 0, "2 of 2 tiles, complete"},
+        {"cache verify wal-at-rest.db", 0, "2 tiles good, 0 bad"},
     };
     run_cases(cases);
 }

@@ -6,10 +6,10 @@
 #include "patchwork/tile_cache.hpp"
 #include "patchwork/tile_codec.hpp"
 
-#include <cinttypes>
-#include <cstdio>
 #include <algorithm>
 #include <cerrno>
+#include <cinttypes>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
