@@ -102,6 +102,8 @@ protected:
         write_file(d / "huge.png", png_claiming(20000, 20000));
         write_file(d / "wide.png", png_claiming(1u << 30, 2));
         write_file(d / "truncated.png", png_claiming(64, 64).substr(0, 40));
+        // A small image whose IDAT chunk claims 1.5 GB (found by fuzzing: stb reserved it).
+        write_file(d / "idat-claims.png", png_claiming(9, 9).substr(0, 33) + be32(1526726838u) + "IDAT" + std::string(40, '\x5a'));
         {
             const unsigned char one = 7;
             stbi_write_png((d / "tiny.png").c_str(), 1, 1, 1, &one, 1);
@@ -446,6 +448,8 @@ TEST_F(Abuse, Images) {
         cases.push_back({c + " tiny.png", 1, "is 1x1"});
         cases.push_back({c + " huge.png", 1, "is 20000x20000"});
         cases.push_back({c + " wide.png", 1, "wide.png"});
+        cases.push_back({c + " idat-claims.png", 1, "PNG chunk IDAT claims 1526726838 bytes, 36 follow"});
+        cases.push_back({c + " world.toml", 1, "'world.toml' is not a readable image: not a PNG file"});
     }
     for (const char* s : {"0,1,1", "-1,1,1", "1e308,1,1", "1,1e7,1", "1,1", "1,1,1,1", "nan,1,1", "1,inf,1", "a,b,c"})
         cases.push_back({"heightfield --image small.png --out o --scale " + std::string(s), 2, "--scale"});

@@ -1,5 +1,6 @@
 // Heightfields from greyscale images (8- or 16-bit PNG; colour images are reduced to their
-// luminance), read with stb_image.
+// luminance), read with stb_image. Only PNG is read: its chunks are checked to fit the file and
+// its size to fit the limits before stb decodes anything.
 #pragma once
 
 #include "patchwork/grid_view.hpp"

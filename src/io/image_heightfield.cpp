@@ -13,8 +13,34 @@
 
 namespace patchwork {
 
+namespace {
+
+// Walks the chunks of a PNG file and throws unless every chunk fits in the bytes there are. stb
+// would otherwise allocate what a chunk's length field claims (found by fuzzing: a 265-byte
+// file whose IDAT claims 1.5 GB made it reserve 1.5 GB before it ran out of data).
+void check_png_chunks(std::span<const uint8_t> bytes, const std::string& name) {
+    static constexpr uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (bytes.size() < 8 || !std::equal(kSignature, kSignature + 8, bytes.begin()))
+        throw Error("'" + name + "' is not a readable image: not a PNG file");
+    size_t at = 8;
+    while (at < bytes.size()) {
+        if (bytes.size() - at < 12) throw Error("'" + name + "' is not a readable image: truncated PNG chunk");
+        const uint32_t length = (uint32_t{bytes[at]} << 24) | (uint32_t{bytes[at + 1]} << 16) | (uint32_t{bytes[at + 2]} << 8) | bytes[at + 3];
+        const std::string type(reinterpret_cast<const char*>(bytes.data() + at + 4), 4);
+        if (length > bytes.size() - at - 12)
+            throw Error("'" + name + "' is not a readable image: PNG chunk " + type + " claims " + std::to_string(length) + " bytes, " +
+                        std::to_string(bytes.size() - at - 12) + " follow");
+        at += 12 + static_cast<size_t>(length);
+        if (type == "IEND") return;
+    }
+    throw Error("'" + name + "' is not a readable image: PNG without an IEND chunk");
+}
+
+} // namespace
+
 ImageHeightfield decode_heightfield_image(std::span<const uint8_t> bytes, const std::string& name, int64_t max_pixels) {
     max_pixels = std::min(max_pixels, kMaxImagePixels);
+    check_png_chunks(bytes, name);
     if (bytes.size() > static_cast<size_t>(INT32_MAX)) throw Error("image '" + name + "' is larger than 2 GiB");
     const auto* data = reinterpret_cast<const stbi_uc*>(bytes.data());
     const int size = static_cast<int>(bytes.size());
