@@ -11,7 +11,8 @@
 //   32      8     XXH3-64 of the payload
 //   40      …     zstd frame of Tile::canonical_encoding()
 //
-// Decoding checks all of it and never reads past the buffer, whatever the bytes.
+// Decoding checks all of it and never reads past the buffer, whatever the bytes; an uncompressed
+// size above 256 MiB or 64 times the payload is refused before anything is allocated for it.
 #pragma once
 
 #include "patchwork/tile.hpp"

@@ -2,7 +2,6 @@
 
 #include "patchwork/build_tile.hpp"
 #include "patchwork/error.hpp"
-#include "patchwork/hash.hpp"
 #include "patchwork/tile_codec.hpp"
 
 #include <tbb/concurrent_queue.h>

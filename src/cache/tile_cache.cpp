@@ -160,8 +160,12 @@ TileCache::TileCache(const std::string& path, const WorldParams& params, Mode mo
             any.step();
             if (sqlite3_column_int(any.get(), 0) > 0 && !force_new)
                 throw Error("'" + path + "' is an SQLite database but not a Patchwork tile cache (use --force-new to replace its contents)");
-            if (force_new) start_afresh();
-            else init_schema(params), read_metadata();
+            if (force_new) {
+                start_afresh();
+            } else {
+                init_schema(params);
+                read_metadata();
+            }
         } else {
             try {
                 read_metadata();
