@@ -377,7 +377,6 @@ TEST_F(Abuse, Regions) {
     cases.push_back({"render --out r.png --region 0:40,0:40", 1, "render takes at most 1024"});
     cases.push_back({"bake --cache c.db --region -1073741824:1073741823,-1073741824:1073741823", 1, "one bake makes at most"});
     cases.push_back({"bake --cache c.db --region 0:4095,0:4096", 1, "one bake makes at most"});
-    // At the edge of the world: the largest coordinates a region may name still build.
     run_cases(cases);
 }
 
@@ -463,7 +462,7 @@ TEST_F(Abuse, Outputs) {
         {"export --region 0:0,0:0 --out afile/sub --world world.toml", 1, "afile"},
         {"heightfield --image small.png --out afile", 1, "afile"},
         {"models --out afile", 1, "afile"},
-        // A later file of the set cannot be renamed into place: none of them may appear.
+        // One target of the set is a directory: refused before any file of it is renamed.
         {"export --region 0:0,0:0 --out outdir --world world.toml", 1, "outdir/heightfield.obj': it exists and is not a regular file"},
         {"heightfield --image small.png --out outdir", 1, "outdir/heightfield.obj': it exists and is not a regular file"},
         // A failure after the output directory was made leaves no directory behind.

@@ -19,15 +19,15 @@ namespace patchwork::cli {
 
 namespace {
 
-// What each bake of `requests` asked for against the stored keys, one line per region; true when
-// every one is complete.
-bool print_coverage(std::FILE* out, const char* prefix, const std::vector<BakeRequest>& requests, const std::vector<TileKey>& keys) {
-    bool complete = true;
+// Prints what each bake of `requests` asked for against the stored keys, one line per region,
+// and returns the descriptions of the incomplete ones ("; and "-joined; empty when complete).
+std::string print_coverage(const char* prefix, const std::vector<BakeRequest>& requests, const std::vector<TileKey>& keys) {
+    std::string incomplete;
     for (const RequestCoverage& c : coverage(requests, keys)) {
-        std::fprintf(out, "%s%s\n", prefix, c.describe().c_str());
-        complete = complete && c.complete();
+        std::printf("%s%s\n", prefix, c.describe().c_str());
+        if (!c.complete()) incomplete += (incomplete.empty() ? "" : "; and ") + c.describe();
     }
-    return complete;
+    return incomplete;
 }
 
 int info(const std::vector<std::string>& files) {
@@ -52,7 +52,7 @@ int info(const std::vector<std::string>& files) {
     if (!bad_rows.empty()) std::printf("  damaged rows   %zu (run 'patchwork cache verify')\n", bad_rows.size());
     const std::vector<BakeRequest> requests = c.requests();
     if (requests.empty()) std::printf("  requested      (not recorded)\n");
-    print_coverage(stdout, "  requested      ", requests, keys);
+    print_coverage("  requested      ", requests, keys);
     return 0;
 }
 
@@ -86,7 +86,7 @@ int verify(const std::vector<std::string>& files, bool regenerate) {
         std::printf("bad metadata: the cache was made by generator version %u (this is version %u): its tiles are stale\n",
                     c.generator_version(), kGeneratorVersion);
     }
-    const bool complete = print_coverage(stdout, "requested: ", c.requests(), keys);
+    const bool complete = print_coverage("requested: ", c.requests(), keys).empty();
     std::printf("%s: %" PRIu64 " tiles good, %" PRIu64 " bad%s%s\n", c.path().c_str(), good, bad,
                 regenerate ? " (compared with fresh builds)" : "", complete ? "" : "; tiles missing (above)");
     return bad || !complete ? 1 : 0;
@@ -133,11 +133,7 @@ int merge(const std::vector<std::string>& files, bool require_complete) {
         if (require_complete) throw Error("--require-complete: no input records what its bake asked for, so completeness is unknown; nothing was written");
         std::fprintf(stderr, "cache merge: warning: no input records what its bake asked for: completeness unknown\n");
     }
-    std::string missing;
-    for (const RequestCoverage& c : coverage(requests, all_keys)) {
-        std::printf("requested: %s\n", c.describe().c_str());
-        if (!c.complete()) missing += (missing.empty() ? "" : "; and ") + c.describe();
-    }
+    const std::string missing = print_coverage("requested: ", requests, all_keys);
     if (!missing.empty()) {
         if (require_complete) throw Error("--require-complete: incomplete: " + missing + "; nothing was written");
         std::fprintf(stderr, "cache merge: warning: the result is incomplete: %s\n", missing.c_str());

@@ -344,8 +344,7 @@ std::vector<TileKey> TileCache::keys(std::vector<std::string>* bad_rows) {
         const int64_t x = sqlite3_column_int64(q.get(), 1), z = sqlite3_column_int64(q.get(), 2);
         if (!q.is_integer(0) || !q.is_integer(1) || !q.is_integer(2)) why = "its key is not three integers";
         else if (level < 0 || level > kMaxLevel) why = "its level is outside [0, " + std::to_string(kMaxLevel) + "]";
-        else if (x < -max_tile_coord(static_cast<int>(level)) || x > max_tile_coord(static_cast<int>(level)) ||
-                 z < -max_tile_coord(static_cast<int>(level)) || z > max_tile_coord(static_cast<int>(level)))
+        else if (const int64_t limit = max_tile_coord(static_cast<int>(level)); x < -limit || x > limit || z < -limit || z > limit)
             why = "its x or z is outside the world";
         if (why.empty()) {
             out.push_back({static_cast<int>(level), x, z});

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <type_traits>
 
 #include <stb_image.h>
 
@@ -54,23 +55,20 @@ ImageHeightfield decode_heightfield_image(std::span<const uint8_t> bytes, const 
                     std::to_string(kMaxImageSide) + " pixels a side and at most " + std::to_string(max_pixels) + " pixels");
     const bool sixteen = stbi_is_16_bit_from_memory(data, size) != 0;
 
+    // One path for both depths: stb's 8- or 16-bit loader, values scaled to [0, 1].
     ImageHeightfield img;
     int dw = 0, dh = 0;
-    if (sixteen) {
-        std::unique_ptr<stbi_us, void (*)(void*)> px(stbi_load_16_from_memory(data, size, &dw, &dh, &channels, 1), &stbi_image_free);
+    const auto decode = [&](auto* pixels, double full_scale) {
+        std::unique_ptr<std::remove_pointer_t<decltype(pixels)>, void (*)(void*)> px(pixels, &stbi_image_free);
         if (!px) throw Error("cannot decode image '" + name + "': " + stbi_failure_reason());
+        // The pixels read below are the header's w x h: the decoded image must be that size.
         if (dw != w || dh != h) throw Error("cannot decode image '" + name + "': its size changed while decoding");
         img.values.resize(static_cast<size_t>(w) * h);
-        for (size_t k = 0; k < img.values.size(); ++k) img.values[k] = static_cast<float>(px.get()[k] / 65535.0);
-        img.bit_depth = 16;
-    } else {
-        std::unique_ptr<stbi_uc, void (*)(void*)> px(stbi_load_from_memory(data, size, &dw, &dh, &channels, 1), &stbi_image_free);
-        if (!px) throw Error("cannot decode image '" + name + "': " + stbi_failure_reason());
-        if (dw != w || dh != h) throw Error("cannot decode image '" + name + "': its size changed while decoding");
-        img.values.resize(static_cast<size_t>(w) * h);
-        for (size_t k = 0; k < img.values.size(); ++k) img.values[k] = static_cast<float>(px.get()[k] / 255.0);
-        img.bit_depth = 8;
-    }
+        for (size_t k = 0; k < img.values.size(); ++k) img.values[k] = static_cast<float>(px.get()[k] / full_scale);
+    };
+    if (sixteen) decode(stbi_load_16_from_memory(data, size, &dw, &dh, &channels, 1), 65535.0);
+    else decode(stbi_load_from_memory(data, size, &dw, &dh, &channels, 1), 255.0);
+    img.bit_depth = sixteen ? 16 : 8;
     img.width = w;
     img.height = h;
     return img;
@@ -84,11 +82,13 @@ ImageHeightfield load_heightfield_image(const std::string& path) {
     // The largest image allowed holds 2^26 16-bit pixels: 128 MiB raw, and PNG never needs much
     // more than that; anything larger is refused before it is read.
     constexpr uintmax_t kMaxFileBytes = uintmax_t{256} << 20;
-    if (std::filesystem::file_size(path, ec) > kMaxFileBytes) throw Error("image '" + path + "' is larger than 256 MiB");
+    const uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+    if (ec || file_bytes > kMaxFileBytes) throw Error(ec ? "cannot read image '" + path + "': " + ec.message() : "image '" + path + "' is larger than 256 MiB");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw Error("cannot open image '" + path + "': " + std::strerror(errno));
-    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (in.bad()) throw Error("cannot read image '" + path + "'");
+    std::vector<uint8_t> bytes(static_cast<size_t>(file_bytes));
+    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    if (in.gcount() != static_cast<std::streamsize>(bytes.size())) throw Error("cannot read image '" + path + "'");
     return decode_heightfield_image(bytes, path);
 }
 

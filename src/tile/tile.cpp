@@ -118,8 +118,7 @@ Tile Tile::from_canonical(std::span<const uint8_t> bytes) {
     t.key.level = static_cast<int>(level);
     t.key.x = static_cast<int64_t>(d.u64());
     t.key.z = static_cast<int64_t>(d.u64());
-    if (t.key.x < -max_tile_coord(t.key.level) || t.key.x > max_tile_coord(t.key.level) || t.key.z < -max_tile_coord(t.key.level) ||
-        t.key.z > max_tile_coord(t.key.level))
+    if (const int64_t limit = max_tile_coord(t.key.level); t.key.x < -limit || t.key.x > limit || t.key.z < -limit || t.key.z > limit)
         Decoder::fail("tile coordinates outside the world");
     t.size_m = d.f64();
     if (!(t.size_m > 0.0 && t.size_m <= 1e9)) Decoder::fail("tile size is not a positive length");
