@@ -80,6 +80,7 @@ add_library(patchwork_tile STATIC
   src/tile/tile.cpp
   src/tile/build_tile.cpp
   src/tile/region.cpp
+  src/tile/build_tiles.cpp
   src/tile/grid_mesh.cpp
   src/tile/image_mesher.cpp
 )
@@ -119,7 +120,9 @@ add_library(patchwork_io STATIC
   src/io/image_heightfield.cpp
   src/io/stl.cpp
   src/io/scene_file.cpp
+  src/io/glb_builder.cpp
   src/io/gltf_scene.cpp
+  src/io/tile_glb.cpp
   src/io/tile_codec.cpp
 )
 target_link_libraries(patchwork_io PUBLIC patchwork_assets PRIVATE PkgConfig::STB TinyGLTF::TinyGLTF PkgConfig::ZSTD PkgConfig::XXHASH)
@@ -136,6 +139,18 @@ target_link_libraries(patchwork_stream PUBLIC patchwork_tile)
 add_library(patchwork_cache STATIC src/cache/tile_cache.cpp src/cache/bake_request.cpp src/cache/bake.cpp)
 target_link_libraries(patchwork_cache PUBLIC patchwork_io PRIVATE PkgConfig::SQLITE3)
 
+# The world as a 3D Tiles 1.1 tileset (implicit tiling), and the HTTP server that streams it
+# (cpp-httplib, Debian's compiled library: its pkg-config flags must match the ones it was built with).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(nlohmann_json REQUIRED)
+add_library(patchwork_tiles3d STATIC src/tiles3d/implicit_tileset.cpp)
+target_link_libraries(patchwork_tiles3d PUBLIC patchwork_tile PRIVATE nlohmann_json::nlohmann_json)
+add_library(patchwork_serve STATIC src/serve/request_path.cpp src/serve/tile_source.cpp src/serve/tile_server.cpp)
+target_link_libraries(patchwork_serve PUBLIC patchwork_tiles3d patchwork_cache PRIVATE PkgConfig::HTTPLIB)
+
+# The web viewer (web/: three.js and 3d-tiles-renderer from npm) copied into the build tree.
+add_subdirectory(web)
+
 # The command-line tool. oneTBB's scalable allocator replaces malloc in the executables: fresh
 # memory is slow on this VM, and tbbmalloc reuses it per thread (measured ~2x on triangulation).
 add_executable(patchwork
@@ -150,6 +165,8 @@ add_executable(patchwork
   src/app/cmd_cache.cpp
   src/app/cmd_bench.cpp
   src/app/cmd_render.cpp
+  src/app/cmd_serve.cpp
+  src/app/export_3dtiles.cpp
   src/app/stitched_view.cpp
 )
 # (Not under the sanitizers: AddressSanitizer must own malloc.)
@@ -157,9 +174,10 @@ set(PATCHWORK_MALLOC_PROXY TBB::tbbmalloc_proxy)
 if(PATCHWORK_SANITIZE)
   set(PATCHWORK_MALLOC_PROXY "")
 endif()
-target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_pathtrace patchwork_stream PkgConfig::STB ${PATCHWORK_MALLOC_PROXY})
+target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_serve patchwork_pathtrace patchwork_stream PkgConfig::STB ${PATCHWORK_MALLOC_PROXY})
 target_compile_definitions(patchwork PRIVATE
-  PATCHWORK_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data-files")
+  PATCHWORK_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data-files"
+  PATCHWORK_WEB_DIR="${PATCHWORK_WEB_DIR}")
 
 # The viewer: GLFW + OpenGL (through libepoxy) + Dear ImGui. GL is included by src/render only.
 # Debian's libimgui-dev ships the GLFW and OpenGL3 backends as sources; they are compiled from

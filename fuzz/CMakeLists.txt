@@ -29,3 +29,9 @@ add_executable(fuzz_world_toml fuzz_world_toml.cpp)
 target_link_libraries(fuzz_world_toml PRIVATE fuzz_core)
 add_executable(fuzz_png_heightmap fuzz_png_heightmap.cpp ${SRC}/io/image_heightfield.cpp)
 target_link_libraries(fuzz_png_heightmap PRIVATE fuzz_core PkgConfig::STB)
+
+# patchwork serve's router, over a real tileset (the default world, root level 9).
+find_package(nlohmann_json REQUIRED)
+add_executable(fuzz_request_path fuzz_request_path.cpp ${SRC}/serve/request_path.cpp ${SRC}/tiles3d/implicit_tileset.cpp
+  ${SRC}/tile/region.cpp ${SRC}/world/noise.cpp ${SRC}/world/terrain.cpp ${SRC}/world/field_map.cpp)
+target_link_libraries(fuzz_request_path PRIVATE fuzz_core nlohmann_json::nlohmann_json)

@@ -20,20 +20,35 @@ packages=(
   libembree-dev                                       # patchwork render (ray casting, path tracing)
   clang-14 libclang-rt-14-dev                         # the libFuzzer targets (scripts/fuzz.sh)
   slurm-wlm munge sqlite3                             # the one-node Slurm test (tests/slurm)
+  libcpp-httplib-dev                                  # patchwork serve (HTTP/1.1)
+  chromium python3                                    # the browser test of the web viewer; a static web server
 )
 
-# The test suite validates glTF output with the Khronos validator, a Node.js package.
+# The web viewer (three.js, 3d-tiles-renderer) and the test tools (the Khronos glTF
+# validator, playwright-core) are npm packages.
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
 
-echo "setup: installing ${missing[*]}"
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+# npm packages, each folder pinned by its package-lock.json; installed once (npm ci again
+# after a lock changes).
+cd "$(dirname "$0")/.."
+for dir in web tests/gltf tests/browser; do
+  lock="$dir/package-lock.json"
+  stamp="$dir/node_modules/.package-lock.json"
+  if [ -f "$lock" ] && { [ ! -f "$stamp" ] || [ "$lock" -nt "$stamp" ]; }; then
+    echo "setup: npm ci --prefix $dir"
+    npm ci --prefix "$dir" --no-audit --no-fund --silent
+  fi
+done

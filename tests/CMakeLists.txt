@@ -17,9 +17,11 @@ add_executable(patchwork_tests
   test_lod_selection.cpp
   test_render.cpp
   test_abuse.cpp
+  test_tiles3d.cpp
   test_support.cpp
 )
-target_link_libraries(patchwork_tests PRIVATE patchwork_cache patchwork_pathtrace patchwork_stream GTest::gtest_main PkgConfig::STB PkgConfig::SQLITE3)
+target_link_libraries(patchwork_tests PRIVATE patchwork_cache patchwork_serve patchwork_pathtrace patchwork_stream GTest::gtest_main
+  PkgConfig::STB PkgConfig::SQLITE3 PkgConfig::HTTPLIB TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_compile_definitions(patchwork_tests PRIVATE
   PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PATCHWORK_BINARY="$<TARGET_FILE:patchwork>"
@@ -32,3 +34,8 @@ gtest_discover_tests(patchwork_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME Slurm.TheReadmeRecipeBakesCancelsResumesAndMerges
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_bake.sh $<TARGET_FILE:patchwork>)
 set_tests_properties(Slurm.TheReadmeRecipeBakesCancelsResumesAndMerges PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The web viewer in headless chromium, served live and from a static 3D Tiles export (tests/browser).
+add_test(NAME Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_checks.sh $<TARGET_FILE:patchwork> ${CMAKE_BINARY_DIR}/test-out)
+set_tests_properties(Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)

@@ -1,6 +1,7 @@
 // patchwork export: a region of tiles as OBJ/MTL files.
 #include "cli_args.hpp"
 #include "commands.hpp"
+#include "export_3dtiles.hpp"
 #include "stitched_view.hpp"
 
 #include "patchwork/atomic_file.hpp"
@@ -130,13 +131,17 @@ int export_view(const Args& args) {
 
 int run_export(const std::vector<std::string>& argv) {
     const Args args("export", argv, {{"region"}, {"format"}, {"out"}, {"per-tile", false}, {"threads"}, {"view"}, {"look-at"},
-                                     {"fov"}, {"size"}, {"pixel-error"}, {"view-distance"}});
+                                     {"fov"}, {"size"}, {"pixel-error"}, {"view-distance"}, {"levels"}, {"root-level"},
+                                     {"no-viewer", false}});
+    if (args.get("format") == "3dtiles") return export_3dtiles(args);
+    for (const char* tileset_only : {"levels", "root-level", "no-viewer"})
+        if (args.has(tileset_only)) throw UsageError(std::string("--") + tileset_only + " applies to --format 3dtiles only");
     if (args.has("view")) return export_view(args);
     for (const char* view_only : {"look-at", "fov", "size", "pixel-error", "view-distance"})
         if (args.has(view_only)) throw UsageError(std::string("--") + view_only + " applies to --view exports only");
     const TileRegion region = parse_region_option("region", args.required("region"));
     const std::string format = args.get("format").value_or("obj");
-    if (format != "obj" && format != "gltf") throw UsageError("--format " + format + ": expected obj or gltf");
+    if (format != "obj" && format != "gltf") throw UsageError("--format " + format + ": expected obj, gltf or 3dtiles");
     const std::filesystem::path dir = args.required("out");
     const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
     const WorldParams params = args.world();

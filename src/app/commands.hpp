@@ -23,6 +23,7 @@ int run_bake(const std::vector<std::string>& args);
 int run_cache(const std::vector<std::string>& args);
 int run_bench(const std::vector<std::string>& args);
 int run_render(const std::vector<std::string>& args);
+int run_serve(const std::vector<std::string>& args);
 
 
 } // namespace patchwork::cli

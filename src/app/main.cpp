@@ -20,14 +20,20 @@ const Command kCommands[] = {
      "range), per-stage milliseconds and the content hash. --json prints one JSON object.\n",
      run_tile},
     {"export", "write a region of tiles as OBJ/MTL",
-     "usage: patchwork export --region X0:X1,Z0:Z1 --out DIR [--format obj|gltf] [--per-tile]\n"
-     "                        [--threads N] [world options]\n"
+     "usage: patchwork export --region X0:X1,Z0:Z1 --out DIR [--format obj|gltf|3dtiles] [--per-tile]\n"
+     "                        [--levels A:B] [--root-level K] [--no-viewer] [--threads N] [world options]\n"
      "Writes the tiles X0..X1 × Z0..Z1 (inclusive) into DIR (created if missing), in metres\n"
      "relative to the region's minimum corner.\n"
      "  obj (default): heightfield.obj/.mtl and water.obj/.mtl (with --per-tile, one\n"
      "       tile_<x>_<z>.obj and water_<x>_<z>.obj per tile instead), scene.json with every\n"
      "       tree, sheep and cloud and the sun, and the models it names in models/.\n"
      "  gltf: one binary glTF 2.0 file, scene.glb: terrain, water, instanced models, clouds, sun.\n"
+     "  3dtiles: the tileset 'patchwork serve' streams, as static files for any web server: the\n"
+     "       tiles of levels A..B (--levels, default 0:0) overlapping the region, under a root of\n"
+     "       2^K x 2^K level-0 tiles centred on the origin (--root-level K, 1..13, default 9):\n"
+     "       tileset.json, subtrees/, tiles/ (one .glb per tile) and the web viewer (index.html;\n"
+     "       not with --no-viewer). DIR must be new or empty; it appears complete or not at all.\n"
+     "       At most 65536 tiles.\n"
      "--threads N: worker threads (default: one per core). At most 4096 tiles per export.\n"
      "\n"
      "usage: patchwork export --view X,Y,Z --look-at X,Y,Z [--fov DEG] [--size WxH]\n"
@@ -114,6 +120,26 @@ const Command kCommands[] = {
      "default 1), stitched as the viewer draws it, camera in world metres. The haze ends at the\n"
      "view distance (or the region's far corner).\n",
      run_render},
+    {"serve", "serve the world over HTTP: 3D Tiles 1.1 and a web viewer",
+     "usage: patchwork serve [--cache FILE] [--bind ADDR] [--port N] [--threads N] [--root-level K]\n"
+     "                       [--queue N] [--connections N] [--memory-mb M] [--web-root DIR]\n"
+     "                       [world options]\n"
+     "Serves the world as an OGC 3D Tiles 1.1 tileset with implicit tiling (QUADTREE) for any 3D\n"
+     "Tiles client (CesiumJS, three.js 3d-tiles-renderer, Cesium for Unreal/Unity), and a web\n"
+     "viewer at /. Its first line is 'listening on http://ADDR:PORT/'. Routes: /tileset.json,\n"
+     "/subtrees/{level}/{x}/{y}.subtree, /tiles/{level}/{x}/{y}.glb (binary glTF: terrain, water,\n"
+     "trees and sheep; implicit level d is world level K-d) and the viewer's files.\n"
+     "  --bind ADDR (default 127.0.0.1), --port N (default 8080; 0: any free port)\n"
+     "  --root-level K: the root is 2^K x 2^K level-0 tiles centred on the origin (1..13,\n"
+     "      default 9: 131 km across with 256 m tiles)\n"
+     "  --threads N: tile generation threads (default: one per core)\n"
+     "  --queue N: tiles waiting for generation, at most (default 128); past it: 503 + Retry-After\n"
+     "  --connections N: connection threads (default 128; a keep-alive connection holds one)\n"
+     "  --memory-mb M: recently served tiles kept in memory (default 256; 0: none)\n"
+     "  --cache FILE: a tile cache (bake's) read first, and generated tiles written back to it\n"
+     "  --web-root DIR: the viewer's files (default: the build's web/ directory)\n"
+     "SIGINT or SIGTERM stops it cleanly: builds in progress finish and are written back.\n",
+     run_serve},
 };
 
 void print_help() {

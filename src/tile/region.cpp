@@ -4,9 +4,6 @@
 
 #include <charconv>
 
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 namespace patchwork {
 
 std::vector<TileCoord> TileRegion::coords() const {
@@ -54,30 +51,6 @@ std::string region_problem(const TileRegion& r) {
 
 std::string to_string(const TileRegion& r) {
     return std::to_string(r.x0) + ":" + std::to_string(r.x1) + "," + std::to_string(r.z0) + ":" + std::to_string(r.z1);
-}
-
-std::vector<Tile> build_tiles(const WorldParams& params, std::span<const TileKey> keys, int threads,
-                              const TileBuildOptions& options) {
-    const Terrain terrain(params);
-    std::vector<Tile> tiles(keys.size());
-    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
-    arena.execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, keys.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t k = r.begin(); k != r.end(); ++k) {
-                BuildContext ctx;
-                tiles[k] = build_tile(terrain, keys[k], ctx, options);
-            }
-        });
-    });
-    return tiles;
-}
-
-std::vector<Tile> build_tiles(const WorldParams& params, std::span<const TileCoord> coords, int threads,
-                              const TileBuildOptions& options) {
-    std::vector<TileKey> keys;
-    keys.reserve(coords.size());
-    for (TileCoord c : coords) keys.push_back(TileKey::level0(c));
-    return build_tiles(params, keys, threads, options);
 }
 
 } // namespace patchwork

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# patchwork serve's figures (README, "Serving"): 64 concurrent clients against the real
+# server process, with bench/serve_load as the clients.
+#   1. warm: tiles baked into a cache first; then served from the cache file (SQLite read,
+#      decode, GLB) with the memory cache off, and from memory (a second pass);
+#   2. uncached: every request a tile nobody has built, against `bake` of as many tiles on the
+#      same number of threads.
+# Usage: bench/serve_bench.sh [BUILD_DIR] [THREADS]   (default build, 2)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+threads=${2:-2}
+patchwork="$build/patchwork"
+load="$build/bench/serve_load"
+tmp=$(mktemp -d)
+pid=""
+cleanup() { [ -n "$pid" ] && kill "$pid" 2>/dev/null; wait 2>/dev/null; rm -rf "$tmp"; }
+trap cleanup EXIT
+
+# Level-0 tile paths of a region under root level 9: implicit depth 9, x = X + 256, y = 255 - Z.
+paths() {  # X0 X1 Z0 Z1 FILE
+  : > "$5"
+  for ((z = $3; z <= $4; z++)); do for ((x = $1; x <= $2; x++)); do
+    echo "/tiles/9/$((x + 256))/$((255 - z)).glb" >> "$5"
+  done; done
+}
+
+start() {  # serve options...
+  "$patchwork" serve --port 0 --threads "$threads" "$@" > "$tmp/serve.log" 2>&1 &
+  pid=$!
+  for _ in $(seq 100); do grep -q '^listening on' "$tmp/serve.log" 2>/dev/null && break; sleep 0.1; done
+  port=$(head -1 "$tmp/serve.log" | sed -E 's|.*:([0-9]+)/$|\1|')
+}
+stop() { kill -TERM "$pid"; wait "$pid" || true; pid=""; tail -1 "$tmp/serve.log"; }
+
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $threads generation threads"
+
+# 1. Warm.
+paths -16 15 -16 15 "$tmp/warm.txt"   # 1024 tiles
+bake_out=$("$patchwork" bake --region -16:15,-16:15 --cache "$tmp/cache.sqlite" --threads "$threads" --quiet)
+echo "bake (1024 tiles into the cache): $bake_out"
+start --cache "$tmp/cache.sqlite" --memory-mb 0
+echo "warm, from the cache file (memory cache off), 64 clients x 1024 tiles:"
+"$load" --port "$port" --clients 64 --paths "$tmp/warm.txt" --rounds 1
+stop
+start --cache "$tmp/cache.sqlite"
+"$load" --port "$port" --clients 64 --paths "$tmp/warm.txt" --split > /dev/null   # fill the memory cache
+echo "warm, from memory, 64 clients x 1024 tiles:"
+"$load" --port "$port" --clients 64 --paths "$tmp/warm.txt" --rounds 1
+stop
+
+# 2. Uncached: another 1024 tiles, each asked for once.
+paths -48 -17 -16 15 "$tmp/cold.txt"
+start --queue 256
+echo "uncached, 64 clients, 1024 distinct tiles (each generated on request):"
+"$load" --port "$port" --clients 64 --paths "$tmp/cold.txt" --split
+stop
+echo "bake of the same 1024 tiles on $threads threads:"
+"$patchwork" bake --region -48:-17,-16:15 --cache "$tmp/cold.sqlite" --threads "$threads" --quiet

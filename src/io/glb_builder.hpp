@@ -1,0 +1,72 @@
+// GlbBuilder: the binary-glTF assembly shared by scene.glb (gltf_scene.cpp) and the 3D Tiles
+// tile content (tile_glb.cpp). Internal to patchwork_io: it includes tinygltf, which no public
+// header does.
+#pragma once
+
+#include "patchwork/instances.hpp"
+#include "patchwork/tile_mesh.hpp"
+
+#include <tiny_gltf.h>
+
+#include <glm/vec3.hpp>
+
+#include <ostream>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace patchwork::glb {
+
+/// One placed part of a mesh: a TileMesh and the offset (metres) added to its positions.
+using MeshPart = std::pair<const TileMesh*, glm::dvec3>;
+
+/// Per-instance transforms of one model kind, as EXT_mesh_gpu_instancing wants them.
+struct InstanceArrays {
+    std::vector<float> translations;  ///< xyz per instance, metres
+    std::vector<float> rotations;     ///< unit quaternion xyzw per instance
+    std::vector<float> scales;        ///< xyz per instance
+    size_t count() const { return translations.size() / 3; }
+    /// Appends instance `i` placed at `offset` + its position.
+    void add(const Instance& i, const glm::dvec3& offset);
+};
+
+/// What each vertex of a flat-shaded mesh carries.
+struct VertexFormat {
+    /// NORMAL (the face's). Without it, glTF clients must compute flat normals themselves
+    /// (glTF 2.0 §3.7.2.1), which is what these meshes want anyway: a third less to send.
+    bool normals = true;
+    /// COLOR_0 as normalized unsigned shorts (VEC4, alpha 1) instead of float VEC3: 8 bytes
+    /// instead of 12, and still finer than the 8-bit sRGB colours it comes from.
+    bool unorm16_colors = false;
+};
+
+class GlbBuilder {
+public:
+    explicit GlbBuilder(VertexFormat format = {});
+
+    /// Appends a 4-byte aligned block and a bufferView over it; returns the view's index.
+    int view(const void* data, size_t bytes, int target);
+    /// A float accessor over `values` (`components` per element), with min/max when asked.
+    int accessor(const std::vector<float>& values, int type, int components, bool minmax, int target);
+    int material(const std::string& name, double roughness);
+    /// A flat-shaded mesh from placed TileMeshes: three vertices per triangle, each with its
+    /// face's linear colour (and normal; see VertexFormat). Returns -1 when there is no triangle.
+    int mesh(const std::string& name, std::span<const MeshPart> parts, int material);
+    int node(tinygltf::Node n);
+    /// A node drawing model `kind` once per instance through EXT_mesh_gpu_instancing, or -1
+    /// when there are none. `material` is the material of the model's mesh.
+    int instanced_node(ModelKind kind, const InstanceArrays& instances, int material);
+
+    tinygltf::Model& model() { return m_; }
+    size_t triangles() const { return triangles_; }
+    /// Writes the model as GLB; throws patchwork::Error if tinygltf fails.
+    void write(std::ostream& out);
+
+private:
+    VertexFormat format_;
+    tinygltf::Model m_;
+    size_t triangles_ = 0;
+};
+
+} // namespace patchwork::glb

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# The web viewer in a real browser (browser_check.mjs: headless Debian chromium through
+# playwright-core), twice:
+#   1. served live by `patchwork serve --port 0`: tiles of at least 3 levels, no console error,
+#      sky above land; then SIGTERM must stop the server with exit status 0;
+#   2. a static `export --format 3dtiles` served by `python3 -m http.server`: the same checks.
+# Usage: run_browser_checks.sh PATCHWORK_BINARY OUT_DIR. Exits 77 (skipped) when chromium,
+# node or the npm packages are missing.
+set -euo pipefail
+patchwork=$1
+out=$2
+here=$(cd "$(dirname "$0")" && pwd)
+for need in node chromium python3; do
+  command -v "$need" >/dev/null || { echo "skipped: $need is not installed (scripts/setup.sh)"; exit 77; }
+done
+[ -d "$here/node_modules/playwright-core" ] || { echo "skipped: tests/browser/node_modules is missing (scripts/setup.sh)"; exit 77; }
+mkdir -p "$out"
+tmp=$(mktemp -d)
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; rm -rf "$tmp"; }
+trap cleanup EXIT
+
+# Waits for a line matching $2 in file $1 (30 s).
+wait_for() { for _ in $(seq 300); do grep -q "$2" "$1" 2>/dev/null && return 0; sleep 0.1; done; echo "timed out waiting for '$2' in $1"; cat "$1"; return 1; }
+
+echo "== 1. patchwork serve"
+"$patchwork" serve --port 0 --threads 2 > "$tmp/serve.log" 2>&1 &
+serve_pid=$!
+pids+=("$serve_pid")
+wait_for "$tmp/serve.log" '^listening on http://'
+url=$(head -1 "$tmp/serve.log" | sed 's/^listening on //')
+node "$here/browser_check.mjs" "$url" "$out/browser-serve.png" --min-levels 3
+kill -TERM "$serve_pid"
+status=0
+wait "$serve_pid" || status=$?
+tail -1 "$tmp/serve.log"
+[ "$status" -eq 0 ] || { echo "FAIL: serve exited with status $status after SIGTERM"; exit 1; }
+
+echo "== 2. a static export under python3 -m http.server"
+"$patchwork" export --format 3dtiles --region -8:7,-8:7 --levels 0:3 --threads 2 --out "$tmp/site" | tail -1
+port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+python3 -m http.server --bind 127.0.0.1 --directory "$tmp/site" "$port" > "$tmp/http.log" 2>&1 &
+pids+=("$!")
+for _ in $(seq 100); do python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$port/tileset.json')" 2>/dev/null && break; sleep 0.1; done
+# A coarser pixel error than the viewer's default, so the 4 km region shows three levels from
+# the start camera (at 2 px levels 0 and 1 cover all of it).
+node "$here/browser_check.mjs" "http://127.0.0.1:$port/?pixel-error=8" "$out/browser-export.png" --min-levels 3
+echo "PASS"

@@ -1,0 +1,462 @@
+// The 3D Tiles layout (implicit_tileset.hpp), the tile GLB (tile_glb.hpp), the request router
+// (src/serve/request_path.hpp) and the server in-process (src/serve/tile_server.hpp). The
+// spec-level checks of a running server and of a static export, the glTF validator and the
+// browser are in tests/tiles3d and tests/browser (CTest runs them too).
+#include "test_support.hpp"
+
+#include "../src/serve/request_path.hpp"
+#include "../src/serve/tile_server.hpp"
+
+#include "patchwork/build_tile.hpp"
+#include "patchwork/error.hpp"
+#include "patchwork/implicit_tileset.hpp"
+#include "patchwork/lod_world.hpp"
+#include "patchwork/tile_cache.hpp"
+#include "patchwork/tile_glb.hpp"
+
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+
+#include <atomic>
+#include <cstring>
+#include <thread>
+
+using namespace patchwork;
+
+namespace {
+
+struct SubtreeFile {
+    nlohmann::json json;
+    std::vector<uint8_t> binary;
+};
+
+SubtreeFile parse_subtree(const std::vector<uint8_t>& bytes) {
+    SubtreeFile f;
+    EXPECT_GE(bytes.size(), 24u);
+    EXPECT_EQ(std::memcmp(bytes.data(), "subt", 4), 0);
+    uint32_t version = 0;
+    uint64_t json_len = 0, bin_len = 0;
+    std::memcpy(&version, bytes.data() + 4, 4);
+    std::memcpy(&json_len, bytes.data() + 8, 8);
+    std::memcpy(&bin_len, bytes.data() + 16, 8);
+    EXPECT_EQ(version, 1u);
+    EXPECT_EQ(json_len % 8, 0u);
+    EXPECT_EQ(bin_len % 8, 0u);
+    EXPECT_EQ(24 + json_len + bin_len, bytes.size());
+    f.json = nlohmann::json::parse(bytes.begin() + 24, bytes.begin() + 24 + static_cast<std::ptrdiff_t>(json_len));
+    f.binary.assign(bytes.begin() + 24 + static_cast<std::ptrdiff_t>(json_len), bytes.end());
+    return f;
+}
+
+// Bit `i` of an availability object of `f` (constant or bitstream).
+bool available(const SubtreeFile& f, const nlohmann::json& a, uint64_t i) {
+    if (a.contains("constant")) return a["constant"].get<int>() == 1;
+    const nlohmann::json& view = f.json["bufferViews"][a["bitstream"].get<size_t>()];
+    const size_t at = view["byteOffset"].get<size_t>() + i / 8;
+    EXPECT_LT(i / 8, view["byteLength"].get<size_t>());
+    return (f.binary.at(at) >> (i % 8)) & 1u;
+}
+
+uint64_t morton(uint64_t x, uint64_t y) {
+    uint64_t m = 0;
+    for (int b = 0; b < 32; ++b) m |= ((x >> b) & 1u) << (2 * b) | ((y >> b) & 1u) << (2 * b + 1);
+    return m;
+}
+
+} // namespace
+
+TEST(Tiles3d, ImplicitTilesAndWorldTilesMapBothWaysAndNestAlike) {
+    const Terrain terrain(test::small_world());
+    for (int k : {1, 5, 9, 13}) {
+        const ImplicitTileset ts(terrain, k);
+        const TileRegion root = ts.root_region();
+        EXPECT_EQ(root.x1 - root.x0 + 1, int64_t{1} << k);
+        for (int d = 1; d <= k; ++d) {
+            const uint64_t n = uint64_t{1} << d;
+            for (const auto& [x, y] : {std::pair<uint64_t, uint64_t>{0, 0}, {n - 1, 0}, {0, n - 1}, {n - 1, n - 1}, {n / 2, n / 3}}) {
+                const ImplicitTile t{d, x, y};
+                const TileKey key = ts.world_key(t);
+                EXPECT_EQ(key.level, k - d);
+                EXPECT_EQ(ts.implicit_tile(key), t);
+                for (int c = 0; c < 4 && d < k; ++c)
+                    EXPECT_EQ(ts.world_key({d + 1, 2 * x + (c & 1), 2 * y + (c >> 1)}).parent(), key) << "child " << c;
+                // The world tile lies inside the root.
+                const TileCoord lo = key.first_level0();
+                EXPECT_GE(lo.x, root.x0);
+                EXPECT_LE(lo.x + key.span() - 1, root.x1);
+                EXPECT_GE(lo.z, root.z0);
+                EXPECT_LE(lo.z + key.span() - 1, root.z1);
+            }
+        }
+    }
+    EXPECT_THROW(ImplicitTileset(terrain, 0), patchwork::Error);
+    EXPECT_THROW(ImplicitTileset(terrain, kMaxLevel + 2), patchwork::Error);
+}
+
+TEST(Tiles3d, EachBoxHoldsItsTileInTheTilesetFrame) {
+    // glTF (X, Y, Z) is (X, -Z, Y) in the tileset frame: the box of a tile covers its world
+    // square [x0, x1] x [z0, z1] as [x0, x1] x [-z1, -z0], and every height it can hold.
+    const WorldParams p = test::small_world();
+    const Terrain terrain(p);
+    const ImplicitTileset ts(terrain, 6);
+    const HeightRange h = terrain.height_range();
+    for (const ImplicitTile t : {ImplicitTile{1, 0, 0}, ImplicitTile{1, 1, 0}, ImplicitTile{3, 5, 2}, ImplicitTile{6, 0, 63}, ImplicitTile{6, 40, 17}}) {
+        const TileKey key = ts.world_key(t);
+        const double edge = p.tile.size_m * static_cast<double>(key.span());
+        const double x0 = static_cast<double>(key.x) * edge, z0 = static_cast<double>(key.z) * edge;
+        const std::array<double, 12> b = ts.bounding_box(t);
+        EXPECT_DOUBLE_EQ(b[0] - b[3], x0) << describe(ts, t);
+        EXPECT_DOUBLE_EQ(b[0] + b[3], x0 + edge);
+        EXPECT_DOUBLE_EQ(b[1] - b[7], -(z0 + edge));
+        EXPECT_DOUBLE_EQ(b[1] + b[7], -z0);
+        EXPECT_LE(b[2] - b[11], h.min_m);
+        EXPECT_GE(b[2] + b[11], h.max_m);
+    }
+}
+
+TEST(Tiles3d, GeometricErrorsHalveByDepthAndNeverClaimLessThanTheMeshBound) {
+    for (double growth : {2.0, 1.5, 3.0}) {
+        WorldParams p = test::small_world();
+        p.lod.error_growth = growth;
+        const Terrain terrain(p);
+        const ImplicitTileset ts(terrain, 9);
+        const LodWorld lw = lod_world(terrain);
+        for (int d = 1; d <= 9; ++d) {
+            EXPECT_DOUBLE_EQ(ts.geometric_error(d), ts.geometric_error(d - 1) / 2);
+            const double bound = lw.geometric_error_m[static_cast<size_t>(9 - d)];
+            EXPECT_GE(ts.geometric_error(d), bound * (1 - 1e-12)) << "growth " << growth << " depth " << d;
+            if (growth == 2.0) {
+                EXPECT_NEAR(ts.geometric_error(d), bound, 1e-9 * bound);
+            }
+        }
+    }
+}
+
+TEST(Tiles3d, TheWholeWorldsSubtreesAreConstantsButTheRootsContent) {
+    const Terrain terrain(test::small_world());
+    const ImplicitTileset ts(terrain, 9);
+    const SubtreeFile root = parse_subtree(ts.subtree_file({0, 0, 0}));
+    EXPECT_EQ(root.json["tileAvailability"]["constant"], 1);
+    EXPECT_EQ(root.json["childSubtreeAvailability"]["constant"], 1);
+    const nlohmann::json& content = root.json["contentAvailability"][0];
+    ASSERT_TRUE(content.contains("bitstream")) << root.json.dump();
+    EXPECT_FALSE(available(root, content, 0)) << "the root is not a world tile";
+    for (uint64_t i = 1; i < 341; ++i) EXPECT_TRUE(available(root, content, i));
+    EXPECT_EQ(content["availableCount"], 340);
+    // The last subtree row (depths 5..9) has no child subtrees.
+    const SubtreeFile leaf = parse_subtree(ts.subtree_file({5, 7, 30}));
+    EXPECT_EQ(leaf.json["tileAvailability"]["constant"], 1);
+    EXPECT_EQ(leaf.json["contentAvailability"][0]["constant"], 1);
+    EXPECT_EQ(leaf.json["childSubtreeAvailability"]["constant"], 0);
+    EXPECT_THROW(ts.subtree_file({3, 0, 0}), patchwork::Error) << "subtrees start at multiples of 5";
+}
+
+TEST(Tiles3d, ARegionsSubtreesSayExactlyWhichTilesItHolds) {
+    const Terrain terrain(test::small_world());
+    TilesetCoverage c;
+    c.region = {-3, 2, -1, 4};
+    c.level_min = 1;
+    c.level_max = 3;
+    const ImplicitTileset ts(terrain, 7, c);
+    const std::vector<ImplicitTile> content = ts.content_tiles();
+    // Level 3 (8x8 tiles): x -1..0, z -1..0; level 2: x -1..0, z -1..1; level 1: x -2..1, z -1..2.
+    EXPECT_EQ(content.size(), 4u + 6u + 16u);
+    size_t seen = 0;
+    for (const ImplicitTile& r : ts.subtree_roots()) {
+        const SubtreeFile f = parse_subtree(ts.subtree_file(r));
+        const int levels = std::min(ImplicitTileset::kSubtreeLevels, ts.available_levels() - r.depth);
+        for (int l = 0; l < levels; ++l)
+            for (uint64_t y = 0; y < (uint64_t{1} << l); ++y)
+                for (uint64_t x = 0; x < (uint64_t{1} << l); ++x) {
+                    const uint64_t i = (((uint64_t{1} << (2 * l)) - 1) / 3) + morton(x, y);
+                    const ImplicitTile t{r.depth + l, (r.x << l) + x, (r.y << l) + y};
+                    const bool has = available(f, f.json["contentAvailability"][0], i);
+                    const bool want = std::find(content.begin(), content.end(), t) != content.end();
+                    EXPECT_EQ(has, want) << describe(ts, t);
+                    seen += has;
+                    if (has) {
+                        EXPECT_TRUE(available(f, f.json["tileAvailability"], i)) << "content implies the tile";
+                        EXPECT_GE(ts.world_key(t).level, 1);
+                        EXPECT_LE(ts.world_key(t).level, 3);
+                    }
+                }
+    }
+    EXPECT_EQ(seen, content.size());
+    c.region = {-70, 0, 0, 0};
+    EXPECT_THROW(ImplicitTileset(terrain, 7, c), patchwork::Error) << "the region leaves the root";
+    c.region = {0, 0, 0, 0};
+    c.level_max = 7;
+    EXPECT_THROW(ImplicitTileset(terrain, 7, c), patchwork::Error) << "level 7 is not under root level 7";
+}
+
+TEST(Tiles3d, ATilesGlbSitsAtItsCornerAndHoldsTheTilesParts) {
+    const WorldParams p = test::small_world();
+    const Terrain terrain(p);
+    BuildContext ctx;
+    // A level-0 tile with trees or sheep (the first one along a row), and a level-2 tile.
+    const auto has_objects = [](const Tile& t) {
+        for (const Instance& i : t.objects.items)
+            if (i.kind != ModelKind::Cloud) return true;
+        return false;
+    };
+    TileKey with_objects{0, 0, 0};
+    while (!has_objects(build_tile(terrain, with_objects, ctx)) && with_objects.x < 64) ++with_objects.x;
+    for (const TileKey key : {with_objects, TileKey{2, -1, 1}}) {
+        const Tile tile = build_tile(terrain, key, ctx);
+        TileGlbSummary s;
+        const std::vector<uint8_t> glb = tile_glb(tile, {}, &s);
+        tinygltf::Model m;
+        tinygltf::TinyGLTF loader;
+        std::string err, warn;
+        ASSERT_TRUE(loader.LoadBinaryFromMemory(&m, &err, &warn, glb.data(), static_cast<unsigned>(glb.size()))) << err;
+        ASSERT_FALSE(m.nodes.empty());
+        size_t instances = 0;
+        for (const tinygltf::Node& n : m.nodes) {
+            ASSERT_EQ(n.translation.size(), 3u) << n.name;
+            EXPECT_EQ(n.translation[0], static_cast<double>(key.x) * tile.size_m);
+            EXPECT_EQ(n.translation[2], static_cast<double>(key.z) * tile.size_m);
+            const tinygltf::Accessor& pos = m.accessors[static_cast<size_t>(m.meshes[static_cast<size_t>(n.mesh)].primitives[0].attributes.at("POSITION"))];
+            if (n.name == "terrain" || n.name == "water") {
+                EXPECT_GE(pos.minValues[0], -1e-3);
+                EXPECT_LE(pos.maxValues[0], tile.size_m + 1e-3);
+                EXPECT_GE(pos.minValues[2], -1e-3);
+                EXPECT_LE(pos.maxValues[2], tile.size_m + 1e-3);
+            }
+            if (n.extensions.count("EXT_mesh_gpu_instancing"))
+                instances += m.accessors[static_cast<size_t>(n.extensions.at("EXT_mesh_gpu_instancing").Get("attributes").Get("TRANSLATION").GetNumberAsInt())].count;
+        }
+        EXPECT_EQ(m.nodes[0].name, "terrain");
+        EXPECT_EQ(instances, s.instances);
+        size_t objects = 0;
+        for (const Instance& i : tile.objects.items) objects += i.kind != ModelKind::Cloud;
+        EXPECT_EQ(instances, objects) << "every tree and sheep, no cloud";
+        if (key.level == 0) {
+            EXPECT_GT(instances, 0u);
+        }
+    }
+}
+
+TEST(Tiles3d, TheRouterNamesOnlyWhatTheTilesetHoldsAndRefusesTraversal) {
+    const Terrain terrain(test::small_world());
+    const ImplicitTileset ts(terrain, 9);
+    using serve::RouteKind;
+    const auto route = [&](std::string_view target, std::string_view decoded = {}) {
+        return serve::route_request(target, decoded.empty() ? target : decoded, ts);
+    };
+    EXPECT_EQ(route("/tileset.json").kind, RouteKind::Tileset);
+    EXPECT_EQ(route("/tiles/1/0/0.glb").kind, RouteKind::Tile);
+    EXPECT_EQ(route("/tiles/9/511/0.glb").kind, RouteKind::Tile);
+    EXPECT_EQ(route("/subtrees/5/31/0.subtree").kind, RouteKind::Subtree);
+    EXPECT_EQ(route("//tiles/1/0/0.glb").kind, RouteKind::Tile) << "3d-tiles-renderer's joined URLs";
+    EXPECT_EQ(route("//etc/passwd").file, "etc/passwd") << "a name looked up among the web files, never a path opened";
+    const serve::Route idx = route("/");
+    EXPECT_EQ(idx.kind, RouteKind::WebFile);
+    EXPECT_EQ(idx.file, "index.html");
+    EXPECT_EQ(route("/vendor/three/build/three.module.js").file, "vendor/three/build/three.module.js");
+    struct Case {
+        std::string_view target;
+        std::string_view decoded;
+        int status;
+    };
+    for (const Case& c : std::initializer_list<Case>{
+             {"/../etc/passwd", {}, 400},
+             {"/%2e%2e/etc/passwd", "/../etc/passwd", 400},
+             {"/tiles/..%2f..%2fetc/passwd", "/tiles/../../etc/passwd", 400},
+             {"/a/./b", {}, 400},
+             {"/web\\..\\x", {}, 400},
+             {"/x%00y", std::string_view("/x\0y", 4), 400},
+             {"/%252e%252e/", "/%2e%2e/", 400},
+             {"http://example.com/tileset.json", "/tileset.json", 400},
+             {"/tiles/abc/0/0.glb", {}, 400},
+             {"/tiles/1/-1/0.glb", {}, 400},
+             {"/tiles/01/0/0.glb", {}, 400},
+             {"/tiles/+1/0/0.glb", {}, 400},
+             {"/tiles/1/0/99999999999999999999999.glb", {}, 400},
+             {"/tiles/1/0/0.png", {}, 404},
+             {"/tiles/10/0/0.glb", {}, 404},
+             {"/tiles/1/2/0.glb", {}, 404},
+             {"/tiles/0/0/0.glb", {}, 404},
+             {"/tiles/1/0.glb", {}, 404},
+             {"/subtrees/3/0/0.subtree", {}, 404},
+             {"/subtrees/10/0/0.subtree", {}, 404},
+         }) {
+        const serve::Route r = route(c.target, c.decoded);
+        EXPECT_EQ(r.kind, RouteKind::Refused) << c.target;
+        EXPECT_EQ(r.status, c.status) << c.target << ": " << r.reason;
+        EXPECT_FALSE(r.reason.empty());
+        EXPECT_EQ(r.reason.find('\n'), std::string::npos) << "one line";
+    }
+}
+
+namespace {
+
+// A server on a free port, run on a thread for the test's life.
+struct RunningServer {
+    Terrain terrain;
+    ImplicitTileset tileset;
+    serve::TileServer server;
+    std::thread thread;
+    int port = 0;
+    RunningServer(const WorldParams& p, const serve::ServerOptions& o)
+        : terrain(p), tileset(terrain, 6), server(tileset, terrain, o) {
+        port = server.bind();
+        thread = std::thread([this] { server.run(); });
+    }
+    ~RunningServer() {
+        server.stop();
+        thread.join();
+    }
+};
+
+serve::ServerOptions test_options() {
+    serve::ServerOptions o;
+    o.port = 0;
+    o.connections = 80;
+    o.source.threads = 2;
+    return o;
+}
+
+} // namespace
+
+TEST(Serve, AnswersTilesetTilesAndSubtreesWithStableETagsAndRefusesTheRest) {
+    const WorldParams p = test::small_world();
+    RunningServer s(p, test_options());
+    httplib::Client c("127.0.0.1", s.port);
+    auto ts = c.Get("/tileset.json");
+    ASSERT_TRUE(ts);
+    EXPECT_EQ(ts->status, 200);
+    const nlohmann::json j = nlohmann::json::parse(ts->body);
+    EXPECT_EQ(j["asset"]["version"], "1.1");
+    EXPECT_EQ(ts->get_header_value("Cache-Control"), "no-cache");
+
+    // Tile (depth 6, x 33, y 31) is world tile L0 (1, 0) under root level 6.
+    const TileKey key = s.tileset.world_key({6, 33, 31});
+    EXPECT_EQ(key, (TileKey{0, 1, 0}));
+    BuildContext ctx;
+    const Tile tile = build_tile(s.terrain, key, ctx);
+    auto r = c.Get("/tiles/6/33/31.glb");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200) << r->body;
+    EXPECT_EQ(r->get_header_value("Content-Type"), "model/gltf-binary");
+    const std::vector<uint8_t> want = tile_glb(tile, s.tileset.content_options(key.level));
+    EXPECT_EQ(r->body, std::string(want.begin(), want.end())) << "the same bytes as tile_glb of a fresh build";
+    char etag[24];
+    std::snprintf(etag, sizeof etag, "\"%016llx\"", static_cast<unsigned long long>(tile.content_hash()));
+    EXPECT_EQ(r->get_header_value("ETag"), etag);
+    EXPECT_NE(r->get_header_value("Cache-Control").find("immutable"), std::string::npos);
+    auto again = c.Get("/tiles/6/33/31.glb", {{"If-None-Match", etag}});
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->status, 304);
+    EXPECT_TRUE(again->body.empty());
+
+    auto sub = c.Get("/subtrees/5/16/15.subtree");
+    ASSERT_TRUE(sub);
+    EXPECT_EQ(sub->status, 200);
+    EXPECT_EQ(sub->body.substr(0, 4), "subt");
+
+    for (const char* bad : {"/tiles/7/0/0.glb", "/tiles/x/0/0.glb", "/nope", "/%2e%2e/%2e%2e/etc/passwd"}) {
+        auto b = c.Get(bad);
+        ASSERT_TRUE(b) << bad;
+        EXPECT_TRUE(b->status == 400 || b->status == 404) << bad << " " << b->status;
+        EXPECT_EQ(std::count(b->body.begin(), b->body.end(), '\n'), 1) << b->body;
+    }
+    auto post = c.Post("/tileset.json", "x", "text/plain");
+    ASSERT_TRUE(post);
+    EXPECT_EQ(post->status, 405);
+}
+
+TEST(Serve, SixtyFourClientsGetOnly200Or503AndAlwaysTheSameBytes) {
+    WorldParams p = test::small_world();
+    serve::ServerOptions o = test_options();
+    o.source.queue_capacity = 4;  // small, so some clients hear 503
+    RunningServer s(p, o);
+    // Each client walks the same 24 tiles from a different start, so tiles are asked for
+    // concurrently by several clients.
+    std::vector<std::string> paths;
+    for (uint64_t x = 0; x < 6; ++x)
+        for (uint64_t y = 0; y < 4; ++y) paths.push_back("/tiles/6/" + std::to_string(30 + x) + "/" + std::to_string(30 + y) + ".glb");
+    std::mutex m;
+    std::map<std::string, std::string> bodies;
+    std::atomic<int> ok{0}, busy{0}, other{0}, dropped{0}, mismatched{0};
+    std::vector<std::thread> clients;
+    for (int k = 0; k < 64; ++k)
+        clients.emplace_back([&, k] {
+            httplib::Client c("127.0.0.1", s.port);
+            c.set_read_timeout(60, 0);
+            for (size_t n = 0; n < paths.size(); ++n) {
+                const std::string& path = paths[(n + static_cast<size_t>(k) * 5) % paths.size()];
+                for (int attempt = 0; attempt < 200; ++attempt) {
+                    auto r = c.Get(path);
+                    if (!r) {
+                        ++dropped;
+                        break;
+                    }
+                    if (r->status == 503) {
+                        ++busy;
+                        EXPECT_EQ(r->get_header_value("Retry-After"), "1");
+                        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+                        continue;
+                    }
+                    if (r->status != 200) {
+                        ++other;
+                        break;
+                    }
+                    ++ok;
+                    std::lock_guard lock(m);
+                    auto [it, fresh] = bodies.emplace(path, r->body);
+                    if (!fresh && it->second != r->body) ++mismatched;
+                    break;
+                }
+            }
+        });
+    for (std::thread& t : clients) t.join();
+    EXPECT_EQ(dropped, 0);
+    EXPECT_EQ(other, 0);
+    EXPECT_EQ(mismatched, 0);
+    EXPECT_EQ(ok, 64 * static_cast<int>(paths.size()));
+    EXPECT_EQ(bodies.size(), paths.size());
+    EXPECT_EQ(s.server.source_stats().generated, paths.size()) << "one build per tile, however many asked at once";
+}
+
+TEST(Serve, GeneratedTilesAreWrittenBackToTheCacheAndServedFromItNextTime) {
+    const WorldParams p = test::small_world();
+    test::TempDir dir;
+    serve::ServerOptions o = test_options();
+    o.source.cache_path = (dir.path() / "tiles.sqlite").string();
+    std::string first;
+    {
+        RunningServer s(p, o);
+        httplib::Client c("127.0.0.1", s.port);
+        for (const char* path : {"/tiles/6/32/32.glb", "/tiles/4/8/7.glb"}) {
+            auto r = c.Get(path);
+            ASSERT_TRUE(r);
+            ASSERT_EQ(r->status, 200);
+            if (first.empty()) first = r->body;
+        }
+    }
+    {
+        TileCache cache(o.source.cache_path, p, TileCache::Mode::ReadOnly);
+        EXPECT_EQ(cache.count(), 2u);
+    }
+    RunningServer s(p, o);
+    httplib::Client c("127.0.0.1", s.port);
+    auto r = c.Get("/tiles/6/32/32.glb");
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->body, first);
+    EXPECT_EQ(s.server.source_stats().from_cache, 1u);
+    EXPECT_EQ(s.server.source_stats().generated, 0u);
+}
+
+TEST(Serve, ACacheOfAnotherWorldIsRefusedAtStart) {
+    test::TempDir dir;
+    const std::string path = (dir.path() / "other.sqlite").string();
+    { TileCache other(path, test::small_world(8), TileCache::Mode::ReadWrite); }
+    const WorldParams p = test::small_world(7);
+    const Terrain terrain(p);
+    const ImplicitTileset ts(terrain, 6);
+    serve::ServerOptions o = test_options();
+    o.source.cache_path = path;
+    EXPECT_THROW(serve::TileServer(ts, terrain, o), patchwork::Error);
+}
