@@ -39,3 +39,12 @@ set_tests_properties(Slurm.TheReadmeRecipeBakesCancelsResumesAndMerges PROPERTIE
 add_test(NAME Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_checks.sh $<TARGET_FILE:patchwork> ${CMAKE_BINARY_DIR}/test-out)
 set_tests_properties(Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+
+# patchwork serve and export --format 3dtiles against the 3D Tiles 1.1 rules, the glTF
+# validator, abuse and 64 concurrent clients (tests/tiles3d, Node).
+add_test(NAME Tiles3d.TheServerPassesTheSpecAbuseAndLoadChecks
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tiles3d/run_serve_checks.sh $<TARGET_FILE:patchwork>)
+add_test(NAME Tiles3d.AStaticExportPassesTheSpecChecks
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tiles3d/run_export_checks.sh $<TARGET_FILE:patchwork>)
+set_tests_properties(Tiles3d.TheServerPassesTheSpecAbuseAndLoadChecks Tiles3d.AStaticExportPassesTheSpecChecks
+                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)

@@ -348,6 +348,38 @@ TEST_F(Abuse, VectorsSizesLevelsAndShards) {
     run_cases(cases);
 }
 
+TEST_F(Abuse, ServeAndTheTilesetExport) {
+    std::vector<Case> cases;
+    for (const char* option : {"port", "threads", "queue", "connections", "memory-mb", "root-level"})
+        malformed(cases, "serve", option, kBadIntegers);
+    cases.push_back({"serve --port 65536", 2, "--port 65536: out of range"});
+    cases.push_back({"serve --port -1", 2, "--port"});
+    cases.push_back({"serve --root-level 0", 2, "--root-level 0: out of range"});
+    cases.push_back({"serve --root-level 14", 2, "--root-level 14: out of range"});
+    cases.push_back({"serve --threads 0", 2, "--threads 0: out of range"});
+    cases.push_back({"serve --queue 0", 2, "--queue 0: out of range"});
+    cases.push_back({"serve --frob", 2, "unknown option '--frob'"});
+    cases.push_back({"serve --web-root no-such-dir", 1, "--web-root 'no-such-dir' is not a directory"});
+    cases.push_back({"serve --web-root good.db", 1, "is not a directory"});
+    cases.push_back({"serve --port 0 --bind 999.1.1.1", 1, "cannot listen on 999.1.1.1:0"});
+    cases.push_back({"serve --port 0 --cache notdb.db", 1, "not a Patchwork tile cache"});
+    cases.push_back({"serve --port 0 --cache good.db", 1, "good.db"});  // made for another world
+    const std::string tiles = "export --format 3dtiles --region 0:0,0:0 --out o";
+    cases.push_back({tiles + " --levels 0:9", 1, "levels 0:9 are not within 0:8"});
+    cases.push_back({tiles + " --levels 0:3 --root-level 3", 1, "levels 0:3 are not within 0:2"});
+    cases.push_back({"export --format 3dtiles --region 256:256,0:0 --out o", 1, "leaves the tileset's root -256:255,-256:255"});
+    cases.push_back({"export --format 3dtiles --region -256:255,-256:255 --out o", 1, "writes at most 65536"});
+    cases.push_back({"export --format 3dtiles --region 0:0,0:0 --out .", 1, "exists and is not an empty directory"});
+    cases.push_back({"export --format 3dtiles --region 0:0,0:0 --out good.db", 1, "exists and is not an empty directory"});
+    cases.push_back({tiles + " --per-tile", 2, "--per-tile does not apply to --format 3dtiles"});
+    cases.push_back({tiles + " --root-level 14", 2, "--root-level 14: out of range"});
+    malformed(cases, tiles, "root-level", kBadIntegers);
+    for (const char* l : {"''", "3:2", "0:13", "a:b"}) cases.push_back({tiles + " --levels " + std::string(l), 2, "--levels"});
+    cases.push_back({"export --region 0:0,0:0 --out o --levels 0:1", 2, "--levels applies to --format 3dtiles only"});
+    cases.push_back({"export --region 0:0,0:0 --out o --no-viewer", 2, "--no-viewer applies to --format 3dtiles only"});
+    run_cases(cases);
+}
+
 TEST_F(Abuse, Regions) {
     std::vector<Case> cases;
     const std::vector<std::string> bad = {"''",

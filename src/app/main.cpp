@@ -137,7 +137,7 @@ const Command kCommands[] = {
      "  --connections N: connection threads (default 128; a keep-alive connection holds one)\n"
      "  --memory-mb M: recently served tiles kept in memory (default 256; 0: none)\n"
      "  --cache FILE: a tile cache (bake's) read first, and generated tiles written back to it\n"
-     "  --web-root DIR: the viewer's files (default: the build's web/ directory)\n"
+     "  --web-root DIR: the viewer's files (default: the build's web-root/ directory)\n"
      "SIGINT or SIGTERM stops it cleanly: builds in progress finish and are written back.\n",
      run_serve},
 };

@@ -92,6 +92,19 @@ TileServer::TileServer(const ImplicitTileset& tileset, const Terrain& terrain, c
             res.set_header("Access-Control-Allow-Headers", "If-None-Match, Range");
             return httplib::Server::HandlerResponse::Handled;
         }
+        // A request whose framing is ambiguous is refused and its connection closed (RFC 9112
+        // §6.3): behind a proxy that reads the length another way it could smuggle a request.
+        if (req.has_header("Content-Length")) {
+            const std::string v = req.get_header_value("Content-Length");
+            const bool plain = req.get_header_value_count("Content-Length") == 1 && !v.empty() && v.size() <= 18 &&
+                               v.find_first_not_of("0123456789") == std::string::npos;
+            if (!plain) {
+                ++counters_->refused;
+                res.set_header("Connection", "close");
+                refuse(res, 400, "malformed Content-Length");
+                return httplib::Server::HandlerResponse::Handled;
+            }
+        }
         if (req.method != "GET" && req.method != "HEAD") {
             ++counters_->refused;
             res.set_header("Allow", "GET, HEAD, OPTIONS");

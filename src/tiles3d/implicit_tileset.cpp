@@ -159,9 +159,10 @@ bool ImplicitTileset::content_available(ImplicitTile t) const {
 
 std::vector<uint8_t> ImplicitTileset::subtree_file(ImplicitTile root) const {
     if (!is_subtree_root(root) || !tile_available(root)) throw Error("no subtree at " + describe(*this, root));
-    const int levels = std::min(kSubtreeLevels, root_level_ - root.depth + 1);
+    // Every subtree has all kSubtreeLevels levels of bits (the spec fixes the bitstreams'
+    // lengths); depths below the deepest level are simply unavailable.
     Bitstream tiles, content, children;
-    for (int l = 0; l < levels; ++l)
+    for (int l = 0; l < kSubtreeLevels; ++l)
         for (uint64_t m = 0; m < (uint64_t{1} << (2 * l)); ++m) {
             const ImplicitTile t{root.depth + l, (root.x << l) + even_bits(m), (root.y << l) + even_bits(m >> 1)};
             tiles.push(tile_available(t));

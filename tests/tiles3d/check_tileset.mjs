@@ -4,7 +4,7 @@
 // `export --format 3dtiles`).
 //
 //   node check_tileset.mjs BASE_URL [--levels N] [--max-tiles M] [--seed S] [--max-subtrees K]
-//        [--expect-region X0:X1,Z0:Z1 --expect-levels A:B] [--tolerance-m T] [--timeout-s T]
+//        [--expect-region X0:X1,Z0:Z1 --expect-levels A:B] [--tolerance-m T] [--instance-tolerance-m T] [--timeout-s T]
 //        [--spec-only] [--keep-going]
 //
 // What it does, in order; it stops at the first broken rule (a failed request is one),
@@ -29,7 +29,7 @@ import {
 import { parseGlb, validateGlb, contentBoundsInTilesetFrame, yUpToZUp } from './glb_content.mjs';
 
 const USAGE = 'usage: node check_tileset.mjs BASE_URL [--levels N] [--max-tiles M] [--seed S] [--max-subtrees K] ' +
-  '[--expect-region X0:X1,Z0:Z1 --expect-levels A:B] [--tolerance-m T] [--timeout-s T] [--spec-only] [--keep-going]';
+  '[--expect-region X0:X1,Z0:Z1 --expect-levels A:B] [--tolerance-m T] [--instance-tolerance-m T] [--timeout-s T] [--spec-only] [--keep-going]';
 
 // IT "Tile Metadata": TILE_GEOMETRIC_ERROR overrides the implicitly computed geometric error.
 // The layout promises GE_root / 2^d, so a subtree carrying it would contradict that for any
@@ -48,6 +48,10 @@ async function main() {
   const seed = intOption(options, 'seed', 1, 0);
   const maxSubtrees = intOption(options, 'max-subtrees', 200);
   const toleranceM = options['tolerance-m'] !== undefined ? Number(options['tolerance-m']) : 0.01;
+  // Instanced models (trees, sheep) may reach this much further: a tree stands in the tile its
+  // trunk stands in, and near a border its canopy leans over the neighbour's square, which an
+  // implicit tile's box (fixed by subdivision) cannot widen to hold. Default 0: strict.
+  const instanceToleranceM = options['instance-tolerance-m'] !== undefined ? Number(options['instance-tolerance-m']) : 0;
   const timeoutMs = intOption(options, 'timeout-s', 120) * 1000;
   const specOnly = Boolean(options['spec-only']);
   const keepGoing = Boolean(options['keep-going']);
@@ -167,7 +171,7 @@ async function main() {
     summary.geometricErrorPerDepth[d] = rootGE / 2 ** d; // IT Subdivision rules: each child halves its parent's
     for (const t of cameraFirst.slice(0, perDepth)) {
       try {
-        await checkContentTile(tree, t, { rootBox, frame, world, toleranceM, fetchBytes, summary, specOnly });
+        await checkContentTile(tree, t, { rootBox, frame, world, toleranceM, instanceToleranceM, fetchBytes, summary, specOnly });
       } catch (e) {
         // --keep-going: record a tile's violation and go on to the next tile, to see how
         // widespread a problem is; the exit status is still 1.
@@ -204,7 +208,7 @@ async function loadSchema(tileset, url, fetchBytes) {
 }
 
 /// One content tile: resolvable, a valid GLB, and inside its implicit bounding box.
-async function checkContentTile(tree, t, { rootBox, frame, world, toleranceM, fetchBytes, summary, specOnly }) {
+async function checkContentTile(tree, t, { rootBox, frame, world, toleranceM, instanceToleranceM, fetchBytes, summary, specOnly }) {
   const url = tree.contentUrl(t.d, t.x, t.y);
   const res = await fetchBytes(url);
   // IT Content Availability + core URIs: available content resolves.
@@ -231,8 +235,9 @@ async function checkContentTile(tree, t, { rootBox, frame, world, toleranceM, fe
   // float32 offsets from the tile corner and an edge vertex may round outward by that much.
   const tileSizeM = (2 * frame.axisLengths[0]) / n;
   const toleranceHereM = toleranceM + tileSizeM * 2 ** -21;
-  const tol = frame.axisLengths.map((len) => toleranceHereM / len);
   for (const part of contentBoundsInTilesetFrame(json, bin, url)) {
+    const partToleranceM = toleranceHereM + (part.instanced ? instanceToleranceM : 0);
+    const tol = frame.axisLengths.map((len) => partToleranceM / len);
     for (let c = 0; c < 8; c++) {
       const p = [c & 1 ? part.max[0] : part.min[0], c & 2 ? part.max[1] : part.min[1], c & 4 ? part.max[2] : part.min[2]];
       const s = frame.toNormalised(p);
@@ -241,7 +246,7 @@ async function checkContentTile(tree, t, { rootBox, frame, world, toleranceM, fe
         must(overshoot <= tol[k], url, 'core Bounding volume spatial coherence: content lies inside the implicit tile box',
           () => `${part.label}: tileset-frame ${'xyz'[k]} extent [${part.min[k].toFixed(3)}, ${part.max[k].toFixed(3)}] leaves the tile box ` +
             `${JSON.stringify(implicitTileBox(rootBox, t.d, t.x, t.y).map((e) => +e.toFixed(3)))} by ${(overshoot * frame.axisLengths[k]).toFixed(3)} m ` +
-            `(tolerance ${toleranceHereM.toFixed(3)} m)`);
+            `(tolerance ${partToleranceM.toFixed(3)} m)`);
       }
     }
   }

@@ -251,7 +251,7 @@ export function contentBoundsInTilesetFrame(gltf, bin, url) {
         }
         if (instances.length > 0) {
           const what = instancing ? `${instances.length} instances of ` : '';
-          parts.push({ label: `node ${nodeIndex} (${node.name ?? ''}) ${what}mesh ${node.mesh} (${mesh.name ?? ''}) primitive ${pi}`, min, max });
+          parts.push({ label: `node ${nodeIndex} (${node.name ?? ''}) ${what}mesh ${node.mesh} (${mesh.name ?? ''}) primitive ${pi}`, min, max, instanced: !!instancing });
         }
       });
     }

@@ -65,7 +65,9 @@ run_step() {
   [ $rc -eq 0 ] || fail "$(basename "$2") exited with $rc"
 }
 # shellcheck disable=SC2086  # CHECK_TILESET_ARGS is a word list on purpose
-run_step node "$here/check_tileset.mjs" "$url" ${CHECK_TILESET_ARGS:-}
+# Tree canopies at a tile's border lean up to about 3 m over the neighbour's square (README,
+# "Serving"): allowed for instanced models only; terrain, skirts and water must fit exactly.
+run_step node "$here/check_tileset.mjs" "$url" --instance-tolerance-m 3 ${CHECK_TILESET_ARGS:-}
 run_step node "$here/check_http.mjs" "$url"
 run_step node "$here/load_check.mjs" "$url" --clients 64
 
