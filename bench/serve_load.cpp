@@ -8,9 +8,12 @@
 // Without --split every client asks for every path R times, starting at its own offset (so
 // the same tile is asked for by many clients at once); with --split the paths are dealt out
 // among the clients and each asked for once (every request a different tile: uncached
-// generation). Prints one JSON object: requests, 200s, 503s, errors, seconds, tiles/s and the
-// 200s' latency percentiles in ms.
+// generation). Prints one JSON object: requests, 200s, 503s, errors, seconds, tiles/s, the
+// 200s' latency percentiles in ms, and the CPU the clients themselves used (on a small machine
+// they compete with the server for it).
 #include <httplib.h>
+
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <atomic>
@@ -100,9 +103,13 @@ int main(int argc, char** argv) {
     const auto pct = [&](double q) {
         return latencies_ms.empty() ? 0.0 : latencies_ms[std::min(latencies_ms.size() - 1, static_cast<size_t>(q * static_cast<double>(latencies_ms.size())))];
     };
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    const double cpu_s = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
     std::printf("{\"clients\": %d, \"requests\": %ld, \"ok\": %ld, \"busy_503\": %ld, \"errors\": %ld, \"seconds\": %.3f, "
-                "\"tiles_per_s\": %.1f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f}\n",
+                "\"tiles_per_s\": %.1f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f, \"client_cpu_s\": %.2f}\n",
                 clients, ok.load() + busy.load() + errors.load(), ok.load(), busy.load(), errors.load(), seconds,
-                static_cast<double>(ok.load()) / seconds, pct(0.50), pct(0.99), latencies_ms.empty() ? 0.0 : latencies_ms.back());
+                static_cast<double>(ok.load()) / seconds, pct(0.50), pct(0.99), latencies_ms.empty() ? 0.0 : latencies_ms.back(), cpu_s);
     return errors.load() ? 1 : 0;
 }

@@ -11,6 +11,7 @@
 #include "patchwork/error.hpp"
 #include "patchwork/implicit_tileset.hpp"
 #include "patchwork/lod_world.hpp"
+#include "patchwork/models.hpp"
 #include "patchwork/tile_cache.hpp"
 #include "patchwork/tile_glb.hpp"
 
@@ -19,7 +20,9 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <thread>
 
@@ -184,6 +187,31 @@ TEST(Tiles3d, ARegionsSubtreesSayExactlyWhichTilesItHolds) {
                 }
     }
     EXPECT_EQ(seen, content.size());
+    // Tile metadata: one TILE_BOUNDING_BOX row per available tile, in tileAvailability order.
+    for (const ImplicitTile& r : ts.subtree_roots()) {
+        const SubtreeFile f = parse_subtree(ts.subtree_file(r));
+        ASSERT_EQ(f.json["tileMetadata"], 0);
+        const nlohmann::json& table = f.json["propertyTables"][0];
+        EXPECT_EQ(table["class"], "tile");
+        const nlohmann::json& view = f.json["bufferViews"][table["properties"]["boundingBox"]["values"].get<size_t>()];
+        EXPECT_EQ(view["byteOffset"].get<size_t>() % 8, 0u);
+        std::vector<ImplicitTile> available;
+        for (int l = 0; l < ImplicitTileset::kSubtreeLevels; ++l)
+            for (uint64_t m = 0; m < (uint64_t{1} << (2 * l)); ++m) {
+                uint64_t x = 0, y = 0;
+                for (int b = 0; b < l; ++b) x |= ((m >> (2 * b)) & 1u) << b, y |= ((m >> (2 * b + 1)) & 1u) << b;
+                const ImplicitTile t{r.depth + l, (r.x << l) + x, (r.y << l) + y};
+                if (ts.tile_available(t)) available.push_back(t);
+            }
+        ASSERT_EQ(table["count"].get<size_t>(), available.size());
+        ASSERT_EQ(view["byteLength"].get<size_t>(), available.size() * 12 * sizeof(double));
+        for (size_t k = 0; k < available.size(); ++k) {
+            double row[12];
+            std::memcpy(row, f.binary.data() + view["byteOffset"].get<size_t>() + k * sizeof row, sizeof row);
+            const std::array<double, 12> want = ts.tile_volume(available[k]);
+            for (int i = 0; i < 12; ++i) EXPECT_EQ(row[i], want[static_cast<size_t>(i)]) << describe(ts, available[k]);
+        }
+    }
     c.region = {-70, 0, 0, 0};
     EXPECT_THROW(ImplicitTileset(terrain, 7, c), patchwork::Error) << "the region leaves the root";
     c.region = {0, 0, 0, 0};
@@ -236,6 +264,37 @@ TEST(Tiles3d, ATilesGlbSitsAtItsCornerAndHoldsTheTilesParts) {
             EXPECT_GT(instances, 0u);
         }
     }
+}
+
+TEST(Tiles3d, EveryTreeAndSheepFitsItsTilesVolumeButNotAlwaysTheImplicitBox) {
+    // Each instance's model, scaled, reaches at most its horizontal radius from its position;
+    // the volume (tile_volume) must hold that for every instance of every level-0 tile here.
+    const WorldParams p = test::small_world();
+    const Terrain terrain(p);
+    const ImplicitTileset ts(terrain, 6);
+    BuildContext ctx;
+    double worst_overhang = 0.0;
+    for (int64_t x = -3; x <= 3; ++x)
+        for (int64_t z = -3; z <= 3; ++z) {
+            const Tile tile = build_tile(terrain, TileKey{0, x, z}, ctx);
+            const std::array<double, 12> v = ts.tile_volume(ts.implicit_tile(tile.key));
+            const double x0 = static_cast<double>(x) * tile.size_m, z0 = static_cast<double>(z) * tile.size_m;
+            for (const Instance& i : tile.objects.items) {
+                if (i.kind == ModelKind::Cloud) continue;
+                double radius = 0.0;
+                for (const glm::vec3& q : make_model(i.kind).positions) radius = std::max(radius, std::hypot(double(q.x), double(q.z)));
+                radius *= i.scale;
+                const double wx = x0 + i.position.x, wz = z0 + i.position.z;  // world; tileset frame (wx, -wz)
+                EXPECT_LE(v[0] - v[3], wx - radius) << describe(tile.key);
+                EXPECT_GE(v[0] + v[3], wx + radius) << describe(tile.key);
+                EXPECT_LE(v[1] - v[7], -wz - radius) << describe(tile.key);
+                EXPECT_GE(v[1] + v[7], -wz + radius) << describe(tile.key);
+                worst_overhang = std::max({worst_overhang, radius - i.position.x, i.position.x + radius - tile.size_m,
+                                           radius - i.position.z, i.position.z + radius - tile.size_m});
+            }
+        }
+    // The reason for the wider volumes: some canopy does lean over its tile's square.
+    EXPECT_GT(worst_overhang, 0.0);
 }
 
 TEST(Tiles3d, TheRouterNamesOnlyWhatTheTilesetHoldsAndRefusesTraversal) {

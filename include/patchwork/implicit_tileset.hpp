@@ -15,6 +15,10 @@
 // that frame: the tileset's +y axis is the world's −z, which is why y counts the other way from
 // z_w. No transform sits on the root (implicit tiles may have none of their own).
 //
+// Volumes. The implicit boxes subdivide the root exactly, but a tree near a tile's border leans
+// over it, so the subtree files give every tile a box 4 m wider (tile metadata with the
+// TILE_BOUNDING_BOX semantic, declared by the tileset's schema), which holds all its content.
+//
 // Geometric error. Implicit tiling fixes each depth's error at the root's / 2^d. The root's is
 // the smallest value that keeps every level's claim at or above its mesh error bound
 // (lod_world.hpp), so a client never draws a level coarser than its bound allows; with the
@@ -101,8 +105,13 @@ public:
 
     /// The geometric error clients will assign to depth d: the root's / 2^d.
     double geometric_error(int depth) const;
-    /// The box (center, then the x, y and z half-axes; tileset frame) of `t`.
+    /// The implicit box (center, then the x, y and z half-axes; tileset frame) of `t`: the
+    /// root's, subdivided.
     std::array<double, 12> bounding_box(ImplicitTile t) const;
+    /// The volume the subtree files give `t` (tile metadata, semantic TILE_BOUNDING_BOX), which
+    /// replaces the implicit box: 4 m wider on each side, since trees near a border lean over
+    /// it. Every tile's content lies inside it.
+    std::array<double, 12> tile_volume(ImplicitTile t) const;
 
     /// How a level-`level` tile's GLB is written for this tileset: skirts four times the level's
     /// geometric error deep plus 2 m (neighbouring levels' borders part by about their mesh

@@ -22,6 +22,12 @@ namespace {
 // largest scale is about 16 m); the boxes reach this far above the highest ground.
 constexpr double kObjectHeadroomM = 40.0;
 
+// A tree stands in the tile its trunk stands in, and near a border its canopy leans over the
+// neighbour's square (by up to 2.6 m, measured over the test exports; canopy radius × the
+// largest scale is under 3 m). The boxes the subtrees give (TILE_BOUNDING_BOX) are wider by
+// this much, so every tile's volume holds all of its content; the implicit boxes cannot be.
+constexpr double kCanopyOverhangM = 4.0;
+
 // Splits a quadtree Morton index into its x (even bits) and y (odd bits) halves, the order
 // the spec's availability bitstreams use.
 uint64_t even_bits(uint64_t m) {
@@ -50,16 +56,21 @@ public:
             a["constant"] = s.ones == 0 ? 0 : 1;
             return a;
         }
-        while (binary_.size() % 8) binary_.push_back(0);
-        nlohmann::ordered_json view;
-        view["buffer"] = 0;
-        view["byteOffset"] = binary_.size();
-        view["byteLength"] = s.bytes.size();
-        binary_.insert(binary_.end(), s.bytes.begin(), s.bytes.end());
-        a["bitstream"] = views_.size();
+        a["bitstream"] = view(s.bytes.data(), s.bytes.size());
         a["availableCount"] = s.ones;
-        views_.push_back(std::move(view));
         return a;
+    }
+    // An 8-byte aligned bufferView over a copy of `bytes` (little-endian on every machine we
+    // build for: x86-64 and arm64); returns its index.
+    size_t view(const void* data, size_t bytes) {
+        while (binary_.size() % 8) binary_.push_back(0);
+        nlohmann::ordered_json v;
+        v["buffer"] = 0;
+        v["byteOffset"] = binary_.size();
+        v["byteLength"] = bytes;
+        binary_.insert(binary_.end(), static_cast<const uint8_t*>(data), static_cast<const uint8_t*>(data) + bytes);
+        views_.push_back(std::move(v));
+        return views_.size() - 1;
     }
     std::vector<uint8_t> file(nlohmann::ordered_json json) {
         while (binary_.size() % 8) binary_.push_back(0);
@@ -177,6 +188,22 @@ std::vector<uint8_t> ImplicitTileset::subtree_file(ImplicitTile root) const {
     json["tileAvailability"] = w.availability(tiles);
     json["contentAvailability"] = nlohmann::ordered_json::array({w.availability(content)});
     json["childSubtreeAvailability"] = w.availability(children);
+    // Tile metadata: each available tile's box, in the order of its bit in tileAvailability
+    // (level by level, Morton order within a level), as the schema in tileset.json declares.
+    std::vector<double> boxes;
+    for (int l = 0; l < kSubtreeLevels; ++l)
+        for (uint64_t m = 0; m < (uint64_t{1} << (2 * l)); ++m) {
+            const ImplicitTile t{root.depth + l, (root.x << l) + even_bits(m), (root.y << l) + even_bits(m >> 1)};
+            if (!tile_available(t)) continue;
+            const std::array<double, 12> b = tile_volume(t);
+            boxes.insert(boxes.end(), b.begin(), b.end());
+        }
+    nlohmann::ordered_json table;
+    table["class"] = "tile";
+    table["count"] = boxes.size() / 12;
+    table["properties"] = {{"boundingBox", {{"values", w.view(boxes.data(), boxes.size() * sizeof(double))}}}};
+    json["propertyTables"] = nlohmann::ordered_json::array({table});
+    json["tileMetadata"] = 0;
     return w.file(std::move(json));
 }
 
@@ -222,6 +249,13 @@ std::array<double, 12> ImplicitTileset::bounding_box(ImplicitTile t) const {
     const double h = 0.5 * edge;
     const double cz = 0.5 * (z_min_m_ + z_max_m_), hz = 0.5 * (z_max_m_ - z_min_m_);
     return {cx, cy, cz, h, 0, 0, 0, h, 0, 0, 0, hz};
+}
+
+std::array<double, 12> ImplicitTileset::tile_volume(ImplicitTile t) const {
+    std::array<double, 12> b = bounding_box(t);
+    b[3] += kCanopyOverhangM;
+    b[7] += kCanopyOverhangM;
+    return b;
 }
 
 TileGlbOptions ImplicitTileset::content_options(int level) const {
@@ -274,8 +308,15 @@ std::string ImplicitTileset::tileset_json() const {
                               {"availableLevels", available_levels()},
                               {"subtrees", {{"uri", "subtrees/{level}/{x}/{y}.subtree"}}}};
 
+    // The class of the subtrees' tile metadata: each tile's volume (TILE_BOUNDING_BOX), which
+    // replaces its implicit box (see tile_volume).
+    json box_property = {{"type", "SCALAR"}, {"componentType", "FLOAT64"}, {"array", true}, {"count", 12},
+                         {"semantic", "TILE_BOUNDING_BOX"}};
+    json schema = {{"id", "patchwork"}, {"classes", {{"tile", {{"properties", {{"boundingBox", box_property}}}}}}}};
+
     json t;
     t["asset"] = {{"version", "1.1"}, {"generator", "Patchwork"}, {"extras", {{"patchwork", extras}}}};
+    t["schema"] = std::move(schema);
     t["geometricError"] = 2.0 * root_error_m_;
     t["root"] = std::move(root);
     return t.dump(1) + "\n";

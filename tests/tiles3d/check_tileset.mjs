@@ -15,16 +15,23 @@
 //   3. content tiles at N depths (default 3): the tiles under the camera of
 //      asset.extras.patchwork and tiles reached by random descents through availability.
 //      For each: the GLB container rules, 0 errors from the Khronos validator, and that the
-//      content lies inside the tile's implicit bounding box (glb_content.mjs).
+//      content lies inside the tile's bounding volume and inside its parent's (glb_content.mjs):
+//      the TILE_BOUNDING_BOX of the subtree's tile metadata where there is one, else the
+//      implicit box. Subtrees with tile metadata also get their property tables checked
+//      against the tileset's schema, and (layout) every metadata box must enclose its tile's
+//      implicit box.
 //   4. with --expect-region/--expect-levels (the export's arguments): walks all of the
 //      availability and compares it with the tiles the export was asked for.
 // --keep-going records content-tile violations and goes on (exit status still 1), to show how
 // widespread a problem is. Prints a JSON summary on stdout.
+// --instance-tolerance-m T lets instanced models (trees, sheep) reach T metres past a volume
+// that is an implicit box (an old server without tile metadata); a TILE_BOUNDING_BOX is
+// always checked strictly, so the option has no effect on a tileset that carries them.
 
 import { RuleViolation, must, parseArgs, intOption, seededRandom, shuffle } from './rules.mjs';
 import {
-  ImplicitTree, checkTilesetJson, checkPatchworkLayout, implicitTileBox, rootBoxFrame,
-  implicitToWorld, worldToImplicit,
+  ImplicitTree, checkTilesetJson, checkPatchworkLayout, checkMetadataSchema, rootBoxFrame, boxFrame, boxCorners,
+  implicitTileBox, implicitToWorld, worldToImplicit, levelOffset, demorton,
 } from './implicit_tiling.mjs';
 import { parseGlb, validateGlb, contentBoundsInTilesetFrame, yUpToZUp } from './glb_content.mjs';
 
@@ -33,11 +40,13 @@ const USAGE = 'usage: node check_tileset.mjs BASE_URL [--levels N] [--max-tiles 
 
 // IT "Tile Metadata": TILE_GEOMETRIC_ERROR overrides the implicitly computed geometric error.
 // The layout promises GE_root / 2^d, so a subtree carrying it would contradict that for any
-// client that reads tile metadata. Tile volume semantics may legitimately tighten or widen the
-// implicit box, but this checker tests content against the implicit box only, so it stops
-// (exit 2) rather than give a verdict it cannot back.
+// client that reads tile metadata. TILE_BOUNDING_BOX overrides the implicit box (IT Tile
+// Metadata) and is what content is checked against. The other tile semantics that change a
+// tile's volume, placement or refinement are not understood here, so the checker stops (exit
+// 2) rather than give a verdict it cannot back.
 const GEOMETRIC_ERROR_SEMANTIC = 'TILE_GEOMETRIC_ERROR';
-const VOLUME_SEMANTICS = new Set(['TILE_BOUNDING_BOX', 'TILE_BOUNDING_REGION', 'TILE_BOUNDING_SPHERE', 'TILE_MINIMUM_HEIGHT', 'TILE_MAXIMUM_HEIGHT']);
+const BOX_SEMANTIC = 'TILE_BOUNDING_BOX';
+const UNSUPPORTED_SEMANTICS = new Set(['TILE_BOUNDING_REGION', 'TILE_BOUNDING_SPHERE', 'TILE_BOUNDING_S2_CELL', 'TILE_MINIMUM_HEIGHT', 'TILE_MAXIMUM_HEIGHT', 'TILE_TRANSFORM', 'TILE_REFINE']);
 
 async function main() {
   const { options, positional } = parseArgs(process.argv.slice(2), { flags: ['spec-only', 'keep-going'] });
@@ -48,16 +57,22 @@ async function main() {
   const seed = intOption(options, 'seed', 1, 0);
   const maxSubtrees = intOption(options, 'max-subtrees', 200);
   const toleranceM = options['tolerance-m'] !== undefined ? Number(options['tolerance-m']) : 0.01;
-  // Instanced models (trees, sheep) may reach this much further: a tree stands in the tile its
-  // trunk stands in, and near a border its canopy leans over the neighbour's square, which an
-  // implicit tile's box (fixed by subdivision) cannot widen to hold. Default 0: strict.
+  // Instanced models (trees, sheep) may reach this much further past an implicit box: a tree
+  // stands in the tile its trunk stands in, and near a border its canopy leans over the
+  // neighbour's square, which an implicit tile's box (fixed by subdivision) cannot widen to
+  // hold. A TILE_BOUNDING_BOX (tile metadata) can, so it gets no such allowance. Default 0.
   const instanceToleranceM = options['instance-tolerance-m'] !== undefined ? Number(options['instance-tolerance-m']) : 0;
   const timeoutMs = intOption(options, 'timeout-s', 120) * 1000;
   const specOnly = Boolean(options['spec-only']);
   const keepGoing = Boolean(options['keep-going']);
   const random = seededRandom(seed);
 
-  const summary = { base, seed, subtrees: 0, tiles: [], tilesPerDepth: {}, geometricErrorPerDepth: {}, validator: { warnings: 0, infos: 0, hints: 0, warningCodes: [] }, notes: [], violations: [] };
+  const summary = {
+    base, seed, subtrees: 0, tiles: [], tilesPerDepth: {}, geometricErrorPerDepth: {},
+    validator: { warnings: 0, infos: 0, hints: 0, warningCodes: [] },
+    tileMetadata: { subtreesWithBoxes: 0, subtreesWithout: 0, boxes: 0, halfAxisGrowthM: null },
+    volumes: { TILE_BOUNDING_BOX: 0, implicit: 0 }, notes: [], violations: [],
+  };
   const fetchBytes = async (url) => {
     for (let attempt = 0; ; attempt++) {
       let res;
@@ -88,26 +103,31 @@ async function main() {
   const rootBox = tileset.root.boundingVolume.box;
   const rootGE = tileset.root.geometricError;
   const schema = await loadSchema(tileset, tilesetUrl, fetchBytes);
+  if (schema) checkMetadataSchema(schema, tileset.schemaUri ? new URL(tileset.schemaUri, tilesetUrl).href : tilesetUrl);
 
-  // 2. the root subtree; the rest load on demand through the tree.
-  const tree = new ImplicitTree(tilesetUrl, tileset, fetchBytes, { maxSubtrees });
+  // 2. the root subtree; the rest load on demand through the tree. Each subtree's property
+  // tables are checked against the schema as it loads (implicit_tiling.mjs, section 3b).
+  const tree = new ImplicitTree(tilesetUrl, tileset, fetchBytes, { maxSubtrees, schema });
   const rootSubtree = await tree.subtree(0, 0, 0);
   must(rootSubtree, tree.subtreeUrl(0, 0, 0), 'IT Subtrees: the root subtree exists', 'missing');
   const checkedSubtrees = new Set();
   const checkSubtreeMetadata = (st) => {
     if (checkedSubtrees.has(st.url)) return;
     checkedSubtrees.add(st.url);
-    if (st.json.tileMetadata === undefined) return;
-    const table = st.json.propertyTables?.[st.json.tileMetadata];
-    must(table, st.url, 'IT Metadata: tileMetadata is a propertyTables index', String(st.json.tileMetadata));
-    const props = schema?.classes?.[table.class]?.properties ?? {};
-    for (const [name, p] of Object.entries(props)) {
-      if (!(name in (table.properties ?? {}))) continue;
-      must(p.semantic !== GEOMETRIC_ERROR_SEMANTIC, st.url,
+    const md = st.metadata;
+    for (const { property, semantic } of md.tileSemantics) {
+      must(semantic !== GEOMETRIC_ERROR_SEMANTIC, st.url,
         'layout + IT Tile Metadata: no tile metadata overrides the implicit geometric error (GE_root / 2^d)',
-        `property ${name} has semantic ${p.semantic}`);
-      if (VOLUME_SEMANTICS.has(p.semantic)) throw new UsageError(`${st.url}: tile metadata ${name} (${p.semantic}) overrides tile volumes; this checker only knows the implicit box`);
+        `property ${property} has semantic ${semantic}`);
+      if (UNSUPPORTED_SEMANTICS.has(semantic)) throw new UsageError(`${st.url}: tile metadata ${property} (${semantic}) overrides tile properties this checker does not model; it knows ${BOX_SEMANTIC} and the implicit box`);
     }
+    if (!md.tileBoxes) {
+      summary.tileMetadata.subtreesWithout++;
+      return;
+    }
+    summary.tileMetadata.subtreesWithBoxes++;
+    summary.tileMetadata.boxes += md.tileBoxes.filter(Boolean).length;
+    if (!specOnly) checkMetadataBoxesEncloseImplicit(st, tree, toleranceM, summary);
   };
   checkSubtreeMetadata(rootSubtree);
   if (!specOnly) {
@@ -171,7 +191,7 @@ async function main() {
     summary.geometricErrorPerDepth[d] = rootGE / 2 ** d; // IT Subdivision rules: each child halves its parent's
     for (const t of cameraFirst.slice(0, perDepth)) {
       try {
-        await checkContentTile(tree, t, { rootBox, frame, world, toleranceM, instanceToleranceM, fetchBytes, summary, specOnly });
+        await checkContentTile(tree, t, { world, toleranceM, instanceToleranceM, fetchBytes, summary, specOnly });
       } catch (e) {
         // --keep-going: record a tile's violation and go on to the next tile, to see how
         // widespread a problem is; the exit status is still 1.
@@ -185,6 +205,9 @@ async function main() {
 
   for (const st of await Promise.all([...tree.subtrees.values()])) if (st) checkSubtreeMetadata(st);
   summary.subtrees = (await Promise.all([...tree.subtrees.values()])).filter(Boolean).length;
+  if (summary.tileMetadata.subtreesWithBoxes > 0 && summary.tileMetadata.subtreesWithout > 0) {
+    summary.notes.push(`${summary.tileMetadata.subtreesWithout} of ${summary.subtrees} subtrees carry no ${BOX_SEMANTIC}; their tiles were checked against implicit boxes`);
+  }
   summary.ok = summary.violations.length === 0;
   console.log(JSON.stringify(summary, null, 1));
   if (!summary.ok) process.exit(1);
@@ -207,8 +230,79 @@ async function loadSchema(tileset, url, fetchBytes) {
   return JSON.parse(new TextDecoder().decode(r.bytes));
 }
 
-/// One content tile: resolvable, a valid GLB, and inside its implicit bounding box.
-async function checkContentTile(tree, t, { rootBox, frame, world, toleranceM, instanceToleranceM, fetchBytes, summary, specOnly }) {
+/// layout: every TILE_BOUNDING_BOX of a subtree encloses the implicit box of its tile. Not a
+/// spec rule (tile metadata may tighten a volume as well as widen it), but Patchwork's boxes
+/// only widen the implicit box, so one that cuts into it is a bug. Also records how much the
+/// half axes grew, for the summary.
+function checkMetadataBoxesEncloseImplicit(st, tree, toleranceM, summary) {
+  const md = st.metadata;
+  const { D, X, Y } = st.root;
+  const L = tree.subtreeLevels;
+  const growth = summary.tileMetadata.halfAxisGrowthM ?? { min: [Infinity, Infinity, Infinity], max: [-Infinity, -Infinity, -Infinity] };
+  for (let level = 0; level < L; level++) {
+    for (let m = 0; m < 4 ** level; m++) {
+      const i = levelOffset(level) + m;
+      const row = md.tileRows[i];
+      if (row < 0 || !md.tileBoxes[row]) continue;
+      const [lx, ly] = demorton(m);
+      const d = D + level, x = X * 2 ** level + lx, y = Y * 2 ** level + ly;
+      const box = md.tileBoxes[row];
+      const implicit = implicitTileBox(tree.rootBox, d, x, y);
+      const frame = boxFrame(box);
+      const slackM = toleranceM + floatSlackM(box, md.tileBoxComponentType);
+      for (const p of boxCorners(implicit)) {
+        const s = frame.toNormalised(p);
+        for (let k = 0; k < 3; k++) {
+          const overM = (Math.abs(s[k]) - 1) * frame.axisLengths[k];
+          must(overM <= slackM, st.url, 'layout: a tile\'s TILE_BOUNDING_BOX encloses its implicit tile box',
+            () => `tile ${d}/${x}/${y} (row ${row}): implicit box ${fmtBox(implicit)} leaves TILE_BOUNDING_BOX ${fmtBox(box)} along its ${'uvw'[k]} axis by ${overM.toFixed(3)} m`);
+        }
+      }
+      const grow = [3, 6, 9].map((o) => Math.hypot(box[o], box[o + 1], box[o + 2]) - Math.hypot(implicit[o], implicit[o + 1], implicit[o + 2]));
+      for (let k = 0; k < 3; k++) {
+        growth.min[k] = Math.min(growth.min[k], +grow[k].toFixed(4));
+        growth.max[k] = Math.max(growth.max[k], +grow[k].toFixed(4));
+      }
+    }
+  }
+  summary.tileMetadata.halfAxisGrowthM = growth;
+}
+
+const fmtBox = (b) => JSON.stringify(b.map((e) => +e.toFixed(3)));
+
+/// How far a box stored as FLOAT32 may be off its exact value: 2 ulps of its largest coordinate.
+function floatSlackM(box, componentType) {
+  if (componentType !== 'FLOAT32') return 0;
+  const extent = Math.max(...box.map(Math.abs));
+  return extent * 2 ** -22;
+}
+
+/// core "Bounding volume spatial coherence": every part's tileset-frame min/max box lies inside
+/// `volume.box` (in the box's own normalised frame, so any orientation works). The test uses
+/// each primitive's POSITION min/max box (per instance for instanced nodes), exact for an
+/// axis-aligned box such as the layout's and conservative for a rotated one.
+function checkPartsInside(parts, volume, { url, rule, what, toleranceM, instanceToleranceM }) {
+  const frame = boxFrame(volume.box);
+  for (const part of parts) {
+    // --instance-tolerance-m only where the volume is an implicit box (see main()).
+    const partToleranceM = toleranceM + (part.instanced && volume.source === 'implicit' ? instanceToleranceM : 0);
+    for (let c = 0; c < 8; c++) {
+      const p = [c & 1 ? part.max[0] : part.min[0], c & 2 ? part.max[1] : part.min[1], c & 4 ? part.max[2] : part.min[2]];
+      const s = frame.toNormalised(p);
+      for (let k = 0; k < 3; k++) {
+        const overM = (Math.abs(s[k]) - 1) * frame.axisLengths[k];
+        must(overM <= partToleranceM, url, rule,
+          () => `${part.label}: tileset-frame ${'xyz'[k]} extent [${part.min[k].toFixed(3)}, ${part.max[k].toFixed(3)}] leaves ${what} ` +
+            `${fmtBox(volume.box)} (${volume.source === 'implicit' ? 'implicit tile box' : `TILE_BOUNDING_BOX, row ${volume.row} of ${volume.url}`}) ` +
+            `along its ${'uvw'[k]} axis by ${overM.toFixed(3)} m (tolerance ${partToleranceM.toFixed(3)} m)`);
+      }
+    }
+  }
+}
+
+/// One content tile: resolvable, a valid GLB, inside its tile's bounding volume and inside its
+/// parent tile's bounding volume.
+async function checkContentTile(tree, t, { world, toleranceM, instanceToleranceM, fetchBytes, summary, specOnly }) {
   const url = tree.contentUrl(t.d, t.x, t.y);
   const res = await fetchBytes(url);
   // IT Content Availability + core URIs: available content resolves.
@@ -223,32 +317,32 @@ async function checkContentTile(tree, t, { rootBox, frame, world, toleranceM, in
   summary.validator.hints += report.hints;
   for (const c of report.warningCodes) if (!summary.validator.warningCodes.includes(c)) summary.validator.warningCodes.push(c);
 
-  // core "Bounding volume spatial coherence": each tile's bounding volume completely encloses
-  // its content; for implicit tiles that volume is the subdivided root box (IT Subdivision
-  // rules). Content is placed by its glTF node transforms, then y-up -> z-up (core). The test
-  // uses each primitive's POSITION min/max box (per instance for instanced nodes), exact for an
-  // axis-aligned root box such as the layout's and conservative for a rotated one.
-  const n = 2 ** t.d;
-  const lo = [(2 * t.x) / n - 1, (2 * t.y) / n - 1, -1];
-  const hi = [(2 * (t.x + 1)) / n - 1, (2 * (t.y + 1)) / n - 1, 1];
+  // core "Bounding volume spatial coherence": "each tile has a bounding volume completely
+  // enclosing its content, and the content for child tiles are completely inside the parent's
+  // bounding volume" (it adds that a child's volume need not lie inside its parent's, so that
+  // is not checked). A tile's volume is its TILE_BOUNDING_BOX where its subtree gives one (IT
+  // Tile Metadata overrides the implicit volume), else the subdivided root box (IT
+  // Subdivision rules); ImplicitTree.tileVolume decides. Content is placed by its glTF node
+  // transforms, then y-up -> z-up (core).
   // Tolerance: --tolerance-m plus 4 float32 ulps of the tile's size, since positions are
   // float32 offsets from the tile corner and an edge vertex may round outward by that much.
-  const tileSizeM = (2 * frame.axisLengths[0]) / n;
-  const toleranceHereM = toleranceM + tileSizeM * 2 ** -21;
-  for (const part of contentBoundsInTilesetFrame(json, bin, url)) {
-    const partToleranceM = toleranceHereM + (part.instanced ? instanceToleranceM : 0);
-    const tol = frame.axisLengths.map((len) => partToleranceM / len);
-    for (let c = 0; c < 8; c++) {
-      const p = [c & 1 ? part.max[0] : part.min[0], c & 2 ? part.max[1] : part.min[1], c & 4 ? part.max[2] : part.min[2]];
-      const s = frame.toNormalised(p);
-      for (let k = 0; k < 3; k++) {
-        const overshoot = Math.max(lo[k] - s[k], s[k] - hi[k]);
-        must(overshoot <= tol[k], url, 'core Bounding volume spatial coherence: content lies inside the implicit tile box',
-          () => `${part.label}: tileset-frame ${'xyz'[k]} extent [${part.min[k].toFixed(3)}, ${part.max[k].toFixed(3)}] leaves the tile box ` +
-            `${JSON.stringify(implicitTileBox(rootBox, t.d, t.x, t.y).map((e) => +e.toFixed(3)))} by ${(overshoot * frame.axisLengths[k]).toFixed(3)} m ` +
-            `(tolerance ${partToleranceM.toFixed(3)} m)`);
-      }
-    }
+  const parts = contentBoundsInTilesetFrame(json, bin, url);
+  const own = await tree.tileVolume(t.d, t.x, t.y);
+  const tileSizeM = 2 * boxFrame(own.implicit).axisLengths[0];
+  const tol = toleranceM + tileSizeM * 2 ** -21;
+  summary.volumes[own.source]++;
+  checkPartsInside(parts, own, {
+    url, what: "the tile's bounding volume", toleranceM: tol + floatSlackM(own.box, own.componentType), instanceToleranceM,
+    rule: `core Bounding volume spatial coherence: content lies inside its tile's bounding volume (${own.source === 'implicit' ? 'the implicit tile box' : 'its TILE_BOUNDING_BOX'})`,
+  });
+  if (t.d >= 1) {
+    const parent = await tree.tileVolume(t.d - 1, Math.floor(t.x / 2), Math.floor(t.y / 2));
+    // IT Tile Availability: an available tile's parent is available (checked per subtree).
+    must(parent, url, "IT Tile Availability: a content tile's parent tile is available", `parent ${t.d - 1}/${Math.floor(t.x / 2)}/${Math.floor(t.y / 2)} unavailable`);
+    checkPartsInside(parts, parent, {
+      url, what: `the parent tile ${t.d - 1}/${Math.floor(t.x / 2)}/${Math.floor(t.y / 2)}'s bounding volume`, toleranceM: tol + floatSlackM(parent.box, parent.componentType), instanceToleranceM,
+      rule: `core Bounding volume spatial coherence: a child tile's content lies inside its parent's bounding volume (${parent.source === 'implicit' ? 'the implicit tile box' : 'its TILE_BOUNDING_BOX'})`,
+    });
   }
 
   if (!specOnly) {

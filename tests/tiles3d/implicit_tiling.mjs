@@ -5,6 +5,7 @@
 //   1. Quadtree indexing         Morton order, bit indices, tile boxes (Implicit Tiling, App. A)
 //   2. tileset.json              checkTilesetJson (core spec + schema) and checkPatchworkLayout
 //   3. Binary subtree            parseSubtree: header, padding, buffers, bufferViews, availability
+//   3b. Metadata                 checkMetadataSchema, the property tables, TILE_BOUNDING_BOX rows
 //   4. Availability invariants   checkSubtreeInvariants
 //   5. Walking the tree          ImplicitTree: fetches only the subtrees a question needs
 //
@@ -84,10 +85,10 @@ export function implicitTileBox(rootBox, d, x, y) {
   return [...center, ...u.map((e) => e / n), ...v.map((e) => e / n), ...w];
 }
 
-/// Maps tileset-frame points into the root box's normalised coordinates, where the root box is
-/// [-1, 1]^3 whatever its orientation. Solves [u v w] s = p - c with the cofactor inverse.
-export function rootBoxFrame(rootBox) {
-  const { c, u, v, w } = boxAxes(rootBox);
+/// Maps tileset-frame points into a box's normalised coordinates, where the box is [-1, 1]^3
+/// whatever its orientation. Solves [u v w] s = p - c with the cofactor inverse.
+export function boxFrame(box) {
+  const { c, u, v, w } = boxAxes(box);
   const det = dot(u, cross(v, w));
   const rows = [cross(v, w), cross(w, u), cross(u, v)].map((r) => r.map((e) => e / det));
   return {
@@ -97,6 +98,20 @@ export function rootBoxFrame(rootBox) {
     },
     axisLengths: [length3(u), length3(v), length3(w)],
   };
+}
+/// The root box's frame (boxFrame of the implicit root): implicit tile (d, x, y) covers
+/// [2x/2^d - 1, 2(x+1)/2^d - 1] x [2y/2^d - 1, 2(y+1)/2^d - 1] x [-1, 1] in it.
+export const rootBoxFrame = boxFrame;
+
+/// The 8 corners c +- u +- v +- w of a box.
+export function boxCorners(box) {
+  const { c, u, v, w } = boxAxes(box);
+  const out = [];
+  for (let i = 0; i < 8; i++) {
+    const su = i & 1 ? 1 : -1, sv = i & 2 ? 1 : -1, sw = i & 4 ? 1 : -1;
+    out.push([0, 1, 2].map((k) => c[k] + su * u[k] + sv * v[k] + sw * w[k]));
+  }
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -158,6 +173,9 @@ export function checkTilesetJson(bytes, url) {
   must(isObject(tileset.asset) && tileset.asset.version === '1.1', url, 'core Tileset JSON: asset.version is "1.1"', `got ${JSON.stringify(tileset.asset?.version)}`);
   // schema tileset: geometricError is a number, minimum 0.
   must(isFiniteNumber(tileset.geometricError) && tileset.geometricError >= 0, url, 'schema tileset: geometricError is a number >= 0', `got ${tileset.geometricError}`);
+  // schema tileset: schema and schemaUri are exclusive ("When this is defined, then schemaUri
+  // shall be undefined").
+  must(!('schema' in tileset && 'schemaUri' in tileset), url, 'schema tileset: schema and schemaUri are not both defined', 'both present');
   // core "Extensions": extensionsRequired is a subset of extensionsUsed.
   const used = tileset.extensionsUsed ?? [];
   for (const e of tileset.extensionsRequired ?? []) must(used.includes(e), url, 'core Extensions: extensionsRequired is a subset of extensionsUsed', `${e} not in extensionsUsed`);
@@ -323,7 +341,12 @@ export const isAvailable = (a, i) => (a.bits ? bitAt(a.bits, i) === 1 : a.consta
 /// Parses and checks one binary subtree file (IT "Subtree Binary Format", "Subtree JSON
 /// Format"). `loadExternal(uri)` returns the bytes of an external buffer (relative to `url`).
 /// Returns { json, tile, content: [...], child }.
-export async function parseSubtree(bytes, url, { subtreeLevels, contentCount, loadExternal }) {
+///
+/// `schema` (the tileset's metadata schema, or null when it has none) turns on the checks of
+/// `propertyTables`, `tileMetadata` and `contentMetadata` (section 3b) and the decoding of a
+/// TILE_BOUNDING_BOX; leave it undefined to skip them (callers that only read availability).
+/// The result then also has `metadata` (see parseSubtreeMetadata).
+export async function parseSubtree(bytes, url, { subtreeLevels, contentCount, loadExternal, schema }) {
   // IT binary format: a 24-byte little-endian header: magic, version, jsonByteLength (uint64),
   // binaryByteLength (uint64).
   must(bytes.length >= 24, url, 'IT Subtree Binary Format: at least the 24-byte header', `${bytes.length} bytes`);
@@ -423,7 +446,308 @@ export async function parseSubtree(bytes, url, { subtreeLevels, contentCount, lo
     content = json.contentAvailability.map((a, i) => parseAvailability(a, `contentAvailability[${i}]`, nodes, views, viewBytes, url));
   }
   const child = parseAvailability(json.childSubtreeAvailability, 'childSubtreeAvailability', childSubtreesOf(subtreeLevels), views, viewBytes, url);
-  return { json, tile, content, child };
+  const metadata = schema === undefined ? null : parseSubtreeMetadata(json, { schema, views, viewBytes, tile, content, nodes, contentCount }, url);
+  return { json, tile, content, child, metadata };
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3b. Metadata: the tileset's schema and the subtrees' property tables
+// ---------------------------------------------------------------------------------------------
+//
+// "Metadata" is specification/Metadata/README.adoc (3D Metadata Specification), "PropertyTable"
+// its ReferenceImplementation/PropertyTable/README.adoc, "Semantics" Metadata/Semantics/README.adoc,
+// "schema X" the JSON schema schema/Schema/*.schema.json and schema/PropertyTable/*.schema.json.
+
+const IDENTIFIER = /^[a-zA-Z_][a-zA-Z0-9_]*$/;
+/// Metadata "Component Type": bytes per component.
+export const COMPONENT_SIZES = { INT8: 1, UINT8: 1, INT16: 2, UINT16: 2, INT32: 4, UINT32: 4, INT64: 8, UINT64: 8, FLOAT32: 4, FLOAT64: 8 };
+/// Metadata "Type": components per element of the numeric types.
+const TYPE_COMPONENTS = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4, MAT2: 4, MAT3: 9, MAT4: 16 };
+const ALL_TYPES = [...Object.keys(TYPE_COMPONENTS), 'STRING', 'BOOLEAN', 'ENUM'];
+const FLOAT_TYPES = ['FLOAT32', 'FLOAT64'];
+const INTEGER_TYPES = Object.keys(COMPONENT_SIZES).filter((t) => !FLOAT_TYPES.includes(t));
+const OFFSET_TYPES = ['UINT8', 'UINT16', 'UINT32', 'UINT64'];
+
+/// The datatypes each tile semantic may assume (Semantics, "Tile Semantics" table; a row
+/// without "Array" is not an array).
+export const TILE_SEMANTIC_TYPES = {
+  TILE_BOUNDING_BOX: { type: 'SCALAR', componentTypes: FLOAT_TYPES, array: true, count: 12 },
+  TILE_BOUNDING_REGION: { type: 'SCALAR', componentTypes: ['FLOAT64'], array: true, count: 6 },
+  TILE_BOUNDING_SPHERE: { type: 'SCALAR', componentTypes: FLOAT_TYPES, array: true, count: 4 },
+  TILE_BOUNDING_S2_CELL: { type: 'SCALAR', componentTypes: ['UINT64'], array: false },
+  TILE_MINIMUM_HEIGHT: { type: 'SCALAR', componentTypes: FLOAT_TYPES, array: false },
+  TILE_MAXIMUM_HEIGHT: { type: 'SCALAR', componentTypes: FLOAT_TYPES, array: false },
+  TILE_HORIZON_OCCLUSION_POINT: { type: 'VEC3', componentTypes: FLOAT_TYPES, array: false },
+  TILE_GEOMETRIC_ERROR: { type: 'SCALAR', componentTypes: FLOAT_TYPES, array: false },
+  TILE_REFINE: { type: 'SCALAR', componentTypes: ['UINT8'], array: false },
+  TILE_TRANSFORM: { type: 'MAT4', componentTypes: FLOAT_TYPES, array: false },
+};
+
+const describeType = (p) => `${p.type}${p.componentType ? ` ${p.componentType}` : ''}${p.array ? ` array${p.count !== undefined ? ` count ${p.count}` : ' (variable length)'}` : ''}`;
+
+/// Checks a metadata schema (tileset.json `schema`, or the file `schemaUri` names) as far as the
+/// subtrees' property tables need it: identifiers, the classes and their properties' types, and
+/// that a property with a tile semantic has the datatype the semantic requires.
+export function checkMetadataSchema(schema, url) {
+  must(isObject(schema), url, 'schema tileset.schema: the metadata schema is an object', typeof schema);
+  // schema schema: id is required and an identifier.
+  must(typeof schema.id === 'string' && IDENTIFIER.test(schema.id), url, 'schema schema: schema.id is required and matches ^[a-zA-Z_][a-zA-Z0-9_]*$', JSON.stringify(schema.id));
+  const enums = schema.enums ?? {};
+  if ('enums' in schema) must(isObject(enums) && Object.keys(enums).length >= 1, url, 'schema schema: enums is a non-empty object', JSON.stringify(schema.enums));
+  for (const [id, e] of Object.entries(enums)) {
+    must(IDENTIFIER.test(id), url, 'schema schema: enum IDs match ^[a-zA-Z_][a-zA-Z0-9_]*$', JSON.stringify(id));
+    // schema enum: values required, at least one; valueType an integer type (default UINT16).
+    must(isObject(e) && Array.isArray(e.values) && e.values.length >= 1, url, `schema enum: schema.enums.${id}.values is a non-empty array`, JSON.stringify(e));
+    must(e.valueType === undefined || INTEGER_TYPES.includes(e.valueType), url, `schema enum: schema.enums.${id}.valueType is an integer component type`, JSON.stringify(e.valueType));
+  }
+  const classes = schema.classes ?? {};
+  if ('classes' in schema) must(isObject(classes) && Object.keys(classes).length >= 1, url, 'schema schema: classes is a non-empty object', JSON.stringify(schema.classes));
+  for (const [classId, cls] of Object.entries(classes)) {
+    must(IDENTIFIER.test(classId), url, 'schema schema: class IDs match ^[a-zA-Z_][a-zA-Z0-9_]*$', JSON.stringify(classId));
+    must(isObject(cls), url, `schema class: schema.classes.${classId} is an object`, JSON.stringify(cls));
+    const props = cls.properties ?? {};
+    if ('properties' in cls) must(isObject(props) && Object.keys(props).length >= 1, url, `schema class: schema.classes.${classId}.properties is a non-empty object`, JSON.stringify(cls.properties));
+    const semantics = new Map();
+    for (const [id, p] of Object.entries(props)) {
+      const where = `schema.classes.${classId}.properties.${id}`;
+      must(IDENTIFIER.test(id), url, 'schema class: property IDs match ^[a-zA-Z_][a-zA-Z0-9_]*$', JSON.stringify(id));
+      must(isObject(p), url, `schema class.property: ${where} is an object`, JSON.stringify(p));
+      // schema class.property: type is required; Metadata "Property": one of the listed types.
+      must(ALL_TYPES.includes(p.type), url, `Metadata Type: ${where}.type is one of ${ALL_TYPES.join(', ')}`, JSON.stringify(p.type));
+      const numeric = p.type in TYPE_COMPONENTS;
+      // schema class.property: componentType is required for SCALAR, VECN and MATN, and
+      // disallowed for the other types; enumType is required for ENUM and disallowed otherwise.
+      if (numeric) {
+        must(p.componentType in COMPONENT_SIZES, url, `schema class.property: ${where}.componentType is required for ${p.type} and one of ${Object.keys(COMPONENT_SIZES).join(', ')}`, JSON.stringify(p.componentType));
+      } else {
+        must(!('componentType' in p), url, `schema class.property: ${where}.componentType is disallowed for ${p.type}`, JSON.stringify(p.componentType));
+      }
+      if (p.type === 'ENUM') {
+        must(typeof p.enumType === 'string' && Object.hasOwn(enums, p.enumType), url, `schema class.property: ${where}.enumType is required for ENUM and names an enum in schema.enums`, JSON.stringify(p.enumType));
+      } else {
+        must(!('enumType' in p), url, `schema class.property: ${where}.enumType is disallowed when type is not ENUM`, JSON.stringify(p.enumType));
+      }
+      must(p.array === undefined || typeof p.array === 'boolean', url, `schema class.property: ${where}.array is a boolean`, JSON.stringify(p.array));
+      if ('count' in p) {
+        // schema class.property: count may only be defined when array is true; Metadata
+        // "Arrays": a fixed-length array's count is >= 2.
+        must(p.array === true, url, `schema class.property: ${where}.count may only be defined when array is true`, `array ${JSON.stringify(p.array)}`);
+        must(isInteger(p.count) && p.count >= 2, url, `Metadata Arrays: ${where}.count of a fixed-length array is an integer >= 2`, JSON.stringify(p.count));
+      }
+      if (p.normalized !== undefined) {
+        // schema class.property: normalized only applies to integer component types.
+        must(typeof p.normalized === 'boolean' && (!p.normalized || (numeric && INTEGER_TYPES.includes(p.componentType))), url,
+          `schema class.property: ${where}.normalized is only true for integer component types`, `normalized ${JSON.stringify(p.normalized)}, ${describeType(p)}`);
+      }
+      // schema class.property: noData and default shall not be defined if required is true.
+      if (p.required === true) must(!('noData' in p) && !('default' in p), url, `schema class.property: ${where} is required, so it defines neither noData nor default`, JSON.stringify(p));
+      if ('semantic' in p) {
+        must(typeof p.semantic === 'string' && p.semantic.length >= 1, url, `schema class.property: ${where}.semantic is a non-empty string`, JSON.stringify(p.semantic));
+        // schema class.property: "The semantic cannot be used by other properties in the class."
+        must(!semantics.has(p.semantic), url, `schema class.property: semantic ${p.semantic} is used by one property of class ${classId} only`, `${semantics.get(p.semantic)} and ${id}`);
+        semantics.set(p.semantic, id);
+        const want = TILE_SEMANTIC_TYPES[p.semantic];
+        if (want) {
+          const ok = p.type === want.type && want.componentTypes.includes(p.componentType) && (p.array === true) === want.array &&
+            (want.count === undefined || p.count === want.count) && !p.normalized;
+          must(ok, url, `Semantics (Tile Semantics): ${p.semantic} is ${want.type} ${want.componentTypes.join(' or ')}${want.array ? `, array, count ${want.count}` : ', not an array'}`,
+            `${where} is ${describeType(p)}${p.normalized ? ' normalized' : ''}`);
+        }
+      }
+    }
+  }
+  return schema;
+}
+
+/// The byte size of one component of a property's values (Metadata "Component Type"; an ENUM is
+/// stored as its enum's valueType, default UINT16; a BOOLEAN is a bit: 0 here).
+function valueComponentSize(schema, cp) {
+  if (cp.type === 'ENUM') return COMPONENT_SIZES[schema.enums[cp.enumType].valueType ?? 'UINT16'];
+  if (cp.type in TYPE_COMPONENTS) return COMPONENT_SIZES[cp.componentType];
+  return cp.type === 'STRING' ? 1 : 0;
+}
+
+/// One property table of a subtree (schema propertyTable, PropertyTable): its class in the
+/// schema and its count. checkPropertyTableProperties does the rest.
+function checkPropertyTableHeader(t, i, schema, url) {
+  const where = `propertyTables[${i}]`;
+  must(isObject(t), url, `schema propertyTable: ${where} is an object`, JSON.stringify(t));
+  // schema propertyTable: class is required and "shall be a class ID declared in the classes
+  // dictionary" of the tileset's schema (core Metadata: subtrees refer to the root tileset schema).
+  must(schema !== null, url, `schema propertyTable: ${where}.class is a class of the tileset schema`, 'tileset.json has neither schema nor schemaUri');
+  must(typeof t.class === 'string' && isObject(schema.classes) && Object.hasOwn(schema.classes, t.class), url,
+    `schema propertyTable: ${where}.class is a class ID declared in the schema's classes`, `class ${JSON.stringify(t.class)}, classes ${JSON.stringify(Object.keys(schema.classes ?? {}))}`);
+  // schema propertyTable: count is required, an integer >= 1.
+  must(isInteger(t.count) && t.count >= 1, url, `schema propertyTable: ${where}.count is an integer >= 1`, JSON.stringify(t.count));
+  return t;
+}
+
+/// The properties of property table `i` (PropertyTable, Metadata "Binary Table Format"): each
+/// one a property of the class, its buffer views, their alignment and sizes.
+function checkPropertyTableProperties(t, i, schema, views, url) {
+  const where = `propertyTables[${i}]`;
+  const classProps = schema.classes[t.class].properties ?? {};
+  const props = t.properties ?? {};
+  if ('properties' in t) must(isObject(props) && Object.keys(props).length >= 1, url, `schema propertyTable: ${where}.properties is a non-empty object`, JSON.stringify(t.properties));
+  // PropertyTable: "class properties that are marked required: true in the schema shall not be omitted".
+  for (const [id, cp] of Object.entries(classProps)) {
+    if (cp.required === true) must(Object.hasOwn(props, id), url, `PropertyTable: ${where} includes the required property ${id} of class ${t.class}`, 'omitted');
+  }
+  for (const [id, tp] of Object.entries(props)) {
+    const at = `${where}.properties.${id}`;
+    // schema propertyTable: each key is a property ID of the class.
+    must(Object.hasOwn(classProps, id), url, `schema propertyTable: each key of ${where}.properties is a property of class ${t.class}`, `${id} is not`);
+    must(isObject(tp), url, `schema propertyTable.property: ${at} is an object`, JSON.stringify(tp));
+    const cp = classProps[id];
+    const variable = cp.array === true && cp.count === undefined;
+    const viewIndex = (key, required, why) => {
+      if (!(key in tp)) {
+        must(!required, url, `PropertyTable: ${at}.${key} is required ${why}`, 'missing');
+        return null;
+      }
+      must(isInteger(tp[key]) && tp[key] >= 0 && tp[key] < views.length, url, `schema propertyTable.property: ${at}.${key} is a bufferView index`,
+        `${key} ${JSON.stringify(tp[key])}, ${views.length} bufferViews`);
+      return tp[key];
+    };
+    // PropertyTable: every property defines values; STRING defines stringOffsets, a
+    // variable-length array arrayOffsets.
+    const values = viewIndex('values', true, '(every property)');
+    const arrayOffsets = viewIndex('arrayOffsets', variable, 'for a variable-length array');
+    const stringOffsets = viewIndex('stringOffsets', cp.type === 'STRING', 'for STRING properties');
+    for (const key of ['arrayOffsetType', 'stringOffsetType']) {
+      must(tp[key] === undefined || OFFSET_TYPES.includes(tp[key]), url, `PropertyTable: ${at}.${key} is one of ${OFFSET_TYPES.join(', ')}`, JSON.stringify(tp[key]));
+    }
+    // PropertyTable: each values bufferView byteOffset is a multiple of the component size
+    // (IT's 8-byte alignment of every bufferView, checked above, already implies it).
+    const size = valueComponentSize(schema, cp);
+    if (size > 1) must(views[values].byteOffset % size === 0, url, `PropertyTable: ${at} values (bufferView ${values}) byteOffset is a multiple of its component size ${size}`, `byteOffset ${views[values].byteOffset}`);
+    // Metadata Binary Table Format: values are tightly packed with no padding between them
+    // (and IT Buffers and Buffer Views: a bufferView's byteLength does not include padding), so
+    // fixed-size elements take exactly count x elements x components x size bytes; a
+    // fixed-length array is count elements packed tightly (Metadata "Fixed-Length Arrays");
+    // BOOLEANs are bits, ceil(n / 8) bytes (Metadata "Booleans").
+    const perRow = cp.array === true ? cp.count : 1;
+    if (!variable && cp.type !== 'STRING') {
+      const want = cp.type === 'BOOLEAN'
+        ? Math.ceil((t.count * perRow) / 8)
+        : t.count * perRow * (cp.type === 'ENUM' ? 1 : TYPE_COMPONENTS[cp.type]) * size;
+      must(views[values].byteLength === want, url,
+        `Metadata Binary Table Format: ${at} values (bufferView ${values}) hold count x ${cp.type === 'BOOLEAN' ? 'bits' : 'elements'} tightly packed`,
+        () => `${describeType(cp)}, count ${t.count}: want ${cp.type === 'BOOLEAN' ? `ceil(${t.count} x ${perRow} / 8)` : `${t.count} x ${perRow} x ${cp.type === 'ENUM' ? 1 : TYPE_COMPONENTS[cp.type]} x ${size}`} = ${want} bytes, bufferView ${values} byteLength is ${views[values].byteLength}`);
+    }
+    // Metadata Variable-Length Arrays / Strings: N arrays (N strings) have N + 1 offsets.
+    const offsetsLength = (index, type, n, what) => {
+      const s = COMPONENT_SIZES[type ?? 'UINT32'];
+      must(views[index].byteLength === (n + 1) * s, url, `Metadata ${what}: ${at} has count + 1 offsets of ${type ?? 'UINT32'}`,
+        `bufferView ${index} is ${views[index].byteLength} bytes, want (${n} + 1) x ${s}`);
+      must(views[index].byteOffset % s === 0, url, `PropertyTable: ${at} offsets bufferView ${index} byteOffset is a multiple of ${s}`, `byteOffset ${views[index].byteOffset}`);
+    };
+    if (arrayOffsets !== null) offsetsLength(arrayOffsets, tp.arrayOffsetType, t.count, 'Variable-Length Arrays');
+    if (stringOffsets !== null && cp.array !== true) offsetsLength(stringOffsets, tp.stringOffsetType, t.count, 'Strings');
+  }
+  return t;
+}
+
+/// The rows of a fixed-length FLOAT32/FLOAT64 SCALAR array property, as numbers after offset and
+/// scale (Metadata "Offset and Scale": value = offset + scale x stored, per component; a
+/// property table's own offset/scale override the class's). A row equal to noData is missing:
+/// it becomes `default` when the class gives one, else null (Semantics, Tile: missing values
+/// fall back to the implicitly computed tile properties).
+function decodeFixedFloatArrays(table, id, cp, viewBytes, url) {
+  const tp = table.properties[id];
+  const n = cp.count;
+  const offset = tp.offset ?? cp.offset;
+  const scale = tp.scale ?? cp.scale;
+  const min = tp.min ?? cp.min;
+  const max = tp.max ?? cp.max;
+  // Metadata "Property Values Structure": for a SCALAR array of fixed length count, offset,
+  // scale, min, max, noData and default are arrays of count numbers.
+  for (const [name, v] of [['offset', offset], ['scale', scale], ['min', min], ['max', max], ['noData', cp.noData], ['default', cp.default]]) {
+    if (v !== undefined) must(Array.isArray(v) && v.length === n && v.every(isFiniteNumber), url, `Metadata Property Values Structure: ${name} of ${id} (SCALAR array, count ${n}) is ${n} numbers`, JSON.stringify(v));
+  }
+  const bytes = viewBytes[tp.values];
+  const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const f64 = cp.componentType === 'FLOAT64';
+  const noData = cp.noData && (f64 ? cp.noData : cp.noData.map(Math.fround));
+  const rows = [];
+  for (let r = 0; r < table.count; r++) {
+    const raw = [];
+    for (let k = 0; k < n; k++) {
+      const o = (r * n + k) * (f64 ? 8 : 4);
+      raw.push(f64 ? dv.getFloat64(o, true) : dv.getFloat32(o, true)); // Metadata: little-endian
+    }
+    if (noData && raw.every((e, k) => e === noData[k])) {
+      rows.push(cp.default ? [...cp.default] : null);
+      continue;
+    }
+    const value = raw.map((e, k) => (offset?.[k] ?? 0) + (scale?.[k] ?? 1) * e);
+    // Metadata "Minimum and Maximum Values": values outside [min, max] are not allowed.
+    value.forEach((e, k) => {
+      must((min === undefined || e >= min[k]) && (max === undefined || e <= max[k]), url, `Metadata Minimum and Maximum Values: ${id} values lie in [min, max]`,
+        () => `row ${r} component ${k} is ${e}, min ${min?.[k]}, max ${max?.[k]}`);
+    });
+    rows.push(value);
+  }
+  return rows;
+}
+
+/// The metadata of one subtree (IT "Metadata", "Tile Metadata", "Content Metadata"). Returns
+/// { tables, tileRows, tileSemantics, tileBoxes, tileBoxComponentType }: tileRows maps a tile's
+/// bit index to its row of the tileMetadata table (-1: unavailable), tileBoxes[row] is its
+/// TILE_BOUNDING_BOX (12 numbers, or null when missing), or tileBoxes is null without one.
+function parseSubtreeMetadata(json, { schema, views, viewBytes, tile, content, nodes, contentCount }, url) {
+  const out = { tables: [], tileRows: null, tileSemantics: [], tileBoxes: null, tileBoxProperty: null, tileBoxComponentType: null };
+  if ('propertyTables' in json) {
+    must(Array.isArray(json.propertyTables) && json.propertyTables.length >= 1, url, 'schema subtree: propertyTables is a non-empty array', JSON.stringify(json.propertyTables));
+    json.propertyTables.forEach((t, i) => out.tables.push(checkPropertyTableHeader(t, i, schema, url)));
+  }
+  const tableAt = (value, what) => {
+    // schema subtree: tileMetadata / contentMetadata[i] is the index of a property table.
+    must(isInteger(value) && value >= 0 && value < out.tables.length, url, `schema subtree: ${what} is an index into propertyTables`,
+      `${what} ${JSON.stringify(value)}, ${out.tables.length} property tables`);
+    return out.tables[value];
+  };
+  if ('tileMetadata' in json) {
+    const table = tableAt(json.tileMetadata, 'tileMetadata');
+    // IT Tile Metadata: metadata exists only for available tiles, tightly packed, and each
+    // available tile shall have a value, so the table has one row per available tile.
+    must(table.count === tile.count, url, 'IT Tile Metadata: the tileMetadata table has one row per available tile (count = the 1 bits of tileAvailability)',
+      `count ${table.count}, ${tile.count} available tiles`);
+  }
+  if ('contentMetadata' in json) {
+    // IT Metadata: contentMetadata is omitted when the implicit root has no content, else it
+    // has one element per content; IT Content Metadata: one row per available content.
+    must(contentCount > 0, url, 'IT Metadata: contentMetadata is omitted when the implicit root tile has no content', 'present');
+    must(Array.isArray(json.contentMetadata) && json.contentMetadata.length === contentCount, url, 'IT Metadata: contentMetadata has one element per content of the implicit root',
+      `want ${contentCount}, got ${JSON.stringify(json.contentMetadata)}`);
+    json.contentMetadata.forEach((v, k) => {
+      const table = tableAt(v, `contentMetadata[${k}]`);
+      must(table.count === content[k].count, url, `IT Content Metadata: contentMetadata[${k}] has one row per available content (count = the 1 bits of contentAvailability[${k}])`,
+        `count ${table.count}, ${content[k].count} available contents`);
+    });
+  }
+  out.tables.forEach((t, i) => checkPropertyTableProperties(t, i, schema, views, url));
+  if ('tileMetadata' in json) {
+    const table = out.tables[json.tileMetadata];
+    // IT Tile Metadata: rows follow increasing tile index in the Availability Ordering (level
+    // by level, Morton order within a level): a tile's row is the number of available tiles
+    // before it.
+    out.tileRows = new Int32Array(nodes).fill(-1);
+    let row = 0;
+    for (let i = 0; i < nodes; i++) if (isAvailable(tile, i)) out.tileRows[i] = row++;
+    const classProps = schema.classes[table.class].properties ?? {};
+    for (const [id, cp] of Object.entries(classProps)) {
+      if (!Object.hasOwn(table.properties ?? {}, id) || cp.semantic === undefined) continue;
+      out.tileSemantics.push({ property: id, semantic: cp.semantic });
+      if (cp.semantic !== 'TILE_BOUNDING_BOX') continue;
+      out.tileBoxProperty = id;
+      out.tileBoxComponentType = cp.componentType;
+      out.tileBoxes = decodeFixedFloatArrays(table, id, cp, viewBytes, url);
+      // Semantics: TILE_BOUNDING_BOX is "equivalent to tile.boundingVolume.box" (core Box).
+      out.tileBoxes.forEach((box, r) => { if (box) checkBox(box, url, `tile metadata row ${r} ${id} (TILE_BOUNDING_BOX)`); });
+    }
+  }
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -484,10 +808,13 @@ export function checkSubtreeInvariants(st, D, subtreeLevels, availableLevels, ur
 /// The implicit tree seen through the subtrees that questions about it need. Each subtree is
 /// fetched once, parsed and checked (format and invariants) when first touched.
 export class ImplicitTree {
-  /// `fetchBytes(url)` resolves to { status, bytes }.
-  constructor(tilesetUrl, tileset, fetchBytes, { maxSubtrees = 64 } = {}) {
+  /// `fetchBytes(url)` resolves to { status, bytes }. `schema`: the tileset's metadata schema
+  /// (null when it has none) to check the subtrees' metadata against; undefined skips that.
+  constructor(tilesetUrl, tileset, fetchBytes, { maxSubtrees = 64, schema } = {}) {
     const root = tileset.root;
     this.baseUrl = tilesetUrl;
+    this.rootBox = root.boundingVolume.box;
+    this.schema = schema;
     this.subtreeLevels = root.implicitTiling.subtreeLevels;
     this.availableLevels = root.implicitTiling.availableLevels;
     this.subtreeTemplate = root.implicitTiling.subtrees.uri;
@@ -526,6 +853,7 @@ export class ImplicitTree {
     const st = await parseSubtree(res.bytes, url, {
       subtreeLevels: L,
       contentCount: this.contentCount,
+      schema: this.schema,
       loadExternal: async (uri) => {
         const ext = new URL(uri, url).href;
         const r = await this.fetchBytes(ext);
@@ -550,7 +878,24 @@ export class ImplicitTree {
     const st = await this.subtree(D, X, Y);
     if (!st) return { tile: false, content: false };
     const i = levelOffset(l) + morton(x - X * 2 ** l, y - Y * 2 ** l);
-    return { tile: isAvailable(st.tile, i), content: st.content.length > 0 && isAvailable(st.content[0], i), subtree: st };
+    return { tile: isAvailable(st.tile, i), content: st.content.length > 0 && isAvailable(st.content[0], i), subtree: st, index: i };
+  }
+
+  /// The bounding volume of available tile (d, x, y) as a client takes it: the tile's
+  /// TILE_BOUNDING_BOX from its subtree's tile metadata when there is one (IT Tile Metadata and
+  /// Subdivision Rules: tile metadata overrides the computed boundingVolume; Semantics, Tile:
+  /// TILE_* values take precedence over values derived from subdivision, and a missing value
+  /// falls back to them), else the implicit box (IT Subdivision Rules). Null if unavailable.
+  /// Returns { box, implicit, source: 'TILE_BOUNDING_BOX' | 'implicit', url, row, componentType }.
+  async tileVolume(d, x, y) {
+    const a = await this.availability(d, x, y);
+    if (!a.tile) return null;
+    const implicit = d === 0 ? [...this.rootBox] : implicitTileBox(this.rootBox, d, x, y);
+    const md = a.subtree.metadata;
+    const row = md?.tileRows ? md.tileRows[a.index] : -1;
+    const box = md?.tileBoxes && row >= 0 ? md.tileBoxes[row] : null;
+    if (box) return { box, implicit, source: 'TILE_BOUNDING_BOX', url: a.subtree.url, row, componentType: md.tileBoxComponentType };
+    return { box: implicit, implicit, source: 'implicit', url: a.subtree.url, row };
   }
 
   /// The available children of (d, x, y), in Morton order.

@@ -55,8 +55,10 @@ for K in ${EXPORT_ROOT_LEVELS:-9 5}; do
   url="http://127.0.0.1:$port/"
 
   # --max-tiles 48: every content tile of this small export gets the full check (24 tiles).
-  echo "+ node check_tileset.mjs $url --expect-region $region --expect-levels $levels --max-tiles 48 --instance-tolerance-m 3"
-  if ! node "$here/check_tileset.mjs" "$url" --expect-region "$region" --expect-levels "$levels" --max-tiles 48 --instance-tolerance-m 3; then
+  # Strict (no --instance-tolerance-m): the subtrees' TILE_BOUNDING_BOX tile metadata holds
+  # the tree canopies that lean over a tile's border.
+  echo "+ node check_tileset.mjs $url --expect-region $region --expect-levels $levels --max-tiles 48"
+  if ! node "$here/check_tileset.mjs" "$url" --expect-region "$region" --expect-levels "$levels" --max-tiles 48; then
     echo "FAIL: check_tileset.mjs on the root level $K export"; failures=$((failures + 1))
   fi
   kill "$http_pid" 2>/dev/null; wait "$http_pid" 2>/dev/null; http_pid=""

@@ -64,10 +64,10 @@ run_step() {
   local rc=$?
   [ $rc -eq 0 ] || fail "$(basename "$2") exited with $rc"
 }
+# Strict: tree canopies that lean over a tile's border are inside the tile's TILE_BOUNDING_BOX
+# (tile metadata in every subtree), so no --instance-tolerance-m.
 # shellcheck disable=SC2086  # CHECK_TILESET_ARGS is a word list on purpose
-# Tree canopies at a tile's border lean up to about 3 m over the neighbour's square (README,
-# "Serving"): allowed for instanced models only; terrain, skirts and water must fit exactly.
-run_step node "$here/check_tileset.mjs" "$url" --instance-tolerance-m 3 ${CHECK_TILESET_ARGS:-}
+run_step node "$here/check_tileset.mjs" "$url" ${CHECK_TILESET_ARGS:-}
 run_step node "$here/check_http.mjs" "$url"
 run_step node "$here/load_check.mjs" "$url" --clients 64
 
