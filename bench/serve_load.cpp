@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
         threads.emplace_back([&, k] {
             httplib::Client c("127.0.0.1", port);
             c.set_keep_alive(true);
+            c.set_tcp_nodelay(true);
             c.set_read_timeout(120, 0);
             std::vector<std::string> mine;
             if (split) {

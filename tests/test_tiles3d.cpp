@@ -519,3 +519,16 @@ TEST(Serve, ACacheOfAnotherWorldIsRefusedAtStart) {
     o.source.cache_path = path;
     EXPECT_THROW(serve::TileServer(ts, terrain, o), patchwork::Error);
 }
+
+TEST(Serve, APortAlreadyServedIsRefusedNotShared) {
+    // cpp-httplib's default socket options (SO_REUSEPORT) would let a second server bind the
+    // port and take half of its connections.
+    const WorldParams p = test::small_world();
+    RunningServer first(p, test_options());
+    const Terrain terrain(p);
+    const ImplicitTileset ts(terrain, 6);
+    serve::ServerOptions o = test_options();
+    o.port = first.port;
+    serve::TileServer second(ts, terrain, o);
+    EXPECT_THROW(second.bind(), patchwork::Error);
+}

@@ -462,6 +462,7 @@ window.addEventListener('resize', () => {
 });
 
 let lastFrame = performance.now();
+let lastDraw = -Infinity;
 
 function frame(now) {
     requestAnimationFrame(frame);
@@ -476,8 +477,13 @@ function frame(now) {
         sky.position.copy(camera.position);
         tiles.update();
     }
-    if (sceneChanged) {
+    // While tiles stream in, a frame is drawn at most every 250 ms: on a software renderer a
+    // frame can take longer than the parsing it would hold up, and the far view then takes
+    // several times as long to arrive. Once loading settles every change is drawn at once.
+    const drawDue = tilesSettled || now - lastDraw >= 250;
+    if (sceneChanged && drawDue) {
         sceneChanged = false;
+        lastDraw = now;
         sky.position.copy(camera.position);
         renderer.render(scene, camera);
         framesDrawn++;

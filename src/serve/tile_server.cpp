@@ -7,6 +7,8 @@
 
 #include <httplib.h>
 
+#include <sys/socket.h>
+
 #include <atomic>
 #include <cinttypes>
 #include <cstdio>
@@ -22,6 +24,8 @@ namespace {
 // directory, say) is refused rather than read into memory.
 constexpr uint64_t kMaxWebBytes = 64u << 20;
 constexpr size_t kMaxWebFiles = 4096;
+// Connections waiting to be accepted, at most (the kernel caps it at net.core.somaxconn).
+constexpr int kListenBacklog = 1024;
 
 const char* content_type(const std::filesystem::path& p) {
     const std::string ext = p.extension().string();
@@ -77,6 +81,18 @@ TileServer::TileServer(const ImplicitTileset& tileset, const Terrain& terrain, c
     const int threads = std::max(1, options_.connections);
     s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
     s.set_keep_alive_max_count(1000);
+    // An answer goes out as two writes (headers, then body); with Nagle's algorithm on, the
+    // second waits for the client's delayed ACK: 40 ms added to every request on Linux.
+    s.set_tcp_nodelay(true);
+    // cpp-httplib's default sets SO_REUSEPORT, which lets a second server bind a port that one is
+    // already serving (and the kernel split the traffic between them): SO_REUSEADDR only, so a
+    // busy port is an error and a restart still binds at once. The socket is kept to widen its
+    // listen backlog after bind (bind()).
+    s.set_socket_options([this](socket_t sock) {
+        const int yes = 1;
+        ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+        listen_socket_ = sock;
+    });
     s.set_payload_max_length(64 * 1024);  // requests carry no body worth having
     s.set_error_handler([](const httplib::Request&, httplib::Response& res) {
         if (res.body.empty()) res.set_content("HTTP " + std::to_string(res.status) + "\n", "text/plain");
@@ -220,6 +236,10 @@ int TileServer::bind() {
     if (port <= 0)
         throw Error("cannot listen on " + options_.bind + ":" + std::to_string(options_.port) +
                     " (address in use, not this machine's, or a privileged port)");
+    // cpp-httplib listens with a backlog of 5: 64 clients connecting at once overflow it, and
+    // the kernel drops their SYNs, which are resent a second later. listen() again on the
+    // listening socket sets a larger backlog (Linux and the BSDs allow it).
+    if (listen_socket_ >= 0) ::listen(listen_socket_, kListenBacklog);
     port_ = port;
     return port;
 }

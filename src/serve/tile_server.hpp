@@ -69,6 +69,7 @@ private:
     std::map<std::string, WebFile> web_;
     std::string tileset_json_, tileset_etag_;
     int port_ = 0;
+    int listen_socket_ = -1;
     struct Counters;
     std::unique_ptr<Counters> counters_;
 };
