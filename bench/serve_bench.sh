@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# patchwork serve's figures (README, "Serving"): 64 concurrent clients against the real
-# server process, with bench/serve_load as the clients.
+# patchwork serve's figures (README, "Serving"): 64 concurrent connections against the real
+# server process.
 #   1. warm: tiles baked into a cache first; then served from the cache file (SQLite read,
-#      decode, GLB) with the memory cache off, and from memory (a second pass);
-#   2. uncached: every request a tile nobody has built, against `bake` of as many tiles on the
-#      same number of threads.
+#      decode, GLB) with the memory cache off, and from memory. Clients: wrk (Debian's; epoll,
+#      2 threads, 64 connections, 10 s, bench/serve_paths.lua), which leaves the server most of
+#      the machine, and bench/serve_load (64 blocking client threads that also check every
+#      status), which takes about two thirds of it on two cores;
+#   2. uncached: every request a tile nobody has built (serve_load, each tile once), against
+#      `bake` of as many tiles on the same number of threads.
 # Usage: bench/serve_bench.sh [BUILD_DIR] [THREADS]   (default build, 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,13 +42,21 @@ echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -
 paths -16 15 -16 15 "$tmp/warm.txt"   # 1024 tiles
 bake_out=$("$patchwork" bake --region -16:15,-16:15 --cache "$tmp/cache.sqlite" --threads "$threads" --quiet)
 echo "bake (1024 tiles into the cache): $bake_out"
+wrk_run() {
+  PATHS="$tmp/warm.txt" wrk -t2 -c64 -d10s --latency -s bench/serve_paths.lua "http://127.0.0.1:$port/" |
+    grep -E 'Requests/sec|^ +(50|99)%|requests in|Socket errors|Non-2xx'
+}
 start --cache "$tmp/cache.sqlite" --memory-mb 0
-echo "warm, from the cache file (memory cache off), 64 clients x 1024 tiles:"
+echo "warm, from the cache file (memory cache off), wrk, 64 connections:"
+wrk_run
+echo "warm, from the cache file (memory cache off), serve_load, 64 clients x 1024 tiles:"
 "$load" --port "$port" --clients 64 --paths "$tmp/warm.txt" --rounds 1
 stop
 start --cache "$tmp/cache.sqlite"
 "$load" --port "$port" --clients 64 --paths "$tmp/warm.txt" --split > /dev/null   # fill the memory cache
-echo "warm, from memory, 64 clients x 1024 tiles:"
+echo "warm, from memory, wrk, 64 connections:"
+wrk_run
+echo "warm, from memory, serve_load, 64 clients x 1024 tiles:"
 "$load" --port "$port" --clients 64 --paths "$tmp/warm.txt" --rounds 1
 stop
 

@@ -22,6 +22,7 @@ packages=(
   slurm-wlm munge sqlite3                             # the one-node Slurm test (tests/slurm)
   libcpp-httplib-dev                                  # patchwork serve (HTTP/1.1)
   chromium python3                                    # the browser test of the web viewer; a static web server
+  wrk                                                 # bench/serve_bench.sh (HTTP load)
 )
 
 # The web viewer (three.js, 3d-tiles-renderer) and the test tools (the Khronos glTF
