@@ -116,6 +116,7 @@ target_link_libraries(patchwork_assets PUBLIC patchwork_tile PRIVATE OpenVDB::op
 
 add_library(patchwork_io STATIC
   src/io/atomic_file.cpp
+  src/io/color_space.cpp
   src/io/obj.cpp
   src/io/image_heightfield.cpp
   src/io/stl.cpp

@@ -1,6 +1,7 @@
 // Files: OBJ round trip, image loading and its errors, atomic writes.
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/build_tile.hpp"
+#include "patchwork/color_space.hpp"
 #include "patchwork/error.hpp"
 #include "patchwork/grid_mesh.hpp"
 #include "patchwork/image_heightfield.hpp"
@@ -79,6 +80,28 @@ TEST(Obj, SharedBorderVerticesOfARegionAreWelded) {
     size_t shared = 0;
     for (const auto& v : a.terrain.positions) shared += v.x == static_cast<float>(p.tile.size_m);
     EXPECT_EQ(r.vertices, a.terrain.positions.size() + b.terrain.positions.size() - shared);
+}
+
+TEST(Obj, MaterialColoursAreLinearAsObjReadersTakeThem) {
+    // One triangle of sRGB (128, 64, 255): Kd holds its linear values, the name keeps sRGB.
+    TileMesh m;
+    m.positions = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}};
+    m.indices = {0, 2, 1};
+    m.face_normals = {{0, 1, 0}};
+    m.face_colors = {{128, 64, 255}};
+    std::ostringstream obj, mtl;
+    const PlacedMesh pm{&m, {0, 0, 0}};
+    write_obj(obj, mtl, {&pm, 1}, {"x.mtl"});
+    const std::string text = mtl.str();
+    const size_t at = text.find("\nKd ");
+    ASSERT_NE(at, std::string::npos) << text;
+    double r = 0, g = 0, b = 0;
+    ASSERT_EQ(std::sscanf(text.c_str() + at + 1, "Kd %lf %lf %lf", &r, &g, &b), 3) << text;
+    EXPECT_NEAR(r, 0.215861, 2e-6);  // ((128/255 + 0.055) / 1.055)^2.4
+    EXPECT_NEAR(g, 0.051269, 2e-6);
+    EXPECT_NEAR(b, 1.0, 1e-9);
+    EXPECT_EQ(srgb8_to_linear(0), 0.0f);
+    EXPECT_NEAR(srgb8_to_linear(10), 10 / 255.0 / 12.92, 1e-7) << "the linear segment near black";
 }
 
 TEST(Images, SixteenBitReferenceHeightmapLoadsWithFullPrecision) {

@@ -8,9 +8,11 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <tiny_gltf.h>
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <bit>
 #include <map>
 
@@ -113,4 +115,39 @@ TEST(Scene, TheGltfOfA2x2RegionPassesTheKhronosValidator) {
     const int status = test::run_command("node '" + validator + "' '" + glb + "'", report);
     EXPECT_EQ(status, 0) << report;
     EXPECT_NE(report.find("errors 0"), std::string::npos) << report;
+}
+
+TEST(Scene, NodeInstancingWritesOneNodePerTreeAndSheepSharingTheirMeshes) {
+    // For glTF clients without EXT_mesh_gpu_instancing (Blender 3.4 drops those trees silently).
+    const std::string validator = PATCHWORK_SOURCE_DIR "/tests/gltf/validate.cjs";
+    ASSERT_TRUE(std::filesystem::exists(PATCHWORK_SOURCE_DIR "/tests/gltf/node_modules/gltf-validator"));
+    test::TempDir gpu, nodes;
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --out '" + gpu.path().string() + "'", out), 0) << out;
+    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --instancing nodes --out '" + nodes.path().string() + "'", out), 0)
+        << out;
+    std::string report;
+    EXPECT_EQ(test::run_command("node '" + validator + "' '" + (nodes.path() / "scene.glb").string() + "'", report), 0) << report;
+    EXPECT_NE(report.find("errors 0 warnings 0"), std::string::npos) << report;
+
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model g, n;
+    std::string err, warn;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&g, &err, &warn, (gpu.path() / "scene.glb").string())) << err;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&n, &err, &warn, (nodes.path() / "scene.glb").string())) << err;
+    size_t instances = 0;
+    for (const tinygltf::Node& node : g.nodes)
+        if (node.extensions.count("EXT_mesh_gpu_instancing"))
+            instances += g.accessors[static_cast<size_t>(node.extensions.at("EXT_mesh_gpu_instancing").Get("attributes").Get("TRANSLATION").GetNumberAsInt())].count;
+    ASSERT_GT(instances, 0u);
+    std::map<int, size_t> per_mesh;
+    for (const tinygltf::Node& node : n.nodes) {
+        EXPECT_EQ(node.extensions.count("EXT_mesh_gpu_instancing"), 0u) << node.name;
+        if (node.name.find('_') != std::string::npos && node.name.rfind("cloud_", 0) != 0 && node.mesh >= 0) ++per_mesh[node.mesh];
+    }
+    size_t placed = 0;
+    for (const auto& [mesh, count] : per_mesh) placed += count;
+    EXPECT_EQ(placed, instances) << "one node per tree and sheep";
+    EXPECT_LE(per_mesh.size(), 4u) << "the instances of a kind share its one mesh";
+    EXPECT_EQ(std::count(n.extensionsUsed.begin(), n.extensionsUsed.end(), "EXT_mesh_gpu_instancing"), 0);
 }

@@ -1,6 +1,6 @@
 // A region as one binary glTF 2.0 file (scene.glb), written with tinygltf: the terrain with
 // flat-shaded per-triangle colours (COLOR_0), the water, one mesh per model kind drawn once per
-// instance through EXT_mesh_gpu_instancing, one node per cloud (each cloud its own mesh), and
+// instance (through EXT_mesh_gpu_instancing, or by one node per instance), one node per cloud (each cloud its own mesh), and
 // the sun as a KHR_lights_punctual directional light. Positions are metres relative to the
 // region's minimum corner, y up (glTF's convention too).
 #pragma once
@@ -20,7 +20,18 @@ struct GltfSummary {
     size_t triangles = 0;
 };
 
+/// How the trees and sheep are written.
+enum class GltfInstancing {
+    /// One node per model kind drawing every instance through EXT_mesh_gpu_instancing: compact,
+    /// read by three.js, CesiumJS and Babylon.js; clients without it (Blender 3.4's importer)
+    /// silently draw one copy at the origin, or none.
+    Gpu,
+    /// One node per instance, all sharing their kind's mesh: plain glTF 2.0, read by every client.
+    Nodes,
+};
+
 /// Writes the tiles of `region` to `out` as GLB. Throws patchwork::Error if tinygltf fails.
-GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region);
+GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region,
+                            GltfInstancing instancing = GltfInstancing::Gpu);
 
 } // namespace patchwork

@@ -132,7 +132,8 @@ int export_view(const Args& args) {
 int run_export(const std::vector<std::string>& argv) {
     const Args args("export", argv, {{"region"}, {"format"}, {"out"}, {"per-tile", false}, {"threads"}, {"view"}, {"look-at"},
                                      {"fov"}, {"size"}, {"pixel-error"}, {"view-distance"}, {"levels"}, {"root-level"},
-                                     {"no-viewer", false}});
+                                     {"no-viewer", false}, {"instancing"}});
+    if (args.has("instancing") && args.get("format") != "gltf") throw UsageError("--instancing applies to --format gltf only");
     if (args.get("format") == "3dtiles") return export_3dtiles(args);
     for (const char* tileset_only : {"levels", "root-level", "no-viewer"})
         if (args.has(tileset_only)) throw UsageError(std::string("--") + tileset_only + " applies to --format 3dtiles only");
@@ -142,6 +143,11 @@ int run_export(const std::vector<std::string>& argv) {
     const TileRegion region = parse_region_option("region", args.required("region"));
     const std::string format = args.get("format").value_or("obj");
     if (format != "obj" && format != "gltf") throw UsageError("--format " + format + ": expected obj, gltf or 3dtiles");
+    GltfInstancing instancing = GltfInstancing::Gpu;
+    if (const auto v = args.get("instancing")) {
+        if (*v == "nodes") instancing = GltfInstancing::Nodes;
+        else if (*v != "gpu") throw UsageError("--instancing " + *v + ": expected gpu or nodes");
+    }
     const std::filesystem::path dir = args.required("out");
     const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
     const WorldParams params = args.world();
@@ -160,7 +166,7 @@ int run_export(const std::vector<std::string>& argv) {
 
     if (format == "gltf") {
         AtomicFile glb((dir / "scene.glb").string());
-        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region);
+        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing);
         glb.commit();
         out_dir.keep();
         std::printf("exported %" PRIu64 " tiles (%zu terrain triangles, %zu objects) of world %016" PRIx64 "\n",

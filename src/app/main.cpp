@@ -21,13 +21,16 @@ const Command kCommands[] = {
      run_tile},
     {"export", "write a region of tiles as OBJ/MTL",
      "usage: patchwork export --region X0:X1,Z0:Z1 --out DIR [--format obj|gltf|3dtiles] [--per-tile]\n"
-     "                        [--levels A:B] [--root-level K] [--no-viewer] [--threads N] [world options]\n"
+     "                        [--instancing gpu|nodes] [--levels A:B] [--root-level K] [--no-viewer]\n"
+     "                        [--threads N] [world options]\n"
      "Writes the tiles X0..X1 × Z0..Z1 (inclusive) into DIR (created if missing), in metres\n"
      "relative to the region's minimum corner.\n"
      "  obj (default): heightfield.obj/.mtl and water.obj/.mtl (with --per-tile, one\n"
      "       tile_<x>_<z>.obj and water_<x>_<z>.obj per tile instead), scene.json with every\n"
      "       tree, sheep and cloud and the sun, and the models it names in models/.\n"
      "  gltf: one binary glTF 2.0 file, scene.glb: terrain, water, instanced models, clouds, sun.\n"
+     "       --instancing gpu (default): trees and sheep through EXT_mesh_gpu_instancing (three.js,\n"
+     "       CesiumJS, Babylon.js); nodes: one node per instance, for clients without it (Blender).\n"
      "  3dtiles: the tileset 'patchwork serve' streams, as static files for any web server: the\n"
      "       tiles of levels A..B (--levels, default 0:0) overlapping the region, under a root of\n"
      "       2^K x 2^K level-0 tiles centred on the origin (--root-level K, 1..13, default 9):\n"

@@ -1,5 +1,6 @@
 #include "glb_builder.hpp"
 
+#include "patchwork/color_space.hpp"
 #include "patchwork/error.hpp"
 #include "patchwork/models.hpp"
 #include "patchwork/scene_file.hpp"
@@ -12,12 +13,6 @@ namespace patchwork::glb {
 namespace {
 
 constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
-
-// sRGB 8-bit to linear (glTF's vertex colours are linear). Output only: never tile content.
-float linear(uint8_t c) {
-    const double v = c / 255.0;
-    return static_cast<float>(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
-}
 
 } // namespace
 
@@ -82,7 +77,7 @@ int GlbBuilder::mesh(const std::string& name, std::span<const MeshPart> parts, i
     for (const auto& [tm, offset] : parts)
         for (size_t t = 0; t < tm->triangle_count(); ++t) {
             const glm::u8vec3 k = tm->face_colors[t];
-            const float r = linear(k.r), g = linear(k.g), b = linear(k.b);
+            const float r = srgb8_to_linear(k.r), g = srgb8_to_linear(k.g), b = srgb8_to_linear(k.b);  // glTF colours are linear
             const auto unorm16 = [](float v) { return static_cast<uint16_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)); };
             for (int c = 0; c < 3; ++c) {
                 const glm::vec3& p = tm->positions[tm->indices[3 * t + c]];
@@ -141,6 +136,27 @@ int GlbBuilder::instanced_node(ModelKind kind, const InstanceArrays& instances, 
     ext["attributes"] = tinygltf::Value(attributes);
     n.extensions["EXT_mesh_gpu_instancing"] = tinygltf::Value(ext);
     return node(std::move(n));
+}
+
+std::vector<int> GlbBuilder::instance_nodes(ModelKind kind, const InstanceArrays& instances, int material) {
+    std::vector<int> out;
+    if (instances.count() == 0) return out;
+    const TileMesh model = make_model(kind);
+    const MeshPart part{&model, glm::dvec3(0.0)};
+    const int shared = mesh(model_name(kind), {&part, 1}, material);
+    for (size_t i = 0; i < instances.count(); ++i) {
+        tinygltf::Node n;
+        n.name = std::string(model_name(kind)) + "_" + std::to_string(i);
+        n.mesh = shared;
+        const float* t = &instances.translations[3 * i];
+        const float* r = &instances.rotations[4 * i];
+        const float* s = &instances.scales[3 * i];
+        n.translation = {t[0], t[1], t[2]};
+        n.rotation = {r[0], r[1], r[2], r[3]};
+        n.scale = {s[0], s[1], s[2]};
+        out.push_back(node(std::move(n)));
+    }
+    return out;
 }
 
 void GlbBuilder::write(std::ostream& out) {

@@ -57,6 +57,9 @@ public:
     /// A node drawing model `kind` once per instance through EXT_mesh_gpu_instancing, or -1
     /// when there are none. `material` is the material of the model's mesh.
     int instanced_node(ModelKind kind, const InstanceArrays& instances, int material);
+    /// One node per instance, all drawing one mesh of model `kind` (for clients without
+    /// EXT_mesh_gpu_instancing); empty when there are none.
+    std::vector<int> instance_nodes(ModelKind kind, const InstanceArrays& instances, int material);
 
     tinygltf::Model& model() { return m_; }
     size_t triangles() const { return triangles_; }

@@ -17,7 +17,7 @@
 namespace patchwork {
 
 
-GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region) {
+GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region, GltfInstancing instancing) {
     using namespace glb;
     GlbBuilder b;
     tinygltf::Scene scene;
@@ -48,9 +48,13 @@ GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, cons
         for (const Tile& t : tiles)
             for (const Instance& i : t.objects.items)
                 if (i.kind == kind) instances.add(i, offset_of(t));
-        const int node = b.instanced_node(kind, instances, ground);
-        if (node < 0) continue;
-        scene.nodes.push_back(node);
+        if (instancing == GltfInstancing::Nodes) {
+            for (const int node : b.instance_nodes(kind, instances, ground)) scene.nodes.push_back(node);
+        } else {
+            const int node = b.instanced_node(kind, instances, ground);
+            if (node < 0) continue;
+            scene.nodes.push_back(node);
+        }
         s.instances += instances.count();
     }
     // Clouds: every one its own shape, so its own mesh and node.
@@ -92,7 +96,8 @@ GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, cons
     tinygltf::Model& m = b.model();
     m.scenes.push_back(scene);
     m.defaultScene = 0;
-    m.extensionsUsed = {"EXT_mesh_gpu_instancing", "KHR_lights_punctual"};
+    m.extensionsUsed = {"KHR_lights_punctual"};
+    if (instancing == GltfInstancing::Gpu) m.extensionsUsed.insert(m.extensionsUsed.begin(), "EXT_mesh_gpu_instancing");
     m.buffers[0].name = "scene";
     b.write(out);
     s.meshes = m.meshes.size();

@@ -1,5 +1,6 @@
 #include "patchwork/obj.hpp"
 
+#include "patchwork/color_space.hpp"
 #include "patchwork/error.hpp"
 
 #include <array>
@@ -103,11 +104,13 @@ ObjWriteResult write_obj(std::ostream& obj, std::ostream& mtl, std::span<const P
         }
     }
 
-    mtl << "# Patchwork materials: one per face colour (sRGB)\n";
+    // Kd is linear RGB, as Blender and most OBJ readers take it (an sRGB value there reads
+    // paler than the same colour in the glTF); the material's name keeps the sRGB colour.
+    mtl << "# Patchwork materials: one per face colour; Kd linear RGB\n";
     for (const glm::u8vec3& c : materials) {
         char buf[160];
         std::snprintf(buf, sizeof buf, "newmtl %s\nKa 0 0 0\nKd %.6f %.6f %.6f\n", color_name(options.material_prefix, c).c_str(),
-                      c.r / 255.0, c.g / 255.0, c.b / 255.0);
+                      srgb8_to_linear(c.r), srgb8_to_linear(c.g), srgb8_to_linear(c.b));
         mtl << buf;
         mtl << (options.glossy ? "Ks 0.35 0.35 0.35\nNs 80\nillum 2\n\n" : "Ks 0 0 0\nillum 1\n\n");
     }
