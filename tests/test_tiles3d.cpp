@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <thread>
@@ -401,8 +402,10 @@ TEST(Serve, AnswersTilesetTilesAndSubtreesWithStableETagsAndRefusesTheRest) {
     EXPECT_EQ(r->get_header_value("Content-Type"), "model/gltf-binary");
     const std::vector<uint8_t> want = tile_glb(tile, s.tileset.content_options(key.level));
     EXPECT_EQ(r->body, std::string(want.begin(), want.end())) << "the same bytes as tile_glb of a fresh build";
-    char etag[24];
-    std::snprintf(etag, sizeof etag, "\"%016llx\"", static_cast<unsigned long long>(tile.content_hash()));
+    // The ETag names these bytes: the tile's content hash with the options the GLB was written with.
+    const TileGlbOptions o = s.tileset.content_options(key.level);
+    const uint64_t named[3] = {tile.content_hash(), std::bit_cast<uint64_t>(o.skirt_depth_m), std::bit_cast<uint64_t>(o.skirt_floor_m)};
+    const std::string etag = "\"" + hash_hex(hash_bytes(named, sizeof named)) + "\"";
     EXPECT_EQ(r->get_header_value("ETag"), etag);
     EXPECT_NE(r->get_header_value("Cache-Control").find("immutable"), std::string::npos);
     auto again = c.Get("/tiles/6/33/31.glb", {{"If-None-Match", etag}});

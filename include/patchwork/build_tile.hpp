@@ -42,7 +42,4 @@ inline Tile build_tile(const WorldParams& params, TileCoord coord, BuildContext&
     return build_tile(params, TileKey::level0(coord), ctx, options);
 }
 
-/// "tile L<level> (<x>, <z>)", for messages.
-std::string describe(TileKey key);
-
 } // namespace patchwork

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 namespace patchwork {
 
@@ -60,5 +61,9 @@ constexpr double hash_to_unit(uint64_t h) {
 /// A 64-bit hash of a byte string, for content hashes and parameter hashes. Stable across
 /// machines and builds: it reads the bytes in order, 8 at a time, little-endian.
 uint64_t hash_bytes(const void* data, size_t size, uint64_t seed = 0);
+
+/// A hash as 16 lower-case hex digits: how world hashes and content hashes are printed (cache
+/// messages, `cache info`, tileset.json, ETags).
+std::string hash_hex(uint64_t hash);
 
 } // namespace patchwork

@@ -17,6 +17,7 @@
 #pragma once
 
 #include "patchwork/bake_request.hpp"
+#include "patchwork/hash.hpp"  // hash_hex, for callers printing world hashes
 #include "patchwork/tile.hpp"
 #include "patchwork/world_params.hpp"
 
@@ -100,8 +101,5 @@ private:
     bool writer_ = false;          ///< switched to WAL: back to a single file on close
     bool in_transaction_ = false;  ///< begin() was called
 };
-
-/// The world hash as 16 hex digits (as cache messages and `cache info` print it).
-std::string hash_hex(uint64_t hash);
 
 } // namespace patchwork

@@ -14,6 +14,7 @@
 #include <compare>
 #include <cstdint>
 #include <limits>
+#include <string>
 
 namespace patchwork {
 
@@ -55,6 +56,11 @@ struct TileKey {
     /// floor(v / 2^s) for any sign of v (an arithmetic shift).
     static int64_t floor_shift(int64_t v, int s) { return v >> s; }
 };
+
+/// "tile L<level> (<x>, <z>)", for messages.
+inline std::string describe(TileKey key) {
+    return "tile L" + std::to_string(key.level) + " (" + std::to_string(key.x) + ", " + std::to_string(key.z) + ")";
+}
 
 /// The largest |x| or |z| of a level-`level` tile: its global sample indices (x·2^level
 /// times up to 4096 samples per edge, plus an apron sample) stay inside int64.

@@ -86,11 +86,6 @@ bool parse_u64(const std::string& s, uint64_t& out, int base) {
 
 } // namespace
 
-std::string hash_hex(uint64_t h) {
-    char buf[17];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-    return buf;
-}
 
 void TileCache::exec(const char* sql) {
     char* err = nullptr;

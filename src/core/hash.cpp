@@ -1,5 +1,7 @@
 #include "patchwork/hash.hpp"
 
+#include <cstdio>
+
 namespace patchwork {
 
 uint64_t hash_bytes(const void* data, size_t size, uint64_t seed) {
@@ -17,6 +19,12 @@ uint64_t hash_bytes(const void* data, size_t size, uint64_t seed) {
     for (int k = 0; i + k < size; ++k) tail |= static_cast<uint64_t>(bytes[i + k]) << (8 * k);
     h = mix64(h ^ tail);
     return mix64(h ^ static_cast<uint64_t>(size));
+}
+
+std::string hash_hex(uint64_t h) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
 }
 
 } // namespace patchwork

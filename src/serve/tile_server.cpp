@@ -10,8 +10,6 @@
 #include <sys/socket.h>
 
 #include <atomic>
-#include <cinttypes>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -40,11 +38,7 @@ const char* content_type(const std::filesystem::path& p) {
     return "application/octet-stream";
 }
 
-std::string etag_of(const void* data, size_t size) {
-    char s[24];
-    std::snprintf(s, sizeof s, "\"%016" PRIx64 "\"", hash_bytes(data, size));
-    return s;
-}
+std::string etag_of(const void* data, size_t size) { return "\"" + hash_hex(hash_bytes(data, size)) + "\""; }
 
 void refuse(httplib::Response& res, int status, const std::string& reason) {
     res.status = status;

@@ -2,12 +2,13 @@
 
 #include "patchwork/build_tile.hpp"
 #include "patchwork/error.hpp"
+#include "patchwork/hash.hpp"
 #include "patchwork/tile_cache.hpp"
 #include "patchwork/tile_codec.hpp"
 #include "patchwork/tile_glb.hpp"
 
+#include <bit>
 #include <chrono>
-#include <cinttypes>
 #include <cstdio>
 
 namespace patchwork::serve {
@@ -25,12 +26,12 @@ TileSource::~TileSource() { stop(); }
 
 ContentPtr TileSource::content_of(const Tile& tile) const {
     auto c = std::make_shared<TileContent>();
-    c->glb = tile_glb(tile, options_.content_options ? options_.content_options(tile.key.level) : TileGlbOptions{});
-    // The GLB is a function of the tile and the level's options, both fixed for a world and
-    // root level: the tile's content hash names it.
-    char etag[24];
-    std::snprintf(etag, sizeof etag, "\"%016" PRIx64 "\"", tile.content_hash());
-    c->etag = etag;
+    const TileGlbOptions o = options_.content_options ? options_.content_options(tile.key.level) : TileGlbOptions{};
+    c->glb = tile_glb(tile, o);
+    // The GLB is a function of the tile and the options it was written with: the ETag hashes
+    // the tile's content hash with them, so it names these bytes and no others.
+    const uint64_t named[3] = {tile.content_hash(), std::bit_cast<uint64_t>(o.skirt_depth_m), std::bit_cast<uint64_t>(o.skirt_floor_m)};
+    c->etag = "\"" + hash_hex(hash_bytes(named, sizeof named)) + "\"";
     return c;
 }
 
@@ -198,11 +199,6 @@ void TileSource::stop() {
 
 TileSourceStats TileSource::stats() const {
     return {from_memory_.load(), from_cache_.load(), generated_.load(), busy_.load(), failed_.load(), corrupt_.load(), written_.load()};
-}
-
-size_t TileSource::queued() const {
-    std::lock_guard lock(queue_mutex_);
-    return waiting_.size();
 }
 
 } // namespace patchwork::serve

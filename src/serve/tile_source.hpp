@@ -73,7 +73,6 @@ public:
     void stop();
 
     TileSourceStats stats() const;
-    size_t queued() const;
 
 private:
     struct Job {

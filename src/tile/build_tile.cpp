@@ -65,8 +65,4 @@ Tile build_tile(const WorldParams& params, TileKey key, BuildContext& ctx, const
     return build_tile(terrain, key, ctx, options);
 }
 
-std::string describe(TileKey key) {
-    return "tile L" + std::to_string(key.level) + " (" + std::to_string(key.x) + ", " + std::to_string(key.z) + ")";
-}
-
 } // namespace patchwork

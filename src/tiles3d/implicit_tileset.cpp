@@ -1,6 +1,7 @@
 #include "patchwork/implicit_tileset.hpp"
 
 #include "patchwork/error.hpp"
+#include "patchwork/hash.hpp"
 #include "patchwork/lod_world.hpp"
 #include "patchwork/scene_file.hpp"
 #include "patchwork/world_params.hpp"
@@ -9,9 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cinttypes>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 
 namespace patchwork {
@@ -34,6 +33,11 @@ uint64_t even_bits(uint64_t m) {
     uint64_t v = 0;
     for (int b = 0; b < 32; ++b) v |= ((m >> (2 * b)) & 1u) << b;
     return v;
+}
+
+// The descendant `levels` below `t` with Morton index `m` among that level's 4^levels tiles.
+ImplicitTile descendant(ImplicitTile t, int levels, uint64_t m) {
+    return {t.depth + levels, (t.x << levels) + even_bits(m), (t.y << levels) + even_bits(m >> 1)};
 }
 
 // One availability object of a subtree: a constant when every bit is equal, else a bitstream
@@ -172,32 +176,28 @@ std::vector<uint8_t> ImplicitTileset::subtree_file(ImplicitTile root) const {
     if (!is_subtree_root(root) || !tile_available(root)) throw Error("no subtree at " + describe(*this, root));
     // Every subtree has all kSubtreeLevels levels of bits (the spec fixes the bitstreams'
     // lengths); depths below the deepest level are simply unavailable.
+    // Tile metadata: each available tile's box, in the order of its bit in tileAvailability
+    // (level by level, Morton order within a level), as the schema in tileset.json declares.
     Bitstream tiles, content, children;
+    std::vector<double> boxes;
     for (int l = 0; l < kSubtreeLevels; ++l)
         for (uint64_t m = 0; m < (uint64_t{1} << (2 * l)); ++m) {
-            const ImplicitTile t{root.depth + l, (root.x << l) + even_bits(m), (root.y << l) + even_bits(m >> 1)};
-            tiles.push(tile_available(t));
-            content.push(content_available(t));
+            const ImplicitTile t = descendant(root, l, m);
+            const bool available = tile_available(t);
+            tiles.push(available);
+            content.push(available && content_available(t));
+            if (!available) continue;
+            const std::array<double, 12> b = tile_volume(t);
+            boxes.insert(boxes.end(), b.begin(), b.end());
         }
     const bool deeper = root.depth + kSubtreeLevels <= root_level_;
     for (uint64_t m = 0; m < (uint64_t{1} << (2 * kSubtreeLevels)); ++m)
-        children.push(deeper && tile_available({root.depth + kSubtreeLevels, (root.x << kSubtreeLevels) + even_bits(m),
-                                                (root.y << kSubtreeLevels) + even_bits(m >> 1)}));
+        children.push(deeper && tile_available(descendant(root, kSubtreeLevels, m)));
     SubtreeWriter w;
     nlohmann::ordered_json json;
     json["tileAvailability"] = w.availability(tiles);
     json["contentAvailability"] = nlohmann::ordered_json::array({w.availability(content)});
     json["childSubtreeAvailability"] = w.availability(children);
-    // Tile metadata: each available tile's box, in the order of its bit in tileAvailability
-    // (level by level, Morton order within a level), as the schema in tileset.json declares.
-    std::vector<double> boxes;
-    for (int l = 0; l < kSubtreeLevels; ++l)
-        for (uint64_t m = 0; m < (uint64_t{1} << (2 * l)); ++m) {
-            const ImplicitTile t{root.depth + l, (root.x << l) + even_bits(m), (root.y << l) + even_bits(m >> 1)};
-            if (!tile_available(t)) continue;
-            const std::array<double, 12> b = tile_volume(t);
-            boxes.insert(boxes.end(), b.begin(), b.end());
-        }
     nlohmann::ordered_json table;
     table["class"] = "tile";
     table["count"] = boxes.size() / 12;
@@ -229,7 +229,7 @@ std::vector<ImplicitTile> ImplicitTileset::subtree_roots() const {
         const ImplicitTile r = out[k];
         if (r.depth + kSubtreeLevels > root_level_) continue;
         for (uint64_t m = 0; m < (uint64_t{1} << (2 * kSubtreeLevels)); ++m) {
-            const ImplicitTile c{r.depth + kSubtreeLevels, (r.x << kSubtreeLevels) + even_bits(m), (r.y << kSubtreeLevels) + even_bits(m >> 1)};
+            const ImplicitTile c = descendant(r, kSubtreeLevels, m);
             if (tile_available(c)) out.push_back(c);
         }
     }
@@ -280,10 +280,8 @@ std::string ImplicitTileset::tileset_json() const {
     const glm::dvec3 look = eye + 300.0 * glm::normalize(forward);
     const glm::dvec3 to_sun = -glm::normalize(glm::dvec3(SceneFile::Sun{}.direction));
 
-    char world_hash[17];
-    std::snprintf(world_hash, sizeof world_hash, "%016" PRIx64, params_hash(p));
     json extras;
-    extras["world_hash"] = world_hash;
+    extras["world_hash"] = hash_hex(params_hash(p));
     extras["generator_version"] = kGeneratorVersion;
     extras["root_level"] = root_level_;
     extras["level_min"] = coverage_.level_min;
@@ -324,11 +322,10 @@ std::string ImplicitTileset::tileset_json() const {
 
 std::string describe(const ImplicitTileset& tileset, ImplicitTile t) {
     std::string s = std::to_string(t.depth) + "/" + std::to_string(t.x) + "/" + std::to_string(t.y);
-    if (t.depth >= 1 && tileset.in_tree(t)) {
-        const TileKey k = tileset.world_key(t);
-        s = "tile L" + std::to_string(k.level) + " (" + std::to_string(k.x) + ", " + std::to_string(k.z) + ") (" + s + ")";
-    }
-    return s;
+    if (t.depth < 1 || !tileset.in_tree(t)) return s;
+    std::string d = describe(tileset.world_key(t));
+    d.append(" (").append(s).append(")");
+    return d;
 }
 
 } // namespace patchwork
