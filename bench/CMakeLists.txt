@@ -1,7 +1,9 @@
 add_executable(patchwork_bench bench_tile.cpp bench_noise.cpp bench_mesher.cpp bench_cache.cpp)
-target_link_libraries(patchwork_bench PRIVATE patchwork_cache patchwork_stream benchmark::benchmark_main TBB::tbbmalloc_proxy PkgConfig::STB)
+patchwork_executable_defaults(patchwork_bench)
+target_link_libraries(patchwork_bench PRIVATE patchwork_cache patchwork_scene patchwork_stream benchmark::benchmark_main TBB::tbbmalloc_proxy PkgConfig::STB)
 target_compile_definitions(patchwork_bench PRIVATE PATCHWORK_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 
 # The HTTP load generator for bench/serve_bench.sh (patchwork serve's figures).
 add_executable(serve_load serve_load.cpp)
+patchwork_executable_defaults(serve_load)
 target_link_libraries(serve_load PRIVATE PkgConfig::HTTPLIB)

@@ -1,6 +1,7 @@
 // Tile pipeline benchmarks: each stage alone, the whole tile single-threaded, and tiles/s with
 // all threads. Default world, 257×257 samples. Run: build/bench/patchwork_bench
 #include "patchwork/adaptive_mesh.hpp"
+#include "patchwork/terrain_scratch.hpp"
 #include "patchwork/terrain_stages.hpp"
 #include "patchwork/border.hpp"
 #include "patchwork/build_tile.hpp"

@@ -9,7 +9,8 @@ SUDO=""
 export DEBIAN_FRONTEND=noninteractive
 dpkg --print-foreign-architectures | grep -qx arm64 || { $SUDO dpkg --add-architecture arm64; $SUDO apt-get update -qq; }
 packages=(g++-aarch64-linux-gnu qemu-user libc6:arm64 libstdc++6:arm64 libtbb-dev:arm64 libgmp-dev:arm64 libmpfr-dev:arm64
-          libtomlplusplus-dev:arm64 libcgal-dev:arm64 libboost-dev:arm64 libglm-dev cmake ninja-build)
+          libtomlplusplus-dev:arm64 libcgal-dev:arm64 libboost-dev:arm64 libzstd-dev:arm64 libxxhash-dev:arm64
+          libglm-dev pkg-config cmake ninja-build)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

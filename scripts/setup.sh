@@ -18,11 +18,12 @@ packages=(
   xvfb xauth libgl1-mesa-dri                          # headless viewer runs (tests): Xvfb and Mesa's llvmpipe
   gnuplot-nox                                         # patchwork bench --plot
   libembree-dev                                       # patchwork render (ray casting, path tracing)
-  clang-14 libclang-rt-14-dev                         # the libFuzzer targets (scripts/fuzz.sh)
+  clang-14 libclang-rt-14-dev                         # the libFuzzer targets; the clang consumer of the installed package
   slurm-wlm munge sqlite3                             # the one-node Slurm test (tests/slurm)
   libcpp-httplib-dev                                  # patchwork serve (HTTP/1.1)
   chromium python3                                    # the browser test of the web viewer; a static web server
   wrk                                                 # bench/serve_bench.sh (HTTP load)
+  python3-jsonschema                                  # scene.json against docs/scene.schema.json (tests/scene)
 )
 
 # The web viewer (three.js, 3d-tiles-renderer) and the test tools (the Khronos glTF

@@ -20,6 +20,7 @@ add_executable(patchwork_tests
   test_tiles3d.cpp
   test_support.cpp
 )
+patchwork_executable_defaults(patchwork_tests)
 target_link_libraries(patchwork_tests PRIVATE patchwork_cache patchwork_serve patchwork_pathtrace patchwork_stream GTest::gtest_main
   PkgConfig::STB PkgConfig::SQLITE3 PkgConfig::HTTPLIB TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_compile_definitions(patchwork_tests PRIVATE
@@ -48,3 +49,15 @@ add_test(NAME Tiles3d.AStaticExportPassesTheSpecChecks
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tiles3d/run_export_checks.sh $<TARGET_FILE:patchwork>)
 set_tests_properties(Tiles3d.TheServerPassesTheSpecAbuseAndLoadChecks Tiles3d.AStaticExportPassesTheSpecChecks
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+
+# The installed CMake package, consumed by examples/embed built with g++ and clang at
+# -O0 -ffp-contract=fast: its tile hashes must equal patchwork tile's (tests/embed).
+add_test(NAME Embed.AConsumerOfTheInstalledPackageBuildsTheSameTilesWithGccAndClang
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/embed/run_embed_check.sh $<TARGET_FILE:patchwork>
+                 ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out)
+set_tests_properties(Embed.AConsumerOfTheInstalledPackageBuildsTheSameTilesWithGccAndClang PROPERTIES TIMEOUT 600)
+
+# scene.json against docs/scene.schema.json, and every tree and sheep upright (tests/scene).
+add_test(NAME Scene.SceneJsonFollowsItsSchemaAndKeepsEveryTreeUpright
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scene/check_scene_schema.py $<TARGET_FILE:patchwork>
+                 ${PROJECT_SOURCE_DIR}/docs/scene.schema.json ${CMAKE_BINARY_DIR}/test-out)

@@ -2,6 +2,8 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <stb_image_write.h>
 
 #include <algorithm>
 #include <fstream>
@@ -15,6 +17,25 @@ TEST(Cli, TileJsonHasTheDocumentedKeys) {
     for (const char* key : {"\"x\"", "\"z\"", "\"vertices\"", "\"triangles\"", "\"border_vertices\"", "\"max_error_m\"",
                             "\"rms_error_m\"", "\"stage_ms\"", "\"hash\"", "\"heights\"", "\"mesh\""})
         EXPECT_NE(out.find(key), std::string::npos) << key << " missing in " << out;
+}
+
+TEST(Cli, JsonOutputParsesEvenForAPathWithAQuoteAndABackslash) {
+    test::TempDir dir;
+    // A file name with '"' and '\\' in it: printf-built JSON broke on both.
+    const std::filesystem::path image = dir.path() / "odd \"name\" \\ here.png";
+    const int w = 17, h = 13;
+    std::vector<unsigned char> px(w * h);
+    for (int k = 0; k < w * h; ++k) px[k] = static_cast<unsigned char>((k * 37) % 251);
+    ASSERT_TRUE(stbi_write_png(image.c_str(), w, h, 1, px.data(), w));
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("mesh-image --max-error 0.01 --json --image '" + image.string() + "'", out), 0) << out;
+    const nlohmann::json j = nlohmann::json::parse(out);  // throws (fails the test) on invalid JSON
+    EXPECT_EQ(j.at("image").get<std::string>(), image.string());
+    EXPECT_GT(j.at("triangles").get<int>(), 0);
+    ASSERT_EQ(test::run_patchwork("tile --x 3 --z -2 --json", out), 0) << out;
+    const nlohmann::json t = nlohmann::json::parse(out);
+    EXPECT_EQ(t.at("hash").get<std::string>().size(), 16u);
+    EXPECT_EQ(t.at("z").get<int>(), -2);
 }
 
 TEST(Cli, ExportWritesTheRegionFilesAndNoTemporaries) {

@@ -1,6 +1,7 @@
 // The patchwork of fields: a global Voronoi map, crisp constrained boundaries, seam-safe
 // crossings, crops.
 #include "patchwork/build_tile.hpp"
+#include "patchwork/terrain_scratch.hpp"
 #include "patchwork/field_map.hpp"
 #include "patchwork/fields.hpp"
 #include "patchwork/region.hpp"

@@ -1,6 +1,7 @@
 // The height function: batch path == scalar path bit for bit, deterministic math, precision
 // far from the origin.
 #include "patchwork/det_math.hpp"
+#include "patchwork/terrain_scratch.hpp"
 #include "patchwork/noise.hpp"
 #include "patchwork/terrain.hpp"
 

@@ -1,6 +1,7 @@
 // Things placed in the world: hedgerows on boundaries, no doubles at tile borders, sheep only
 // where sheep belong.
 #include "patchwork/build_tile.hpp"
+#include "patchwork/terrain_scratch.hpp"
 #include "patchwork/field_map.hpp"
 #include "patchwork/region.hpp"
 

@@ -41,12 +41,8 @@ struct NoiseOctave {
     uint64_t seed = 0;
 };
 
-/// Scratch buffers for Fbm::grid, reused across calls to avoid fresh allocations.
-struct FbmScratch {
-    std::vector<int64_t> cell_x, cell_z;
-    std::vector<double> frac_x, frac_z, fade_x, fade_z;
-    std::vector<double> grad_x, grad_z;
-};
+/// Scratch buffers for Fbm::grid (defined in the internal terrain_scratch.hpp).
+struct FbmScratch;
 
 /// fBm of gradient noise. The result is roughly in [-1, 1] (|value| <= 1 is not guaranteed).
 class Fbm {

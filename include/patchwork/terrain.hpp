@@ -32,11 +32,8 @@ struct HeightRange {
     double max_m = 0.0;
 };
 
-/// Scratch buffers for Terrain::height_grid, reused across tiles.
-struct TerrainScratch {
-    FbmScratch fbm;
-    std::vector<double> detail, biome;
-};
+/// Scratch buffers for Terrain::height_grid (defined in the internal terrain_scratch.hpp).
+struct TerrainScratch;
 
 class Terrain {
 public:

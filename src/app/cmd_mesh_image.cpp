@@ -2,6 +2,7 @@
 // users can compare the two directly.
 #include "cli_args.hpp"
 #include "commands.hpp"
+#include "json_output.hpp"
 
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/image_heightfield.hpp"
@@ -44,10 +45,13 @@ int run_mesh_image(const std::vector<std::string>& argv) {
     }
     const size_t triangles = m.indices.size() / 3;
     if (args.has("json")) {
-        std::printf("{\"image\": \"%s\", \"width\": %d, \"height\": %d, \"triangles\": %zu, \"vertices\": %zu, "
-                    "\"max_error\": %.8g, \"rms_error\": %.8g, \"mesh_ms\": %.3f, \"budget_reached\": %s}\n",
-                    path.c_str(), img.width, img.height, triangles, m.positions.size(), err.max_m, err.rms_m, m.mesh_ms,
-                    m.budget_reached ? "true" : "false");
+        JsonObject j;
+        j["image"] = path, j["width"] = img.width, j["height"] = img.height;
+        j["triangles"] = triangles, j["vertices"] = m.positions.size();
+        j["max_error"] = significant(err.max_m, 8), j["rms_error"] = significant(err.rms_m, 8);
+        j["mesh_ms"] = decimals(m.mesh_ms, 3);
+        j["budget_reached"] = m.budget_reached;
+        print_json(j);
     } else {
         std::printf("%s: %dx%d, %d-bit\n", path.c_str(), img.width, img.height, img.bit_depth);
         std::printf("  triangles   %zu\n  vertices    %zu (%zu on the border)\n", triangles, m.positions.size(), m.border_vertices);

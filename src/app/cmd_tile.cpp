@@ -1,8 +1,10 @@
 // patchwork tile: build one tile and report its figures.
 #include "cli_args.hpp"
 #include "commands.hpp"
+#include "json_output.hpp"
 
 #include "patchwork/build_tile.hpp"
+#include "patchwork/hash.hpp"
 
 #include <cinttypes>
 #include <cstdio>
@@ -33,18 +35,23 @@ int run_tile(const std::vector<std::string>& argv) {
     const uint64_t hash = tile.content_hash();
 
     if (args.has("json")) {
-        std::printf("{\"level\": %d, \"x\": %" PRId64 ", \"z\": %" PRId64 ", \"vertices\": %u, \"triangles\": %u, "
-                    "\"border_vertices\": %u, \"water_triangles\": %u, \"max_error_m\": %.6g, "
-                    "\"rms_error_m\": %.6g, \"max_error_frac\": %.6g, \"rms_error_frac\": %.6g, "
-                    "\"height_min_m\": %.6g, \"height_max_m\": %.6g, \"max_error_bound_m\": %.6g, "
-                    "\"budget_reached\": %s, \"fields\": %u, \"hedgerow_trees\": %u, \"trees\": %u, "
-                    "\"sheep\": %u, \"clouds\": %u, \"stage_ms\": {",
-                    level, tx, tz, s.vertices, s.triangles, s.border_vertices, s.water_triangles, s.max_error_m,
-                    s.rms_error_m, max_frac, rms_frac, s.height_min_m, s.height_max_m, s.max_error_bound_m,
-                    s.budget_reached ? "true" : "false", s.fields, s.hedgerow_trees, s.trees, s.sheep, s.clouds);
-        for (int k = 0; k < kStageCount; ++k)
-            std::printf("%s\"%s\": %.4f", k ? ", " : "", stage_name(static_cast<Stage>(k)), s.stage_ms[k]);
-        std::printf("}, \"total_ms\": %.4f, \"hash\": \"%016" PRIx64 "\"}\n", total, hash);
+        JsonObject j;
+        j["level"] = level, j["x"] = tx, j["z"] = tz;
+        j["vertices"] = s.vertices, j["triangles"] = s.triangles, j["border_vertices"] = s.border_vertices;
+        j["water_triangles"] = s.water_triangles;
+        j["max_error_m"] = significant(s.max_error_m, 6), j["rms_error_m"] = significant(s.rms_error_m, 6);
+        j["max_error_frac"] = significant(max_frac, 6), j["rms_error_frac"] = significant(rms_frac, 6);
+        j["height_min_m"] = significant(s.height_min_m, 6), j["height_max_m"] = significant(s.height_max_m, 6);
+        j["max_error_bound_m"] = significant(s.max_error_bound_m, 6);
+        j["budget_reached"] = s.budget_reached;
+        j["fields"] = s.fields, j["hedgerow_trees"] = s.hedgerow_trees, j["trees"] = s.trees;
+        j["sheep"] = s.sheep, j["clouds"] = s.clouds;
+        JsonObject stages = JsonObject::object();
+        for (int k = 0; k < kStageCount; ++k) stages[stage_name(static_cast<Stage>(k))] = decimals(s.stage_ms[k], 4);
+        j["stage_ms"] = stages;
+        j["total_ms"] = decimals(total, 4);
+        j["hash"] = hash_hex(hash);
+        print_json(j);
         return 0;
     }
     std::printf("%s  world %016" PRIx64 "\n", describe(tile.key).c_str(), params_hash(params));

@@ -1,8 +1,16 @@
 // The `patchwork` commands. Each takes the arguments after its name, returns the exit status,
 // and throws patchwork::Error (exit 1) or cli::UsageError (exit 2) on failure.
+//
+// They are split over three executables so that a command loads only the shared libraries it
+// needs (the dynamic loader's work is most of a short command's time): `patchwork` itself,
+// patchwork-scene for the commands that need OpenVDB or Embree, and patchwork-serve for the HTTP
+// server (cpp-httplib brings OpenSSL). `patchwork` runs the helper in its place with the same
+// arguments. main.cpp (the table of commands) is compiled into each; runners_*.cpp give each
+// executable its name and its own commands.
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace patchwork::cli {
@@ -10,9 +18,17 @@ namespace patchwork::cli {
 struct Command {
     const char* name;
     const char* summary;
-    const char* usage;  ///< full --help text
-    int (*run)(const std::vector<std::string>& args);
+    const char* usage;    ///< full --help text
+    const char* program;  ///< the executable that holds it: patchwork, patchwork-scene or patchwork-serve
 };
+
+using CommandRun = int (*)(const std::vector<std::string>& args);
+
+/// This executable's name (Command::program of its own commands).
+extern const char* const kThisProgram;
+
+/// This executable's implementation of one of its own commands.
+CommandRun own_command(std::string_view name);
 
 int run_tile(const std::vector<std::string>& args);
 int run_export(const std::vector<std::string>& args);

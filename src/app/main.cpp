@@ -2,9 +2,13 @@
 #include "cli_args.hpp"
 #include "commands.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 
 namespace patchwork::cli {
 
@@ -18,7 +22,7 @@ const Command kCommands[] = {
      "vertices, the mesh's max and\n"
      "RMS vertical error against every grid sample (metres and fraction of the tile's height\n"
      "range), per-stage milliseconds and the content hash. --json prints one JSON object.\n",
-     run_tile},
+     "patchwork"},
     {"export", "write a region of tiles as OBJ/MTL",
      "usage: patchwork export --region X0:X1,Z0:Z1 --out DIR [--format obj|gltf|3dtiles] [--per-tile]\n"
      "                        [--instancing gpu|nodes] [--levels A:B] [--root-level K] [--no-viewer]\n"
@@ -47,14 +51,14 @@ const Command kCommands[] = {
      "default 2, --view-distance default 30000 m), each tile exactly as drawn, stitched to its\n"
      "neighbours: tile_L<level>_<x>_<z>.obj, positions in metres with x and z relative to the\n"
      "camera's x and z, and selection.json with the camera and every {level, x, z, triangles}.\n",
-     run_export},
+     "patchwork-scene"},
     {"heightfield", "mesh a greyscale image as a flat-shaded heightfield OBJ",
      "usage: patchwork heightfield --image FILE.png --out DIR [--scale X,Y,Z]\n"
      "                             [--color terrain|height|normal]\n"
      "Reads an 8- or 16-bit PNG, maps pixel (x, y) of value v in [0, 1] to (x*X, v*Y, y*Z)\n"
      "metres (default scale 1,1,1), and writes DIR/heightfield.obj and heightfield.mtl:\n"
      "two flat-shaded triangles per pixel cell, coloured by --color (default terrain).\n",
-     run_heightfield},
+     "patchwork"},
     {"mesh-image", "mesh a heightmap image to an error bound (compare with hmm)",
      "usage: patchwork mesh-image --image FILE.png [--max-error E] [--max-triangles N]\n"
      "                            [--out FILE.stl] [--json]\n"
@@ -65,12 +69,12 @@ const Command kCommands[] = {
      "max and RMS error over every pixel (checked independently) and the meshing time;\n"
      "--out writes a binary STL, --json one JSON object with triangles, vertices, max_error,\n"
      "rms_error and mesh_ms.\n",
-     run_mesh_image},
+     "patchwork"},
     {"models", "write the procedural sheep, tree and cloud models as OBJ",
      "usage: patchwork models [--out DIR]\n"
      "Writes sheep, round_tree, conifer, hedgerow_tree and an example cloud as OBJ/MTL into DIR\n"
      "(default data-files/models). Metres, y up, the base at the origin.\n",
-     run_models},
+     "patchwork-scene"},
     {"bake", "generate a region into a tile cache (resumable, shardable)",
      "usage: patchwork bake --region X0:X1,Z0:Z1 --cache FILE [--levels A:B] [--threads N]\n"
      "                      [--shard K/N] [--force-new] [--quiet] [world options]\n"
@@ -83,7 +87,7 @@ const Command kCommands[] = {
      "else one per core). A cache made for other world parameters or another generator version\n"
      "is refused unless --force-new starts it afresh. Shows a progress bar on a terminal,\n"
      "periodic lines otherwise.\n",
-     run_bake},
+     "patchwork"},
     {"cache", "info, verify or merge tile caches",
      "usage: patchwork cache info FILE\n"
      "       patchwork cache verify FILE [--regenerate]\n"
@@ -96,7 +100,7 @@ const Command kCommands[] = {
      "of different worlds or generator versions are refused. It reports what the merged bakes\n"
      "asked for and did not store (a shard that never ran, a cancelled task); with\n"
      "--require-complete that is an error (exit 1) and OUT is left as it was.\n",
-     run_cache},
+     "patchwork"},
     {"bench", "measure per-tile throughput, per stage and against tile size",
      "usage: patchwork bench [--quick] [--sizes] [--tiles N] [--level L] [--csv FILE]\n"
      "                       [--plot FILE.png] [world options]\n"
@@ -107,7 +111,7 @@ const Command kCommands[] = {
      "sweeps samples per tile edge (65..1025 at 1 m spacing; 33..129 with --quick) and fits the\n"
      "growth of time with area (the paper's graph). --csv writes every figure; --plot draws the\n"
      "sweep and the stage breakdown with gnuplot.\n",
-     run_bench},
+     "patchwork"},
     {"render", "render the world to PNG: correctness views and path-traced images",
      "usage: patchwork render --out FILE.png [--mode normal|height|flat|wire|fields|trees|sheep|\n"
      "                        final|pathtrace] [--size WxH] [--camera X,Y,Z --look-at X,Y,Z]\n"
@@ -122,7 +126,7 @@ const Command kCommands[] = {
      "the level-of-detail cut for that camera (--view-distance default 30000 m, --pixel-error\n"
      "default 1), stitched as the viewer draws it, camera in world metres. The haze ends at the\n"
      "view distance (or the region's far corner).\n",
-     run_render},
+     "patchwork-scene"},
     {"serve", "serve the world over HTTP: 3D Tiles 1.1 and a web viewer",
      "usage: patchwork serve [--cache FILE] [--bind ADDR] [--port N] [--threads N] [--root-level K]\n"
      "                       [--queue N] [--connections N] [--memory-mb M] [--web-root DIR]\n"
@@ -142,7 +146,7 @@ const Command kCommands[] = {
      "  --cache FILE: a tile cache (bake's) read first, and generated tiles written back to it\n"
      "  --web-root DIR: the viewer's files (default: the build's web-root/ directory)\n"
      "SIGINT or SIGTERM stops it cleanly: builds in progress finish and are written back.\n",
-     run_serve},
+     "patchwork-serve"},
 };
 
 void print_help() {
@@ -150,6 +154,25 @@ void print_help() {
                 "usage: patchwork COMMAND [options]   (patchwork COMMAND --help for details)\n\ncommands:\n");
     for (const Command& c : kCommands) std::printf("  %-12s %s\n", c.name, c.summary);
     std::printf("\n%s", kWorldOptionsHelp);
+}
+
+/// Runs the helper executable that holds `cmd` in this process's place, with the same argv. It
+/// lies beside this executable (the build tree) or in ../libexec/patchwork (an install).
+[[noreturn]] void exec_helper(const Command& cmd, char** argv) {
+    std::error_code ec;
+    std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (ec) self = std::filesystem::absolute(argv[0], ec);
+    const std::filesystem::path dir = self.parent_path();
+    const std::filesystem::path candidates[] = {dir / cmd.program, dir / ".." / "libexec" / "patchwork" / cmd.program};
+    int err = ENOENT;
+    for (const std::filesystem::path& p : candidates) {
+        ::execv(p.c_str(), argv);
+        if (errno != ENOENT) err = errno;
+    }
+    std::fprintf(stderr, "patchwork %s: error: cannot run %s (looked in %s and %s): %s\n", cmd.name,
+                 cmd.program, candidates[0].parent_path().c_str(),
+                 candidates[1].parent_path().lexically_normal().c_str(), std::strerror(err));
+    std::exit(1);
 }
 
 } // namespace
@@ -164,6 +187,8 @@ int main(int argc, char** argv) {
     const Command* cmd = nullptr;
     for (const Command& c : kCommands)
         if (!std::strcmp(c.name, argv[1])) cmd = &c;
+    const bool own = cmd && !std::strcmp(cmd->program, kThisProgram);
+    if (cmd && !own && std::strcmp(kThisProgram, "patchwork") != 0) cmd = nullptr;  // a helper runs only its own
     if (!cmd) {
         std::fprintf(stderr, "patchwork: unknown command '%s' (try 'patchwork help')\n", argv[1]);
         return 2;
@@ -174,8 +199,9 @@ int main(int argc, char** argv) {
             std::printf("%s\n%s", cmd->usage, kWorldOptionsHelp);
             return 0;
         }
+    if (!own) exec_helper(*cmd, argv);
     try {
-        return cmd->run(args);
+        return own_command(cmd->name)(args);
     } catch (const UsageError& e) {
         std::fprintf(stderr, "patchwork %s: %s\n(try 'patchwork %s --help')\n", cmd->name, e.what(), cmd->name);
         return 2;

@@ -20,8 +20,19 @@ glm::quat instance_rotation(const Instance& i) {
 void SceneFile::write(std::ostream& out) const {
     nlohmann::ordered_json j;
     j["format"] = "patchwork-scene";
-    j["version"] = 1;
-    j["units"] = "metres, y up";
+    j["version"] = kSceneFileVersion;
+    // Self-describing: a reader needs neither this code nor the README to get the frame, the
+    // units and the component order right (docs/scene.schema.json is the schema).
+    j["conventions"] = {
+        {"units", "metres"},
+        {"up_axis", "+y"},
+        {"handedness", "right"},
+        {"position", "[x, y, z]: the model's origin (the base of its trunk or body), metres in the export frame"},
+        {"rotation", "unit quaternion [x, y, z, w] (glTF's order): from the model's frame, whose +y is up, to the export frame"},
+        {"scale", "uniform factor applied before the rotation"},
+        {"light_direction", "[x, y, z]: the unit vector the light travels along"},
+        {"light_color", "linear RGB in [0, 1]"},
+        {"light_intensity", "illuminance in lux, as KHR_lights_punctual's directional light"}};
     j["light"] = {{"type", "directional"},
                   {"direction", {sun_.direction.x, sun_.direction.y, sun_.direction.z}},
                   {"color", {sun_.color.r, sun_.color.g, sun_.color.b}},
@@ -33,7 +44,7 @@ void SceneFile::write(std::ostream& out) const {
     for (const Entity& e : entities_)
         list.push_back({{"model", e.model},
                         {"position", {e.position.x, e.position.y, e.position.z}},
-                        {"rotation", {e.rotation.w, e.rotation.x, e.rotation.y, e.rotation.z}},
+                        {"rotation", {e.rotation.x, e.rotation.y, e.rotation.z, e.rotation.w}},
                         {"scale", e.scale}});
     j["instances"] = list;
     out << j.dump(1) << "\n";
@@ -46,6 +57,10 @@ SceneFile SceneFile::read(const std::string& path) {
     try {
         const nlohmann::json j = nlohmann::json::parse(in);
         if (j.at("format") != "patchwork-scene") throw Error("'" + path + "' is not a Patchwork scene file");
+        const int version = j.at("version").get<int>();
+        if (version != 1 && version != kSceneFileVersion)
+            throw Error("'" + path + "': scene file version " + std::to_string(version) + " is not supported (1 or " +
+                        std::to_string(kSceneFileVersion) + ")");
         for (const auto& [name, file] : j.at("models").items()) s.models_[name] = file.get<std::string>();
         const auto& l = j.at("light");
         s.sun_.direction = {l.at("direction")[0], l.at("direction")[1], l.at("direction")[2]};
@@ -56,7 +71,9 @@ SceneFile SceneFile::read(const std::string& path) {
             x.model = e.at("model").get<std::string>();
             if (!s.models_.count(x.model)) throw Error("'" + path + "': instance of unknown model '" + x.model + "'");
             x.position = {e.at("position")[0], e.at("position")[1], e.at("position")[2]};
-            x.rotation = glm::quat(e.at("rotation")[0], e.at("rotation")[1], e.at("rotation")[2], e.at("rotation")[3]);
+            const auto& r = e.at("rotation");
+            // Version 1 wrote [w, x, y, z]; glm::quat's constructor takes (w, x, y, z).
+            x.rotation = version == 1 ? glm::quat(r.at(0), r.at(1), r.at(2), r.at(3)) : glm::quat(r.at(3), r.at(0), r.at(1), r.at(2));
             x.scale = e.at("scale");
             s.entities_.push_back(x);
         }

@@ -2,6 +2,15 @@
 // Included only by triangulate.cpp and greedy_mesher.cpp (CGAL headers are heavy).
 #pragma once
 
+// CGAL's containers allocate through CGAL_ALLOCATOR; a triangulation is built per tile, and
+// its vertex and face blocks come from oneTBB's scalable allocator (scratch_vector.hpp says why).
+// It must be defined before any CGAL header: this file is the only one that includes CGAL.
+#ifdef CGAL_MEMORY_H
+#error "cgal_cdt.hpp must be included before any other CGAL header"
+#endif
+#include <tbb/scalable_allocator.h>
+#define CGAL_ALLOCATOR(T) tbb::scalable_allocator<T>
+
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>

@@ -11,6 +11,7 @@
 #include "patchwork/greedy_mesher.hpp"
 
 #include "cgal_cdt.hpp"
+#include "patchwork/scratch_vector.hpp"
 
 #include <algorithm>
 #include <array>
@@ -82,7 +83,7 @@ private:
     static uint32_t key(float e) { return std::bit_cast<uint32_t>(e) >> 16; }  // monotonic for e >= 0
 
     uint32_t base_;
-    std::vector<std::vector<Entry>> buckets_;
+    ScratchVector<ScratchVector<Entry>> buckets_;
     size_t top_ = 0;
     size_t size_ = 0;
 };
@@ -108,8 +109,8 @@ private:
     const GridView& g_;
     GreedyMeshOptions opt_;
     Cdt cdt_;
-    std::vector<glm::ivec2> vertices_;
-    std::vector<Vertex> handles_;
+    ScratchVector<glm::ivec2> vertices_;
+    ScratchVector<Vertex> handles_;
     CandidateQueue queue_;
 };
 
@@ -308,8 +309,8 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridS
     }
 
     out.valid = opt_.check_validity && cdt_.is_valid();
-    out.vertices = vertices_;
-    std::vector<std::array<uint32_t, 3>> tris;
+    out.vertices.assign(vertices_.begin(), vertices_.end());
+    ScratchVector<std::array<uint32_t, 3>> tris;
     tris.reserve(static_cast<size_t>(2 * vertices_.size()));
     for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) {
         std::array<uint32_t, 3> t = {f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()};

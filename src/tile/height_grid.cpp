@@ -1,4 +1,5 @@
 #include "patchwork/height_grid.hpp"
+#include "patchwork/terrain_scratch.hpp"
 
 #include <cmath>
 

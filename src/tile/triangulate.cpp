@@ -2,6 +2,7 @@
 #include "patchwork/triangulate.hpp"
 
 #include "cgal_cdt.hpp"
+#include "patchwork/scratch_vector.hpp"
 
 #include <algorithm>
 #include <array>
@@ -21,11 +22,11 @@ void triangulate(BuildContext& ctx, const HeightGrid& g, const BorderPoints& bor
     assert(nb >= 4 && "triangulate(): the border chain must hold at least the four corners");
 
     // Every vertex once: the chain, the interior points, then constraint ends not yet present.
-    std::vector<glm::ivec2> samples(border.chain.begin(), border.chain.end());
+    ScratchVector<glm::ivec2> samples(border.chain.begin(), border.chain.end());
     samples.insert(samples.end(), interior.samples.begin(), interior.samples.end());
     std::map<std::pair<int, int>, uint32_t> index_of;
     for (uint32_t k = 0; k < samples.size(); ++k) index_of.emplace(std::pair(samples[k].x, samples[k].y), k);
-    std::vector<std::pair<uint32_t, uint32_t>> constrained;
+    ScratchVector<std::pair<uint32_t, uint32_t>> constrained;
     for (const GridSegment& s : constraints) {
         uint32_t ends[2];
         for (int e = 0; e < 2; ++e) {
@@ -39,7 +40,7 @@ void triangulate(BuildContext& ctx, const HeightGrid& g, const BorderPoints& bor
     const uint32_t total = static_cast<uint32_t>(samples.size());
 
     // Points in sample units: small integers, so every predicate is exact and cheap.
-    std::vector<std::pair<Point, uint32_t>> points;
+    ScratchVector<std::pair<Point, uint32_t>> points;
     points.reserve(total);
     for (uint32_t k = 0; k < total; ++k) points.emplace_back(Point(samples[k].x, samples[k].y), k);
 
@@ -49,7 +50,7 @@ void triangulate(BuildContext& ctx, const HeightGrid& g, const BorderPoints& bor
 
     // Constrain the border. Consecutive chain points are neighbours on the convex hull, so each
     // segment is already an edge; the constraint pins it against later insertions.
-    std::vector<Cdt::Vertex_handle> handle(total);
+    ScratchVector<Cdt::Vertex_handle> handle(total);
     for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) handle[v->info()] = v;
     for (uint32_t k = 0; k < nb; ++k) cdt.insert_constraint(handle[k], handle[(k + 1) % nb]);
     for (const auto& [a, b] : constrained) cdt.insert_constraint(handle[a], handle[b]);
@@ -63,7 +64,7 @@ void triangulate(BuildContext& ctx, const HeightGrid& g, const BorderPoints& bor
         out.positions[k] = glm::vec3(g.local_coord(s.x), g.height(s.x, s.y), g.local_coord(s.y));
     }
 
-    std::vector<std::array<uint32_t, 3>> tris;
+    ScratchVector<std::array<uint32_t, 3>> tris;
     tris.reserve(cdt.number_of_faces());
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
         // CGAL faces are counter-clockwise in (x, z); seen from above (y up) that is

@@ -1,5 +1,6 @@
 // Gradient noise and fBm; see noise.hpp for the method and the precision scheme.
 #include "patchwork/noise.hpp"
+#include "patchwork/terrain_scratch.hpp"
 
 #include <algorithm>
 #include <cassert>

@@ -1,4 +1,5 @@
 #include "patchwork/terrain.hpp"
+#include "patchwork/terrain_scratch.hpp"
 
 #include "patchwork/det_math.hpp"
 

@@ -17,6 +17,7 @@
 #pragma once
 
 #include "patchwork/build_context.hpp"
+#include "patchwork/terrain_scratch.hpp"
 #include "patchwork/grid_view.hpp"
 #include "patchwork/terrain.hpp"
 #include "patchwork/tile_coord.hpp"

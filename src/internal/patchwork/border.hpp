@@ -30,6 +30,7 @@
 #pragma once
 
 #include "patchwork/build_context.hpp"
+#include "patchwork/terrain_scratch.hpp"
 #include "patchwork/field_map.hpp"
 #include "patchwork/fields.hpp"
 #include "patchwork/height_grid.hpp"

@@ -1,0 +1,40 @@
+// embed: builds the level-0 tiles with x, z in [-2, 2] of the default world (or of the world
+// file given as the first argument) and prints one line per tile,
+//
+//   <level> <x> <z> <content hash, 16 hex digits>
+//
+// then the time the builds took on stderr. The hashes equal `patchwork tile --x X --z Z`'s.
+#include <patchwork/patchwork.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+
+int main(int argc, char** argv) {
+    try {
+        const patchwork::WorldParams params =
+            argc > 1 ? patchwork::load_world_file(argv[1]) : patchwork::WorldParams{};
+        params.validate();
+        const patchwork::Terrain terrain(params);  // shared by every build; thread-safe
+        patchwork::BuildContext ctx;               // one per thread
+        patchwork::TileBuildOptions options;
+        options.measure_error = false;             // figures nobody reads here
+
+        const auto start = std::chrono::steady_clock::now();
+        int tiles = 0;
+        for (int64_t z = -2; z <= 2; ++z)
+            for (int64_t x = -2; x <= 2; ++x) {
+                const patchwork::TileKey key{0, x, z};
+                const patchwork::Tile tile = patchwork::build_tile(terrain, key, ctx, options);
+                std::printf("%d %lld %lld %s\n", key.level, static_cast<long long>(key.x),
+                            static_cast<long long>(key.z), patchwork::hash_hex(tile.content_hash()).c_str());
+                ++tiles;
+            }
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        std::fprintf(stderr, "embed: %d tiles in %.1f ms (%.2f ms a tile)\n", tiles, ms, ms / tiles);
+        return 0;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "embed: error: %s\n", e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,13 @@
+// The command patchwork-serve holds: the HTTP server (cpp-httplib, which brings OpenSSL).
+// `patchwork serve` runs this executable in its place (commands.hpp).
+#include "commands.hpp"
+
+namespace patchwork::cli {
+
+const char* const kThisProgram = "patchwork-serve";
+
+CommandRun own_command(std::string_view name) {
+    return name == "serve" ? run_serve : nullptr;
+}
+
+} // namespace patchwork::cli
