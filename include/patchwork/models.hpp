@@ -8,7 +8,8 @@
 
 namespace patchwork {
 
-/// The model of an instance kind.
+/// The model of an instance kind; empty for ModelKind::Cloud (each cloud has its own shape:
+/// make_cloud in cloud_model.hpp).
 TileMesh make_model(ModelKind kind);
 
 } // namespace patchwork

@@ -17,6 +17,8 @@ namespace patchwork {
 struct TileRegion {
     int64_t x0 = 0, x1 = 0, z0 = 0, z1 = 0;
 
+    bool operator==(const TileRegion&) const = default;
+
     /// At most 2^62 for a parsed region.
     uint64_t tile_count() const {
         return static_cast<uint64_t>(x1 - x0 + 1) * static_cast<uint64_t>(z1 - z0 + 1);

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 namespace patchwork::cli {
 
@@ -27,10 +28,21 @@ inline double decimals(double v, int places) {
     return std::strtod(text, nullptr);
 }
 
+/// j as text in the layout the commands have always printed, `{"key": value, "key": value}`
+/// (what scripts grep for), with nlohmann/json quoting keys, strings and numbers.
+inline std::string json_text(const JsonObject& j) {
+    if (!j.is_object()) return j.dump();
+    std::string text = "{";
+    for (auto it = j.begin(); it != j.end(); ++it) {
+        if (it != j.begin()) text += ", ";
+        text += JsonObject(it.key()).dump() + ": " + json_text(it.value());
+    }
+    return text + "}";
+}
+
 /// Prints one JSON object and a newline.
 inline void print_json(const JsonObject& j) {
-    const std::string text = j.dump();
-    std::printf("%s\n", text.c_str());
+    std::printf("%s\n", json_text(j).c_str());
 }
 
 } // namespace patchwork::cli

@@ -124,6 +124,7 @@ TileMesh make_model(ModelKind kind) {
     case ModelKind::RoundTree: return broadleaf({0.28f, 2.2f, {2.3f, 2.0f, 2.3f}, 3.6f, 0.3f, 3, kLeaf});
     case ModelKind::Conifer: return conifer();
     case ModelKind::HedgerowTree: return broadleaf({0.16f, 0.9f, {1.7f, 1.4f, 1.7f}, 1.9f, 0.4f, 4, kHedge});
+    case ModelKind::Cloud:  // each cloud has its own shape: make_cloud (cloud_model.hpp)
     case ModelKind::Count: break;
     }
     return {};

@@ -96,7 +96,6 @@ private:
     std::map<TileKey, std::unique_ptr<TileGpu>> tiles_;
     std::vector<Mesh> cloud_shapes_near_, cloud_shapes_far_;  // by shape
     std::vector<Instanced> sky_near_, sky_far_;
-    float cloud_distance_m_ = 0.0f;
     std::unique_ptr<Mesh> standalone_;
 };
 

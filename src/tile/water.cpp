@@ -37,7 +37,7 @@ void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid&
             out.positions.insert(out.positions.end(), {{x0, level, z0}, {x1, level, z0}, {x1, level, z1}, {x0, level, z1}});
             // The smooth tint: the depth at each corner sample (shared by the quads and tiles
             // around it), so from the air the water shades gradually instead of in 16 m cells.
-            for (const auto [i, j] : {std::pair{edge[a], edge[b]}, {edge[a + 1], edge[b]}, {edge[a + 1], edge[b + 1]}, {edge[a], edge[b + 1]}})
+            for (const auto& [i, j] : {std::pair{edge[a], edge[b]}, {edge[a + 1], edge[b]}, {edge[a + 1], edge[b + 1]}, {edge[a], edge[b + 1]}})
                 out.vertex_colors.push_back(tint(static_cast<double>(level) - g.height(i, j)));
             // Front faces up: (x0,z0) → (x0,z1) → (x1,z1) is counter-clockwise seen from above.
             out.indices.insert(out.indices.end(), {base, base + 3, base + 2, base, base + 2, base + 1});
