@@ -169,6 +169,7 @@ if(PATCHWORK_BUILD_SCENE)
   endif()
   find_package(OpenVDB REQUIRED)
   find_package(TinyGLTF REQUIRED)
+  find_package(meshoptimizer REQUIRED)
   pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
   add_library(patchwork_clouds STATIC src/assets/cloud_model.cpp src/stream/cloud_sky.cpp)
@@ -192,7 +193,8 @@ set_target_properties(patchwork_clouds PROPERTIES EXPORT_NAME clouds)
   add_library(patchwork::scene ALIAS patchwork_scene)
 set_target_properties(patchwork_scene PROPERTIES EXPORT_NAME scene)
   patchwork_target_defaults(patchwork_scene)
-  target_link_libraries(patchwork_scene PUBLIC patchwork_generator patchwork_clouds PRIVATE PkgConfig::STB TinyGLTF::TinyGLTF)
+  target_link_libraries(patchwork_scene PUBLIC patchwork_generator patchwork_clouds
+                                        PRIVATE PkgConfig::STB TinyGLTF::TinyGLTF meshoptimizer::meshoptimizer)
   list(APPEND patchwork_exported patchwork_clouds patchwork_scene)
 endif()
 

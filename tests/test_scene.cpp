@@ -13,6 +13,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cstring>
 #include <bit>
 #include <map>
 
@@ -114,7 +115,60 @@ TEST(Scene, TheGltfOfA2x2RegionPassesTheKhronosValidator) {
     std::string report;
     const int status = test::run_command("node '" + validator + "' '" + glb + "'", report);
     EXPECT_EQ(status, 0) << report;
-    EXPECT_NE(report.find("errors 0"), std::string::npos) << report;
+    EXPECT_NE(report.find("errors 0 warnings 0"), std::string::npos) << report;
+}
+
+TEST(Scene, QuantizedGltfIsSmallerPassesTheValidatorAndKeepsTheTerrainWithinOneStep) {
+    const std::string validator = PATCHWORK_SOURCE_DIR "/tests/gltf/validate.cjs";
+    ASSERT_TRUE(std::filesystem::exists(PATCHWORK_SOURCE_DIR "/tests/gltf/node_modules/gltf-validator"));
+    test::TempDir plain, quantized;
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --out '" + plain.path().string() + "'", out), 0) << out;
+    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --quantize --out '" + quantized.path().string() + "'", out), 0)
+        << out;
+    const std::string qglb = (quantized.path() / "scene.glb").string();
+    std::string report;
+    EXPECT_EQ(test::run_command("node '" + validator + "' '" + qglb + "'", report), 0) << report;
+    EXPECT_NE(report.find("errors 0 warnings 0"), std::string::npos) << report;
+    const auto plain_bytes = std::filesystem::file_size(plain.path() / "scene.glb");
+    const auto quantized_bytes = std::filesystem::file_size(qglb);
+    EXPECT_LT(quantized_bytes, plain_bytes * 9 / 10) << plain_bytes << " bytes plain";  // 2x2 tiles: 13% smaller; 8x8: 24%
+
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model p, q;
+    std::string err, warn;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&p, &err, &warn, (plain.path() / "scene.glb").string())) << err;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&q, &err, &warn, qglb)) << err;
+    EXPECT_EQ(std::count(q.extensionsRequired.begin(), q.extensionsRequired.end(), "KHR_mesh_quantization"), 1);
+    EXPECT_EQ(std::count(p.extensionsUsed.begin(), p.extensionsUsed.end(), "KHR_mesh_quantization"), 0);
+    // The terrain node of each: dequantized positions within one step of the float ones.
+    const auto terrain = [](const tinygltf::Model& m) -> const tinygltf::Node& {
+        return *std::find_if(m.nodes.begin(), m.nodes.end(), [](const tinygltf::Node& n) { return n.name == "terrain"; });
+    };
+    const tinygltf::Node &pn = terrain(p), &qn = terrain(q);
+    const tinygltf::Primitive &pp = p.meshes[pn.mesh].primitives[0], &qp = q.meshes[qn.mesh].primitives[0];
+    ASSERT_GE(pp.indices, 0) << "meshes are indexed";
+    const tinygltf::Accessor &pa = p.accessors[pp.attributes.at("POSITION")], &qa = q.accessors[qp.attributes.at("POSITION")];
+    ASSERT_EQ(qa.componentType, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+    ASSERT_EQ(qa.count, pa.count) << "the same welded vertices";
+    ASSERT_EQ(qn.scale.size(), 3u);
+    ASSERT_EQ(qn.translation.size(), 3u);
+    const auto element = [](const tinygltf::Model& m, const tinygltf::Accessor& a, size_t k) {
+        const tinygltf::BufferView& v = m.bufferViews[a.bufferView];
+        const size_t stride = v.byteStride ? v.byteStride : (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ? 12 : 6);
+        return m.buffers[v.buffer].data.data() + v.byteOffset + a.byteOffset + k * stride;
+    };
+    double worst = 0.0, step = 0.0;
+    for (int c = 0; c < 3; ++c) step = std::max(step, qn.scale[c]);
+    for (size_t k = 0; k < pa.count; ++k) {
+        float f[3];
+        uint16_t u[3];
+        std::memcpy(f, element(p, pa, k), sizeof f);
+        std::memcpy(u, element(q, qa, k), sizeof u);
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(qn.translation[c] + qn.scale[c] * u[c] - f[c]));
+    }
+    EXPECT_LE(worst, 0.5 * step + 1e-4) << "dequantized terrain within half a step (" << step << " m) of the float one";
+    EXPECT_LT(step, 0.02) << "a 2x2 region quantizes in centimetres";
 }
 
 TEST(Scene, NodeInstancingWritesOneNodePerTreeAndSheepSharingTheirMeshes) {

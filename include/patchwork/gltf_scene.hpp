@@ -30,8 +30,11 @@ enum class GltfInstancing {
     Nodes,
 };
 
-/// Writes the tiles of `region` to `out` as GLB. Throws patchwork::Error if tinygltf fails.
+/// Writes the tiles of `region` to `out` as GLB: indexed meshes, welded and ordered for the
+/// GPU's caches (meshoptimizer). With `quantize`, KHR_mesh_quantization (required): the terrain's
+/// and water's positions as unsigned shorts over their box (a step of 1/65535 of it per axis),
+/// normals as bytes, colours as unsigned shorts. Throws patchwork::Error if tinygltf fails.
 GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region,
-                            GltfInstancing instancing = GltfInstancing::Gpu);
+                            GltfInstancing instancing = GltfInstancing::Gpu, bool quantize = false);
 
 } // namespace patchwork

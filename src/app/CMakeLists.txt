@@ -39,6 +39,7 @@ add_executable(patchwork
   main.cpp
   runners_main.cpp
   cli_args.cpp
+  progress_bar.cpp
   cmd_tile.cpp
   cmd_heightfield.cpp
   cmd_mesh_image.cpp
@@ -71,7 +72,7 @@ if(PATCHWORK_BUILD_RENDERER)
   add_library(patchwork_pathtrace STATIC ${SRC}/pathtrace/scene_render.cpp)
   patchwork_target_defaults(patchwork_pathtrace)
   target_link_libraries(patchwork_pathtrace PUBLIC patchwork_scene PRIVATE embree TBB::tbb)
-  target_sources(patchwork-scene PRIVATE cmd_render.cpp)
+  target_sources(patchwork-scene PRIVATE cmd_render.cpp progress_bar.cpp)
   target_link_libraries(patchwork-scene PRIVATE patchwork_pathtrace PkgConfig::STB)
   target_compile_definitions(patchwork-scene PRIVATE PATCHWORK_WITH_RENDERER=1)
 endif()
@@ -98,7 +99,8 @@ if(PATCHWORK_BUILD_VIEWER)
 
   add_executable(patchwork-viewer viewer_main.cpp cli_args.cpp)
   patchwork_executable_defaults(patchwork-viewer)
-  target_link_libraries(patchwork-viewer PRIVATE patchwork_render patchwork_cache patchwork_stream imgui_backends glfw PkgConfig::STB ${PATCHWORK_MALLOC_PROXY})
+  target_link_libraries(patchwork-viewer PRIVATE patchwork_render patchwork_cache patchwork_stream imgui_backends glfw PkgConfig::STB
+                                               nlohmann_json::nlohmann_json ${PATCHWORK_MALLOC_PROXY})
   target_compile_definitions(patchwork-viewer PRIVATE PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Shaders are found next to the binary (or in the source tree, or $PATCHWORK_SHADER_DIR).
   add_custom_command(TARGET patchwork-viewer POST_BUILD

@@ -1,6 +1,7 @@
 // patchwork bake: generate a region into a tile cache, resumably.
 #include "cli_args.hpp"
 #include "commands.hpp"
+#include "progress_bar.hpp"
 
 #include "patchwork/bake.hpp"
 
@@ -46,22 +47,16 @@ int run_bake(const std::vector<std::string>& argv) {
     opt.force_new = args.has("force-new");
     const WorldParams params = args.world();
 
-    const bool tty = ::isatty(STDERR_FILENO) && !args.has("quiet");
-    double last_line = -1e9;
-    opt.progress = [&](const BakeProgress& p) {
-        const double rate = p.seconds > 0 ? static_cast<double>(p.done) / p.seconds : 0.0;
-        const double eta = rate > 0 ? static_cast<double>(p.total - p.done) / rate : 0.0;
-        if (tty) {
-            const int width = 30, filled = p.total ? static_cast<int>(width * p.done / p.total) : width;
-            std::fprintf(stderr, "\r[%.*s%*s] %" PRIu64 "/%" PRIu64 " tiles  %.1f tiles/s  ETA %.0f s ", filled,
-                         "##############################", width - filled, "", p.done, p.total, rate, eta);
-        } else if (!args.has("quiet") && (p.seconds - last_line >= 5.0 || p.done == p.total)) {
-            std::fprintf(stderr, "bake: %" PRIu64 "/%" PRIu64 " tiles, %.1f tiles/s, ETA %.0f s\n", p.done, p.total, rate, eta);
-            last_line = p.seconds;
-        }
-    };
-    const BakeResult r = bake(path, params, opt);
-    if (tty) std::fprintf(stderr, "\n");
+    ProgressBar::Options shown;
+    shown.unit = "tiles";
+    shown.lines_off_terminal = true;  // a bake under Slurm logs a line every 5 s
+    shown.quiet = args.has("quiet");
+    BakeResult r;
+    {
+        ProgressBar bar("bake", shown);
+        opt.progress = [&](const BakeProgress& p) { bar.update(p.done, p.total); };
+        r = bake(path, params, opt);
+    }
     std::printf("baked %" PRIu64 " tiles into %s in %.2f s (%.1f tiles/s); %" PRIu64 " of the %" PRIu64
                 " tiles in this %s were already there\n",
                 r.generated, path.c_str(), r.seconds, r.seconds > 0 ? static_cast<double>(r.generated) / r.seconds : 0.0, r.already,

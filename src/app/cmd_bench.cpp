@@ -2,6 +2,7 @@
 // and the paper's graph of generation time against the area of a tile.
 #include "cli_args.hpp"
 #include "commands.hpp"
+#include "progress_bar.hpp"
 #include "run_stats.hpp"
 
 #include "patchwork/atomic_file.hpp"
@@ -38,23 +39,21 @@ struct Row {
     std::string unit;
 };
 
-class Progress {
+// The bench's progress: one step per tile build, named by the phase it belongs to.
+class BenchProgress {
 public:
-    explicit Progress(size_t total) : total_(total), tty_(::isatty(STDERR_FILENO)), start_(Clock::now()) {}
-    void step(const char* what) {
-        ++done_;
-        if (!tty_ || std::chrono::duration<double>(Clock::now() - start_).count() < 2.0) return;
-        std::fprintf(stderr, "\rbench: %-24s %zu/%zu", what, done_, total_);
-        shown_ = true;
-    }
-    ~Progress() {
-        if (shown_) std::fprintf(stderr, "\r%60s\r", "");
-    }
+    explicit BenchProgress(size_t total) : total_(total), bar_("bench", options()) {}
+    void step(const char* what) { bar_.update(++done_, total_, what); }
 
 private:
+    static ProgressBar::Options options() {
+        ProgressBar::Options o;
+        o.unit = "tile builds";
+        o.delay_s = 2.0;  // a quick bench stays quiet
+        return o;
+    }
     size_t total_, done_ = 0;
-    bool tty_, shown_ = false;
-    Clock::time_point start_;
+    ProgressBar bar_;
 };
 
 } // namespace
@@ -73,7 +72,7 @@ int run_bench(const std::vector<std::string>& argv) {
     std::vector<Row> rows;
     std::vector<size_t> sizes = {65, 129, 257, 513, 1025};
     if (quick) sizes = {33, 65, 129};
-    Progress progress(n * 2 + (args.has("sizes") ? sizes.size() : 0));
+    BenchProgress progress(n * 2 + (args.has("sizes") ? sizes.size() : 0));
 
     // Single thread, one tile at a time, with stage timers.
     const Terrain terrain(params);

@@ -132,8 +132,9 @@ int export_view(const Args& args) {
 int run_export(const std::vector<std::string>& argv) {
     const Args args("export", argv, {{"region"}, {"format"}, {"out"}, {"per-tile", false}, {"threads"}, {"view"}, {"look-at"},
                                      {"fov"}, {"size"}, {"pixel-error"}, {"view-distance"}, {"levels"}, {"root-level"},
-                                     {"no-viewer", false}, {"instancing"}});
+                                     {"no-viewer", false}, {"instancing"}, {"quantize", false}});
     if (args.has("instancing") && args.get("format") != "gltf") throw UsageError("--instancing applies to --format gltf only");
+    if (args.has("quantize") && args.get("format") != "gltf") throw UsageError("--quantize applies to --format gltf only");
     if (args.get("format") == "3dtiles") return export_3dtiles(args);
     for (const char* tileset_only : {"levels", "root-level", "no-viewer"})
         if (args.has(tileset_only)) throw UsageError(std::string("--") + tileset_only + " applies to --format 3dtiles only");
@@ -166,7 +167,7 @@ int run_export(const std::vector<std::string>& argv) {
 
     if (format == "gltf") {
         AtomicFile glb((dir / "scene.glb").string());
-        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing);
+        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing, args.has("quantize"));
         glb.commit();
         out_dir.keep();
         std::printf("exported %" PRIu64 " tiles (%zu terrain triangles, %zu objects) of world %016" PRIx64 "\n",

@@ -1,6 +1,7 @@
 // patchwork render: the world from a camera, to PNG, without a window.
 #include "cli_args.hpp"
 #include "commands.hpp"
+#include "progress_bar.hpp"
 #include "stitched_view.hpp"
 
 #include "patchwork/region.hpp"
@@ -125,12 +126,12 @@ int run_render(const std::vector<std::string>& argv) {
         if (!(glm::length(cam.look_at - cam.eye) > 0.0)) throw UsageError("--look-at must differ from --camera");
     }
     const RenderScene& scene = *scene_ptr;
-    const bool tty = ::isatty(STDERR_FILENO);
-    opt.progress = [&](double done) {
-        if (tty) std::fprintf(stderr, "\rrender: [%-30.*s] %3.0f%%", static_cast<int>(done * 30), "##############################", 100.0 * done);
-    };
-    const RenderImage img = scene.render(cam, opt);
-    if (tty) std::fprintf(stderr, "\n");
+    RenderImage img;
+    {
+        ProgressBar bar("render", {});
+        opt.progress = [&](double done) { bar.update(static_cast<uint64_t>(std::lround(done * 1000.0)), 1000); };
+        img = scene.render(cam, opt);
+    }
     const std::string tmp = out + ".tmp-" + std::to_string(::getpid()) + ".png";
     if (!stbi_write_png(tmp.c_str(), img.width, img.height, 3, img.rgb.data(), img.width * 3) || std::rename(tmp.c_str(), out.c_str()) != 0) {
         std::remove(tmp.c_str());

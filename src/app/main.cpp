@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -25,7 +26,8 @@ const Command kCommands[] = {
      "patchwork"},
     {"export", "write a region of tiles as OBJ/MTL",
      "usage: patchwork export --region X0:X1,Z0:Z1 --out DIR [--format obj|gltf|3dtiles] [--per-tile]\n"
-     "                        [--instancing gpu|nodes] [--levels A:B] [--root-level K] [--no-viewer]\n"
+     "                        [--instancing gpu|nodes] [--quantize] [--levels A:B] [--root-level K]\n"
+     "                        [--no-viewer]\n"
      "                        [--threads N] [world options]\n"
      "Writes the tiles X0..X1 × Z0..Z1 (inclusive) into DIR (created if missing), in metres\n"
      "relative to the region's minimum corner.\n"
@@ -35,6 +37,8 @@ const Command kCommands[] = {
      "  gltf: one binary glTF 2.0 file, scene.glb: terrain, water, instanced models, clouds, sun.\n"
      "       --instancing gpu (default): trees and sheep through EXT_mesh_gpu_instancing (three.js,\n"
      "       CesiumJS, Babylon.js); nodes: one node per instance, for clients without it (Blender).\n"
+     "       Meshes are indexed and ordered for the GPU's caches (meshoptimizer). --quantize:\n"
+     "       KHR_mesh_quantization (smaller; terrain positions in steps of 1/65535 of the region).\n"
      "  3dtiles: the tileset 'patchwork serve' streams, as static files for any web server: the\n"
      "       tiles of levels A..B (--levels, default 0:0) overlapping the region, under a root of\n"
      "       2^K x 2^K level-0 tiles centred on the origin (--root-level K, 1..13, default 9):\n"

@@ -3,6 +3,7 @@
 // per-frame byte budget, and renders. `--frames N --autopilot` flies a fixed path headlessly
 // (under Xvfb for tests) and can write a screenshot and a stats file.
 #include "cli_args.hpp"
+#include "json_output.hpp"
 #include "run_stats.hpp"
 
 #include "../render/renderer.hpp"
@@ -47,6 +48,8 @@ namespace {
 
 using cli::peak_rss_mb;
 using cli::percentile;
+using cli::JsonObject;
+using cli::json_text;
 
 using Clock = std::chrono::steady_clock;
 using Streamer = TileStreamer<ViewerTile>;
@@ -601,36 +604,35 @@ int run(int argc, char** argv) {
 
         if (auto path = opts.get("stats-json")) {
             const StreamerStats st = streamer->stats();
+            // From the frame the whole view was first there on (-1: never).
+            const auto flying = [&](const std::vector<double>& v, double q) {
+                return full_view_frame < v.size()
+                           ? percentile(std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(full_view_frame), v.end()), q)
+                           : -1.0;
+            };
+            JsonObject j;
+            j["frames"] = frame_ms.size();
+            j["frame_ms_median"] = percentile(frame_ms, 0.5), j["frame_ms_p99"] = percentile(frame_ms, 0.99);
+            j["upload_ms_p99"] = percentile(upload_ms, 0.99), j["upload_ms_p99_flying"] = flying(upload_ms, 0.99);
+            j["frame_ms_median_flying"] = flying(frame_ms, 0.5), j["frame_ms_p99_flying"] = flying(frame_ms, 0.99);
+            j["upload_tiles_ms_p99"] = percentile(upload_parts_ms[0], 0.99);
+            j["upload_stitched_ms_p99"] = percentile(upload_parts_ms[1], 0.99);
+            j["upload_clouds_ms_p99"] = percentile(upload_parts_ms[2], 0.99);
+            j["lod_ms_median"] = percentile(lod_ms, 0.5), j["lod_ms_p99"] = percentile(lod_ms, 0.99);
+            j["tiles_generated"] = st.generated, j["tiles_dropped"] = st.dropped;
+            j["tiles_from_cache"] = st.from_cache, j["tiles_cancelled"] = st.cancelled;
+            j["peak_tiles_resident"] = peak_resident, j["peak_rss_mb"] = peak_rss_mb();
+            j["distance_m"] = distance, j["seconds"] = std::chrono::duration<double>(Clock::now() - start).count();
+            j["time_to_full_view_s"] = full_view_s, j["max_backlog_tiles"] = max_backlog;
+            j["view_distance_m"] = view_distance_drawn, j["triangles_drawn"] = max_triangles_drawn;
+            j["tiles_drawn"] = max_tiles_drawn, j["seam_cracks_max"] = max_cracks;
+            j["tiles_failed"] = st.failed;
+            JsonObject per_level = JsonObject::object();
+            for (const auto& [level, count] : tiles_per_level) per_level[std::to_string(level)] = count;
+            j["tiles_per_level"] = per_level;
+            j["start"] = {start_eye.x, start_eye.z};
             std::ofstream out(*path + ".tmp");
-            out << "{\"frames\": " << frame_ms.size() << ", \"frame_ms_median\": " << percentile(frame_ms, 0.5)
-                << ", \"frame_ms_p99\": " << percentile(frame_ms, 0.99) << ", \"upload_ms_p99\": " << percentile(upload_ms, 0.99)
-                << ", \"upload_ms_p99_flying\": "
-                << (full_view_frame < upload_ms.size()
-                        ? percentile(std::vector<double>(upload_ms.begin() + static_cast<std::ptrdiff_t>(full_view_frame), upload_ms.end()), 0.99)
-                        : -1.0)
-                << ", \"frame_ms_median_flying\": "
-                << (full_view_frame < frame_ms.size()
-                        ? percentile(std::vector<double>(frame_ms.begin() + static_cast<std::ptrdiff_t>(full_view_frame), frame_ms.end()), 0.5)
-                        : -1.0)
-                << ", \"frame_ms_p99_flying\": "
-                << (full_view_frame < frame_ms.size()
-                        ? percentile(std::vector<double>(frame_ms.begin() + static_cast<std::ptrdiff_t>(full_view_frame), frame_ms.end()), 0.99)
-                        : -1.0)
-                << ", \"upload_tiles_ms_p99\": " << percentile(upload_parts_ms[0], 0.99)
-                << ", \"upload_stitched_ms_p99\": " << percentile(upload_parts_ms[1], 0.99)
-                << ", \"upload_clouds_ms_p99\": " << percentile(upload_parts_ms[2], 0.99)
-                << ", \"lod_ms_median\": " << percentile(lod_ms, 0.5) << ", \"lod_ms_p99\": " << percentile(lod_ms, 0.99)
-                << ", \"tiles_generated\": " << st.generated << ", \"tiles_dropped\": " << st.dropped
-                << ", \"tiles_from_cache\": " << st.from_cache << ", \"tiles_cancelled\": " << st.cancelled
-                << ", \"peak_tiles_resident\": " << peak_resident << ", \"peak_rss_mb\": " << peak_rss_mb()
-                << ", \"distance_m\": " << distance << ", \"seconds\": " << std::chrono::duration<double>(Clock::now() - start).count()
-                << ", \"time_to_full_view_s\": " << full_view_s << ", \"max_backlog_tiles\": " << max_backlog
-                << ", \"view_distance_m\": " << view_distance_drawn << ", \"triangles_drawn\": " << max_triangles_drawn
-                << ", \"tiles_drawn\": " << max_tiles_drawn << ", \"seam_cracks_max\": " << max_cracks
-                << ", \"tiles_failed\": " << st.failed << ", \"tiles_per_level\": {";
-            bool first = true;
-            for (const auto& [level, count] : tiles_per_level) out << (first ? "" : ", ") << "\"" << level << "\": " << count, first = false;
-            out << "}, \"start\": [" << start_eye.x << ", " << start_eye.z << "]}\n";
+            out << json_text(j) << "\n";
             out.close();
             if (!out || std::rename((*path + ".tmp").c_str(), path->c_str()) != 0) {
                 std::fprintf(stderr, "patchwork-viewer: cannot write '%s'\n", path->c_str());

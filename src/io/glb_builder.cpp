@@ -5,8 +5,11 @@
 #include "patchwork/models.hpp"
 #include "patchwork/scene_file.hpp"
 
+#include <meshoptimizer.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 namespace patchwork::glb {
 
@@ -71,49 +74,140 @@ int GlbBuilder::material(const std::string& name, double roughness) {
     return static_cast<int>(m_.materials.size() - 1);
 }
 
-int GlbBuilder::mesh(const std::string& name, std::span<const MeshPart> parts, int material) {
-    std::vector<float> pos, nrm, col;
-    std::vector<uint16_t> col16;
+namespace {
+
+// One corner of a flat-shaded triangle, as the key meshoptimizer welds identical corners by
+// (bytes compared: only corners with the same position and colour are shared).
+struct Corner {
+    float position[3];
+    float color[3];  // linear
+};
+
+uint16_t to_unorm16(float v) { return static_cast<uint16_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)); }
+
+} // namespace
+
+int GlbBuilder::attribute(const void* data, size_t count, int component_type, int type, size_t element_bytes,
+                          size_t stride, bool normalized) {
+    tinygltf::Accessor a;
+    a.bufferView = view(data, count * stride, TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (stride != element_bytes) m_.bufferViews[static_cast<size_t>(a.bufferView)].byteStride = stride;
+    a.componentType = component_type;
+    a.normalized = normalized;
+    a.count = count;
+    a.type = type;
+    m_.accessors.push_back(a);
+    return static_cast<int>(m_.accessors.size() - 1);
+}
+
+int GlbBuilder::build_mesh(const std::string& name, std::span<const MeshPart> parts, int material, Dequantization* dequantize) {
+    // Three corners per triangle, each with its face's colour.
+    std::vector<Corner> corners;
     for (const auto& [tm, offset] : parts)
         for (size_t t = 0; t < tm->triangle_count(); ++t) {
             const glm::u8vec3 k = tm->face_colors[t];
-            const float r = srgb8_to_linear(k.r), g = srgb8_to_linear(k.g), b = srgb8_to_linear(k.b);  // glTF colours are linear
-            const auto unorm16 = [](float v) { return static_cast<uint16_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)); };
             for (int c = 0; c < 3; ++c) {
                 const glm::vec3& p = tm->positions[tm->indices[3 * t + c]];
-                pos.insert(pos.end(), {static_cast<float>(offset.x + p.x), static_cast<float>(offset.y + p.y), static_cast<float>(offset.z + p.z)});
-                if (format_.normals) {
-                    const glm::vec3& n = tm->face_normals[t];
-                    nrm.insert(nrm.end(), {n.x, n.y, n.z});
-                }
-                if (format_.unorm16_colors) col16.insert(col16.end(), {unorm16(r), unorm16(g), unorm16(b), 65535});
-                else col.insert(col.end(), {r, g, b});
+                corners.push_back({{static_cast<float>(offset.x + p.x), static_cast<float>(offset.y + p.y), static_cast<float>(offset.z + p.z)},
+                                   {srgb8_to_linear(k.r), srgb8_to_linear(k.g), srgb8_to_linear(k.b)}});  // glTF colours are linear
             }
         }
-    if (pos.empty()) return -1;
-    triangles_ += pos.size() / 9;
+    if (corners.empty()) return -1;
+    triangles_ += corners.size() / 3;
+
+    // meshoptimizer: weld identical corners (every corner a same-coloured neighbour shares),
+    // then order the triangles for the post-transform vertex cache and the
+    // vertices for fetch locality. All deterministic: the same tile gives the same bytes.
+    const size_t index_count = corners.size();
+    std::vector<unsigned int> remap(index_count);
+    const size_t vertex_count = meshopt_generateVertexRemap(remap.data(), nullptr, index_count, corners.data(), index_count, sizeof(Corner));
+    std::vector<Corner> vertices(vertex_count);
+    meshopt_remapVertexBuffer(vertices.data(), corners.data(), index_count, sizeof(Corner), remap.data());
+    std::vector<unsigned int> indices(index_count);
+    meshopt_remapIndexBuffer(indices.data(), nullptr, index_count, remap.data());
+    meshopt_optimizeVertexCache(indices.data(), indices.data(), index_count, vertex_count);
+    meshopt_optimizeVertexFetch(vertices.data(), indices.data(), index_count, vertices.data(), vertex_count, sizeof(Corner));
+
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     prim.material = material;
-    prim.attributes["POSITION"] = accessor(pos, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
-    if (format_.normals) prim.attributes["NORMAL"] = accessor(nrm, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-    if (format_.unorm16_colors) {
-        tinygltf::Accessor a;
-        a.bufferView = view(col16.data(), col16.size() * sizeof(uint16_t), TINYGLTF_TARGET_ARRAY_BUFFER);
-        a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-        a.normalized = true;
-        a.count = col16.size() / 4;
-        a.type = TINYGLTF_TYPE_VEC4;
-        m_.accessors.push_back(a);
-        prim.attributes["COLOR_0"] = static_cast<int>(m_.accessors.size() - 1);
+    if (dequantize) {
+        // KHR_mesh_quantization: unsigned shorts over the mesh's box, which the node's
+        // translation and scale map back to metres.
+        glm::dvec3 lo(1e300), hi(-1e300);
+        for (const Corner& v : vertices)
+            for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], double(v.position[c])), hi[c] = std::max(hi[c], double(v.position[c]));
+        for (int c = 0; c < 3; ++c) {
+            dequantize->translation[c] = lo[c];
+            dequantize->scale[c] = hi[c] > lo[c] ? (hi[c] - lo[c]) / 65535.0 : 1.0;  // a flat axis (water) keeps scale 1
+        }
+        std::vector<uint16_t> q(4 * vertex_count, 0);  // padded to 8 bytes: attributes are 4-byte aligned
+        std::vector<double> qmin(3, 65535.0), qmax(3, 0.0);
+        for (size_t v = 0; v < vertex_count; ++v)
+            for (int c = 0; c < 3; ++c) {
+                const double t = (vertices[v].position[c] - dequantize->translation[c]) / dequantize->scale[c];
+                q[4 * v + c] = static_cast<uint16_t>(std::lround(std::clamp(t, 0.0, 65535.0)));
+                qmin[c] = std::min(qmin[c], double(q[4 * v + c])), qmax[c] = std::max(qmax[c], double(q[4 * v + c]));
+            }
+        prim.attributes["POSITION"] = attribute(q.data(), vertex_count, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC3, 6, 8, false);
+        m_.accessors.back().minValues = qmin;
+        m_.accessors.back().maxValues = qmax;
     } else {
+        std::vector<float> pos;
+        pos.reserve(3 * vertex_count);
+        for (const Corner& v : vertices) pos.insert(pos.end(), v.position, v.position + 3);
+        prim.attributes["POSITION"] = accessor(pos, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+    }
+    if (format_.unorm16_colors || format_.quantize) {
+        std::vector<uint16_t> col(4 * vertex_count);
+        for (size_t v = 0; v < vertex_count; ++v) {
+            for (int c = 0; c < 3; ++c) col[4 * v + c] = to_unorm16(vertices[v].color[c]);
+            col[4 * v + 3] = 65535;
+        }
+        prim.attributes["COLOR_0"] = attribute(col.data(), vertex_count, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, 8, 8, true);
+    } else {
+        std::vector<float> col;
+        col.reserve(3 * vertex_count);
+        for (const Corner& v : vertices) col.insert(col.end(), v.color, v.color + 3);
         prim.attributes["COLOR_0"] = accessor(col, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
     }
+
+    // Indices: unsigned shorts while the vertices fit.
+    tinygltf::Accessor ia;
+    if (vertex_count <= 65535) {
+        const std::vector<uint16_t> small(indices.begin(), indices.end());
+        ia.bufferView = view(small.data(), small.size() * sizeof(uint16_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+        ia.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+    } else {
+        ia.bufferView = view(indices.data(), indices.size() * sizeof(unsigned int), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+        ia.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    }
+    ia.count = index_count;
+    ia.type = TINYGLTF_TYPE_SCALAR;
+    m_.accessors.push_back(ia);
+    prim.indices = static_cast<int>(m_.accessors.size() - 1);
+
     tinygltf::Mesh mesh;
     mesh.name = name;
     mesh.primitives.push_back(prim);
     m_.meshes.push_back(mesh);
     return static_cast<int>(m_.meshes.size() - 1);
+}
+
+int GlbBuilder::mesh(const std::string& name, std::span<const MeshPart> parts, int material) {
+    return build_mesh(name, parts, material, nullptr);
+}
+
+int GlbBuilder::mesh_node(const std::string& name, std::span<const MeshPart> parts, int material, const glm::dvec3& translation) {
+    Dequantization dq;
+    tinygltf::Node n;
+    n.name = name;
+    n.mesh = build_mesh(name, parts, material, format_.quantize ? &dq : nullptr);
+    if (n.mesh < 0) return -1;
+    const glm::dvec3 t = translation + dq.translation;
+    if (t != glm::dvec3(0.0)) n.translation = {t.x, t.y, t.z};
+    if (dq.scale != glm::dvec3(1.0)) n.scale = {dq.scale.x, dq.scale.y, dq.scale.z};
+    return node(std::move(n));
 }
 
 int GlbBuilder::node(tinygltf::Node n) {
@@ -160,6 +254,11 @@ std::vector<int> GlbBuilder::instance_nodes(ModelKind kind, const InstanceArrays
 }
 
 void GlbBuilder::write(std::ostream& out) {
+    if (format_.quantize) {
+        // Quantized attributes mean something else to a reader without the extension.
+        for (auto* list : {&m_.extensionsUsed, &m_.extensionsRequired})
+            if (std::find(list->begin(), list->end(), "KHR_mesh_quantization") == list->end()) list->push_back("KHR_mesh_quantization");
+    }
     tinygltf::TinyGLTF writer;
     if (!writer.WriteGltfSceneToStream(&m_, out, false, true)) throw Error("tinygltf could not write the glTF file");
 }

@@ -31,14 +31,27 @@ struct InstanceArrays {
     void add(const Instance& i, const glm::dvec3& offset);
 };
 
-/// What each vertex of a flat-shaded mesh carries.
+/// What each vertex of a flat-shaded mesh carries: POSITION and COLOR_0, never NORMAL. glTF
+/// clients must compute flat normals for a mesh without them (glTF 2.0 §3.7.2.1), which is
+/// these meshes' look, and without per-face normals the corners of same-coloured neighbouring
+/// faces are one vertex (measured on a 64-tile scene.glb: 13.9 MB with normals and no index,
+/// 14.4 MB with normals indexed, 6.9 MB without normals indexed).
 struct VertexFormat {
-    /// NORMAL (the face's). Without it, glTF clients must compute flat normals themselves
-    /// (glTF 2.0 §3.7.2.1), which is what these meshes want anyway: a third less to send.
-    bool normals = true;
     /// COLOR_0 as normalized unsigned shorts (VEC4, alpha 1) instead of float VEC3: 8 bytes
     /// instead of 12, and still finer than the 8-bit sRGB colours it comes from.
     bool unorm16_colors = false;
+    /// KHR_mesh_quantization (listed as required): COLOR_0 as normalized unsigned shorts, and
+    /// the POSITIONs of meshes drawn through mesh_node() as
+    /// unsigned shorts over the mesh's box, which the node's translation and scale map back to
+    /// metres (a step of 1/65535 of the box per axis; lossy). Other meshes keep float positions:
+    /// an instanced mesh's dequantization would have to be folded into every instance.
+    bool quantize = false;
+};
+
+/// The node transform that maps a quantized mesh's positions back to metres.
+struct Dequantization {
+    glm::dvec3 translation{0.0};
+    glm::dvec3 scale{1.0};
 };
 
 class GlbBuilder {
@@ -50,9 +63,16 @@ public:
     /// A float accessor over `values` (`components` per element), with min/max when asked.
     int accessor(const std::vector<float>& values, int type, int components, bool minmax, int target);
     int material(const std::string& name, double roughness);
-    /// A flat-shaded mesh from placed TileMeshes: three vertices per triangle, each with its
-    /// face's linear colour (and normal; see VertexFormat). Returns -1 when there is no triangle.
+    /// A flat-shaded, indexed mesh from placed TileMeshes: each corner carries its face's linear
+    /// colour (see VertexFormat); identical corners are welded and the triangles and
+    /// vertices ordered for the GPU's caches (meshoptimizer). Positions stay floats. Returns -1
+    /// when there is no triangle.
     int mesh(const std::string& name, std::span<const MeshPart> parts, int material);
+    /// mesh() and the one node that draws it at `translation` (metres); with
+    /// VertexFormat::quantize its positions are quantized and the node carries the
+    /// dequantization. Returns the node's index, or -1 when there is no triangle.
+    int mesh_node(const std::string& name, std::span<const MeshPart> parts, int material,
+                  const glm::dvec3& translation = glm::dvec3(0.0));
     int node(tinygltf::Node n);
     /// A node drawing model `kind` once per instance through EXT_mesh_gpu_instancing, or -1
     /// when there are none. `material` is the material of the model's mesh.
@@ -67,6 +87,11 @@ public:
     void write(std::ostream& out);
 
 private:
+    int build_mesh(const std::string& name, std::span<const MeshPart> parts, int material, Dequantization* dequantize);
+    /// An accessor over `count` elements of `element_bytes` each, `stride` bytes apart.
+    int attribute(const void* data, size_t count, int component_type, int type, size_t element_bytes, size_t stride,
+                  bool normalized);
+
     VertexFormat format_;
     tinygltf::Model m_;
     size_t triangles_ = 0;

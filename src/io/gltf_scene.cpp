@@ -17,9 +17,12 @@
 namespace patchwork {
 
 
-GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region, GltfInstancing instancing) {
+GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region, GltfInstancing instancing,
+                            bool quantize) {
     using namespace glb;
-    GlbBuilder b;
+    VertexFormat format;
+    format.quantize = quantize;
+    GlbBuilder b(format);
     tinygltf::Scene scene;
     const auto offset_of = [&](const Tile& t) {
         return glm::dvec3(static_cast<double>(t.key.x - region.x0) * t.size_m, 0.0, static_cast<double>(t.key.z - region.z0) * t.size_m);
@@ -32,12 +35,8 @@ GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, cons
         waters.emplace_back(&t.water, offset_of(t));
     }
     for (auto [name, parts, mat] : {std::tuple("terrain", &terrain, ground), std::tuple("water", &waters, water)}) {
-        const int mesh = b.mesh(name, *parts, mat);
-        if (mesh < 0) continue;
-        tinygltf::Node n;
-        n.name = name;
-        n.mesh = mesh;
-        scene.nodes.push_back(b.node(n));
+        const int node = b.mesh_node(name, *parts, mat);
+        if (node >= 0) scene.nodes.push_back(node);
     }
 
     GltfSummary s;

@@ -49,7 +49,6 @@ TileMesh skirt(const TileMesh& terrain, double size_m, double depth, double floo
 std::vector<uint8_t> tile_glb(const Tile& tile, const TileGlbOptions& options, TileGlbSummary* summary) {
     using namespace glb;
     VertexFormat format;
-    format.normals = false;        // flat shading: clients compute face normals (glTF 2.0)
     format.unorm16_colors = true;  // 20 bytes a vertex instead of 36: served many times a second
     GlbBuilder b(format);
     tinygltf::Scene scene;
