@@ -61,7 +61,9 @@ function(patchwork_target_defaults target)
   if(PATCHWORK_SANITIZE)
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=undefined
                                              -fno-omit-frame-pointer -g -UNDEBUG)
-    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    # PUBLIC: an instrumented static library needs the sanitizer runtime wherever it is linked
+    # (the tests, and the installed package's consumers in tests/embed).
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
   endif()
   # Ours and the headers of our own layers (src/internal: never installed).
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src/internal ${PROJECT_SOURCE_DIR}/src)

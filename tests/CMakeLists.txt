@@ -54,7 +54,7 @@ set_tests_properties(Tiles3d.TheServerPassesTheSpecAbuseAndLoadChecks Tiles3d.AS
 # -O0 -ffp-contract=fast: its tile hashes must equal patchwork tile's (tests/embed).
 add_test(NAME Embed.AConsumerOfTheInstalledPackageBuildsTheSameTilesWithGccAndClang
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/embed/run_embed_check.sh $<TARGET_FILE:patchwork>
-                 ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out)
+                 ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-out $<BOOL:${PATCHWORK_SANITIZE}>)
 set_tests_properties(Embed.AConsumerOfTheInstalledPackageBuildsTheSameTilesWithGccAndClang PROPERTIES TIMEOUT 600)
 
 # scene.json against docs/scene.schema.json, and every tree and sheep upright (tests/scene).

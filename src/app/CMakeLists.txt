@@ -24,10 +24,11 @@ target_link_libraries(patchwork_stream PUBLIC patchwork_generator)
 add_subdirectory(${PROJECT_SOURCE_DIR}/web ${CMAKE_BINARY_DIR}/web)
 
 # oneTBB's scalable allocator also replaces malloc in the executables (not under the
-# sanitizers: AddressSanitizer must own malloc). The generator reaches it by itself.
-set(PATCHWORK_MALLOC_PROXY TBB::tbbmalloc_proxy)
+# sanitizers: AddressSanitizer must own malloc). The generator reaches it by itself; the
+# executables also set its huge-page mode (main.cpp), hence tbbmalloc itself.
+set(PATCHWORK_MALLOC_PROXY TBB::tbbmalloc TBB::tbbmalloc_proxy)
 if(PATCHWORK_SANITIZE)
-  set(PATCHWORK_MALLOC_PROXY "")
+  set(PATCHWORK_MALLOC_PROXY TBB::tbbmalloc)
 endif()
 
 # `patchwork`: the one entry point. It holds the commands that need only the generator, the

@@ -19,6 +19,7 @@
 #include "patchwork/lod_world.hpp"
 #include "patchwork/tile_streamer.hpp"
 
+#include <tbb/scalable_allocator.h>
 #include <tbb/concurrent_queue.h>
 #include <tbb/task_group.h>
 
@@ -652,6 +653,7 @@ int run(int argc, char** argv) {
 } // namespace patchwork::viewer
 
 int main(int argc, char** argv) {
+    scalable_allocation_mode(TBBMALLOC_USE_HUGE_PAGES, 1);  // as in main.cpp: fresh memory is slow to touch
     try {
         return patchwork::viewer::run(argc, argv);
     } catch (const patchwork::cli::UsageError& e) {

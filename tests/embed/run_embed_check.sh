@@ -6,9 +6,12 @@
 # not, and x86-64's baseline has no FMA), and checks that every tile hash the consumer prints
 # equals `patchwork tile`'s for the same tile.
 #
-# usage: run_embed_check.sh PATCHWORK_BINARY BUILD_DIR SOURCE_DIR OUT_DIR
+# usage: run_embed_check.sh PATCHWORK_BINARY BUILD_DIR SOURCE_DIR OUT_DIR [SANITIZED]
+#
+# SANITIZED=1 (scripts/sanitize.sh's build): the installed libraries are instrumented by g++'s
+# AddressSanitizer, whose runtime clang's cannot stand in for, so only the g++ consumers run.
 set -euo pipefail
-patchwork=$1 build=$2 source=$3 out=$4
+patchwork=$1 build=$2 source=$3 out=$4 sanitized=${5:-0}
 mkdir -p "$out"
 work="$(cd "$out" && pwd)/embed-check"
 rm -rf "$work"
@@ -34,6 +37,9 @@ for z in -2 -1 0 1 2; do
 done
 
 configs=("g++|-O0 -ffp-contract=fast" "clang++-14|-O0 -ffp-contract=fast" "g++|-O2 -march=native -ffp-contract=fast")
+if [ "$sanitized" = 1 ]; then
+  configs=("g++|-O0 -ffp-contract=fast" "g++|-O2 -march=native -ffp-contract=fast")
+fi
 n=0
 for config in "${configs[@]}"; do
   cxx=${config%%|*} flags=${config#*|}
