@@ -116,8 +116,8 @@ int GlbBuilder::build_mesh(const std::string& name, std::span<const MeshPart> pa
     triangles_ += corners.size() / 3;
 
     // meshoptimizer: weld identical corners (every corner a same-coloured neighbour shares),
-    // then order the triangles for the post-transform vertex cache and the
-    // vertices for fetch locality. All deterministic: the same tile gives the same bytes.
+    // then order the triangles for the post-transform vertex cache and the vertices for fetch
+    // locality. All deterministic: the same tile gives the same bytes.
     const size_t index_count = corners.size();
     std::vector<unsigned int> remap(index_count);
     const size_t vertex_count = meshopt_generateVertexRemap(remap.data(), nullptr, index_count, corners.data(), index_count, sizeof(Corner));
