@@ -29,7 +29,9 @@ target_compile_definitions(patchwork_tests PRIVATE
   PATCHWORK_VIEWER="$<TARGET_FILE:patchwork-viewer>")
 add_dependencies(patchwork_tests patchwork patchwork-viewer)
 include(GoogleTest)
-gtest_discover_tests(patchwork_tests DISCOVERY_TIMEOUT 60)
+# A hung test fails after 10 minutes instead of holding CI to its limit (the longest, the
+# viewer under ASan, takes 2).
+gtest_discover_tests(patchwork_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The README's Slurm recipe on a one-node cluster the test starts and stops (tests/slurm).
 add_test(NAME Slurm.TheReadmeRecipeBakesCancelsResumesAndMerges

@@ -10,9 +10,11 @@
 #include <sys/socket.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace patchwork::serve {
 
@@ -244,11 +246,19 @@ std::string TileServer::url() const {
 }
 
 void TileServer::run() {
-    http_->listen_after_bind();
+    run_entered_ = true;
+    if (!stop_requested_) http_->listen_after_bind();
+    run_finished_ = true;
     source_.stop();
 }
 
-void TileServer::stop() { http_->stop(); }
+void TileServer::stop() {
+    stop_requested_ = true;
+    // run() may be between its check of stop_requested_ and the start of httplib's listen loop:
+    // wait until that loop runs (then httplib's stop() ends it) or run() has returned.
+    while (run_entered_ && !run_finished_ && !http_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    http_->stop();
+}
 
 ServerStats TileServer::stats() const {
     const Counters& c = *counters_;

@@ -12,6 +12,7 @@
 #include "patchwork/implicit_tileset.hpp"
 #include "tile_source.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -70,6 +71,10 @@ private:
     std::string tileset_json_, tileset_etag_;
     int port_ = 0;
     int listen_socket_ = -1;
+    // cpp-httplib's stop() does nothing until its listen loop has started, so a stop() that
+    // comes right after run() was called (a short test, an early SIGTERM) would be lost and
+    // run() would block in accept() for ever. run() and stop() meet through these instead.
+    std::atomic<bool> stop_requested_{false}, run_entered_{false}, run_finished_{false};
     struct Counters;
     std::unique_ptr<Counters> counters_;
 };
