@@ -49,7 +49,11 @@ add_executable(patchwork
   cmd_bench.cpp
 )
 patchwork_executable_defaults(patchwork)
-target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_scene PkgConfig::STB nlohmann_json::nlohmann_json ${PATCHWORK_MALLOC_PROXY})
+# No tbbmalloc_proxy here: the generator allocates its scratch through tbbmalloc itself, and
+# without the proxy `patchwork` loads one library less and measured the same or faster (bench
+# 224 against 224 tiles/s on one thread, bake 276-286 against 278-283 tiles/s, tile and
+# mesh-image 0.5-1.5 ms less).
+target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_scene PkgConfig::STB nlohmann_json::nlohmann_json TBB::tbbmalloc)
 
 add_executable(patchwork-serve main.cpp runners_serve.cpp cli_args.cpp cmd_serve.cpp)
 patchwork_executable_defaults(patchwork-serve)
