@@ -3,7 +3,9 @@
 # that it arrives as a user expects (issue 13): the sun lights the scene (neither black nor
 # clipped, in Blender's default Filmic view at exposure 0), with --instancing nodes every
 # tree and sheep arrives as an object (with the default gpu instancing Blender 3.4 drops them),
-# and a --quantize file (KHR_mesh_quantization) renders as the float one does.
+# a --quantize file (KHR_mesh_quantization) renders as the float one does, and the OBJ export's
+# materials arrive with their Kd as the linear value of the face colour (tests/blender/
+# check_obj_colors.py), the colours the glTF shows.
 # Not part of CI: Blender is a large package. Installs blender and python3-numpy if missing.
 #
 # usage: scripts/check-blender.sh [BUILD_DIR]
@@ -47,4 +49,9 @@ if abs(quantized["mean_display_value"] - nodes["mean_display_value"]) > 0.01: pr
 for p in problems: print("check-blender: " + p, file=sys.stderr)
 sys.exit(1 if problems else 0)
 PY
+"$build/patchwork" export --region 0:1,0:1 --out "$work/obj" >/dev/null
+blender -b --factory-startup --python tests/blender/check_obj_colors.py -- "$work/obj/heightfield.obj" 2>&1 |
+  sed -n 's/^BLENDER_OBJ /blender, OBJ materials:                /p'
+blender -b --factory-startup --python tests/blender/check_obj_colors.py -- "$work/obj/heightfield.obj" >/dev/null 2>&1 ||
+  { echo "check-blender: the OBJ's materials do not arrive as linear face colours" >&2; exit 1; }
 echo "check-blender: ok"
