@@ -126,10 +126,10 @@ add_library(patchwork_generator STATIC
 add_library(patchwork::generator ALIAS patchwork_generator)
 set_target_properties(patchwork_generator PROPERTIES EXPORT_NAME generator)
 patchwork_target_defaults(patchwork_generator)
+# Only the public headers travel with the target: our own targets reach src/internal through
+# patchwork_target_defaults, a parent project under add_subdirectory does not.
 target_include_directories(patchwork_generator PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  # In-tree consumers (tests, benchmarks, the apps) reach the stage internals too.
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/internal>
   $<INSTALL_INTERFACE:include>)
 # tbbmalloc: the scratch buffers and the triangulation allocate through oneTBB's scalable
 # allocator themselves, so embedders get the fast path without linking tbbmalloc_proxy.

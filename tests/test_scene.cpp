@@ -1,5 +1,6 @@
 // Scene output: the procedural models, clouds, scene.json and the glTF file.
 #include "patchwork/cloud_model.hpp"
+#include "patchwork/error.hpp"
 #include "patchwork/models.hpp"
 #include "patchwork/obj.hpp"
 #include "patchwork/region.hpp"
@@ -13,9 +14,13 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
-#include <cstring>
 #include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
 #include <map>
+#include <sstream>
+#include <tuple>
 
 using namespace patchwork;
 
@@ -103,41 +108,88 @@ TEST(Scene, ObjExportWritesASceneFileThatParsesBackWithEveryObject) {
     EXPECT_LT(scene.sun().direction.y, 0.0f) << "the sun shines down";
 }
 
-TEST(Scene, TheGltfOfA2x2RegionPassesTheKhronosValidator) {
-    const std::string validator = PATCHWORK_SOURCE_DIR "/tests/gltf/validate.cjs";
-    const std::string module = PATCHWORK_SOURCE_DIR "/tests/gltf/node_modules/gltf-validator";
-    ASSERT_TRUE(std::filesystem::exists(module)) << "gltf-validator is not installed: scripts/test.sh installs it with npm";
-    test::TempDir dir;
+namespace {
+
+/// Whether the Khronos glTF validator is there (scripts/test.sh installs it with npm).
+bool validator_installed() { return std::filesystem::exists(PATCHWORK_SOURCE_DIR "/tests/gltf/node_modules/gltf-validator"); }
+
+/// Exports the 2x2 tiles south-west of the origin as dir/scene.glb with the extra `flags`;
+/// returns the file's path, or "" (and a failure) when the export fails.
+std::string export_gltf(const test::TempDir& dir, const std::string& flags) {
     std::string out;
-    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --out '" + dir.path().string() + "'", out), 0) << out;
-    const std::string glb = (dir.path() / "scene.glb").string();
-    ASSERT_TRUE(std::filesystem::exists(glb));
+    const int status = test::run_patchwork("export --region -1:0,-1:0 --format gltf " + flags + " --out '" + dir.path().string() + "'", out);
+    EXPECT_EQ(status, 0) << out;
+    const std::filesystem::path glb = dir.path() / "scene.glb";
+    EXPECT_TRUE(std::filesystem::exists(glb));
+    return status == 0 ? glb.string() : std::string();
+}
+
+/// The validator ran, exited 0 and reported 0 errors and 0 warnings.
+::testing::AssertionResult passes_validator(const std::string& glb) {
     std::string report;
-    const int status = test::run_command("node '" + validator + "' '" + glb + "'", report);
-    EXPECT_EQ(status, 0) << report;
-    EXPECT_NE(report.find("errors 0 warnings 0"), std::string::npos) << report;
+    const int status = test::run_command("node '" PATCHWORK_SOURCE_DIR "/tests/gltf/validate.cjs' '" + glb + "'", report);
+    if (status != 0 || report.find("errors 0 warnings 0") == std::string::npos)
+        return ::testing::AssertionFailure() << "validator exit " << status << ": " << report;
+    return ::testing::AssertionSuccess();
+}
+
+} // namespace
+
+TEST(Scene, SceneFilesOfVersion1And2ReadTheirQuaternionsInTheirOwnOrder) {
+    // A turn of 60 degrees about +y: (x, y, z, w) = (0, sin 30°, 0, cos 30°).
+    const double s = 0.5, c = std::sqrt(0.75);
+    test::TempDir dir;
+    const auto write = [&](const std::string& name, int version, const std::string& rotation) {
+        const std::string path = (dir.path() / name).string();
+        std::ofstream(path) << "{\"format\": \"patchwork-scene\", \"version\": " << version
+                            << ", \"light\": {\"type\": \"directional\", \"direction\": [0, -1, 0], \"color\": [1, 1, 1], "
+                               "\"intensity\": 2146}, \"models\": {\"sheep\": \"models/sheep.obj\"}, \"instances\": "
+                               "[{\"model\": \"sheep\", \"position\": [1, 2, 3], \"rotation\": "
+                            << rotation << ", \"scale\": 1}]}";
+        return path;
+    };
+    const auto text = [](double a, double b, double x, double d) {
+        std::ostringstream o;
+        o.precision(17);
+        o << "[" << a << ", " << b << ", " << x << ", " << d << "]";
+        return o.str();
+    };
+    for (const auto& [file, version, rotation] : {std::tuple{"v1.json", 1, text(c, 0, s, 0)},   // [w, x, y, z]
+                                                  std::tuple{"v2.json", 2, text(0, s, 0, c)}}) { // [x, y, z, w]
+        const SceneFile scene = SceneFile::read(write(file, version, rotation));
+        ASSERT_EQ(scene.entities().size(), 1u) << file;
+        const glm::quat q = scene.entities()[0].rotation;
+        EXPECT_NEAR(q.w, c, 1e-6) << file;
+        EXPECT_NEAR(q.y, s, 1e-6) << file;
+        EXPECT_NEAR(q.x, 0.0, 1e-9) << file;
+        EXPECT_NEAR(q.z, 0.0, 1e-9) << file;
+    }
+    EXPECT_THROW(SceneFile::read(write("v3.json", 3, text(0, s, 0, c))), Error) << "an unknown version is refused";
+}
+
+TEST(Scene, TheGltfOfA2x2RegionPassesTheKhronosValidator) {
+    ASSERT_TRUE(validator_installed()) << "gltf-validator is not installed: scripts/test.sh installs it with npm";
+    test::TempDir dir;
+    const std::string glb = export_gltf(dir, "");
+    ASSERT_FALSE(glb.empty());
+    EXPECT_TRUE(passes_validator(glb));
 }
 
 TEST(Scene, QuantizedGltfIsSmallerPassesTheValidatorAndKeepsTheTerrainWithinOneStep) {
-    const std::string validator = PATCHWORK_SOURCE_DIR "/tests/gltf/validate.cjs";
-    ASSERT_TRUE(std::filesystem::exists(PATCHWORK_SOURCE_DIR "/tests/gltf/node_modules/gltf-validator"));
+    ASSERT_TRUE(validator_installed());
     test::TempDir plain, quantized;
-    std::string out;
-    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --out '" + plain.path().string() + "'", out), 0) << out;
-    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --quantize --out '" + quantized.path().string() + "'", out), 0)
-        << out;
-    const std::string qglb = (quantized.path() / "scene.glb").string();
-    std::string report;
-    EXPECT_EQ(test::run_command("node '" + validator + "' '" + qglb + "'", report), 0) << report;
-    EXPECT_NE(report.find("errors 0 warnings 0"), std::string::npos) << report;
-    const auto plain_bytes = std::filesystem::file_size(plain.path() / "scene.glb");
+    const std::string pglb = export_gltf(plain, ""), qglb = export_gltf(quantized, "--quantize");
+    ASSERT_FALSE(pglb.empty());
+    ASSERT_FALSE(qglb.empty());
+    EXPECT_TRUE(passes_validator(qglb));
+    const auto plain_bytes = std::filesystem::file_size(pglb);
     const auto quantized_bytes = std::filesystem::file_size(qglb);
     EXPECT_LT(quantized_bytes, plain_bytes * 9 / 10) << plain_bytes << " bytes plain";  // 2x2 tiles: 13% smaller; 8x8: 24%
 
     tinygltf::TinyGLTF loader;
     tinygltf::Model p, q;
     std::string err, warn;
-    ASSERT_TRUE(loader.LoadBinaryFromFile(&p, &err, &warn, (plain.path() / "scene.glb").string())) << err;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&p, &err, &warn, pglb)) << err;
     ASSERT_TRUE(loader.LoadBinaryFromFile(&q, &err, &warn, qglb)) << err;
     EXPECT_EQ(std::count(q.extensionsRequired.begin(), q.extensionsRequired.end(), "KHR_mesh_quantization"), 1);
     EXPECT_EQ(std::count(p.extensionsUsed.begin(), p.extensionsUsed.end(), "KHR_mesh_quantization"), 0);
@@ -173,22 +225,18 @@ TEST(Scene, QuantizedGltfIsSmallerPassesTheValidatorAndKeepsTheTerrainWithinOneS
 
 TEST(Scene, NodeInstancingWritesOneNodePerTreeAndSheepSharingTheirMeshes) {
     // For glTF clients without EXT_mesh_gpu_instancing (Blender 3.4 drops those trees silently).
-    const std::string validator = PATCHWORK_SOURCE_DIR "/tests/gltf/validate.cjs";
-    ASSERT_TRUE(std::filesystem::exists(PATCHWORK_SOURCE_DIR "/tests/gltf/node_modules/gltf-validator"));
+    ASSERT_TRUE(validator_installed());
     test::TempDir gpu, nodes;
-    std::string out;
-    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --out '" + gpu.path().string() + "'", out), 0) << out;
-    ASSERT_EQ(test::run_patchwork("export --region -1:0,-1:0 --format gltf --instancing nodes --out '" + nodes.path().string() + "'", out), 0)
-        << out;
-    std::string report;
-    EXPECT_EQ(test::run_command("node '" + validator + "' '" + (nodes.path() / "scene.glb").string() + "'", report), 0) << report;
-    EXPECT_NE(report.find("errors 0 warnings 0"), std::string::npos) << report;
+    const std::string gglb = export_gltf(gpu, ""), nglb = export_gltf(nodes, "--instancing nodes");
+    ASSERT_FALSE(gglb.empty());
+    ASSERT_FALSE(nglb.empty());
+    EXPECT_TRUE(passes_validator(nglb));
 
     tinygltf::TinyGLTF loader;
     tinygltf::Model g, n;
     std::string err, warn;
-    ASSERT_TRUE(loader.LoadBinaryFromFile(&g, &err, &warn, (gpu.path() / "scene.glb").string())) << err;
-    ASSERT_TRUE(loader.LoadBinaryFromFile(&n, &err, &warn, (nodes.path() / "scene.glb").string())) << err;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&g, &err, &warn, gglb)) << err;
+    ASSERT_TRUE(loader.LoadBinaryFromFile(&n, &err, &warn, nglb)) << err;
     size_t instances = 0;
     for (const tinygltf::Node& node : g.nodes)
         if (node.extensions.count("EXT_mesh_gpu_instancing"))

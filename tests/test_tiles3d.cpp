@@ -402,9 +402,11 @@ TEST(Serve, AnswersTilesetTilesAndSubtreesWithStableETagsAndRefusesTheRest) {
     EXPECT_EQ(r->get_header_value("Content-Type"), "model/gltf-binary");
     const std::vector<uint8_t> want = tile_glb(tile, s.tileset.content_options(key.level));
     EXPECT_EQ(r->body, std::string(want.begin(), want.end())) << "the same bytes as tile_glb of a fresh build";
-    // The ETag names these bytes: the tile's content hash with the options the GLB was written with.
+    // The ETag names these bytes: the tile's content hash with the options the GLB was written
+    // with and the version of the GLB encoding.
     const TileGlbOptions o = s.tileset.content_options(key.level);
-    const uint64_t named[3] = {tile.content_hash(), std::bit_cast<uint64_t>(o.skirt_depth_m), std::bit_cast<uint64_t>(o.skirt_floor_m)};
+    const uint64_t named[4] = {tile.content_hash(), std::bit_cast<uint64_t>(o.skirt_depth_m), std::bit_cast<uint64_t>(o.skirt_floor_m),
+                               kTileGlbEncoding};
     const std::string etag = "\"" + hash_hex(hash_bytes(named, sizeof named)) + "\"";
     EXPECT_EQ(r->get_header_value("ETag"), etag);
     EXPECT_NE(r->get_header_value("Cache-Control").find("immutable"), std::string::npos);

@@ -3,10 +3,11 @@
 // terrain (flat shaded), the water, and on level 0 one mesh per model kind (trees, sheep)
 // drawn once per instance through EXT_mesh_gpu_instancing.
 //
-// Compact, since a server sends it many times a second: three unshared vertices per triangle,
-// each a float POSITION and a COLOR_0 of normalized unsigned shorts (the face's linear colour),
-// and no NORMAL: glTF clients compute flat normals for a mesh without them (glTF 2.0 §3.7.2.1),
-// which is the look these meshes have anyway.
+// Compact, since a server sends it many times a second: indexed meshes whose vertices are a
+// float POSITION and a COLOR_0 of normalized unsigned shorts (the face's linear colour), the
+// corners of same-coloured neighbouring faces welded into one vertex and everything ordered for
+// the GPU's caches (meshoptimizer), and no NORMAL: glTF clients compute flat normals for a mesh
+// without them (glTF 2.0 §3.7.2.1), which is the look these meshes have anyway.
 //
 // Frame: metres, y up (glTF's convention). Every node's translation is the tile's corner in
 // world metres, (key.x·size_m, 0, key.z·size_m), held as a double in the JSON; the positions
@@ -20,6 +21,10 @@
 #include <vector>
 
 namespace patchwork {
+
+/// The version of the GLB encoding: the same tile and options give other bytes when it changes
+/// (1: unindexed; 2: indexed and welded), so `patchwork serve` puts it in its ETags.
+inline constexpr uint64_t kTileGlbEncoding = 2;
 
 struct TileGlbOptions {
     /// Skirts: along each border edge of the terrain, a wall hanging this far (metres) down

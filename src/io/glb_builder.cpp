@@ -47,11 +47,10 @@ int GlbBuilder::view(const void* data, size_t bytes, int target) {
 }
 
 int GlbBuilder::accessor(const std::vector<float>& values, int type, int components, bool minmax, int target) {
-    tinygltf::Accessor a;
-    a.bufferView = view(values.data(), values.size() * sizeof(float), target);
-    a.componentType = kFloat;
-    a.count = values.size() / static_cast<size_t>(components);
-    a.type = type;
+    const size_t element = sizeof(float) * static_cast<size_t>(components);
+    const int index = attribute(values.data(), values.size() / static_cast<size_t>(components), kFloat, type, element, element,
+                                false, target);
+    tinygltf::Accessor& a = m_.accessors[static_cast<size_t>(index)];
     if (minmax && a.count) {
         a.minValues.assign(components, 1e300);
         a.maxValues.assign(components, -1e300);
@@ -60,8 +59,7 @@ int GlbBuilder::accessor(const std::vector<float>& values, int type, int compone
             a.maxValues[k % components] = std::max(a.maxValues[k % components], static_cast<double>(values[k]));
         }
     }
-    m_.accessors.push_back(a);
-    return static_cast<int>(m_.accessors.size() - 1);
+    return index;
 }
 
 int GlbBuilder::material(const std::string& name, double roughness) {
@@ -88,9 +86,9 @@ uint16_t to_unorm16(float v) { return static_cast<uint16_t>(std::lround(std::cla
 } // namespace
 
 int GlbBuilder::attribute(const void* data, size_t count, int component_type, int type, size_t element_bytes,
-                          size_t stride, bool normalized) {
+                          size_t stride, bool normalized, int target) {
     tinygltf::Accessor a;
-    a.bufferView = view(data, count * stride, TINYGLTF_TARGET_ARRAY_BUFFER);
+    a.bufferView = view(data, count * stride, target);
     if (stride != element_bytes) m_.bufferViews[static_cast<size_t>(a.bufferView)].byteStride = stride;
     a.componentType = component_type;
     a.normalized = normalized;
@@ -198,14 +196,13 @@ int GlbBuilder::mesh(const std::string& name, std::span<const MeshPart> parts, i
     return build_mesh(name, parts, material, nullptr);
 }
 
-int GlbBuilder::mesh_node(const std::string& name, std::span<const MeshPart> parts, int material, const glm::dvec3& translation) {
+int GlbBuilder::mesh_node(const std::string& name, std::span<const MeshPart> parts, int material) {
     Dequantization dq;
     tinygltf::Node n;
     n.name = name;
     n.mesh = build_mesh(name, parts, material, format_.quantize ? &dq : nullptr);
     if (n.mesh < 0) return -1;
-    const glm::dvec3 t = translation + dq.translation;
-    if (t != glm::dvec3(0.0)) n.translation = {t.x, t.y, t.z};
+    if (dq.translation != glm::dvec3(0.0)) n.translation = {dq.translation.x, dq.translation.y, dq.translation.z};
     if (dq.scale != glm::dvec3(1.0)) n.scale = {dq.scale.x, dq.scale.y, dq.scale.z};
     return node(std::move(n));
 }

@@ -68,11 +68,10 @@ public:
     /// vertices ordered for the GPU's caches (meshoptimizer). Positions stay floats. Returns -1
     /// when there is no triangle.
     int mesh(const std::string& name, std::span<const MeshPart> parts, int material);
-    /// mesh() and the one node that draws it at `translation` (metres); with
-    /// VertexFormat::quantize its positions are quantized and the node carries the
-    /// dequantization. Returns the node's index, or -1 when there is no triangle.
-    int mesh_node(const std::string& name, std::span<const MeshPart> parts, int material,
-                  const glm::dvec3& translation = glm::dvec3(0.0));
+    /// mesh() and the one node that draws it; with VertexFormat::quantize its positions are
+    /// quantized and the node carries the dequantization. Returns the node's index, or -1 when
+    /// there is no triangle.
+    int mesh_node(const std::string& name, std::span<const MeshPart> parts, int material);
     int node(tinygltf::Node n);
     /// A node drawing model `kind` once per instance through EXT_mesh_gpu_instancing, or -1
     /// when there are none. `material` is the material of the model's mesh.
@@ -88,9 +87,10 @@ public:
 
 private:
     int build_mesh(const std::string& name, std::span<const MeshPart> parts, int material, Dequantization* dequantize);
-    /// An accessor over `count` elements of `element_bytes` each, `stride` bytes apart.
+    /// An accessor over `count` elements of `element_bytes` each, `stride` bytes apart, in a
+    /// bufferView of its own for `target` (0: none, as instance transforms have).
     int attribute(const void* data, size_t count, int component_type, int type, size_t element_bytes, size_t stride,
-                  bool normalized);
+                  bool normalized, int target = TINYGLTF_TARGET_ARRAY_BUFFER);
 
     VertexFormat format_;
     tinygltf::Model m_;

@@ -28,9 +28,11 @@ ContentPtr TileSource::content_of(const Tile& tile) const {
     auto c = std::make_shared<TileContent>();
     const TileGlbOptions o = options_.content_options ? options_.content_options(tile.key.level) : TileGlbOptions{};
     c->glb = tile_glb(tile, o);
-    // The GLB is a function of the tile and the options it was written with: the ETag hashes
-    // the tile's content hash with them, so it names these bytes and no others.
-    const uint64_t named[3] = {tile.content_hash(), std::bit_cast<uint64_t>(o.skirt_depth_m), std::bit_cast<uint64_t>(o.skirt_floor_m)};
+    // The GLB is a function of the tile, the options it was written with and the encoding's
+    // version: the ETag hashes all three, so it names these bytes and no others (a client that
+    // kept an older encoding's bytes revalidates to the new ones, not to a 304).
+    const uint64_t named[4] = {tile.content_hash(), std::bit_cast<uint64_t>(o.skirt_depth_m), std::bit_cast<uint64_t>(o.skirt_floor_m),
+                               kTileGlbEncoding};
     c->etag = "\"" + hash_hex(hash_bytes(named, sizeof named)) + "\"";
     return c;
 }
