@@ -205,6 +205,7 @@ if(PATCHWORK_BUILD_APPS)
   find_package(TBB REQUIRED COMPONENTS tbbmalloc_proxy)
   pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
   find_package(nlohmann_json REQUIRED)
+  find_package(CLI11 2.1 CONFIG REQUIRED)  # Debian libcli11-dev: every command's options and --help
   if(PATCHWORK_BUILD_RENDERER)
     find_package(embree 3 REQUIRED)
   endif()

@@ -256,7 +256,7 @@ TEST_F(Abuse, CommandLineStructure) {
         {"tile --x", 2, "'--x' needs a value"},
         {"tile --x 0 --z 0 --json=yes", 2, "takes no value"},
         {"tile --x=0 --z=0 --level=13", 2, "--level"},
-        {"tile --z 0", 2, "needs --x and --z"},
+        {"tile --z 0", 2, "'tile' needs --x"},
         {"tile -- --x 0", 2, "unexpected argument '--'"},
         {"export --out o", 2, "needs --region"},
         {"export --region 0:0,0:0", 2, "needs --out"},

@@ -60,7 +60,10 @@ TEST(Cli, PerTileExportWritesOneFilePerTile) {
 TEST(Cli, BadArgumentsGiveAOneLineReasonAndExitStatus2) {
     std::string out;
     EXPECT_EQ(test::run_patchwork("tile --x 0", out), 2);
-    EXPECT_NE(out.find("--x and --z"), std::string::npos) << out;
+    EXPECT_NE(out.find("'tile' needs --z"), std::string::npos) << out;
+    EXPECT_NE(out.find("usage: patchwork tile --x TX --z TZ"), std::string::npos) << out;  // the usage line follows the reason
+    EXPECT_EQ(test::run_patchwork("tile", out), 2);
+    EXPECT_NE(out.find("'tile' needs --x and --z"), std::string::npos) << out;
     EXPECT_EQ(test::run_patchwork("tile --x zero --z 0", out), 2);
     EXPECT_NE(out.find("expected an integer"), std::string::npos) << out;
     EXPECT_EQ(test::run_patchwork("export --region 1:0,0:0 --out /tmp/x", out), 2);
@@ -104,12 +107,61 @@ TEST(Cli, HeightfieldFromAMissingImageIsAClearError) {
     EXPECT_NE(out.find("--scale"), std::string::npos) << out;
 }
 
-TEST(Cli, EveryCommandHasHelp) {
-    for (const char* cmd : {"tile", "export", "heightfield"}) {
+// Every command's --help is generated from its option declarations: it names every option the
+// command accepts, each of them is accepted, and one it does not list is refused.
+TEST(Cli, EveryCommandsHelpListsTheOptionsItAccepts) {
+    const std::map<std::string, std::vector<std::string>> expected = {
+        {"tile", {"--x", "--z", "--level", "--json"}},
+        {"export", {"--region", "--out", "--format", "--per-tile", "--instancing", "--quantize", "--levels", "--root-level",
+                    "--no-viewer", "--view", "--look-at", "--fov", "--size", "--pixel-error", "--view-distance", "--threads"}},
+        {"heightfield", {"--image", "--out", "--scale", "--color"}},
+        {"mesh-image", {"--image", "--max-error", "--max-triangles", "--out", "--json"}},
+        {"models", {"--out"}},
+        {"bake", {"--region", "--cache", "--levels", "--threads", "--shard", "--force-new", "--quiet"}},
+        {"bench", {"--quick", "--sizes", "--tiles", "--level", "--csv", "--plot"}},
+        {"render", {"--out", "--mode", "--size", "--camera", "--look-at", "--above-ground", "--fov", "--region", "--spp", "--bounces",
+                    "--view-distance", "--pixel-error"}},
+        {"serve", {"--cache", "--bind", "--port", "--threads", "--root-level", "--queue", "--connections", "--memory-mb", "--web-root"}},
+        {"cache verify", {"--regenerate"}},
+        {"cache merge", {"--require-complete"}},
+    };
+    for (const auto& [cmd, options] : expected) {
+        SCOPED_TRACE(cmd);
+        std::string help;
+        ASSERT_EQ(test::run_patchwork(cmd + " --help", help), 0) << help;
+        EXPECT_EQ(help.rfind("usage: patchwork " + cmd, 0), 0u) << help;
+        std::set<std::string> listed;  // "  --name" at the start of a line of the options list
+        std::istringstream lines(help);
+        for (std::string line; std::getline(lines, line);)
+            if (line.rfind("  --", 0) == 0) listed.insert(line.substr(2, line.find(' ', 2) - 2));
+        std::set<std::string> want(options.begin(), options.end());
+        if (cmd.rfind("cache", 0) != 0) want.insert({"--world", "--seed", "--set"});
+        EXPECT_EQ(listed, want) << help;
+        // Each listed option is known: the refusal names the unknown word after it (eaten as its
+        // value or not, one is left), and the command does not run.
+        for (const std::string& o : listed) {
+            std::string out;
+            EXPECT_EQ(test::run_patchwork(cmd + " " + o + " --bogus-option --bogus-option", out), 2) << o << ": " << out;
+            EXPECT_NE(out.find("unknown option '--bogus-option'"), std::string::npos) << o << ": " << out;
+        }
         std::string out;
-        EXPECT_EQ(test::run_patchwork(std::string(cmd) + " --help", out), 0);
-        EXPECT_NE(out.find("usage: patchwork"), std::string::npos) << out;
-        EXPECT_NE(out.find("--set"), std::string::npos);
+        EXPECT_EQ(test::run_patchwork(cmd + " --not-an-option", out), 2) << out;
+        EXPECT_NE(out.find("unknown option '--not-an-option'"), std::string::npos) << out;
+    }
+}
+
+// --help wins wherever it is an option, even after a bad value; as another option's value it is
+// that value (issue 13: it used to win as a --set value too).
+TEST(Cli, HelpIsAnOptionOnlyWhereItIsNotAValue) {
+    std::string out;
+    EXPECT_EQ(test::run_patchwork("tile --x abc --help", out), 0) << out;
+    EXPECT_EQ(out.rfind("usage: patchwork tile", 0), 0u) << out;
+    EXPECT_EQ(test::run_patchwork("tile -h", out), 0) << out;
+    EXPECT_EQ(out.rfind("usage: patchwork tile", 0), 0u) << out;
+    for (const char* value : {"--set --help", "--set=--help", "--world --help"}) {
+        EXPECT_EQ(test::run_patchwork(std::string("tile --x 0 --z 0 ") + value, out), 1) << value << ": " << out;
+        EXPECT_EQ(out.find("usage:"), std::string::npos) << value << ": " << out;
+        EXPECT_NE(out.find("--help"), std::string::npos) << value << ": " << out;  // named as the bad value
     }
 }
 

@@ -23,6 +23,12 @@ target_link_libraries(patchwork_stream PUBLIC patchwork_generator)
 # The web viewer (web/: three.js and 3d-tiles-renderer from npm) copied into the build tree.
 add_subdirectory(${PROJECT_SOURCE_DIR}/web ${CMAKE_BINARY_DIR}/web)
 
+# The command line of every executable: CommandLine (CLI11, header-only, compiled here once) and
+# the option value parsers.
+add_library(patchwork_cli STATIC command_line.cpp option_values.cpp)
+patchwork_target_defaults(patchwork_cli)
+target_link_libraries(patchwork_cli PUBLIC patchwork_generator PRIVATE CLI11::CLI11)
+
 # oneTBB's scalable allocator also replaces malloc in the executables (not under the
 # sanitizers: AddressSanitizer must own malloc). The generator reaches it by itself; the
 # executables also set its huge-page mode (main.cpp), hence tbbmalloc itself.
@@ -39,7 +45,6 @@ endif()
 add_executable(patchwork
   main.cpp
   runners_main.cpp
-  cli_args.cpp
   progress_bar.cpp
   cmd_tile.cpp
   cmd_heightfield.cpp
@@ -53,24 +58,23 @@ patchwork_executable_defaults(patchwork)
 # without the proxy `patchwork` loads one library less and measured the same or faster (bench
 # 224 against 224 tiles/s on one thread, bake 276-286 against 278-283 tiles/s, tile and
 # mesh-image 0.5-1.5 ms less).
-target_link_libraries(patchwork PRIVATE patchwork_cache patchwork_scene PkgConfig::STB nlohmann_json::nlohmann_json TBB::tbbmalloc)
+target_link_libraries(patchwork PRIVATE patchwork_cli patchwork_cache patchwork_scene PkgConfig::STB nlohmann_json::nlohmann_json TBB::tbbmalloc)
 
-add_executable(patchwork-serve main.cpp runners_serve.cpp cli_args.cpp cmd_serve.cpp)
+add_executable(patchwork-serve main.cpp runners_serve.cpp cmd_serve.cpp)
 patchwork_executable_defaults(patchwork-serve)
-target_link_libraries(patchwork-serve PRIVATE patchwork_serve ${PATCHWORK_MALLOC_PROXY})
+target_link_libraries(patchwork-serve PRIVATE patchwork_cli patchwork_serve ${PATCHWORK_MALLOC_PROXY})
 target_compile_definitions(patchwork-serve PRIVATE PATCHWORK_WEB_DIR="${PATCHWORK_WEB_DIR}")
 
 add_executable(patchwork-scene
   main.cpp
   runners_scene.cpp
-  cli_args.cpp
   cmd_export.cpp
   cmd_models.cpp
   export_3dtiles.cpp
   stitched_view.cpp
 )
 patchwork_executable_defaults(patchwork-scene)
-target_link_libraries(patchwork-scene PRIVATE patchwork_cache patchwork_tiles3d patchwork_scene patchwork_stream ${PATCHWORK_MALLOC_PROXY})
+target_link_libraries(patchwork-scene PRIVATE patchwork_cli patchwork_cache patchwork_tiles3d patchwork_scene patchwork_stream ${PATCHWORK_MALLOC_PROXY})
 target_compile_definitions(patchwork-scene PRIVATE PATCHWORK_WEB_DIR="${PATCHWORK_WEB_DIR}")
 if(PATCHWORK_BUILD_RENDERER)
   # Offscreen renders and the path tracer. Embree is included by src/pathtrace/scene_render.cpp only.
@@ -102,9 +106,9 @@ if(PATCHWORK_BUILD_VIEWER)
   patchwork_target_defaults(patchwork_render)
   target_link_libraries(patchwork_render PUBLIC patchwork_scene PkgConfig::EPOXY)
 
-  add_executable(patchwork-viewer viewer_main.cpp cli_args.cpp)
+  add_executable(patchwork-viewer viewer_main.cpp)
   patchwork_executable_defaults(patchwork-viewer)
-  target_link_libraries(patchwork-viewer PRIVATE patchwork_render patchwork_cache patchwork_stream imgui_backends glfw PkgConfig::STB
+  target_link_libraries(patchwork-viewer PRIVATE patchwork_cli patchwork_render patchwork_cache patchwork_stream imgui_backends glfw PkgConfig::STB
                                                nlohmann_json::nlohmann_json ${PATCHWORK_MALLOC_PROXY})
   target_compile_definitions(patchwork-viewer PRIVATE PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Shaders are found next to the binary (or in the source tree, or $PATCHWORK_SHADER_DIR).

@@ -1,5 +1,5 @@
 // patchwork bake: generate a region into a tile cache, resumably.
-#include "cli_args.hpp"
+#include "option_values.hpp"
 #include "commands.hpp"
 #include "progress_bar.hpp"
 
@@ -14,43 +14,45 @@
 
 namespace patchwork::cli {
 
-namespace {
-
-void parse_shard(const std::string& text, uint32_t& k, uint32_t& n) {
-    const size_t slash = text.find('/');
-    const auto num = [&](std::string_view s, uint32_t& v) {
-        const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-        return r.ec == std::errc() && r.ptr == s.data() + s.size() && !s.empty();
-    };
-    if (slash == std::string::npos || !num(std::string_view(text).substr(0, slash), k) || !num(std::string_view(text).substr(slash + 1), n) ||
-        n == 0 || k >= n)
-        throw UsageError("--shard " + text + ": expected K/N with 0 <= K < N, e.g. --shard 2/8");
-}
-
-} // namespace
-
 int run_bake(const std::vector<std::string>& argv) {
-    const Args args("bake", argv, {{"region"}, {"levels"}, {"cache"}, {"threads"}, {"shard"}, {"force-new", false}, {"quiet", false}});
+    CommandLine cl("patchwork", "bake",
+                   "Generates the tiles of the region not yet in the cache (an SQLite file, created if missing), so a\n"
+                   "rerun resumes a killed bake. The region, levels and shard are recorded in the cache, so 'cache\n"
+                   "info', 'verify' and 'merge' can say what is missing. A cache made for other world parameters or\n"
+                   "another generator version is refused unless --force-new starts it afresh. Shows a progress bar\n"
+                   "on a terminal, periodic lines otherwise.\n");
     BakeOptions opt;
-    opt.region = parse_region_option("region", args.required("region"));
-    if (auto l = args.get("levels")) parse_levels(*l, opt.level_min, opt.level_max);
-    const std::string path = args.required("cache");
-    opt.threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
+    std::string path;
+    LevelRange levels;
+    Shard shard;
+    bool quiet = false;
+    cl.value("region", opt.region, [](const std::string& t) { return parse_region_option("region", t); }, "X0:X1,Z0:Z1",
+             "the level-0 tiles X0..X1 x Z0..Z1, inclusive")
+        .required();
+    cl.text("cache", path, "FILE", "the tile cache to fill").required();
+    cl.value("levels", levels, parse_levels, "A:B", "every level-A..B tile overlapping the region", "0:0");
+    cl.integer("threads", opt.threads, 1, 1024, "N", "worker threads").default_text("$SLURM_CPUS_PER_TASK under Slurm, else one per core");
+    cl.value("shard", shard, parse_shard, "K/N",
+             "bake only the K-th of N deterministic slices of the region (merge the N files with 'cache merge')");
+    cl.flag("force-new", opt.force_new, "start a cache made for other world parameters or generator version afresh");
+    cl.flag("quiet", quiet, "no progress display");
+    cl.add_world_options();
+    if (!cl.parse(argv)) return 0;
+    opt.level_min = levels.min, opt.level_max = levels.max;
+    opt.shard_k = shard.k, opt.shard_n = shard.n;
     // Under Slurm, the cores the job asked for (--cpus-per-task), not every core of the node.
-    if (!args.has("threads"))
+    if (!cl.given("threads"))
         if (const char* env = std::getenv("SLURM_CPUS_PER_TASK")) {
             int n = 0;
             const auto r = std::from_chars(env, env + std::strlen(env), n);
             if (r.ec == std::errc() && *r.ptr == '\0' && n >= 1 && n <= 1024) opt.threads = n;
         }
-    if (auto s = args.get("shard")) parse_shard(*s, opt.shard_k, opt.shard_n);
-    opt.force_new = args.has("force-new");
-    const WorldParams params = args.world();
+    const WorldParams params = cl.world();
 
     ProgressBar::Options shown;
     shown.unit = "tiles";
     shown.lines_off_terminal = true;  // a bake under Slurm logs a line every 5 s
-    shown.quiet = args.has("quiet");
+    shown.quiet = quiet;
     BakeResult r;
     {
         ProgressBar bar("bake", shown);

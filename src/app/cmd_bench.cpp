@@ -1,6 +1,6 @@
 // patchwork bench: per-tile throughput of the pipeline, per stage, single- and multi-threaded,
 // and the paper's graph of generation time against the area of a tile.
-#include "cli_args.hpp"
+#include "option_values.hpp"
 #include "commands.hpp"
 #include "progress_bar.hpp"
 #include "run_stats.hpp"
@@ -59,20 +59,34 @@ private:
 } // namespace
 
 int run_bench(const std::vector<std::string>& argv) {
-    const Args args("bench", argv, {{"quick", false}, {"sizes", false}, {"csv"}, {"plot"}, {"tiles"}, {"level"}});
-    const bool quick = args.has("quick");
-    const WorldParams params = args.world();
-    for (const char* file : {"csv", "plot"})
-        if (auto path = args.get(file)) check_output_file(file, *path);
-    const size_t n = static_cast<size_t>(args.get_int("tiles", 1, 100000).value_or(quick ? 8 : 32));
+    CommandLine cl("patchwork", "bench",
+                   "Builds a fixed, seeded set of tiles and prints the median time of each stage and its share, the\n"
+                   "whole tile's median and p95, tiles/s on one thread and on all (parallel efficiency), triangles and\n"
+                   "objects per tile, and peak memory.\n");
+    bool quick = false, size_sweep = false;
+    std::string csv, plot;
+    size_t n = 0;
+    int level = 0;
+    cl.flag("quick", quick, "8 tiles instead of 32, and a smaller sweep");
+    cl.flag("sizes", size_sweep,
+            "sweep samples per tile edge (65..1025 at 1 m spacing; 33..129 with --quick) and fit the growth of time with area "
+            "(the paper's graph)");
+    cl.integer("tiles", n, 1, 100000, "N", "how many tiles").default_text("32, or 8 with --quick");
     // --level L: the same tile positions, in level-L tiles (DESIGN.md §8).
-    const int level = static_cast<int>(args.get_int("level", 0, kMaxLevel).value_or(0));
+    cl.integer("level", level, 0, kMaxLevel, "L", "the same positions in level-L tiles");
+    cl.value("csv", csv, [](const std::string& t) { return check_output_file("csv", t), t; }, "FILE", "write every figure as CSV");
+    cl.value("plot", plot, [](const std::string& t) { return check_output_file("plot", t), t; }, "FILE.png",
+             "draw the sweep and the stage breakdown with gnuplot");
+    cl.add_world_options();
+    if (!cl.parse(argv)) return 0;
+    const WorldParams params = cl.world();
+    if (!cl.given("tiles")) n = quick ? 8 : 32;
     std::vector<TileKey> coords;
     for (TileCoord c : bench_tiles(n)) coords.push_back({level, c.x, c.z});
     std::vector<Row> rows;
     std::vector<size_t> sizes = {65, 129, 257, 513, 1025};
     if (quick) sizes = {33, 65, 129};
-    BenchProgress progress(n * 2 + (args.has("sizes") ? sizes.size() : 0));
+    BenchProgress progress(n * 2 + (size_sweep ? sizes.size() : 0));
 
     // Single thread, one tile at a time, with stage timers.
     const Terrain terrain(params);
@@ -129,7 +143,7 @@ int run_bench(const std::vector<std::string>& argv) {
 
     // The paper's graph: time against the area of a tile, at 1 m spacing.
     std::vector<std::pair<double, double>> sweep;  // (area m², median ms)
-    if (args.has("sizes")) {
+    if (size_sweep) {
         std::printf("\n%-8s %10s %12s %10s\n", "samples", "tile m", "area m^2", "median ms");
         for (size_t samples : sizes) {
             WorldParams p = params;
@@ -166,14 +180,15 @@ int run_bench(const std::vector<std::string>& argv) {
     std::printf("memory      %.0f MB peak resident\n", rss);
     rows.push_back({"memory", "peak_rss", rss, "MB"});
 
-    if (auto path = args.get("csv")) {
-        AtomicFile f(*path);
+    if (cl.given("csv")) {
+        AtomicFile f(csv);
         f.stream() << "section,name,value,unit\n";
         for (const Row& r : rows) f.stream() << r.section << ',' << r.name << ',' << r.value << ',' << r.unit << '\n';
         f.commit();
-        std::printf("wrote %s\n", path->c_str());
+        std::printf("wrote %s\n", csv.c_str());
     }
-    if (auto path = args.get("plot")) {
+    if (cl.given("plot")) {
+        const std::string& path = plot;
         // gnuplot draws it: the size sweep (the paper's graph) and the per-stage breakdown.
         const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("patchwork-plot-" + std::to_string(::getpid()));
         std::filesystem::create_directories(dir);
@@ -181,7 +196,7 @@ int run_bench(const std::vector<std::string>& argv) {
             std::ofstream s(dir / "sizes.dat"), st(dir / "stages.dat"), g(dir / "plot.gp");
             for (const auto& [a, ms] : sweep) s << a << ' ' << ms << '\n';
             for (int k = 0; k < kStageCount; ++k) st << stage_name(static_cast<Stage>(k)) << ' ' << median(stage[k]) << '\n';
-            g << "set terminal pngcairo size 1200,500 font 'sans,10'\nset output '" << *path << ".tmp.png'\nset multiplot layout 1,2\n"
+            g << "set terminal pngcairo size 1200,500 font 'sans,10'\nset output '" << path << ".tmp.png'\nset multiplot layout 1,2\n"
               << "set title 'Generation time against tile area'\nset xlabel 'tile area (m^2)'\nset ylabel 'median ms per tile'\nset grid\n";
             if (sweep.empty()) g << "set label 1 'run with --sizes for the sweep' at graph 0.2,0.5\nplot [0:1][0:1] NaN notitle\n";
             else g << "plot '" << (dir / "sizes.dat").string() << "' using 1:2 with linespoints lw 2 pt 7 title 'median'\n";
@@ -191,9 +206,9 @@ int run_bench(const std::vector<std::string>& argv) {
         const std::string cmd = "gnuplot '" + (dir / "plot.gp").string() + "' 2>&1";
         const int rc = std::system(cmd.c_str());
         std::filesystem::remove_all(dir);
-        if (rc != 0) throw Error("gnuplot failed drawing '" + *path + "' (is gnuplot installed? scripts/setup.sh installs gnuplot-nox)");
-        std::filesystem::rename(*path + ".tmp.png", *path);
-        std::printf("wrote %s\n", path->c_str());
+        if (rc != 0) throw Error("gnuplot failed drawing '" + path + "' (is gnuplot installed? scripts/setup.sh installs gnuplot-nox)");
+        std::filesystem::rename(path + ".tmp.png", path);
+        std::printf("wrote %s\n", path.c_str());
     }
     return 0;
 }

@@ -1,5 +1,5 @@
 // patchwork cache info|verify|merge: look into, check and combine tile caches.
-#include "cli_args.hpp"
+#include "command_line.hpp"
 #include "commands.hpp"
 
 #include "patchwork/build_tile.hpp"
@@ -30,9 +30,8 @@ std::string print_coverage(const char* prefix, const std::vector<BakeRequest>& r
     return incomplete;
 }
 
-int info(const std::vector<std::string>& files) {
-    if (files.size() != 1) throw UsageError("usage: patchwork cache info FILE");
-    TileCache c = TileCache::open_existing(files[0], TileCache::Mode::ReadOnly);
+int info(const std::string& file) {
+    TileCache c = TileCache::open_existing(file, TileCache::Mode::ReadOnly);
     const uint64_t n = c.count(), bytes = c.data_bytes();
     std::vector<std::string> bad_rows;
     const auto keys = c.keys(&bad_rows);
@@ -56,9 +55,8 @@ int info(const std::vector<std::string>& files) {
     return 0;
 }
 
-int verify(const std::vector<std::string>& files, bool regenerate) {
-    if (files.size() != 1) throw UsageError("usage: patchwork cache verify FILE [--regenerate]");
-    TileCache c = TileCache::open_existing(files[0], TileCache::Mode::ReadOnly);
+int verify(const std::string& file, bool regenerate) {
+    TileCache c = TileCache::open_existing(file, TileCache::Mode::ReadOnly);
     const Terrain terrain(c.world());
     uint64_t good = 0, bad = 0;
     std::vector<std::string> bad_rows;
@@ -92,8 +90,8 @@ int verify(const std::vector<std::string>& files, bool regenerate) {
     return bad || !complete ? 1 : 0;
 }
 
+// `files`: OUT, then the inputs.
 int merge(const std::vector<std::string>& files, bool require_complete) {
-    if (files.size() < 2) throw UsageError("usage: patchwork cache merge [--require-complete] OUT IN...");
     namespace fs = std::filesystem;
     const std::string& out_path = files[0];
     std::error_code ec;
@@ -182,20 +180,33 @@ int merge(const std::vector<std::string>& files, bool require_complete) {
 } // namespace
 
 int run_cache(const std::vector<std::string>& argv) {
-    if (argv.empty()) throw UsageError("expected a subcommand: info, verify or merge");
-    const std::string sub = argv[0];
-    std::vector<std::string> files;
+    CommandLine cl("patchwork", "cache", "Looks into, checks and combines tile caches (patchwork bake's SQLite files).\n");
+    std::string info_file, verify_file, out_file;
+    std::vector<std::string> in_files;
     bool regenerate = false, require_complete = false;
-    for (size_t k = 1; k < argv.size(); ++k) {
-        if (argv[k] == "--regenerate" && sub == "verify") regenerate = true;
-        else if (argv[k] == "--require-complete" && sub == "merge") require_complete = true;
-        else if (argv[k].rfind("--", 0) == 0) throw UsageError("unknown option '" + argv[k] + "' for 'cache " + sub + "'");
-        else files.push_back(argv[k]);
-    }
-    if (sub == "info") return info(files);
-    if (sub == "verify") return verify(files, regenerate);
-    if (sub == "merge") return merge(files, require_complete);
-    throw UsageError("unknown subcommand '" + sub + "': expected info, verify or merge");
+    CommandLine& info_cmd = cl.subcommand(
+        "info", "world, tile count, bytes per tile, bounds per level, and what each bake asked for with what is missing of it");
+    info_cmd.positional("FILE", info_file, "a tile cache");
+    CommandLine& verify_cmd = cl.subcommand(
+        "verify",
+        "decodes every tile and checks its checksum; lists each bad tile and each missing one, and exits 1 if there is one");
+    verify_cmd.positional("FILE", verify_file, "a tile cache");
+    verify_cmd.flag("regenerate", regenerate, "also compare every tile with a fresh build");
+    CommandLine& merge_cmd = cl.subcommand(
+        "merge",
+        "checks every tile of the IN caches and copies them into OUT in one transaction (a new OUT appears only when the merge "
+        "succeeds); caches of different worlds or generator versions are refused. It reports what the merged bakes asked "
+        "for and did not store (a shard that never ran, a cancelled task)");
+    merge_cmd.flag("require-complete", require_complete, "an incomplete result is an error (exit 1) and OUT is left as it was");
+    merge_cmd.positional("OUT", out_file, "the merged cache (created, or added to)");
+    merge_cmd.positionals("IN", in_files, 1, "the caches to merge");
+    if (!cl.parse(argv)) return 0;
+    const CommandLine* sub = cl.chosen_subcommand();
+    if (sub == &info_cmd) return info(info_file);
+    if (sub == &verify_cmd) return verify(verify_file, regenerate);
+    std::vector<std::string> files = {out_file};
+    files.insert(files.end(), in_files.begin(), in_files.end());
+    return merge(files, require_complete);
 }
 
 } // namespace patchwork::cli

@@ -1,5 +1,4 @@
 // patchwork export: a region of tiles as OBJ/MTL files.
-#include "cli_args.hpp"
 #include "commands.hpp"
 #include "export_3dtiles.hpp"
 #include "stitched_view.hpp"
@@ -7,6 +6,7 @@
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/gltf_scene.hpp"
+#include "patchwork/implicit_tileset.hpp"
 #include "patchwork/models.hpp"
 #include "patchwork/obj.hpp"
 #include "patchwork/region.hpp"
@@ -52,24 +52,25 @@ ObjPair write_pair(const std::filesystem::path& dir, const std::string& stem, st
 
 // export --view: the level-of-detail cut for a camera, each tile stitched to its neighbours
 // exactly as the viewer draws it, one OBJ per tile in metres relative to the camera's x, z.
-int export_view(const Args& args) {
-    if (args.has("region")) throw UsageError("--view and --region exclude each other");
-    if (!args.has("per-tile")) throw UsageError("--view writes one file per tile: add --per-tile");
-    if (args.get("format").value_or("obj") != "obj") throw UsageError("--view writes OBJ files only");
+// What the view export was asked for.
+struct ViewExport {
     LodView view;
-    view.camera = parse_vec3("view", args.required("view"));
-    const glm::dvec3 look_at = parse_vec3("look-at", args.required("look-at"));
+    glm::dvec3 look_at{0.0};
+    glm::ivec2 size{1280, 720};
+    std::filesystem::path dir;
+    int threads = 0;
+};
+
+int export_view(const ViewExport& e, const WorldParams& params) {
+    LodView view = e.view;
+    const glm::dvec3 look_at = e.look_at;
+    const glm::ivec2 size = e.size;
+    const std::filesystem::path& dir = e.dir;
+    const int threads = e.threads;
     view.direction = look_at - view.camera;
     if (!(glm::length(view.direction) > 0.0)) throw UsageError("--look-at must differ from --view");
-    view.fov_y_deg = args.get_number("fov", 0.0, 179.0).value_or(60.0);
-    const glm::ivec2 size = parse_size(args.get("size").value_or("1280x720"));
     view.viewport_height_px = size.y;
     view.aspect = static_cast<double>(size.x) / size.y;
-    view.pixel_error = args.get_number("pixel-error", 0.0, 1000.0).value_or(2.0);
-    view.view_distance_m = args.get_number("view-distance", 0.0, 1e7).value_or(30000.0);
-    const std::filesystem::path dir = args.required("out");
-    const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
-    const WorldParams params = args.world();
     check_in_world("view", view.camera, params.tile.size_m);
     check_in_world("look-at", look_at, params.tile.size_m);
     const Terrain terrain(params);
@@ -79,7 +80,7 @@ int export_view(const Args& args) {
         const double fx = std::floor(xs), fz = std::floor(zs);
         const double ground = terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), xs - fx, zs - fz});
         if (view.camera.y < ground)
-            throw UsageError("--view " + args.required("view") + ": the camera is below the ground (" + std::to_string(ground) + " m there)");
+            throw UsageError("--view: the camera is below the ground (" + std::to_string(ground) + " m there)");
     }
     TileBuildOptions opt;
     opt.measure_error = false;
@@ -130,31 +131,95 @@ int export_view(const Args& args) {
 } // namespace
 
 int run_export(const std::vector<std::string>& argv) {
-    const Args args("export", argv, {{"region"}, {"format"}, {"out"}, {"per-tile", false}, {"threads"}, {"view"}, {"look-at"},
-                                     {"fov"}, {"size"}, {"pixel-error"}, {"view-distance"}, {"levels"}, {"root-level"},
-                                     {"no-viewer", false}, {"instancing"}, {"quantize", false}});
-    if (args.has("instancing") && args.get("format") != "gltf") throw UsageError("--instancing applies to --format gltf only");
-    if (args.has("quantize") && args.get("format") != "gltf") throw UsageError("--quantize applies to --format gltf only");
-    if (args.get("format") == "3dtiles") return export_3dtiles(args);
-    for (const char* tileset_only : {"levels", "root-level", "no-viewer"})
-        if (args.has(tileset_only)) throw UsageError(std::string("--") + tileset_only + " applies to --format 3dtiles only");
-    if (args.has("view")) return export_view(args);
-    for (const char* view_only : {"look-at", "fov", "size", "pixel-error", "view-distance"})
-        if (args.has(view_only)) throw UsageError(std::string("--") + view_only + " applies to --view exports only");
-    const TileRegion region = parse_region_option("region", args.required("region"));
-    const std::string format = args.get("format").value_or("obj");
-    if (format != "obj" && format != "gltf") throw UsageError("--format " + format + ": expected obj, gltf or 3dtiles");
-    GltfInstancing instancing = GltfInstancing::Gpu;
-    if (const auto v = args.get("instancing")) {
-        if (*v == "nodes") instancing = GltfInstancing::Nodes;
-        else if (*v != "gpu") throw UsageError("--instancing " + *v + ": expected gpu or nodes");
+    CommandLine cl("patchwork", "export",
+                   "Writes the tiles X0..X1 x Z0..Z1 (inclusive) into DIR (created if missing), in metres relative to\n"
+                   "the region's minimum corner.\n"
+                   "  obj (default): heightfield.obj/.mtl and water.obj/.mtl (with --per-tile, one tile_<x>_<z>.obj\n"
+                   "       and water_<x>_<z>.obj per tile instead), scene.json with every tree, sheep and cloud and the\n"
+                   "       sun, and the models it names in models/.\n"
+                   "  gltf: one binary glTF 2.0 file, scene.glb: terrain, water, instanced models, clouds, sun. Meshes\n"
+                   "       are indexed and ordered for the GPU's caches (meshoptimizer).\n"
+                   "  3dtiles: the tileset 'patchwork serve' streams, as static files for any web server: the tiles of\n"
+                   "       the levels overlapping the region, under a root centred on the origin: tileset.json,\n"
+                   "       subtrees/, tiles/ (one .glb per tile) and the web viewer (index.html). DIR must be new or\n"
+                   "       empty; it appears complete or not at all. At most 65536 tiles.\n"
+                   "At most 4096 tiles per obj or gltf export.\n"
+                   "\n"
+                   "With --view: the level-of-detail cut a camera at --view looking at --look-at selects (the same\n"
+                   "selection as the viewer), each tile exactly as drawn, stitched to its neighbours:\n"
+                   "tile_L<level>_<x>_<z>.obj, positions in metres with x and z relative to the camera's x and z, and\n"
+                   "selection.json with the camera and every {level, x, z, triangles}.\n");
+    cl.set_usage({"--region X0:X1,Z0:Z1 --out DIR [--format obj|gltf|3dtiles] [--per-tile] [--instancing gpu|nodes] "
+                  "[--quantize] [--levels A:B] [--root-level K] [--no-viewer] [--threads N] [world options]",
+                  "--view X,Y,Z --look-at X,Y,Z [--fov DEG] [--size WxH] [--pixel-error PX] [--view-distance M] --per-tile "
+                  "--out DIR [--threads N] [world options]"});
+    TileRegion region;
+    std::string dir_name, format = "obj", instancing_name = "gpu";
+    bool per_tile = false, quantize = false, no_viewer = false;
+    int threads = 0;
+    TilesetExport tileset;
+    tileset.root_level = ImplicitTileset::kDefaultRootLevel;
+    ViewExport view;
+    view.view.fov_y_deg = 60.0, view.view.pixel_error = 2.0, view.view.view_distance_m = 30000.0;
+    cl.value("region", region, [](const std::string& t) { return parse_region_option("region", t); }, "X0:X1,Z0:Z1",
+             "the level-0 tiles X0..X1 x Z0..Z1, inclusive");
+    cl.text("out", dir_name, "DIR", "the directory to write");
+    cl.choice("format", format, {"obj", "gltf", "3dtiles"}, "the files to write (above)");
+    cl.flag("per-tile", per_tile, "obj: one file per tile instead of one for the region");
+    cl.choice("instancing", instancing_name, {"gpu", "nodes"},
+              "gltf: trees and sheep through EXT_mesh_gpu_instancing (three.js, CesiumJS, Babylon.js), or one node per "
+              "instance, for clients without it (Blender)");
+    cl.flag("quantize", quantize, "gltf: KHR_mesh_quantization (smaller; terrain positions in steps of 1/65535 of the region)");
+    cl.value("levels", tileset.levels, parse_levels, "A:B", "3dtiles: the levels to write", "0:0");
+    cl.integer("root-level", tileset.root_level, ImplicitTileset::kMinRootLevel, ImplicitTileset::kMaxRootLevel, "K",
+               "3dtiles: the root is 2^K x 2^K level-0 tiles centred on the origin");
+    cl.flag("no-viewer", no_viewer, "3dtiles: leave out the web viewer");
+    cl.value("view", view.view.camera, [](const std::string& t) { return parse_vec3("view", t); }, "X,Y,Z",
+             "the camera of a view export, world metres");
+    cl.value("look-at", view.look_at, [](const std::string& t) { return parse_vec3("look-at", t); }, "X,Y,Z",
+             "the point it looks at, world metres");
+    cl.number("fov", view.view.fov_y_deg, 0.0, 179.0, "DEG", "its vertical field of view, degrees");
+    cl.value("size", view.size, parse_size, "WxH", "its viewport, pixels", "1280x720");
+    cl.number("pixel-error", view.view.pixel_error, 0.0, 1000.0, "PX", "the largest error of a tile on screen, pixels");
+    cl.number("view-distance", view.view.view_distance_m, 0.0, 1e7, "M", "how far the world is selected, metres");
+    cl.integer("threads", threads, 1, 1024, "N", "worker threads").default_text("one per core");
+    cl.add_world_options();
+    if (!cl.parse(argv)) return 0;
+
+    if (cl.given("instancing") && format != "gltf") throw UsageError("--instancing applies to --format gltf only");
+    if (cl.given("quantize") && format != "gltf") throw UsageError("--quantize applies to --format gltf only");
+    if (format == "3dtiles") {
+        for (const char* other : {"per-tile", "view"})
+            if (cl.given(other)) throw UsageError(std::string("--") + other + " does not apply to --format 3dtiles");
+    } else {
+        for (const char* tileset_only : {"levels", "root-level", "no-viewer"})
+            if (cl.given(tileset_only)) throw UsageError(std::string("--") + tileset_only + " applies to --format 3dtiles only");
     }
-    const std::filesystem::path dir = args.required("out");
-    const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
-    const WorldParams params = args.world();
+    if (cl.given("view")) {
+        if (cl.given("region")) throw UsageError("--view and --region exclude each other");
+        if (!per_tile) throw UsageError("--view writes one file per tile: add --per-tile");
+        if (format != "obj") throw UsageError("--view writes OBJ files only");
+        if (!cl.given("look-at")) throw UsageError("'export' needs --look-at");
+    } else {
+        for (const char* view_only : {"look-at", "fov", "size", "pixel-error", "view-distance"})
+            if (cl.given(view_only)) throw UsageError(std::string("--") + view_only + " applies to --view exports only");
+        if (!cl.given("region")) throw UsageError("'export' needs --region");
+    }
+    if (!cl.given("out")) throw UsageError("'export' needs --out");
+    const std::filesystem::path dir = dir_name;
+    const WorldParams params = cl.world();
+    if (format == "3dtiles") {
+        tileset.region = region, tileset.dir = dir, tileset.threads = threads, tileset.viewer = !no_viewer;
+        return export_3dtiles(tileset, params);
+    }
+    if (cl.given("view")) {
+        view.dir = dir, view.threads = threads;
+        return export_view(view, params);
+    }
+    const GltfInstancing instancing = instancing_name == "nodes" ? GltfInstancing::Nodes : GltfInstancing::Gpu;
     if (region.tile_count() > kMaxExportTiles)
-        throw Error("region " + args.required("region") + " has " + std::to_string(region.tile_count()) +
-                    " tiles; export writes at most " + std::to_string(kMaxExportTiles) + " at once");
+        throw Error("region " + to_string(region) + " has " + std::to_string(region.tile_count()) + " tiles; export writes at most " +
+                    std::to_string(kMaxExportTiles) + " at once");
 
     OutputDirectory out_dir(dir);
     const std::vector<TileCoord> coords = region.coords();
@@ -167,7 +232,7 @@ int run_export(const std::vector<std::string>& argv) {
 
     if (format == "gltf") {
         AtomicFile glb((dir / "scene.glb").string());
-        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing, args.has("quantize"));
+        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing, quantize);
         glb.commit();
         out_dir.keep();
         std::printf("exported %" PRIu64 " tiles (%zu terrain triangles, %zu objects) of world %016" PRIx64 "\n",
@@ -185,7 +250,7 @@ int run_export(const std::vector<std::string>& argv) {
         return glm::dvec3(static_cast<double>(t.key.x - region.x0) * t.size_m, 0.0,
                           static_cast<double>(t.key.z - region.z0) * t.size_m);
     };
-    if (args.has("per-tile")) {
+    if (per_tile) {
         for (const Tile& t : tiles) {
             const std::string suffix = std::to_string(t.key.x) + "_" + std::to_string(t.key.z);
             const PlacedMesh terrain{&t.terrain, offset_of(t)};

@@ -1,5 +1,5 @@
 // patchwork heightfield: the paper's first milestone, a heightfield OBJ from a greyscale image.
-#include "cli_args.hpp"
+#include "option_values.hpp"
 #include "commands.hpp"
 
 #include "patchwork/atomic_file.hpp"
@@ -20,40 +20,34 @@ namespace {
 // keeps every coordinate below 2^34 m, finite in the float OBJ.
 constexpr double kMaxScale = 1e6;
 
-glm::dvec3 parse_scale(const std::string& text) {
-    glm::dvec3 s;
-    const char* p = text.data();
-    const char* end = text.data() + text.size();
-    for (int k = 0; k < 3; ++k) {
-        auto res = std::from_chars(p, end, s[k]);
-        if (res.ec != std::errc() || !(s[k] > 0.0) || !(s[k] <= kMaxScale))
-            throw UsageError("--scale " + text + ": expected three numbers X,Y,Z in (0, 1e6] metres");
-        p = res.ptr;
-        if (k < 2) {
-            if (p == end || *p != ',') throw UsageError("--scale " + text + ": expected three numbers X,Y,Z in (0, 1e6] metres");
-            ++p;
-        }
-    }
-    if (p != end) throw UsageError("--scale " + text + ": expected three numbers X,Y,Z in (0, 1e6] metres");
-    return s;
-}
-
 } // namespace
 
 int run_heightfield(const std::vector<std::string>& argv) {
-    const Args args("heightfield", argv, {{"image"}, {"scale"}, {"out"}, {"color"}});
-    const std::string image_path = args.required("image");
-    const std::filesystem::path dir = args.required("out");
-    const glm::dvec3 scale = parse_scale(args.get("scale").value_or("1,1,1"));
-    ColorMode mode;
-    try {
-        mode = parse_color_mode(args.get("color").value_or("terrain"));
-    } catch (const Error& e) {
-        throw UsageError(std::string("--color: ") + e.what());
-    }
-    // The image defines the terrain here; world options are still parsed so that a bad
-    // --world/--set is reported rather than silently ignored.
-    (void)args.world();
+    CommandLine cl("patchwork", "heightfield",
+                   "Reads an 8- or 16-bit greyscale PNG, maps pixel (x, y) of value v in [0, 1] to (x*X, v*Y, y*Z)\n"
+                   "metres, and writes DIR/heightfield.obj and heightfield.mtl: two flat-shaded triangles per pixel\n"
+                   "cell. The image defines the terrain: world options are checked, not used.\n");
+    std::string image_path, dir_name, color = "terrain";
+    glm::dvec3 scale(1.0);
+    cl.text("image", image_path, "FILE.png", "the heightmap").required();
+    cl.text("out", dir_name, "DIR", "the directory to write (created if missing)").required();
+    cl.value("scale", scale, [](const std::string& t) { return parse_scale("scale", t, kMaxScale); }, "X,Y,Z",
+             "metres per pixel along x and z, and per unit of height", "1,1,1");
+    cl.value("color", color,
+             [](const std::string& t) {
+                 try {
+                     (void)parse_color_mode(t);
+                 } catch (const Error& e) {
+                     throw UsageError(std::string("--color: ") + e.what());
+                 }
+                 return t;
+             },
+             "terrain|height|normal", "colour by height and slope (the world's bands), by height alone, or by normal", "terrain");
+    cl.add_world_options();
+    if (!cl.parse(argv)) return 0;
+    const std::filesystem::path dir = dir_name;
+    const ColorMode mode = parse_color_mode(color);
+    (void)cl.world();  // a bad --world or --set is reported rather than silently ignored
 
     const ImageHeightfield img = load_heightfield_image(image_path);
     float lo = img.values[0], hi = img.values[0];

@@ -1,6 +1,6 @@
 // patchwork mesh-image: mesh a standalone heightmap to an error bound, the way hmm does, so
 // users can compare the two directly.
-#include "cli_args.hpp"
+#include "option_values.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
 
@@ -17,17 +17,32 @@
 namespace patchwork::cli {
 
 int run_mesh_image(const std::vector<std::string>& argv) {
-    const Args args("mesh-image", argv, {{"image"}, {"max-error"}, {"max-triangles"}, {"out"}, {"json", false}});
-    const std::string path = args.required("image");
+    CommandLine cl("patchwork", "mesh-image",
+                   "Meshes a greyscale heightmap the way hmm does: heights are pixel/65535 (16-bit) or pixel/255\n"
+                   "(8-bit) and pixel (x, y) becomes the vertex (x, H-1-y, h). Greedy insertion (Garland & Heckbert)\n"
+                   "until every pixel is within the error, or the triangle budget is reached. Prints triangles,\n"
+                   "vertices, the max and RMS error over every pixel (checked independently) and the meshing time.\n");
+    std::string path, out;
     double max_error = 0.001;
-    if (auto e = args.get("max-error")) {
-        const auto res = std::from_chars(e->data(), e->data() + e->size(), max_error);
-        if (res.ec != std::errc() || res.ptr != e->data() + e->size() || !(max_error >= 0.0 && max_error <= 1.0))
-            throw UsageError("--max-error " + *e + ": expected a number in [0, 1] (pixel/65535 or pixel/255 units)");
-    }
-    const uint64_t max_triangles = static_cast<uint64_t>(args.get_int("max-triangles", 0, INT64_MAX).value_or(0));
-    (void)args.world();  // world options do not apply here, but bad ones are still reported
-    if (auto out = args.get("out")) check_output_file("out", *out);
+    uint64_t max_triangles = 0;
+    bool json = false;
+    cl.text("image", path, "FILE.png", "the heightmap").required();
+    cl.value("max-error", max_error,
+             [](const std::string& t) {
+                 double e = 0.0;
+                 const auto res = std::from_chars(t.data(), t.data() + t.size(), e);
+                 if (res.ec != std::errc() || res.ptr != t.data() + t.size() || !(e >= 0.0 && e <= 1.0))
+                     throw UsageError("--max-error " + t + ": expected a number in [0, 1] (pixel/65535 or pixel/255 units)");
+                 return e;
+             },
+             "E", "the largest vertical error, in height units (pixel/65535 or pixel/255)", "0.001");
+    cl.integer("max-triangles", max_triangles, 0, INT64_MAX, "N", "stop at N triangles").default_text("unlimited");
+    cl.text("out", out, "FILE.stl", "write the mesh as a binary STL");
+    cl.flag("json", json, "print one JSON object: triangles, vertices, max_error, rms_error and mesh_ms");
+    cl.add_world_options();
+    if (!cl.parse(argv)) return 0;
+    (void)cl.world();  // world options do not apply here, but bad ones are still reported
+    if (cl.given("out")) check_output_file("out", out);
 
     const ImageHeightfield img = load_heightfield_image(path);
     const ImageMesh m = mesh_image(img.view(), max_error, max_triangles);
@@ -38,13 +53,13 @@ int run_mesh_image(const std::vector<std::string>& argv) {
         in_grid[k] = glm::vec3(m.positions[k].x, m.positions[k].z, static_cast<float>(img.height - 1) - m.positions[k].y);
     const MeshError err = measure_grid_error(img.view(), in_grid, m.indices);
 
-    if (auto out = args.get("out")) {
-        AtomicFile stl(*out);
+    if (cl.given("out")) {
+        AtomicFile stl(out);
         write_binary_stl(stl.stream(), m.positions, m.indices);
         stl.commit();
     }
     const size_t triangles = m.indices.size() / 3;
-    if (args.has("json")) {
+    if (json) {
         JsonObject j;
         j["image"] = path, j["width"] = img.width, j["height"] = img.height;
         j["triangles"] = triangles, j["vertices"] = m.positions.size();
@@ -57,7 +72,7 @@ int run_mesh_image(const std::vector<std::string>& argv) {
         std::printf("  triangles   %zu\n  vertices    %zu (%zu on the border)\n", triangles, m.positions.size(), m.border_vertices);
         std::printf("  max error   %.6f%s\n  rms error   %.6f\n  mesh time   %.2f ms\n", err.max_m,
                     m.budget_reached ? "  (stopped by --max-triangles)" : "", err.rms_m, m.mesh_ms);
-        if (auto out = args.get("out")) std::printf("  wrote       %s\n", out->c_str());
+        if (cl.given("out")) std::printf("  wrote       %s\n", out.c_str());
     }
     return 0;
 }

@@ -1,5 +1,5 @@
 // patchwork models: write the procedural models as OBJ/MTL files.
-#include "cli_args.hpp"
+#include "command_line.hpp"
 #include "commands.hpp"
 
 #include "patchwork/atomic_file.hpp"
@@ -13,9 +13,15 @@
 namespace patchwork::cli {
 
 int run_models(const std::vector<std::string>& argv) {
-    const Args args("models", argv, {{"out"}});
-    const std::filesystem::path dir = args.get("out").value_or("data-files/models");
-    (void)args.world();
+    CommandLine cl("patchwork", "models",
+                   "Writes sheep, round_tree, conifer, hedgerow_tree and an example cloud as OBJ/MTL: metres, y up, the\n"
+                   "base at the origin.\n");
+    std::string dir_name = "data-files/models";
+    cl.text("out", dir_name, "DIR", "the directory to write (created if missing)");
+    cl.add_world_options();
+    if (!cl.parse(argv)) return 0;
+    const std::filesystem::path dir = dir_name;
+    (void)cl.world();
     OutputDirectory out_dir(dir);
     std::vector<std::pair<std::string, TileMesh>> models;
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k)

@@ -1,5 +1,5 @@
 // patchwork render: the world from a camera, to PNG, without a window.
-#include "cli_args.hpp"
+#include "option_values.hpp"
 #include "commands.hpp"
 #include "progress_bar.hpp"
 #include "stitched_view.hpp"
@@ -21,25 +21,49 @@ namespace patchwork::cli {
 
 
 int run_render(const std::vector<std::string>& argv) {
-    const Args args("render", argv,
-                    {{"mode"}, {"out"}, {"size"}, {"camera"}, {"look-at"}, {"fov"}, {"region"}, {"spp"}, {"bounces"}, {"view-distance"}, {"pixel-error"},
-                     {"above-ground", false}});
+    CommandLine cl("patchwork", "render",
+                   "Renders the world headlessly on the CPU (Embree): grey by normal (steep dark), grey by height (high\n"
+                   "white), flat shading, the simplified mesh's wireframe, the field patchwork, trees or sheep\n"
+                   "highlighted, the final colours with sun shadows, or a path-traced image. The camera is in metres\n"
+                   "from the region's minimum corner; by default a view across the region. With --camera and no\n"
+                   "--region, the world to the horizon: the level-of-detail cut for that camera, stitched as the viewer\n"
+                   "draws it, camera in world metres. The haze ends at the view distance (or the region's far corner).\n");
     RenderOptions opt;
-    opt.mode = args.has("mode") ? [&] {
-        try {
-            return parse_render_mode(*args.get("mode"));
-        } catch (const Error& e) {
-            throw UsageError(std::string("--mode: ") + e.what());
-        }
-    }() : RenderMode::Final;
-    const std::string out = args.required("out");
-    if (auto s = args.get("size")) {
-        const glm::ivec2 size = parse_size(*s);
-        opt.width = size.x, opt.height = size.y;
-    }
-    opt.spp = static_cast<int>(args.get_int("spp", 1, 100000).value_or(16));
-    opt.max_bounces = static_cast<int>(args.get_int("bounces", 0, 16).value_or(3));
-    const std::optional<int64_t> fov = args.get_int("fov", 5, 170);
+    std::string out, mode = "final";
+    glm::ivec2 size(opt.width, opt.height);
+    TileRegion region{-4, 4, -4, 4};
+    std::optional<glm::dvec3> camera_arg, look_at_arg;
+    int fov = 0;
+    double view_distance = 30000.0, pixel_error = 1.0;
+    bool above_ground = false;
+    cl.text("out", out, "FILE.png", "the image to write").required();
+    cl.value("mode", mode,
+             [](const std::string& t) {
+                 try {
+                     (void)parse_render_mode(t);
+                 } catch (const Error& e) {
+                     throw UsageError(std::string("--mode: ") + e.what());
+                 }
+                 return t;
+             },
+             "normal|height|flat|wire|fields|trees|sheep|final|pathtrace", "what to draw", "final");
+    cl.value("size", size, parse_size, "WxH", "the image's size in pixels, each 8 .. 8192", "960x540");
+    cl.value("camera", camera_arg, [](const std::string& t) { return std::optional(parse_vec3("camera", t)); }, "X,Y,Z",
+             "the camera's position, metres");
+    cl.value("look-at", look_at_arg, [](const std::string& t) { return std::optional(parse_vec3("look-at", t)); }, "X,Y,Z",
+             "the point the camera looks at, metres");
+    cl.flag("above-ground", above_ground, "the Y of --camera and --look-at counts from the ground below them");
+    cl.integer("fov", fov, 5, 170, "DEG", "the vertical field of view, degrees").default_text("55");
+    cl.value("region", region, [](const std::string& t) { return parse_region_option("region", t); }, "X0:X1,Z0:Z1",
+             "the level-0 tiles X0..X1 x Z0..Z1, inclusive", "-4:4,-4:4");
+    cl.integer("spp", opt.spp, 1, 100000, "N", "path tracing: samples per pixel");
+    cl.integer("bounces", opt.max_bounces, 0, 16, "N", "path tracing: bounces");
+    cl.number("view-distance", view_distance, 0.0, 1e7, "M", "far views: how far the world is drawn, metres");
+    cl.number("pixel-error", pixel_error, 0.0, 1000.0, "PX", "far views: the largest error of a tile on screen, pixels");
+    cl.add_world_options();
+    if (!cl.parse(argv)) return 0;
+    opt.mode = parse_render_mode(mode);
+    opt.width = size.x, opt.height = size.y;
     // A bound on the work one command line can ask for: 2^30 path-traced samples take minutes
     // here, not days.
     constexpr uint64_t kMaxSamples = uint64_t{1} << 30;
@@ -50,18 +74,15 @@ int run_render(const std::vector<std::string>& argv) {
     check_output_file("out", out);
     // Without --region, a --camera sees the world to the horizon: the level-of-detail cut for
     // it (the viewer's selection), stitched, coordinates in world metres.
-    const bool far_view = !args.has("region") && args.has("camera");
+    const bool far_view = !cl.given("region") && cl.given("camera");
     if (!far_view)
         for (const char* far_only : {"view-distance", "pixel-error"})
-            if (args.has(far_only)) throw UsageError(std::string("--") + far_only + " applies to far views only (--camera without --region)");
-    const TileRegion region = parse_region_option("region", args.get("region").value_or("-4:4,-4:4"));
+            if (cl.given(far_only)) throw UsageError(std::string("--") + far_only + " applies to far views only (--camera without --region)");
     constexpr size_t kMaxRenderTiles = 1024;
     if (!far_view && region.tile_count() > kMaxRenderTiles)
         throw Error("region has " + std::to_string(region.tile_count()) + " tiles; render takes at most " + std::to_string(kMaxRenderTiles));
-    const WorldParams params = args.world();
+    const WorldParams params = cl.world();
     const Terrain terrain(params);
-    const double view_distance = args.get_number("view-distance", 0.0, 1e7).value_or(30000.0);
-    const double pixel_error = args.get_number("pixel-error", 0.0, 1000.0).value_or(1.0);
 
     const auto start = std::chrono::steady_clock::now();
     TileBuildOptions bo;
@@ -72,18 +93,13 @@ int run_render(const std::vector<std::string>& argv) {
                                       : glm::dvec3(static_cast<double>(region.x0) * params.tile.size_m, 0.0,
                                                    static_cast<double>(region.z0) * params.tile.size_m);
     const auto ground = [&](const glm::dvec3& p) {
-        if (!args.has("above-ground")) return p;
+        if (!above_ground) return p;
         const double sp = params.sample_spacing_m();
         const double gx = (p.x + frame.x) / sp, gz = (p.z + frame.z) / sp;
         const double fx = std::floor(gx), fz = std::floor(gz);
         const double h = std::max(params.water.level_m, terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), gx - fx, gz - fz}));
         return glm::dvec3(p.x, p.y + h, p.z);
     };
-    // The camera options are parsed before any tile is built.
-    const std::optional<glm::dvec3> camera_arg =
-        args.has("camera") ? std::optional<glm::dvec3>(parse_vec3("camera", *args.get("camera"))) : std::nullopt;
-    const std::optional<glm::dvec3> look_at_arg =
-        args.has("look-at") ? std::optional<glm::dvec3>(parse_vec3("look-at", *args.get("look-at"))) : std::nullopt;
     std::vector<Tile> tiles;
     std::unique_ptr<RenderScene> scene_ptr;
     RenderCamera cam;
@@ -98,7 +114,7 @@ int run_render(const std::vector<std::string>& argv) {
         } else {
             cam.look_at = cam.eye + glm::dvec3(1.0, -0.1, 0.0);
         }
-        if (fov) cam.fov_deg = static_cast<double>(*fov);
+        if (cl.given("fov")) cam.fov_deg = static_cast<double>(fov);
         LodView view;
         view.camera = cam.eye;
         view.direction = cam.look_at - cam.eye;
@@ -122,7 +138,7 @@ int run_render(const std::vector<std::string>& argv) {
         cam = scene_ptr->default_camera();
         if (camera_arg) cam.eye = ground(*camera_arg);
         if (look_at_arg) cam.look_at = ground(*look_at_arg);
-        if (fov) cam.fov_deg = static_cast<double>(*fov);
+        if (cl.given("fov")) cam.fov_deg = static_cast<double>(fov);
         if (!(glm::length(cam.look_at - cam.eye) > 0.0)) throw UsageError("--look-at must differ from --camera");
     }
     const RenderScene& scene = *scene_ptr;

@@ -1,5 +1,5 @@
 // patchwork serve: the world as a live 3D Tiles 1.1 source and a web viewer (src/serve).
-#include "cli_args.hpp"
+#include "command_line.hpp"
 #include "commands.hpp"
 
 #include "../serve/tile_server.hpp"
@@ -24,21 +24,37 @@
 namespace patchwork::cli {
 
 int run_serve(const std::vector<std::string>& argv) {
-    const Args args("serve", argv, {{"cache"}, {"bind"}, {"port"}, {"threads"}, {"root-level"}, {"queue"}, {"connections"},
-                                    {"memory-mb"}, {"web-root"}});
+    CommandLine cl("patchwork", "serve",
+                   "Serves the world as an OGC 3D Tiles 1.1 tileset with implicit tiling (QUADTREE) for any 3D Tiles\n"
+                   "client (CesiumJS, three.js 3d-tiles-renderer, Cesium for Unreal/Unity), and a web viewer at /. Its\n"
+                   "first line is 'listening on http://ADDR:PORT/'. Routes: /tileset.json,\n"
+                   "/subtrees/{level}/{x}/{y}.subtree, /tiles/{level}/{x}/{y}.glb (binary glTF: terrain, water, trees\n"
+                   "and sheep; implicit level d is world level K-d) and the viewer's files. SIGINT or SIGTERM stops it\n"
+                   "cleanly: builds in progress finish and are written back.\n");
     serve::ServerOptions opt;
-    opt.bind = args.get("bind").value_or("127.0.0.1");
-    opt.port = static_cast<int>(args.get_int("port", 0, 65535).value_or(8080));
-    opt.connections = static_cast<int>(args.get_int("connections", 1, 4096).value_or(128));
-    opt.source.threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(std::max(1u, std::thread::hardware_concurrency())));
-    opt.source.queue_capacity = static_cast<size_t>(args.get_int("queue", 1, 1 << 20).value_or(128));
-    opt.source.memory_bytes = static_cast<size_t>(args.get_int("memory-mb", 0, 1 << 20).value_or(256)) << 20;
-    opt.source.cache_path = args.get("cache").value_or("");
-    opt.web_root = args.get("web-root").value_or(PATCHWORK_WEB_DIR);
-    const int root_level = static_cast<int>(
-        args.get_int("root-level", ImplicitTileset::kMinRootLevel, ImplicitTileset::kMaxRootLevel).value_or(ImplicitTileset::kDefaultRootLevel));
-    const WorldParams params = args.world();
-    if (!args.has("web-root") && !opt.web_root.empty() && !std::filesystem::is_directory(opt.web_root)) opt.web_root.clear();
+    opt.bind = "127.0.0.1";
+    opt.port = 8080;
+    opt.connections = 128;
+    opt.source.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    opt.source.queue_capacity = 128;
+    size_t memory_mb = 256;
+    int root_level = ImplicitTileset::kDefaultRootLevel;
+    opt.web_root = PATCHWORK_WEB_DIR;
+    cl.text("cache", opt.source.cache_path, "FILE", "a tile cache (bake's) read first, and generated tiles written back to it");
+    cl.text("bind", opt.bind, "ADDR", "the address to listen on");
+    cl.integer("port", opt.port, 0, 65535, "N", "the port (0: any free port)");
+    cl.integer("threads", opt.source.threads, 1, 1024, "N", "tile generation threads").default_text("one per core");
+    cl.integer("root-level", root_level, ImplicitTileset::kMinRootLevel, ImplicitTileset::kMaxRootLevel, "K",
+               "the root is 2^K x 2^K level-0 tiles centred on the origin (9: 131 km across with 256 m tiles)");
+    cl.integer("queue", opt.source.queue_capacity, 1, 1 << 20, "N", "tiles waiting for generation, at most; past it: 503 + Retry-After");
+    cl.integer("connections", opt.connections, 1, 4096, "N", "connection threads (a keep-alive connection holds one)");
+    cl.integer("memory-mb", memory_mb, 0, 1 << 20, "M", "recently served tiles kept in memory, in MiB (0: none)");
+    cl.text("web-root", opt.web_root, "DIR", "the viewer's files").default_text("the build's web-root/ directory");
+    cl.add_world_options();
+    if (!cl.parse(argv)) return 0;
+    opt.source.memory_bytes = memory_mb << 20;
+    const WorldParams params = cl.world();
+    if (!cl.given("web-root") && !opt.web_root.empty() && !std::filesystem::is_directory(opt.web_root)) opt.web_root.clear();
 
     // SIGINT and SIGTERM are taken by one thread with sigwait, so they must be blocked in
     // every thread: block them before the server starts any.

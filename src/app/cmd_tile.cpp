@@ -1,5 +1,5 @@
 // patchwork tile: build one tile and report its figures.
-#include "cli_args.hpp"
+#include "command_line.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
 
@@ -12,14 +12,25 @@
 namespace patchwork::cli {
 
 int run_tile(const std::vector<std::string>& argv) {
-    const Args args("tile", argv, {{"x"}, {"z"}, {"level"}, {"json", false}});
-    if (!args.has("x") || !args.has("z")) throw UsageError("'tile' needs --x and --z");
-    const int level = static_cast<int>(args.get_int("level", 0, kMaxLevel).value_or(0));
-    // Tile coordinates times 2^level times (samples - 1) must fit in int64 global sample indices.
+    CommandLine cl("patchwork", "tile",
+                   "Builds one tile and prints vertices, triangles, border vertices, the mesh's max and RMS vertical\n"
+                   "error against every grid sample (metres and fraction of the tile's height range), per-stage\n"
+                   "milliseconds and the content hash.\n");
+    // Tile coordinates times 2^level times (samples - 1) must fit in int64 global sample indices:
+    // the range of --x and --z narrows with --level (checked again below).
+    int64_t tx = 0, tz = 0;
+    int level = 0;
+    bool json = false;
+    cl.integer("x", tx, -max_tile_coord(0), max_tile_coord(0), "TX", "tile column, in level-L tiles").required().default_text("");
+    cl.integer("z", tz, -max_tile_coord(0), max_tile_coord(0), "TZ", "tile row, in level-L tiles").required().default_text("");
+    cl.integer("level", level, 0, kMaxLevel, "L", "level of detail: a level-L tile spans 2^L x 2^L level-0 tiles");
+    cl.flag("json", json, "print one JSON object instead of the table");
+    cl.add_world_options();
+    if (!cl.parse(argv)) return 0;
     const int64_t limit = max_tile_coord(level);
-    const int64_t tx = *args.get_int("x", -limit, limit);
-    const int64_t tz = *args.get_int("z", -limit, limit);
-    const WorldParams params = args.world();
+    CommandLine::check_integer("x", tx, -limit, limit);
+    CommandLine::check_integer("z", tz, -limit, limit);
+    const WorldParams params = cl.world();
 
     BuildContext ctx;
     ctx.timing = true;
@@ -34,7 +45,7 @@ int run_tile(const std::vector<std::string>& argv) {
     for (double ms : s.stage_ms) total += ms;
     const uint64_t hash = tile.content_hash();
 
-    if (args.has("json")) {
+    if (json) {
         JsonObject j;
         j["level"] = level, j["x"] = tx, j["z"] = tz;
         j["vertices"] = s.vertices, j["triangles"] = s.triangles, j["border_vertices"] = s.border_vertices;

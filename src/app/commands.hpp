@@ -17,8 +17,7 @@ namespace patchwork::cli {
 
 struct Command {
     const char* name;
-    const char* summary;
-    const char* usage;    ///< full --help text
+    const char* summary;  ///< one line for `patchwork help`; the command's own --help comes from its declarations
     const char* program;  ///< the executable that holds it: patchwork, patchwork-scene or patchwork-serve
 };
 

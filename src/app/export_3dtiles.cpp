@@ -57,18 +57,13 @@ struct Staging {
 
 } // namespace
 
-int export_3dtiles(const Args& args) {
-    for (const char* other : {"per-tile", "view"})
-        if (args.has(other)) throw UsageError(std::string("--") + other + " does not apply to --format 3dtiles");
+int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
     TilesetCoverage coverage;
-    coverage.region = parse_region_option("region", args.required("region"));
-    coverage.level_min = coverage.level_max = 0;
-    if (auto l = args.get("levels")) parse_levels(*l, coverage.level_min, coverage.level_max);
-    const int root_level = static_cast<int>(
-        args.get_int("root-level", ImplicitTileset::kMinRootLevel, ImplicitTileset::kMaxRootLevel).value_or(ImplicitTileset::kDefaultRootLevel));
-    const fs::path dir = args.required("out");
-    const int threads = static_cast<int>(args.get_int("threads", 1, 1024).value_or(0));
-    const WorldParams params = args.world();
+    coverage.region = e.region;
+    coverage.level_min = e.levels.min, coverage.level_max = e.levels.max;
+    const int root_level = e.root_level;
+    const fs::path& dir = e.dir;
+    const int threads = e.threads;
     const Terrain terrain(params);
     const ImplicitTileset tileset(terrain, root_level, coverage);
 
@@ -121,7 +116,7 @@ int export_3dtiles(const Args& args) {
     // The web viewer, so `python3 -m http.server -d DIR` is a complete site.
     size_t viewer_files = 0;
     const std::string web = PATCHWORK_WEB_DIR;
-    if (!args.has("no-viewer") && !web.empty() && fs::is_directory(web, ec)) {
+    if (e.viewer && !web.empty() && fs::is_directory(web, ec)) {
         fs::copy(web, staging.path, fs::copy_options::recursive, ec);
         if (ec) throw Error("cannot copy the web viewer from '" + web + "': " + ec.message());
         for (auto it = fs::recursive_directory_iterator(web, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))

@@ -1,12 +1,23 @@
 // export --format 3dtiles: a region's tiles of some levels as a static 3D Tiles 1.1 tileset.
 #pragma once
 
-#include "cli_args.hpp"
+#include "option_values.hpp"
+
+#include <filesystem>
 
 namespace patchwork::cli {
 
-/// The export for parsed `args` (--region, --levels, --root-level, --out, --threads,
-/// --no-viewer); returns the exit status.
-int export_3dtiles(const Args& args);
+/// What `patchwork export --format 3dtiles` was asked for (cmd_export.cpp parses it).
+struct TilesetExport {
+    TileRegion region;                 ///< level-0 tiles
+    LevelRange levels;                 ///< the levels written
+    int root_level = 9;                ///< the root spans 2^root_level level-0 tiles
+    std::filesystem::path dir;         ///< must be new or empty
+    int threads = 0;                   ///< 0: one per core
+    bool viewer = true;                ///< also write the web viewer (index.html)
+};
+
+/// Writes the tileset; returns the exit status.
+int export_3dtiles(const TilesetExport& e, const WorldParams& params);
 
 } // namespace patchwork::cli

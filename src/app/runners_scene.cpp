@@ -1,6 +1,5 @@
 // The commands patchwork-scene holds: those that need OpenVDB (the clouds) or Embree (the
 // renderer). `patchwork` runs this executable in their place (commands.hpp).
-#include "cli_args.hpp"
 #include "commands.hpp"
 
 namespace patchwork::cli {

@@ -2,7 +2,7 @@
 // behind it on worker threads; the main thread handles input, uploads finished tiles within a
 // per-frame byte budget, and renders. `--frames N --autopilot` flies a fixed path headlessly
 // (under Xvfb for tests) and can write a screenshot and a stats file.
-#include "cli_args.hpp"
+#include "command_line.hpp"
 #include "json_output.hpp"
 #include "run_stats.hpp"
 
@@ -62,25 +62,13 @@ constexpr double kObjectDistance = 1000.0;
 // serve the nearest kilometres.
 constexpr double kCloudDistance = 15000.0, kCloudNear = 2500.0;
 
-const char* const kUsage =
-    "usage: patchwork-viewer [--world FILE] [--seed N] [--set KEY=VALUE]... [--view-distance M]\n"
-    "                        [--pixel-error PX]\n"
-    "                        [--width W --height H] [--frames N --autopilot]\n"
-    "                        [--screenshot FILE.png] [--stats-json FILE]\n"
-    "Opens the default world. Controls: W A S D move, mouse with the right button held looks,\n"
-    "Shift runs, Space / C up and down (fly), F toggles walk and fly, 1-4 view modes (final,\n"
-    "normal, height, fields), 5 tiles coloured by level, G wireframe, Tab the panel, Esc quits.\n"
-    "Headless: --frames N quits after N frames; --autopilot flies a fixed path\n"
-    "(--autopilot-speed metres a frame, default 14; --autopilot-height metres over the ground,\n"
-    "default 70; --autopilot-pitch degrees, default -11); --screenshot writes the last frame;\n"
-    "--stats-json writes frame and streaming figures. The world is drawn to --view-distance M\n"
-    "(30000; --radius is the same) as a level-of-detail quadtree whose tiles are within\n"
-    "--pixel-error PX (2) on screen;\n"
-    "--upload-budget-mb caps the tile data uploaded per frame (2), --upload-budget-ms its time\n"
-    "(1.5; the first tile of a frame always goes). --mode final|normal|height|\n"
-    "fields|level and --wireframe pick the view. --cache FILE reads baked tiles (patchwork bake)\n"
-    "instead of generating them; missing or corrupt ones are generated. --wait-for-tiles lets\n"
-    "the workers finish each frame's requests before the frame (reproducible headless runs).\n";
+const char* const kDescription =
+    "Opens the world. Controls: W A S D move, mouse with the right button held looks, Shift runs,\n"
+    "Space / C up and down (fly), F toggles walk and fly, 1-4 view modes (final, normal, height,\n"
+    "fields), 5 tiles coloured by level, G wireframe, Tab the panel, Esc quits. The world is drawn to\n"
+    "the view distance as a level-of-detail quadtree whose tiles are within the pixel error on screen.\n"
+    "Headless runs: --frames N quits after N frames, --autopilot flies a fixed path, --screenshot\n"
+    "writes the last frame.\n";
 
 std::string shader_dir(const char* argv0) {
     if (const char* env = std::getenv("PATCHWORK_SHADER_DIR")) return env;
@@ -157,40 +145,49 @@ std::unique_ptr<Streamer> make_streamer(const WorldParams& params, std::shared_p
 }
 
 int run(int argc, char** argv) {
-    std::vector<std::string> args(argv + 1, argv + argc);
-    for (const std::string& a : args)
-        if (a == "--help" || a == "-h") {
-            std::printf("%s\n%s", kUsage, cli::kWorldOptionsHelp);
-            return 0;
-        }
-    const cli::Args opts("patchwork-viewer", args,
-                         {{"frames"}, {"autopilot", false}, {"autopilot-speed"}, {"autopilot-height"}, {"autopilot-pitch"}, {"screenshot"}, {"stats-json"}, {"width"},
-                          {"height"}, {"radius"}, {"view-distance"}, {"pixel-error"}, {"upload-budget-mb"}, {"upload-budget-ms"}, {"mode"}, {"wireframe", false}, {"cache"},
-                          {"wait-for-tiles", false}});
-    WorldParams params = opts.world();
-    const int64_t frames = opts.get_int("frames", 1, 100000000).value_or(0);
-    const bool autopilot = opts.has("autopilot");
-    int width = static_cast<int>(opts.get_int("width", 64, 8192).value_or(1280));
-    int height = static_cast<int>(opts.get_int("height", 64, 8192).value_or(720));
-    // How far the world is drawn (--radius is the older name) and the screen-space error bound.
-    double radius = static_cast<double>(opts.get_int("view-distance", 100, 1000000).value_or(opts.get_int("radius", 100, 1000000).value_or(30000)));
-    double pixel_error = opts.get_number("pixel-error", 0.2, 64.0).value_or(2.0);
-    const size_t budget = static_cast<size_t>(opts.get_int("upload-budget-mb", 1, 4096).value_or(2)) << 20;
-    const double upload_ms_budget = opts.get_number("upload-budget-ms", 0.0, 1000.0).value_or(1.5);
-    const double pilot_speed = static_cast<double>(opts.get_int("autopilot-speed", 1, 1000).value_or(14));  // m per frame
-    const double pilot_height = static_cast<double>(opts.get_int("autopilot-height", 2, 10000).value_or(70));  // m over the ground
-    const double pilot_pitch = static_cast<double>(opts.get_int("autopilot-pitch", -89, 89).value_or(-11)) * 3.14159265358979 / 180.0;
+    cli::CommandLine cl("patchwork-viewer", "", kDescription);
+    int64_t frames = 0;
+    bool autopilot = false, wireframe_arg = false, wait_for_tiles = false;
+    int width = 1280, height = 720;
+    int64_t radius_m = 30000, radius_alias_m = 30000;
+    double pixel_error = 2.0, upload_ms_budget = 1.5;
+    size_t budget_mb = 2;
+    int pilot_speed_m = 14, pilot_height_m = 70, pilot_pitch_deg = -11;
+    std::string mode_name = "final", screenshot, stats_json, cache_path;
+    cl.integer("frames", frames, 1, 100000000, "N", "quit after N frames").default_text("");
+    cl.flag("autopilot", autopilot, "fly a fixed path");
+    cl.integer("autopilot-speed", pilot_speed_m, 1, 1000, "M", "the autopilot's speed, metres a frame");
+    cl.integer("autopilot-height", pilot_height_m, 2, 10000, "M", "the autopilot's height over the ground, metres");
+    cl.integer("autopilot-pitch", pilot_pitch_deg, -89, 89, "DEG", "the autopilot's pitch, degrees");
+    cl.text("screenshot", screenshot, "FILE.png", "write the last frame");
+    cl.text("stats-json", stats_json, "FILE", "write frame and streaming figures");
+    cl.integer("width", width, 64, 8192, "W", "the window's width, pixels");
+    cl.integer("height", height, 64, 8192, "H", "the window's height, pixels");
+    cl.integer("view-distance", radius_m, 100, 1000000, "M", "how far the world is drawn, metres");
+    cl.integer("radius", radius_alias_m, 100, 1000000, "M", "the older name of --view-distance").default_text("");
+    cl.number("pixel-error", pixel_error, 0.2, 64.0, "PX", "the largest error of a tile on screen, pixels");
+    cl.integer("upload-budget-mb", budget_mb, 1, 4096, "MB", "tile data uploaded per frame, at most");
+    cl.number("upload-budget-ms", upload_ms_budget, 0.0, 1000.0, "MS",
+              "GL time spent on uploads per frame, at most (the first tile of a frame always goes)");
+    cl.choice("mode", mode_name, {"final", "normal", "height", "fields", "level"}, "the view");
+    cl.flag("wireframe", wireframe_arg, "draw the wireframe");
+    cl.text("cache", cache_path, "FILE", "read baked tiles (patchwork bake) instead of generating them; missing or corrupt ones are generated");
+    cl.flag("wait-for-tiles", wait_for_tiles, "let the workers finish each frame's requests before the frame (reproducible headless runs)");
+    cl.add_world_options();
+    if (!cl.parse(std::vector<std::string>(argv + 1, argv + argc))) return 0;
+    WorldParams params = cl.world();
+    double radius = static_cast<double>(cl.given("view-distance") || !cl.given("radius") ? radius_m : radius_alias_m);
+    const size_t budget = budget_mb << 20;
+    const double pilot_speed = pilot_speed_m;    // m per frame
+    const double pilot_height = pilot_height_m;  // m over the ground
+    const double pilot_pitch = pilot_pitch_deg * 3.14159265358979 / 180.0;
 
     // Everything the command line names is checked before a window opens.
-    render::ViewMode mode = render::ViewMode::Final;
-    if (auto m = opts.get("mode")) {
-        const char* names[] = {"final", "normal", "height", "fields", "level"};
-        const auto it = std::find(std::begin(names), std::end(names), *m);
-        if (it == std::end(names)) throw cli::UsageError("--mode " + *m + ": expected final, normal, height, fields or level");
-        mode = static_cast<render::ViewMode>(it - std::begin(names));
-    }
+    const char* const mode_names[] = {"final", "normal", "height", "fields", "level"};
+    render::ViewMode mode =
+        static_cast<render::ViewMode>(std::find(std::begin(mode_names), std::end(mode_names), mode_name) - std::begin(mode_names));
     std::unique_ptr<TileCache> opened_cache;
-    if (auto path = opts.get("cache")) opened_cache = std::make_unique<TileCache>(*path, params, TileCache::Mode::ReadOnly);
+    if (cl.given("cache")) opened_cache = std::make_unique<TileCache>(cache_path, params, TileCache::Mode::ReadOnly);
 
     if (!glfwInit()) throw Error("cannot initialise GLFW (is there a display? run under xvfb-run for headless use)");
     glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
@@ -220,7 +217,7 @@ int run(int argc, char** argv) {
         std::unique_ptr<Streamer> streamer = make_streamer(params, terrain, cache);
         Camera cam;
         cam.eye.y = ground_at(*terrain, params, cam.eye.x, cam.eye.z) + 80.0;
-        bool wireframe = opts.has("wireframe"), panel = !frames;
+        bool wireframe = wireframe_arg, panel = !frames;
         std::vector<double> frame_ms, upload_ms, lod_ms;
         std::array<std::vector<double>, 3> upload_parts_ms;  // new tiles, stitched terrain, sky clouds
         size_t peak_resident = 0, max_backlog = 0;
@@ -353,7 +350,7 @@ int run(int argc, char** argv) {
             streamer->update(requests, drawn.tiles);
             // Reproducible runs (tests): let the workers finish each frame's requests first, so
             // what is loaded depends on the path only, not on how fast this machine is.
-            if (opts.has("wait-for-tiles")) streamer->wait_idle();
+            if (wait_for_tiles) streamer->wait_idle();
             for (TileKey c : streamer->take_dropped()) renderer.drop(c), uploaded.erase(c), stitched_with.erase(c);
             const auto up0 = Clock::now();
             size_t sent = 0;
@@ -408,7 +405,7 @@ int run(int argc, char** argv) {
                         });
                     }
                 }
-                if (opts.has("wait-for-tiles")) stitch_workers.wait();
+                if (wait_for_tiles) stitch_workers.wait();
                 lod1 = Clock::now();
                 // Stitched terrain shares the frame's upload budget; what does not fit waits.
                 Stitched r;
@@ -583,7 +580,7 @@ int run(int argc, char** argv) {
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 
             const bool last_frame = frames && frame + 1 == frames;
-            if (last_frame && opts.has("screenshot")) {
+            if (last_frame && cl.given("screenshot")) {
                 std::vector<unsigned char> px(static_cast<size_t>(width) * height * 3);
                 glPixelStorei(GL_PACK_ALIGNMENT, 1);
                 glReadBuffer(GL_BACK);
@@ -591,7 +588,7 @@ int run(int argc, char** argv) {
                 std::vector<unsigned char> flipped(px.size());
                 for (int y = 0; y < height; ++y)
                     std::memcpy(&flipped[static_cast<size_t>(y) * width * 3], &px[static_cast<size_t>(height - 1 - y) * width * 3], static_cast<size_t>(width) * 3);
-                const std::string out = *opts.get("screenshot");
+                const std::string& out = screenshot;
                 const std::string tmp = out + ".tmp-" + std::to_string(::getpid());
                 if (!stbi_write_png(tmp.c_str(), width, height, 3, flipped.data(), width * 3) || std::rename(tmp.c_str(), out.c_str()) != 0) {
                     std::remove(tmp.c_str());
@@ -603,7 +600,8 @@ int run(int argc, char** argv) {
             frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - now).count());
         }
 
-        if (auto path = opts.get("stats-json")) {
+        if (cl.given("stats-json")) {
+            const std::string* path = &stats_json;
             const StreamerStats st = streamer->stats();
             // From the frame the whole view was first there on (-1: never).
             const auto flying = [&](const std::vector<double>& v, double q) {
@@ -657,7 +655,7 @@ int main(int argc, char** argv) {
     try {
         return patchwork::viewer::run(argc, argv);
     } catch (const patchwork::cli::UsageError& e) {
-        std::fprintf(stderr, "patchwork-viewer: %s\n(try 'patchwork-viewer --help')\n", e.what());
+        std::fprintf(stderr, "patchwork-viewer: %s\n%s(try 'patchwork-viewer --help')\n", e.what(), e.usage().c_str());
         return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "patchwork-viewer: error: %s\n", e.what());
