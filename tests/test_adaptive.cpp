@@ -48,19 +48,23 @@ double brute_force_max_error(const WorldParams& p, const Tile& t) {
 
 } // namespace
 
+// Builds that measure the mesh's error over every sample (off by default: bake, serve and the
+// viewer do not ask for it).
+const TileBuildOptions kMeasured{.measure_error = true};
+
 TEST(AdaptiveMesher, TheReportedMaxErrorIsTheTrueMaxOverEverySample) {
     for (int64_t seed : {1, 4}) {
         const WorldParams p = test::small_world(seed);
         for (TileCoord c : {TileCoord{0, 0}, TileCoord{3, -2}}) {
             BuildContext ctx;
-            const Tile t = build_tile(p, c, ctx);
+            const Tile t = build_tile(p, c, ctx, kMeasured);
             EXPECT_NEAR(t.stats.max_error_m, brute_force_max_error(p, t), 1e-5) << "seed " << seed;
         }
     }
     BuildContext ctx;
     WorldParams def;
     def.tile.samples = 129;  // a mountain tile at half resolution keeps the brute force quick
-    const Tile t = build_tile(def, TileCoord{2, 21}, ctx);
+    const Tile t = build_tile(def, TileCoord{2, 21}, ctx, kMeasured);
     EXPECT_GT(t.stats.triangles, 1000u) << "expected mountains here";
     EXPECT_NEAR(t.stats.max_error_m, brute_force_max_error(def, t), 1e-5);
 }
@@ -69,16 +73,19 @@ TEST(AdaptiveMesher, TheErrorBoundHoldsOnSeveralSeedsAndFarFromTheOrigin) {
     for (int64_t seed : {1, 2, 3, 11}) {
         WorldParams p;
         p.seed = seed;
-        const std::vector<Tile> tiles = build_tiles(p, TileRegion{-2, 1, -1, 1}.coords(), 0);
+        const std::vector<Tile> tiles = build_tiles(p, TileRegion{-2, 1, -1, 1}.coords(), 0, kMeasured);
         for (const Tile& t : tiles) {
             ASSERT_FALSE(t.stats.budget_reached);
+            EXPECT_GT(t.stats.max_error_m, 0.0) << "the error was not measured";
             EXPECT_LE(t.stats.max_error_m, t.stats.max_error_bound_m) << "seed " << seed;
             EXPECT_GT(t.stats.max_error_bound_m, 0.0);
         }
     }
     const int64_t fx = (int64_t{1} << 31) - 2, fz = -(int64_t{1} << 31) + 1;
-    for (const Tile& t : build_tiles(WorldParams{}, TileRegion{fx - 1, fx + 1, fz - 1, fz + 1}.coords(), 0))
+    for (const Tile& t : build_tiles(WorldParams{}, TileRegion{fx - 1, fx + 1, fz - 1, fz + 1}.coords(), 0, kMeasured)) {
+        EXPECT_GT(t.stats.max_error_m, 0.0) << "the error was not measured";
         EXPECT_LE(t.stats.max_error_m, t.stats.max_error_bound_m);
+    }
 }
 
 TEST(AdaptiveMesher, ATighterBoundGivesMoreTrianglesAndLessError) {
@@ -86,7 +93,7 @@ TEST(AdaptiveMesher, ATighterBoundGivesMoreTrianglesAndLessError) {
     coarse.sampling.max_error = 0.002;
     fine.sampling.max_error = 0.0004;
     BuildContext ctx;
-    const Tile a = build_tile(coarse, TileCoord{-10, 2}, ctx), b = build_tile(fine, TileCoord{-10, 2}, ctx);
+    const Tile a = build_tile(coarse, TileCoord{-10, 2}, ctx, kMeasured), b = build_tile(fine, TileCoord{-10, 2}, ctx, kMeasured);
     EXPECT_LT(a.stats.triangles, b.stats.triangles);
     EXPECT_LT(b.stats.max_error_m, a.stats.max_error_m);
     EXPECT_LE(b.stats.max_error_m, b.stats.max_error_bound_m);
@@ -96,7 +103,7 @@ TEST(AdaptiveMesher, TheTriangleBudgetStopsMeshingAndIsReported) {
     WorldParams p;
     p.sampling.max_triangles = 300;
     BuildContext ctx;
-    const Tile t = build_tile(p, TileCoord{2, 21}, ctx);
+    const Tile t = build_tile(p, TileCoord{2, 21}, ctx, kMeasured);
     EXPECT_LE(t.stats.triangles, 300u);
     EXPECT_TRUE(t.stats.budget_reached);
     EXPECT_GT(t.stats.max_error_m, t.stats.max_error_bound_m);

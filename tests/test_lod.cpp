@@ -180,7 +180,7 @@ TEST(Lod, ErrorBoundHoldsAtEveryLevel) {
     const Terrain terrain(p);
     for (int level = 0; level <= kMaxLevel; level += 2) {
         BuildContext ctx;
-        const Tile t = build_tile(terrain, TileKey{level, 1, -1}, ctx);
+        const Tile t = build_tile(terrain, TileKey{level, 1, -1}, ctx, TileBuildOptions{.measure_error = true});
         const double bound = terrain.mesh_max_error_m(level);
         EXPECT_DOUBLE_EQ(t.stats.max_error_bound_m, bound);
         if (!t.stats.budget_reached) {

@@ -107,7 +107,7 @@ TEST(PaperSampler, MoreDensityGivesMoreTrianglesAndLessError) {
     sparse.sampling.density = 0.01;
     dense.sampling.density = 0.08;
     BuildContext ctx;
-    const Tile a = build_tile(sparse, TileCoord{1, 1}, ctx), b = build_tile(dense, TileCoord{1, 1}, ctx);
+    const Tile a = build_tile(sparse, TileCoord{1, 1}, ctx, TileBuildOptions{.measure_error = true}), b = build_tile(dense, TileCoord{1, 1}, ctx, TileBuildOptions{.measure_error = true});
     EXPECT_LT(a.stats.triangles, b.stats.triangles);
     EXPECT_LT(b.stats.rms_error_m, a.stats.rms_error_m);
 }

@@ -19,8 +19,10 @@
 namespace patchwork {
 
 struct TileBuildOptions {
-    /// Measure the mesh's vertical error over all samples into stats (about 5% of a build).
-    bool measure_error = true;
+    /// Measure the mesh's vertical error over every sample into stats.max_error_m and
+    /// stats.rms_error_m (0 otherwise): an independent check that costs about 15% of a build,
+    /// so only a caller that reports the figures asks for it (`patchwork tile`, the tests).
+    bool measure_error = false;
     /// Run CGAL's triangulation validity check; a failure throws (tests only: slow).
     bool check_triangulation = false;
 };

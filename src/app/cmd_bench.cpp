@@ -90,9 +90,15 @@ int run_bench(const std::vector<std::string>& argv) {
 
     // Single thread, one tile at a time, with stage timers.
     const Terrain terrain(params);
+    // The first tile of the process pays for fresh memory, thread-local scratch and the
+    // allocator's first blocks: what `patchwork tile` and a streamer that just started see.
+    // It is reported beside the warm figures and not counted in them.
+    double cold_ms = 0.0;
     {
-        BuildContext warm;
-        build_tile(terrain, coords[0], warm);  // first touch of the scratch buffers
+        BuildContext cold;
+        const auto t0 = Clock::now();
+        build_tile(terrain, coords[0], cold);
+        cold_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     }
     std::vector<std::vector<double>> stage(kStageCount);
     std::vector<double> whole;
@@ -119,14 +125,15 @@ int run_bench(const std::vector<std::string>& argv) {
         rows.push_back({"stage", stage_name(static_cast<Stage>(s)), m, "ms"});
     }
     const double single = 1000.0 * static_cast<double>(n) / std::accumulate(whole.begin(), whole.end(), 0.0);
-    std::printf("%-10s %10.3f (p95 %.3f)\n\n", "tile", median(whole), percentile(whole, 0.95));
+    std::printf("%-10s %10.3f (p95 %.3f)\n", "tile", median(whole), percentile(whole, 0.95));
+    std::printf("%-10s %10.3f (the process's first tile; %.2fx the median)\n\n", "cold", cold_ms, cold_ms / median(whole));
     rows.push_back({"tile", "median", median(whole), "ms"});
     rows.push_back({"tile", "p95", percentile(whole, 0.95), "ms"});
+    rows.push_back({"tile", "first_cold", cold_ms, "ms"});
 
     // All threads.
     const auto t0 = Clock::now();
     TileBuildOptions opt;
-    opt.measure_error = false;
     const std::vector<Tile> tiles = build_tiles(params, coords, 0, opt);
     const double all = static_cast<double>(n) / std::chrono::duration<double>(Clock::now() - t0).count();
     for (size_t k = 0; k < n; ++k) progress.step("all threads");

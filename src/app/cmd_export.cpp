@@ -83,7 +83,6 @@ int export_view(const ViewExport& e, const WorldParams& params) {
             throw UsageError("--view: the camera is below the ground (" + std::to_string(ground) + " m there)");
     }
     TileBuildOptions opt;
-    opt.measure_error = false;
     const StitchedView sv = build_stitched_view(params, terrain, view, kMaxExportTiles, "export writes", threads, opt);
     OutputDirectory out_dir(dir);
     const LodCut& cut = sv.cut;
@@ -224,7 +223,6 @@ int run_export(const std::vector<std::string>& argv) {
     OutputDirectory out_dir(dir);
     const std::vector<TileCoord> coords = region.coords();
     TileBuildOptions opt;
-    opt.measure_error = false;
     const std::vector<Tile> tiles = build_tiles(params, coords, threads, opt);
 
     size_t vertices = 0, triangles = 0, objects = 0;

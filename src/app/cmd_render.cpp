@@ -86,7 +86,6 @@ int run_render(const std::vector<std::string>& argv) {
 
     const auto start = std::chrono::steady_clock::now();
     TileBuildOptions bo;
-    bo.measure_error = false;
     // --above-ground: the Y of --camera and --look-at counts from the ground below them. The
     // frame is the region's minimum corner, or the world's origin for a far view.
     const glm::dvec3 frame = far_view ? glm::dvec3(0.0)

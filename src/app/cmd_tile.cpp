@@ -36,7 +36,9 @@ int run_tile(const std::vector<std::string>& argv) {
     ctx.timing = true;
     ctx.log = [](std::string_view message) { std::fprintf(stderr, "patchwork tile: %.*s\n", static_cast<int>(message.size()), message.data()); };
     const Terrain terrain(params);
-    const Tile tile = build_tile(terrain, TileKey{level, tx, tz}, ctx);
+    TileBuildOptions options;
+    options.measure_error = true;  // the figures this command prints
+    const Tile tile = build_tile(terrain, TileKey{level, tx, tz}, ctx, options);
     const TileStats& s = tile.stats;
     const double range = s.height_max_m - s.height_min_m;
     const double max_frac = range > 0.0 ? s.max_error_m / range : 0.0;

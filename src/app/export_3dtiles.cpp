@@ -95,7 +95,6 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
 
     // Built in batches, so memory stays bounded whatever the tile count.
     TileBuildOptions opt;
-    opt.measure_error = false;
     size_t triangles = 0, instances = 0, bytes = 0;
     std::vector<int> per_level(kMaxLevel + 1, 0);
     const size_t batch = 256;

@@ -97,7 +97,6 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
                 try {
                     BuildContext ctx;
                     TileBuildOptions bo;
-                    bo.measure_error = false;
                     queue.push(Row{pending[k], encode_tile(build_tile(terrain, pending[k], ctx, bo))});
                 } catch (const std::exception& e) {
                     std::lock_guard<std::mutex> guard(error_lock);
@@ -132,7 +131,6 @@ Tile load_or_build(const std::optional<std::vector<uint8_t>>& row, const Terrain
     }
     BuildContext ctx;
     TileBuildOptions bo;
-    bo.measure_error = false;
     return build_tile(terrain, c, ctx, bo);
 }
 

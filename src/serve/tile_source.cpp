@@ -110,7 +110,6 @@ void TileSource::remember(TileKey key, const ContentPtr& content) {
 void TileSource::work() {
     BuildContext ctx;
     TileBuildOptions opt;
-    opt.measure_error = false;  // nobody asks a server for the mesh's error figures
     for (;;) {
         TileKey key;
         std::shared_ptr<Job> job;

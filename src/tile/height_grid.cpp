@@ -23,10 +23,24 @@ void sample_heights(BuildContext& ctx, const Terrain& terrain, TileKey key,
     terrain.height_grid(key.level, g.ix0 - HeightGrid::kApron * g.step, g.iz0 - HeightGrid::kApron * g.step, w, w,
                         g.heights.data(), scratch);
 
+    float lo = g.height(0, 0), hi = lo;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const float h = g.height(i, j);
+            lo = h < lo ? h : lo;
+            hi = h > hi ? h : hi;
+        }
+    g.min_m = lo;
+    g.max_m = hi;
+    g.normals.clear();
+}
+
+void compute_normals(BuildContext& ctx, HeightGrid& g) {
+    ScopedStageTimer timer(ctx, Stage::Points);
     // Central differences over two samples; normals are unit vectors with y up.
+    const int n = g.samples;
     g.normals.resize(static_cast<size_t>(n) * n);
     const double inv2s = 1.0 / (2.0 * g.spacing_m);
-    float lo = g.height(0, 0), hi = lo;
     for (int j = 0; j < n; ++j)
         for (int i = 0; i < n; ++i) {
             const double dx = (static_cast<double>(g.height(i + 1, j)) - g.height(i - 1, j)) * inv2s;
@@ -35,12 +49,7 @@ void sample_heights(BuildContext& ctx, const Terrain& terrain, TileKey key,
             g.normals[static_cast<size_t>(j) * n + i] =
                 glm::vec3(static_cast<float>(-dx * inv_len), static_cast<float>(inv_len),
                           static_cast<float>(-dz * inv_len));
-            const float h = g.height(i, j);
-            lo = h < lo ? h : lo;
-            hi = h > hi ? h : hi;
         }
-    g.min_m = lo;
-    g.max_m = hi;
 }
 
 } // namespace patchwork

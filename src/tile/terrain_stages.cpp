@@ -20,6 +20,7 @@ void TerrainStages::run(BuildContext& ctx, const Terrain& terrain, const FieldMa
         report.valid = greedy.valid;
     } else {
         budget_reached = false;
+        compute_normals(ctx, grid);
         select_interior_points(ctx, params, grid, sampling, points);
         TriangulateOptions opt;
         opt.check_validity = check_validity;

@@ -59,15 +59,29 @@ double Terrain::height_at(const SamplePos& p, int level) const {
     return shape(detail_.at(p, detail_octaves_[level]), biome_.at(p, biome_octaves_[level]));
 }
 
+namespace {
+constexpr int kStripSamples = 4096;
+} // namespace
+
 void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, float* out,
                           TerrainScratch& s) const {
-    const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(nz);
     const int64_t step = int64_t{1} << level;
-    s.detail.resize(count);
-    s.biome.resize(count);
-    detail_.grid(ix0, iz0, nx, nz, step, detail_octaves_[level], s.detail.data(), s.fbm);
-    biome_.grid(ix0, iz0, nx, nz, step, biome_octaves_[level], s.biome.data(), s.fbm);
-    for (size_t k = 0; k < count; ++k) out[k] = static_cast<float>(shape(s.detail[k], s.biome[k]));
+    // In strips of rows, kStripSamples samples at most: a strip's two noise fields (2 x 32 KiB
+    // of doubles) stay in the L2 cache and are reused, so a tile touches only its output as
+    // fresh memory. A whole-tile pass needed 1 MiB of fresh scratch: most of a cold tile's time
+    // on a VM where first touch of memory is slow. Every sample is computed by the same
+    // arithmetic whatever the strip, so the heights are the same bits.
+    const int strip = std::max(1, std::min(nz, kStripSamples / std::max(nx, 1)));
+    s.detail.resize(static_cast<size_t>(nx) * static_cast<size_t>(strip));
+    s.biome.resize(s.detail.size());
+    for (int z = 0; z < nz; z += strip) {
+        const int rows = std::min(strip, nz - z);
+        const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(rows);
+        detail_.grid(ix0, iz0 + z * step, nx, rows, step, detail_octaves_[level], s.detail.data(), s.fbm);
+        biome_.grid(ix0, iz0 + z * step, nx, rows, step, biome_octaves_[level], s.biome.data(), s.fbm);
+        float* dst = out + static_cast<size_t>(z) * static_cast<size_t>(nx);
+        for (size_t k = 0; k < count; ++k) dst[k] = static_cast<float>(shape(s.detail[k], s.biome[k]));
+    }
 }
 
 HeightRange Terrain::height_range() const {

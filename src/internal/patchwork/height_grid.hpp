@@ -38,7 +38,7 @@ struct HeightGrid {
     double size_m = 0.0;      ///< tile edge in metres (tile.size_m × step)
     int64_t ix0 = 0, iz0 = 0; ///< global sample index of local sample (0, 0)
     std::vector<float> heights;      ///< (N+2)^2, row-major, z outer, apron included; metres
-    std::vector<glm::vec3> normals;  ///< N^2, row-major, z outer; unit, y up
+    std::vector<glm::vec3> normals;  ///< N^2, row-major, z outer; unit, y up (compute_normals; empty before)
     float min_m = 0.0f, max_m = 0.0f; ///< height range over the N×N tile samples
 
     int stride() const { return samples + 2 * kApron; }
@@ -61,9 +61,13 @@ struct HeightGrid {
     }
 };
 
-/// Fills `out` for tile `key` (buffers are reused). Cost: the terrain's batch path over
-/// (N+2)^2 samples, plus one normal per sample.
+/// Fills `out` for tile `key` (buffers are reused) but for its normals. Cost: the terrain's
+/// batch path over (N+2)^2 samples.
 void sample_heights(BuildContext& ctx, const Terrain& terrain, TileKey key,
                     TerrainScratch& scratch, HeightGrid& out);
+
+/// Fills g.normals from g.heights. Only the paper's point sampling reads them: the adaptive
+/// mesher does not, and a whole tile of normals is 0.8 MB of fresh memory and ~0.5 ms a tile.
+void compute_normals(BuildContext& ctx, HeightGrid& g);
 
 } // namespace patchwork
