@@ -98,6 +98,7 @@ add_library(patchwork_generator STATIC
   src/world/world_params.cpp
   src/world/world_params_toml.cpp
   src/world/noise.cpp
+  src/world/simd_level.cpp
   src/world/terrain.cpp
   src/world/field_map.cpp
   src/tile/build_context.cpp

@@ -1,15 +1,19 @@
 // The height function: batch path == scalar path bit for bit, deterministic math, precision
 // far from the origin.
 #include "patchwork/det_math.hpp"
+#include "patchwork/error.hpp"
 #include "patchwork/terrain_scratch.hpp"
 #include "patchwork/noise.hpp"
+#include "patchwork/simd_level.hpp"
 #include "patchwork/terrain.hpp"
 
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
+#include <cstdio>
 #include <cmath>
 
 using namespace patchwork;
@@ -29,24 +33,65 @@ void expect_batch_matches_scalar(const Terrain& terrain, int64_t ix0, int64_t iz
     EXPECT_EQ(mismatches, 0) << "at (" << ix0 << ", " << iz0 << ")";
 }
 
-} // namespace
-
-TEST(HeightFunction, BatchGridGivesTheSameBitsAsTheScalarPath) {
-    const Terrain terrain{WorldParams{}};
-    expect_batch_matches_scalar(terrain, -37, 11, 97);
-    expect_batch_matches_scalar(terrain, int64_t{2147483645} * 256, int64_t{-2147483647} * 256 - 5, 97);
-    const Terrain small{test::small_world()};
-    expect_batch_matches_scalar(small, 1000, -1000, 70);
+// Runs `check` once with each instruction set this CPU supports (simd_level.hpp), then goes
+// back to the best one.
+template <class Check>
+void for_each_simd_level(Check check) {
+    const SimdLevel best = simd_level();
+    for (SimdLevel level : supported_simd_levels()) {
+        SCOPED_TRACE(simd_level_name(level));
+        set_simd_level(level);
+        check();
+    }
+    set_simd_level(best);
 }
 
-TEST(HeightFunction, FbmGridMatchesFbmAtForEveryOctave) {
-    const Fbm fbm(99, HashPurpose::DetailGradient, 6, 37.5, 81.0, 2.1, 0.55);
-    FbmScratch scratch;
-    std::vector<double> out(50 * 40);
-    fbm.grid(-20, 7, 50, 40, out.data(), scratch);
-    for (int i = 0; i < 40; ++i)
-        for (int j = 0; j < 50; ++j)
-            ASSERT_EQ(std::bit_cast<uint64_t>(out[i * 50 + j]), std::bit_cast<uint64_t>(fbm.at({-20 + j, 7 + i, 0.0, 0.0})));
+} // namespace
+
+TEST(HeightFunction, BatchGridGivesTheSameBitsAsTheScalarPathWithEveryInstructionSet) {
+    std::printf("instruction sets checked:");
+    for (SimdLevel level : supported_simd_levels()) std::printf(" %s", simd_level_name(level));
+    std::printf("\n");
+    for_each_simd_level([] {
+        const Terrain terrain{WorldParams{}};
+        expect_batch_matches_scalar(terrain, -37, 11, 97);
+        expect_batch_matches_scalar(terrain, -6 * 256 - 1, -5 * 256 - 1, 259);  // a mountain tile with its apron
+        expect_batch_matches_scalar(terrain, int64_t{2147483645} * 256, int64_t{-2147483647} * 256 - 5, 97);
+        const Terrain small{test::small_world()};
+        expect_batch_matches_scalar(small, 1000, -1000, 70);
+    });
+}
+
+TEST(HeightFunction, FbmGridMatchesFbmAtForEveryOctaveAndStepWithEveryInstructionSet) {
+    for_each_simd_level([] {
+        const Fbm fbm(99, HashPurpose::DetailGradient, 6, 37.5, 81.0, 2.1, 0.55);
+        FbmScratch scratch;
+        for (int64_t step : {1, 4}) {  // a level-2 grid too
+            std::vector<double> out(53 * 40);
+            fbm.grid(-20, 7, 53, 40, step, fbm.octaves_for_step(step), out.data(), scratch);
+            for (int i = 0; i < 40; ++i)
+                for (int j = 0; j < 53; ++j)
+                    ASSERT_EQ(std::bit_cast<uint64_t>(out[i * 53 + j]),
+                              std::bit_cast<uint64_t>(fbm.at({-20 + j * step, 7 + i * step, 0.0, 0.0}, fbm.octaves_for_step(step))))
+                        << "step " << step << " at " << j << ", " << i;
+        }
+    });
+}
+
+TEST(HeightFunction, OnlyInstructionSetsThisCpuHasCanBeChosen) {
+    const std::vector<SimdLevel> ok = supported_simd_levels();
+    ASSERT_FALSE(ok.empty());
+    EXPECT_EQ(ok.front(), SimdLevel::Baseline);
+    for (SimdLevel level : {SimdLevel::Baseline, SimdLevel::Avx2, SimdLevel::Avx512}) {
+        const bool supported = std::find(ok.begin(), ok.end(), level) != ok.end();
+        const SimdLevel best = simd_level();
+        if (supported) {
+            EXPECT_NO_THROW(set_simd_level(level));
+        } else {
+            EXPECT_THROW(set_simd_level(level), patchwork::Error);
+        }
+        set_simd_level(best);
+    }
 }
 
 TEST(HeightFunction, FarFromTheOriginTheTerrainIsAsDetailedAsAtTheOrigin) {

@@ -1,6 +1,8 @@
 // patchwork bench: per-tile throughput of the pipeline, per stage, single- and multi-threaded,
 // and the paper's graph of generation time against the area of a tile.
 #include "option_values.hpp"
+
+#include "patchwork/simd_level.hpp"
 #include "commands.hpp"
 #include "progress_bar.hpp"
 #include "run_stats.hpp"
@@ -93,12 +95,13 @@ int run_bench(const std::vector<std::string>& argv) {
     // The first tile of the process pays for fresh memory, thread-local scratch and the
     // allocator's first blocks: what `patchwork tile` and a streamer that just started see.
     // It is reported beside the warm figures and not counted in them.
-    double cold_ms = 0.0;
-    {
-        BuildContext cold;
+    // Like with like: the same tile built again right after is its warm time.
+    double cold_ms = 0.0, rebuilt_ms = 0.0;
+    for (double* ms : {&cold_ms, &rebuilt_ms}) {
+        BuildContext ctx;
         const auto t0 = Clock::now();
-        build_tile(terrain, coords[0], cold);
-        cold_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+        build_tile(terrain, coords[0], ctx);
+        *ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     }
     std::vector<std::vector<double>> stage(kStageCount);
     std::vector<double> whole;
@@ -116,8 +119,9 @@ int run_bench(const std::vector<std::string>& argv) {
     }
     double stage_total = 0;
     for (int s = 0; s < kStageCount; ++s) stage_total += median(stage[s]);
-    std::printf("patchwork bench: %zu level-%d tiles of world %016" PRIx64 ", %" PRId64 " samples per edge, %g m tiles\n\n", n,
-                level, params_hash(params), params.tile.samples, params.tile.size_m * static_cast<double>(int64_t{1} << level));
+    std::printf("patchwork bench: %zu level-%d tiles of world %016" PRIx64 ", %" PRId64 " samples per edge, %g m tiles; %s kernels\n\n",
+                n, level, params_hash(params), params.tile.samples, params.tile.size_m * static_cast<double>(int64_t{1} << level),
+                simd_level_name(simd_level()));
     std::printf("%-10s %10s %7s\n", "stage", "median ms", "share");
     for (int s = 0; s < kStageCount; ++s) {
         const double m = median(stage[s]);
@@ -126,10 +130,12 @@ int run_bench(const std::vector<std::string>& argv) {
     }
     const double single = 1000.0 * static_cast<double>(n) / std::accumulate(whole.begin(), whole.end(), 0.0);
     std::printf("%-10s %10.3f (p95 %.3f)\n", "tile", median(whole), percentile(whole, 0.95));
-    std::printf("%-10s %10.3f (the process's first tile; %.2fx the median)\n\n", "cold", cold_ms, cold_ms / median(whole));
+    std::printf("%-10s %10.3f (the process's first tile, %s; built again: %.3f ms, so %.2fx)\n\n", "cold", cold_ms,
+                describe(coords[0]).c_str(), rebuilt_ms, cold_ms / rebuilt_ms);
     rows.push_back({"tile", "median", median(whole), "ms"});
     rows.push_back({"tile", "p95", percentile(whole, 0.95), "ms"});
     rows.push_back({"tile", "first_cold", cold_ms, "ms"});
+    rows.push_back({"tile", "first_rebuilt_warm", rebuilt_ms, "ms"});
 
     // All threads.
     const auto t0 = Clock::now();

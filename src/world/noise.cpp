@@ -1,5 +1,6 @@
 // Gradient noise and fBm; see noise.hpp for the method and the precision scheme.
 #include "patchwork/noise.hpp"
+#include "patchwork/simd_level.hpp"
 #include "patchwork/terrain_scratch.hpp"
 
 #include <algorithm>
@@ -52,6 +53,52 @@ inline double combine(double g00x, double g00z, double g10x, double g10z, double
     const double a = d00 + u * (d10 - d00);
     const double b = d01 + u * (d11 - d01);
     return (a + v * (b - a)) * kNoiseScale;
+}
+
+// One sample row of one octave: dst[k] += amp * combine(...) over the row, the eight corner
+// gradients of each column's cell in `corners` (eight arrays of nx: 00x, 00z, 10x, 10z, 01x,
+// 01z, 11x, 11z). Contiguous arrays and no branches: one loop the compiler vectorises.
+using RowKernel = void (*)(int nx, const double* corners, const double* fx, const double* ux, double fz, double v, double amp,
+                           double* dst);
+
+[[gnu::always_inline]] inline void row_body(int nx, const double* __restrict corners, const double* __restrict fx,
+                                             const double* __restrict ux, double fz, double v, double amp, double* __restrict dst) {
+    const size_t n = static_cast<size_t>(nx);
+    const double* __restrict c00x = corners;
+    const double* __restrict c00z = corners + n;
+    const double* __restrict c10x = corners + 2 * n;
+    const double* __restrict c10z = corners + 3 * n;
+    const double* __restrict c01x = corners + 4 * n;
+    const double* __restrict c01z = corners + 5 * n;
+    const double* __restrict c11x = corners + 6 * n;
+    const double* __restrict c11z = corners + 7 * n;
+    for (size_t k = 0; k < n; ++k)
+        dst[k] += amp * combine(c00x[k], c00z[k], c10x[k], c10z[k], c01x[k], c01z[k], c11x[k], c11z[k], fx[k], fz, ux[k], v);
+}
+
+void row_baseline(int nx, const double* corners, const double* fx, const double* ux, double fz, double v, double amp, double* dst) {
+    row_body(nx, corners, fx, ux, fz, v, amp, dst);
+}
+#if defined(__x86_64__) && defined(__GNUC__)
+[[gnu::target("avx2")]] void row_avx2(int nx, const double* corners, const double* fx, const double* ux, double fz, double v,
+                                      double amp, double* dst) {
+    row_body(nx, corners, fx, ux, fz, v, amp, dst);
+}
+[[gnu::target("avx512f,avx512dq,avx512vl,prefer-vector-width=512")]] void row_avx512(
+    int nx, const double* corners, const double* fx, const double* ux, double fz, double v, double amp, double* dst) {
+    row_body(nx, corners, fx, ux, fz, v, amp, dst);
+}
+#endif
+
+RowKernel row_kernel() {
+#if defined(__x86_64__) && defined(__GNUC__)
+    switch (simd_level()) {
+    case SimdLevel::Avx512: return row_avx512;
+    case SimdLevel::Avx2: return row_avx2;
+    case SimdLevel::Baseline: break;
+    }
+#endif
+    return row_baseline;
 }
 
 } // namespace
@@ -120,6 +167,7 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
     s.cell_x.resize(nx), s.frac_x.resize(nx), s.fade_x.resize(nx);
     s.cell_z.resize(nz), s.frac_z.resize(nz), s.fade_z.resize(nz);
 
+    const RowKernel row = row_kernel();
     const size_t used = std::min(static_cast<size_t>(std::max(octaves, 0)), octaves_.size());
     for (size_t oi = 0; oi < used; ++oi) {
         const NoiseOctave& o = octaves_[oi];
@@ -162,28 +210,27 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
                 s.grad_z[static_cast<size_t>(b) * gw + a] = kGradZ[g];
             }
 
-        // Along a row, runs of samples share a lattice cell and so its four gradients: load
-        // them once per run and leave the compiler a plain loop over the run to vectorise.
+        // The sample rows of one lattice row share its cells: gather each column's eight corner
+        // gradients once per lattice row, then every sample row is one vectorised loop over
+        // contiguous arrays (row_kernel). Only data moves differently: each sample is combine()
+        // of the same values, so the bits are the scalar path's.
+        s.corners.resize(8 * static_cast<size_t>(nx));
+        double* c = s.corners.data();
+        const size_t n = static_cast<size_t>(nx);
+        int64_t lattice_row = cz0 - 1;
         for (int i = 0; i < nz; ++i) {
-            const size_t row0 = static_cast<size_t>(s.cell_z[i] - cz0) * gw;
-            const size_t row1 = row0 + gw;
-            const double fz = s.frac_z[i], v = s.fade_z[i];
-            double* dst = out + static_cast<size_t>(i) * nx;
-            for (int j = 0; j < nx;) {
-                const int64_t cell = s.cell_x[j];
-                int end = j + 1;
-                while (end < nx && s.cell_x[end] == cell) ++end;
-                const size_t a = static_cast<size_t>(cell - cx0);
-                const double g00x = s.grad_x[row0 + a], g00z = s.grad_z[row0 + a];
-                const double g10x = s.grad_x[row0 + a + 1], g10z = s.grad_z[row0 + a + 1];
-                const double g01x = s.grad_x[row1 + a], g01z = s.grad_z[row1 + a];
-                const double g11x = s.grad_x[row1 + a + 1], g11z = s.grad_z[row1 + a + 1];
-                const double* fx = s.frac_x.data();
-                const double* ux = s.fade_x.data();
-                for (int k = j; k < end; ++k)
-                    dst[k] += amp * combine(g00x, g00z, g10x, g10z, g01x, g01z, g11x, g11z, fx[k], fz, ux[k], v);
-                j = end;
+            if (s.cell_z[i] != lattice_row) {
+                lattice_row = s.cell_z[i];
+                const size_t row0 = static_cast<size_t>(lattice_row - cz0) * gw, row1 = row0 + gw;
+                for (size_t k = 0; k < n; ++k) {
+                    const size_t a = static_cast<size_t>(s.cell_x[k] - cx0);
+                    c[k] = s.grad_x[row0 + a], c[n + k] = s.grad_z[row0 + a];
+                    c[2 * n + k] = s.grad_x[row0 + a + 1], c[3 * n + k] = s.grad_z[row0 + a + 1];
+                    c[4 * n + k] = s.grad_x[row1 + a], c[5 * n + k] = s.grad_z[row1 + a];
+                    c[6 * n + k] = s.grad_x[row1 + a + 1], c[7 * n + k] = s.grad_z[row1 + a + 1];
+                }
             }
+            row(nx, c, s.frac_x.data(), s.fade_x.data(), s.frac_z[i], s.fade_z[i], amp, out + static_cast<size_t>(i) * n);
         }
     }
     for (size_t k = 0; k < count; ++k) out[k] *= inv_norm_;

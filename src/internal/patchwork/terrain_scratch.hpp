@@ -15,6 +15,7 @@ struct FbmScratch {
     ScratchVector<int64_t> cell_x, cell_z;
     ScratchVector<double> frac_x, frac_z, fade_x, fade_z;
     ScratchVector<double> grad_x, grad_z;
+    ScratchVector<double> corners;  // a lattice row's corner gradients per column (Fbm::grid)
 };
 
 struct TerrainScratch {

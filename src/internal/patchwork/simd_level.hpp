@@ -1,0 +1,33 @@
+// The instruction set the vectorised kernels run with, chosen once at run time from the CPU.
+//
+// The height function's batch path (Fbm::grid) is compiled once per level: the compiler
+// vectorises the same source at 2 (baseline x86-64 SSE2, or arm64 NEON), 4 (AVX2) or 8 (AVX-512)
+// doubles. The arithmetic is IEEE addition and multiplication lane by lane, never contracted
+// (-ffp-contract=off) or reassociated (no fast-math), so every level gives the same bits as the
+// scalar path (Fbm::at); tests/test_simd.cpp checks each level this CPU supports.
+#pragma once
+
+#include <vector>
+
+namespace patchwork {
+
+enum class SimdLevel {
+    Baseline,  ///< what the build targets: SSE2 on x86-64, NEON on arm64, scalar elsewhere
+    Avx2,      ///< x86-64 with AVX2
+    Avx512,    ///< x86-64 with AVX-512 F, DQ and VL
+};
+
+/// The level in use: the best this CPU supports, unless set_simd_level() chose another.
+SimdLevel simd_level();
+
+/// Every level this CPU can run, Baseline first.
+std::vector<SimdLevel> supported_simd_levels();
+
+/// Chooses the level (tests and benchmarks); it must be one of supported_simd_levels().
+/// Not thread-safe: call it while no tile is being built.
+void set_simd_level(SimdLevel level);
+
+/// "baseline", "avx2" or "avx512".
+const char* simd_level_name(SimdLevel level);
+
+} // namespace patchwork
