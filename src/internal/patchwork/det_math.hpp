@@ -7,7 +7,77 @@
 // fused in behind our back. Accuracy is ~1e-15 relative, far below what a terrain needs.
 #pragma once
 
+#include <bit>
+#include <cstdint>
+
 namespace patchwork {
+
+/// log2(m * 2^e) for m in [0.5, 1): the series every det_log2 path ends in. Branch-free, so
+/// loops over it vectorise (the terrain's shape kernel).
+inline double det_log2_parts(double m, int64_t e) {
+    // Move m into [sqrt(1/2), sqrt(2)) so |s| below is small.
+    const bool low = m < 0.70710678118654752440;
+    m = low ? m * 2.0 : m;
+    e = low ? e - 1 : e;
+    // ln(m) = 2 atanh(s), s = (m - 1) / (m + 1), |s| < 0.1716: the odd series to s^17 leaves
+    // an error below 2e-16 (the first dropped term is s^19/19). Horner form, fixed order.
+    const double s = (m - 1.0) / (m + 1.0);
+    const double s2 = s * s;
+    double p = 1.0 / 17.0;
+    p = p * s2 + 1.0 / 15.0;
+    p = p * s2 + 1.0 / 13.0;
+    p = p * s2 + 1.0 / 11.0;
+    p = p * s2 + 1.0 / 9.0;
+    p = p * s2 + 1.0 / 7.0;
+    p = p * s2 + 1.0 / 5.0;
+    p = p * s2 + 1.0 / 3.0;
+    p = p * s2 + 1.0;
+    constexpr double kTwoOverLn2 = 2.88539008177792681472;
+    return static_cast<double>(e) + s * p * kTwoOverLn2;
+}
+
+/// log2(x) for a normal x > 0: m and e read off the bits (what frexp returns).
+inline double det_log2_normal(double x) {
+    const uint64_t bits = std::bit_cast<uint64_t>(x);
+    const int64_t e = static_cast<int64_t>((bits >> 52) & 0x7ff) - 1022;
+    const double m = std::bit_cast<double>((bits & 0x000fffffffffffffull) | (uint64_t{1022} << 52));
+    return det_log2_parts(m, e);
+}
+
+/// 2^x = 2^n * 2^f with n = floor(x + 0.5), f in [-0.5, 0.5]: returns 2^f and sets n.
+inline double det_exp2_parts(double x, double& n) {
+    // floor(x + 0.5), exactly for |x| < 2^62: truncation, then a step down below zero.
+    const double t = x + 0.5;
+    const double truncated = static_cast<double>(static_cast<int64_t>(t));
+    n = truncated > t ? truncated - 1.0 : truncated;
+    // 2^f = e^(f ln 2) by its Taylor series to y^12 (|y| <= 0.347: the first dropped term is
+    // below 2e-16).
+    const double f = x - n;
+    constexpr double kLn2 = 0.69314718055994530942;
+    const double y = f * kLn2;
+    double p = 1.0 / 479001600.0;  // 1/12!
+    p = p * y + 1.0 / 39916800.0;  // 1/11!
+    p = p * y + 1.0 / 3628800.0;
+    p = p * y + 1.0 / 362880.0;
+    p = p * y + 1.0 / 40320.0;
+    p = p * y + 1.0 / 5040.0;
+    p = p * y + 1.0 / 720.0;
+    p = p * y + 1.0 / 120.0;
+    p = p * y + 1.0 / 24.0;
+    p = p * y + 1.0 / 6.0;
+    p = p * y + 0.5;
+    p = p * y + 1.0;
+    p = p * y + 1.0;
+    return p;
+}
+
+/// 2^x for |x| <= 1000: 2^f times the power of two, built from its bits (the product of a
+/// number in [0.7, 1.42] and a normal power of two is exact, as ldexp's is). Branch-free.
+inline double det_exp2_moderate(double x) {
+    double n = 0.0;
+    const double p = det_exp2_parts(x, n);
+    return p * std::bit_cast<double>(static_cast<uint64_t>(static_cast<int64_t>(n) + 1023) << 52);
+}
 
 /// log2(x) for x > 0. Returns -1e300 for x <= 0 (callers clamp first).
 double det_log2(double x);
