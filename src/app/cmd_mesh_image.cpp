@@ -10,6 +10,8 @@
 #include "patchwork/mesh_error.hpp"
 #include "patchwork/stl.hpp"
 
+#include <tbb/parallel_invoke.h>
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -51,13 +53,15 @@ int run_mesh_image(const std::vector<std::string>& argv) {
     std::vector<glm::vec3> in_grid(m.positions.size());
     for (size_t k = 0; k < m.positions.size(); ++k)
         in_grid[k] = glm::vec3(m.positions[k].x, m.positions[k].z, static_cast<float>(img.height - 1) - m.positions[k].y);
-    const MeshError err = measure_grid_error(img.view(), in_grid, m.indices);
-
-    if (cl.given("out")) {
-        AtomicFile stl(out);
-        write_binary_stl(stl.stream(), m.positions, m.indices);
-        stl.commit();
-    }
+    // The independent check and the STL are independent work: one on each core.
+    MeshError err;
+    tbb::parallel_invoke([&] { err = measure_grid_error(img.view(), in_grid, m.indices); },
+                         [&] {
+                             if (!cl.given("out")) return;
+                             AtomicFile stl(out);
+                             write_binary_stl(stl.stream(), m.positions, m.indices);
+                             stl.commit();
+                         });
     const size_t triangles = m.indices.size() / 3;
     if (json) {
         JsonObject j;
