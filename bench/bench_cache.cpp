@@ -16,6 +16,14 @@ namespace {
 
 const TileRegion kRegion{0, 7, 0, 7};  // 64 tiles of the default world
 
+// The square region of the default world with `side` tiles a side (the benchmarks' argument:
+// 8 and 16, so that a bake's fixed cost, creating the file and its last checkpoint, shows
+// apart from its cost per tile).
+TileRegion region_of(benchmark::State& st) {
+    const int64_t side = st.range(0);
+    return {0, side - 1, 0, side - 1};
+}
+
 std::string temp_path(const char* name) {
     return (std::filesystem::temp_directory_path() / (std::string("patchwork-bench-") + std::to_string(::getpid()) + "-" + name)).string();
 }
@@ -25,11 +33,11 @@ void remove_cache(const std::string& p) {
 }
 
 void BM_GenerateAllThreads(benchmark::State& st) {
-    const std::vector<TileCoord> coords = kRegion.coords();
+    const std::vector<TileCoord> coords = region_of(st).coords();
     for (auto _ : st) benchmark::DoNotOptimize(build_tiles(WorldParams{}, coords, 0, {false, false}));
     st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(st.iterations() * coords.size()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_GenerateAllThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_GenerateAllThreads)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BakeAllThreads(benchmark::State& st) {
     const std::string path = temp_path("bake.db");
@@ -39,7 +47,7 @@ void BM_BakeAllThreads(benchmark::State& st) {
         remove_cache(path);
         st.ResumeTiming();
         BakeOptions o;
-        o.region = kRegion;
+        o.region = region_of(st);
         tiles += bake(path, WorldParams{}, o).generated;
     }
     TileCache c = TileCache::open_existing(path, TileCache::Mode::ReadOnly);
@@ -48,7 +56,7 @@ void BM_BakeAllThreads(benchmark::State& st) {
     st.counters["bytes/tile"] = static_cast<double>(bytes) / static_cast<double>(c.count());
     remove_cache(path);
 }
-BENCHMARK(BM_BakeAllThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BakeAllThreads)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_GenerateOneThread(benchmark::State& st) {
     const std::vector<TileCoord> coords = kRegion.coords();
