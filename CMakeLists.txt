@@ -99,6 +99,7 @@ add_library(patchwork_generator STATIC
   src/world/world_params_toml.cpp
   src/world/noise.cpp
   src/world/simd_level.cpp
+  src/world/shape_kernel.cpp
   src/world/terrain.cpp
   src/world/field_map.cpp
   src/tile/build_context.cpp

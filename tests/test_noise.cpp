@@ -4,6 +4,7 @@
 #include "patchwork/error.hpp"
 #include "patchwork/terrain_scratch.hpp"
 #include "patchwork/noise.hpp"
+#include "patchwork/shape_kernel.hpp"
 #include "patchwork/simd_level.hpp"
 #include "patchwork/terrain.hpp"
 
@@ -74,6 +75,27 @@ TEST(HeightFunction, FbmGridMatchesFbmAtForEveryOctaveAndStepWithEveryInstructio
                     ASSERT_EQ(std::bit_cast<uint64_t>(out[i * 53 + j]),
                               std::bit_cast<uint64_t>(fbm.at({-20 + j * step, 7 + i * step, 0.0, 0.0}, fbm.octaves_for_step(step))))
                         << "step " << step << " at " << j << ", " << i;
+        }
+    });
+}
+
+// The shape kernels' power function against det_pow, bit for bit, where the terrain uses it:
+// 0, 1, both ends of [2^-54, 1], the multiples of 2^-54 near them, powers of two, and a
+// deterministic spread of values, for exponents across [0.25, 8].
+TEST(HeightFunction, TheVectorisedPowerIsDetPowToTheBitWithEveryInstructionSet) {
+    std::vector<double> x = {0.0, 1.0, 0x1p-54, 0x1p-53, 3 * 0x1p-54, 0.5, 0.25, 1.0 - 0x1p-53, 0.70710678118654752440,
+                             0.7071067811865476, 0.9999};
+    for (int k = 1; k <= 54; ++k) x.push_back(std::ldexp(1.0, -k));
+    for (uint64_t k = 0; k < 20000; ++k) x.push_back(static_cast<double>(hash_coords(7, HashPurpose::DetailGradient, k) >> 11) * 0x1p-53);
+    for (uint64_t k = 1; k < 200; ++k) x.push_back(static_cast<double>(k) * 0x1p-54);
+    std::vector<double> out(x.size());
+    for_each_simd_level([&] {
+        for (double y : {0.25, 1.0, 2.2, 3.7, 8.0}) {
+            det_pow_strip(x.size(), x.data(), y, out.data());
+            int mismatches = 0;
+            for (size_t k = 0; k < x.size(); ++k)
+                if (std::bit_cast<uint64_t>(out[k]) != std::bit_cast<uint64_t>(det_pow(x[k], y))) ++mismatches;
+            EXPECT_EQ(mismatches, 0) << "y = " << y;
         }
     });
 }

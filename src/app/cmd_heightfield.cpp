@@ -27,26 +27,17 @@ int run_heightfield(const std::vector<std::string>& argv) {
                    "Reads an 8- or 16-bit greyscale PNG, maps pixel (x, y) of value v in [0, 1] to (x*X, v*Y, y*Z)\n"
                    "metres, and writes DIR/heightfield.obj and heightfield.mtl: two flat-shaded triangles per pixel\n"
                    "cell. The image defines the terrain: world options are checked, not used.\n");
-    std::string image_path, dir_name, color = "terrain";
+    std::string image_path, dir_name;
+    ColorMode mode = ColorMode::Terrain;
     glm::dvec3 scale(1.0);
     cl.text("image", image_path, "FILE.png", "the heightmap").required();
     cl.text("out", dir_name, "DIR", "the directory to write (created if missing)").required();
     cl.value("scale", scale, [](const std::string& t) { return parse_scale("scale", t, kMaxScale); }, "X,Y,Z",
              "metres per pixel along x and z, and per unit of height", "1,1,1");
-    cl.value("color", color,
-             [](const std::string& t) {
-                 try {
-                     (void)parse_color_mode(t);
-                 } catch (const Error& e) {
-                     throw UsageError(std::string("--color: ") + e.what());
-                 }
-                 return t;
-             },
-             "terrain|height|normal", "colour by height and slope (the world's bands), by height alone, or by normal", "terrain");
+    cl.value("color", mode, parsed_by("color", parse_color_mode), "terrain|height|normal", "colour by height and slope (the world's bands), by height alone, or by normal", "terrain");
     cl.add_world_options();
     if (!cl.parse(argv)) return 0;
     const std::filesystem::path dir = dir_name;
-    const ColorMode mode = parse_color_mode(color);
     (void)cl.world();  // a bad --world or --set is reported rather than silently ignored
 
     const ImageHeightfield img = load_heightfield_image(image_path);

@@ -29,7 +29,7 @@ int run_render(const std::vector<std::string>& argv) {
                    "--region, the world to the horizon: the level-of-detail cut for that camera, stitched as the viewer\n"
                    "draws it, camera in world metres. The haze ends at the view distance (or the region's far corner).\n");
     RenderOptions opt;
-    std::string out, mode = "final";
+    std::string out;
     glm::ivec2 size(opt.width, opt.height);
     TileRegion region{-4, 4, -4, 4};
     std::optional<glm::dvec3> camera_arg, look_at_arg;
@@ -37,16 +37,8 @@ int run_render(const std::vector<std::string>& argv) {
     double view_distance = 30000.0, pixel_error = 1.0;
     bool above_ground = false;
     cl.text("out", out, "FILE.png", "the image to write").required();
-    cl.value("mode", mode,
-             [](const std::string& t) {
-                 try {
-                     (void)parse_render_mode(t);
-                 } catch (const Error& e) {
-                     throw UsageError(std::string("--mode: ") + e.what());
-                 }
-                 return t;
-             },
-             "normal|height|flat|wire|fields|trees|sheep|final|pathtrace", "what to draw", "final");
+    opt.mode = RenderMode::Final;
+    cl.value("mode", opt.mode, parsed_by("mode", parse_render_mode), "normal|height|flat|wire|fields|trees|sheep|final|pathtrace", "what to draw", "final");
     cl.value("size", size, parse_size, "WxH", "the image's size in pixels, each 8 .. 8192", "960x540");
     cl.value("camera", camera_arg, [](const std::string& t) { return std::optional(parse_vec3("camera", t)); }, "X,Y,Z",
              "the camera's position, metres");
@@ -62,7 +54,6 @@ int run_render(const std::vector<std::string>& argv) {
     cl.number("pixel-error", pixel_error, 0.0, 1000.0, "PX", "far views: the largest error of a tile on screen, pixels");
     cl.add_world_options();
     if (!cl.parse(argv)) return 0;
-    opt.mode = parse_render_mode(mode);
     opt.width = size.x, opt.height = size.y;
     // A bound on the work one command line can ask for: 2^30 path-traced samples take minutes
     // here, not days.

@@ -15,6 +15,22 @@
 
 namespace patchwork::cli {
 
+/// A library's parser of a name (parse_render_mode, parse_color_mode: they throw
+/// patchwork::Error) as the parser of --`option`'s value: a refusal becomes a UsageError
+/// naming the option.
+template <class Parse>
+auto parsed_by(std::string option, Parse parse) {
+    return [option = std::move(option), parse](const std::string& text) {
+        try {
+            return parse(text);
+        } catch (const UsageError&) {
+            throw;
+        } catch (const Error& e) {
+            throw UsageError("--" + option + ": " + e.what());
+        }
+    };
+}
+
 /// Parses "X,Y,Z" (finite numbers, metres) for option --`option`; throws UsageError otherwise.
 glm::dvec3 parse_vec3(const std::string& option, const std::string& text);
 

@@ -79,19 +79,19 @@ using RowKernel = void (*)(int nx, const double* corners, const double* fx, cons
 void row_baseline(int nx, const double* corners, const double* fx, const double* ux, double fz, double v, double amp, double* dst) {
     row_body(nx, corners, fx, ux, fz, v, amp, dst);
 }
-#if defined(__x86_64__) && defined(__GNUC__)
-[[gnu::target("avx2")]] void row_avx2(int nx, const double* corners, const double* fx, const double* ux, double fz, double v,
+#if defined(PATCHWORK_SIMD_X86)
+PATCHWORK_TARGET_AVX2 void row_avx2(int nx, const double* corners, const double* fx, const double* ux, double fz, double v,
                                       double amp, double* dst) {
     row_body(nx, corners, fx, ux, fz, v, amp, dst);
 }
-[[gnu::target("avx512f,avx512dq,avx512vl,prefer-vector-width=512")]] void row_avx512(
+PATCHWORK_TARGET_AVX512 void row_avx512(
     int nx, const double* corners, const double* fx, const double* ux, double fz, double v, double amp, double* dst) {
     row_body(nx, corners, fx, ux, fz, v, amp, dst);
 }
 #endif
 
 RowKernel row_kernel() {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(PATCHWORK_SIMD_X86)
     switch (simd_level()) {
     case SimdLevel::Avx512: return row_avx512;
     case SimdLevel::Avx2: return row_avx2;

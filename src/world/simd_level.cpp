@@ -9,7 +9,7 @@ namespace patchwork {
 namespace {
 
 SimdLevel best_level() {
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(PATCHWORK_SIMD_X86)
     __builtin_cpu_init();
     if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
         return SimdLevel::Avx512;

@@ -2,6 +2,7 @@
 #include "patchwork/terrain_scratch.hpp"
 
 #include "patchwork/det_math.hpp"
+#include "patchwork/shape_kernel.hpp"
 
 namespace patchwork {
 
@@ -37,7 +38,8 @@ double Terrain::mesh_max_error_m(int level) const {
     return bound;
 }
 
-// The one place where the two noise fields become a height: both paths call it.
+// The one place where the two noise fields become a height (the scalar path; the batch path's
+// shape_strip does the same operations on vectors and is tested against it bit for bit).
 double Terrain::shape(double detail, double biome) const {
     const WorldParams::Terrain& t = params_.terrain;
     const WorldParams::Biome& bp = params_.biome;
@@ -72,6 +74,18 @@ void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, f
     // on a VM where first touch of memory is slow. Every sample is computed by the same
     // arithmetic whatever the strip, so the heights are the same bits.
     const int strip = std::max(1, std::min(nz, kStripSamples / std::max(nx, 1)));
+    // Terrain::shape's constants, computed as it computes them, for the vectorised strips.
+    const WorldParams::Terrain& t = params_.terrain;
+    const WorldParams::Biome& bp = params_.biome;
+    ShapeConstants constants;
+    constants.detail_scale = 0.5 * kDetailStretch;
+    constants.biome_scale = 0.5 * kBiomeStretch;
+    constants.hill_height_m = t.hill_height_m, constants.mountain_height_m = t.mountain_height_m;
+    constants.land_base_m = t.land_base_m, constants.sea_depth_m = t.sea_depth_m;
+    constants.mountain_lo = bp.mountain_threshold - bp.blend, constants.mountain_hi = bp.mountain_threshold + bp.blend;
+    constants.water_lo = bp.water_threshold - bp.blend, constants.water_hi = bp.water_threshold + bp.blend;
+    constants.redistribution = params_.noise.redistribution;
+    constants.water_level_m = params_.water.level_m, constants.scale_y = params_.scale.y;
     s.detail.resize(static_cast<size_t>(nx) * static_cast<size_t>(strip));
     s.biome.resize(s.detail.size());
     for (int z = 0; z < nz; z += strip) {
@@ -79,8 +93,7 @@ void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, f
         const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(rows);
         detail_.grid(ix0, iz0 + z * step, nx, rows, step, detail_octaves_[level], s.detail.data(), s.fbm);
         biome_.grid(ix0, iz0 + z * step, nx, rows, step, biome_octaves_[level], s.biome.data(), s.fbm);
-        float* dst = out + static_cast<size_t>(z) * static_cast<size_t>(nx);
-        for (size_t k = 0; k < count; ++k) dst[k] = static_cast<float>(shape(s.detail[k], s.biome[k]));
+        shape_strip(constants, count, s.detail.data(), s.biome.data(), out + static_cast<size_t>(z) * static_cast<size_t>(nx));
     }
 }
 

@@ -9,6 +9,18 @@
 
 #include <vector>
 
+// The attributes that compile a kernel for AVX2 or AVX-512 (512-bit vectors: GCC's
+// prefer-vector-width, clang's min_vector_width). x86-64 with GCC or clang only.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define PATCHWORK_SIMD_X86 1
+#define PATCHWORK_TARGET_AVX2 [[gnu::target("avx2")]]
+#if defined(__clang__)
+#define PATCHWORK_TARGET_AVX512 [[gnu::target("avx512f,avx512dq,avx512vl"), clang::min_vector_width(512)]]
+#else
+#define PATCHWORK_TARGET_AVX512 [[gnu::target("avx512f,avx512dq,avx512vl,prefer-vector-width=512")]]
+#endif
+#endif
+
 namespace patchwork {
 
 enum class SimdLevel {
