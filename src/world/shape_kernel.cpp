@@ -10,17 +10,18 @@
 // three operations det_math does with the exponent's bits are done on the lanes' bits: frexp
 // (mask and shift), floor (rounding by the 2^52 + 2^51 trick, exact below 2^51, then a step
 // down where it rounded up) and the power of two (its exponent field from the integer).
+// The lane helpers below (and det_math's series, instantiated for vectors) take and return
+// vectors wider than the baseline's registers; they are always inlined into the functions
+// compiled for the instruction set that has them, so the calling convention GCC warns about
+// never applies.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 #include "patchwork/shape_kernel.hpp"
 
 #include "patchwork/det_math.hpp"
 #include "patchwork/simd_level.hpp"
 
 #include <cstdint>
-
-// The lane helpers below take and return vectors wider than the baseline's registers; they are
-// always inlined into the functions compiled for the instruction set that has them, so the
-// calling convention GCC warns about never applies.
-#pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace patchwork {
 
@@ -81,40 +82,14 @@ template <int W>
     m = low ? doubled : m;
     ex = low ? ex - 1 : ex;
     const D s = (m - 1.0) / (m + 1.0);
-    const D s2 = s * s;
-    D p = splat<W>(1.0 / 17.0);
-    p = p * s2 + 1.0 / 15.0;
-    p = p * s2 + 1.0 / 13.0;
-    p = p * s2 + 1.0 / 11.0;
-    p = p * s2 + 1.0 / 9.0;
-    p = p * s2 + 1.0 / 7.0;
-    p = p * s2 + 1.0 / 5.0;
-    p = p * s2 + 1.0 / 3.0;
-    p = p * s2 + 1.0;
-    constexpr double kTwoOverLn2 = 2.88539008177792681472;
-    const D log2e = to_double<W>(ex) + s * p * kTwoOverLn2;
+    const D log2e = to_double<W>(ex) + s * det_log_series(s * s) * kDetTwoOverLn2;
     // det_exp2_moderate of y * log2e: n = floor(x + 0.5), the series of 2^f, 2^n from bits.
     const D x = y * log2e;
     const D t = x + 0.5;
     const D nearest = (t + kMagic) - kMagic;
     const D below = nearest - 1.0;
     const D n = nearest > t ? below : nearest;
-    const D f = x - n;
-    constexpr double kLn2 = 0.69314718055994530942;
-    const D u = f * kLn2;
-    D q = splat<W>(1.0 / 479001600.0);
-    q = q * u + 1.0 / 39916800.0;
-    q = q * u + 1.0 / 3628800.0;
-    q = q * u + 1.0 / 362880.0;
-    q = q * u + 1.0 / 40320.0;
-    q = q * u + 1.0 / 5040.0;
-    q = q * u + 1.0 / 720.0;
-    q = q * u + 1.0 / 120.0;
-    q = q * u + 1.0 / 24.0;
-    q = q * u + 1.0 / 6.0;
-    q = q * u + 0.5;
-    q = q * u + 1.0;
-    q = q * u + 1.0;
+    const D q = det_exp_series((x - n) * kDetLn2);
     // n + 1023 is in [590, 1456]: added to 2^52 + 2^51 it is the low bits of the mantissa.
     const I biased = ((I)(n + 1023.0 + kMagic)) & 0xfff;
     const D power = q * (D)(biased << 52);

@@ -12,19 +12,15 @@
 
 namespace patchwork {
 
-/// log2(m * 2^e) for m in [0.5, 1): the series every det_log2 path ends in. Branch-free, so
-/// loops over it vectorise (the terrain's shape kernel).
-inline double det_log2_parts(double m, int64_t e) {
-    // Move m into [sqrt(1/2), sqrt(2)) so |s| below is small.
-    const bool low = m < 0.70710678118654752440;
-    m = low ? m * 2.0 : m;
-    e = low ? e - 1 : e;
-    // ln(m) = 2 atanh(s), s = (m - 1) / (m + 1), |s| < 0.1716: the odd series to s^17 leaves
-    // an error below 2e-16 (the first dropped term is s^19/19). Horner form, fixed order.
-    const double s = (m - 1.0) / (m + 1.0);
-    const double s2 = s * s;
-    double p = 1.0 / 17.0;
-    p = p * s2 + 1.0 / 15.0;
+/// The series of det_log2 and det_exp2, for a double or a GCC vector of them (the terrain's
+/// shape kernel): the same operations in the same order either way, so the same bits per lane.
+/// ln(m) = 2 atanh(s) with s = (m - 1) / (m + 1), |s| < 0.1716: the odd series to s^17 leaves an
+/// error below 2e-16 (the first dropped term is s^19/19); this is its polynomial in s^2, Horner
+/// form. ln(2^f) = f ln 2 = y, |y| <= 0.347: e^y by its Taylor series to y^12 (the first dropped
+/// term is below 2e-16).
+template <class T>
+[[gnu::always_inline]] inline T det_log_series(T s2) {
+    T p = s2 * (1.0 / 17.0) + 1.0 / 15.0;
     p = p * s2 + 1.0 / 13.0;
     p = p * s2 + 1.0 / 11.0;
     p = p * s2 + 1.0 / 9.0;
@@ -32,8 +28,35 @@ inline double det_log2_parts(double m, int64_t e) {
     p = p * s2 + 1.0 / 5.0;
     p = p * s2 + 1.0 / 3.0;
     p = p * s2 + 1.0;
-    constexpr double kTwoOverLn2 = 2.88539008177792681472;
-    return static_cast<double>(e) + s * p * kTwoOverLn2;
+    return p;
+}
+template <class T>
+[[gnu::always_inline]] inline T det_exp_series(T y) {
+    T p = y * (1.0 / 479001600.0) + 1.0 / 39916800.0;  // 1/12!, 1/11!
+    p = p * y + 1.0 / 3628800.0;
+    p = p * y + 1.0 / 362880.0;
+    p = p * y + 1.0 / 40320.0;
+    p = p * y + 1.0 / 5040.0;
+    p = p * y + 1.0 / 720.0;
+    p = p * y + 1.0 / 120.0;
+    p = p * y + 1.0 / 24.0;
+    p = p * y + 1.0 / 6.0;
+    p = p * y + 0.5;
+    p = p * y + 1.0;
+    p = p * y + 1.0;
+    return p;
+}
+inline constexpr double kDetTwoOverLn2 = 2.88539008177792681472;
+inline constexpr double kDetLn2 = 0.69314718055994530942;
+
+/// log2(m * 2^e) for m in [0.5, 1): where every det_log2 path ends. Branch-free.
+inline double det_log2_parts(double m, int64_t e) {
+    // Move m into [sqrt(1/2), sqrt(2)) so |s| is small.
+    const bool low = m < 0.70710678118654752440;
+    m = low ? m * 2.0 : m;
+    e = low ? e - 1 : e;
+    const double s = (m - 1.0) / (m + 1.0);
+    return static_cast<double>(e) + s * det_log_series(s * s) * kDetTwoOverLn2;
 }
 
 /// log2(x) for a normal x > 0: m and e read off the bits (what frexp returns).
@@ -50,25 +73,7 @@ inline double det_exp2_parts(double x, double& n) {
     const double t = x + 0.5;
     const double truncated = static_cast<double>(static_cast<int64_t>(t));
     n = truncated > t ? truncated - 1.0 : truncated;
-    // 2^f = e^(f ln 2) by its Taylor series to y^12 (|y| <= 0.347: the first dropped term is
-    // below 2e-16).
-    const double f = x - n;
-    constexpr double kLn2 = 0.69314718055994530942;
-    const double y = f * kLn2;
-    double p = 1.0 / 479001600.0;  // 1/12!
-    p = p * y + 1.0 / 39916800.0;  // 1/11!
-    p = p * y + 1.0 / 3628800.0;
-    p = p * y + 1.0 / 362880.0;
-    p = p * y + 1.0 / 40320.0;
-    p = p * y + 1.0 / 5040.0;
-    p = p * y + 1.0 / 720.0;
-    p = p * y + 1.0 / 120.0;
-    p = p * y + 1.0 / 24.0;
-    p = p * y + 1.0 / 6.0;
-    p = p * y + 0.5;
-    p = p * y + 1.0;
-    p = p * y + 1.0;
-    return p;
+    return det_exp_series((x - n) * kDetLn2);
 }
 
 /// 2^x for |x| <= 1000: 2^f times the power of two, built from its bits (the product of a
