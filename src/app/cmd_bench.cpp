@@ -139,8 +139,7 @@ int run_bench(const std::vector<std::string>& argv) {
 
     // All threads.
     const auto t0 = Clock::now();
-    TileBuildOptions opt;
-    const std::vector<Tile> tiles = build_tiles(params, coords, 0, opt);
+    const std::vector<Tile> tiles = build_tiles(params, coords, 0);
     const double all = static_cast<double>(n) / std::chrono::duration<double>(Clock::now() - t0).count();
     for (size_t k = 0; k < n; ++k) progress.step("all threads");
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
@@ -169,7 +168,7 @@ int run_bench(const std::vector<std::string>& argv) {
             for (size_t k = 0; k < count; ++k) {
                 BuildContext ctx;
                 const auto a = Clock::now();
-                build_tile(t, coords[k % coords.size()], ctx, opt);
+                build_tile(t, coords[k % coords.size()], ctx);
                 ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
             }
             const double area = p.tile.size_m * p.tile.size_m;

@@ -82,8 +82,7 @@ int export_view(const ViewExport& e, const WorldParams& params) {
         if (view.camera.y < ground)
             throw UsageError("--view: the camera is below the ground (" + std::to_string(ground) + " m there)");
     }
-    TileBuildOptions opt;
-    const StitchedView sv = build_stitched_view(params, terrain, view, kMaxExportTiles, "export writes", threads, opt);
+    const StitchedView sv = build_stitched_view(params, terrain, view, kMaxExportTiles, "export writes", threads);
     OutputDirectory out_dir(dir);
     const LodCut& cut = sv.cut;
     const std::vector<Tile>& tiles = sv.tiles;
@@ -157,7 +156,6 @@ int run_export(const std::vector<std::string>& argv) {
     bool per_tile = false, quantize = false, no_viewer = false;
     int threads = 0;
     TilesetExport tileset;
-    tileset.root_level = ImplicitTileset::kDefaultRootLevel;
     ViewExport view;
     view.view.fov_y_deg = 60.0, view.view.pixel_error = 2.0, view.view.view_distance_m = 30000.0;
     cl.value("region", region, [](const std::string& t) { return parse_region_option("region", t); }, "X0:X1,Z0:Z1",
@@ -222,8 +220,7 @@ int run_export(const std::vector<std::string>& argv) {
 
     OutputDirectory out_dir(dir);
     const std::vector<TileCoord> coords = region.coords();
-    TileBuildOptions opt;
-    const std::vector<Tile> tiles = build_tiles(params, coords, threads, opt);
+    const std::vector<Tile> tiles = build_tiles(params, coords, threads);
 
     size_t vertices = 0, triangles = 0, objects = 0;
     for (const Tile& t : tiles) vertices += t.stats.vertices, triangles += t.stats.triangles, objects += t.objects.items.size();

@@ -76,7 +76,6 @@ int run_render(const std::vector<std::string>& argv) {
     const Terrain terrain(params);
 
     const auto start = std::chrono::steady_clock::now();
-    TileBuildOptions bo;
     // --above-ground: the Y of --camera and --look-at counts from the ground below them. The
     // frame is the region's minimum corner, or the world's origin for a far view.
     const glm::dvec3 frame = far_view ? glm::dvec3(0.0)
@@ -114,7 +113,7 @@ int run_render(const std::vector<std::string>& argv) {
         view.aspect = static_cast<double>(opt.width) / opt.height;
         view.pixel_error = pixel_error;
         view.view_distance_m = view_distance;
-        StitchedView sv = build_stitched_view(params, terrain, view, kMaxRenderTiles, "render takes", 0, bo);
+        StitchedView sv = build_stitched_view(params, terrain, view, kMaxRenderTiles, "render takes", 0);
         tiles = std::move(sv.tiles);
         const std::vector<TileMesh> drawn = std::move(sv.drawn);
         // The scene's origin is the camera's x, z: floats stay precise anywhere in the world.
@@ -123,7 +122,7 @@ int run_render(const std::vector<std::string>& argv) {
         cam.eye -= origin, cam.look_at -= origin;
         opt.haze_end_m = view_distance;
     } else {
-        tiles = build_tiles(params, region.coords(), 0, bo);
+        tiles = build_tiles(params, region.coords(), 0);
         scene_ptr = std::make_unique<RenderScene>(tiles, region);
         cam = scene_ptr->default_camera();
         if (camera_arg) cam.eye = ground(*camera_arg);

@@ -291,7 +291,7 @@ bool CommandLine::given(const std::string& name) const {
 }
 
 WorldParams CommandLine::world() const {
-    WorldParams p = world_file_.empty() && !given("world") ? WorldParams{} : load_world_file(world_file_);
+    WorldParams p = given("world") ? load_world_file(world_file_) : WorldParams{};
     if (given("seed")) p.seed = seed_;
     for (const std::string& s : overrides_) apply_override(p, s);
     p.validate();

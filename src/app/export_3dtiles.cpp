@@ -94,7 +94,6 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
     }
 
     // Built in batches, so memory stays bounded whatever the tile count.
-    TileBuildOptions opt;
     size_t triangles = 0, instances = 0, bytes = 0;
     std::vector<int> per_level(kMaxLevel + 1, 0);
     const size_t batch = 256;
@@ -102,7 +101,7 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
         const size_t n = std::min(batch, content.size() - first);
         std::vector<TileKey> keys;
         for (size_t k = 0; k < n; ++k) keys.push_back(tileset.world_key(content[first + k]));
-        const std::vector<Tile> tiles = build_tiles(params, std::span<const TileKey>(keys), threads, opt);
+        const std::vector<Tile> tiles = build_tiles(params, std::span<const TileKey>(keys), threads);
         for (size_t k = 0; k < n; ++k) {
             TileGlbSummary s;
             const std::vector<uint8_t> glb = tile_glb(tiles[k], tileset.content_options(keys[k].level), &s);

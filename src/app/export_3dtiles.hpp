@@ -3,6 +3,8 @@
 
 #include "option_values.hpp"
 
+#include "patchwork/implicit_tileset.hpp"
+
 #include <filesystem>
 
 namespace patchwork::cli {
@@ -11,7 +13,7 @@ namespace patchwork::cli {
 struct TilesetExport {
     TileRegion region;                 ///< level-0 tiles
     LevelRange levels;                 ///< the levels written
-    int root_level = 9;                ///< the root spans 2^root_level level-0 tiles
+    int root_level = ImplicitTileset::kDefaultRootLevel;  ///< the root spans 2^root_level level-0 tiles
     std::filesystem::path dir;         ///< must be new or empty
     int threads = 0;                   ///< 0: one per core
     bool viewer = true;                ///< also write the web viewer (index.html)

@@ -23,6 +23,6 @@ struct StitchedView {
 /// --view-distance, with `what` saying who refuses, e.g. "export writes"), builds its tiles
 /// with `threads` workers (0: one per core) and stitches them.
 StitchedView build_stitched_view(const WorldParams& params, const Terrain& terrain, LodView view, size_t max_tiles,
-                                 const std::string& what, int threads, const TileBuildOptions& options);
+                                 const std::string& what, int threads, const TileBuildOptions& options = {});
 
 } // namespace patchwork::cli

@@ -96,8 +96,7 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
                 // must not leave the worker while the writer thread runs (that terminates).
                 try {
                     BuildContext ctx;
-                    TileBuildOptions bo;
-                    queue.push(Row{pending[k], encode_tile(build_tile(terrain, pending[k], ctx, bo))});
+                    queue.push(Row{pending[k], encode_tile(build_tile(terrain, pending[k], ctx))});
                 } catch (const std::exception& e) {
                     std::lock_guard<std::mutex> guard(error_lock);
                     const std::string what = e.what();
@@ -130,8 +129,7 @@ Tile load_or_build(const std::optional<std::vector<uint8_t>>& row, const Terrain
         }
     }
     BuildContext ctx;
-    TileBuildOptions bo;
-    return build_tile(terrain, c, ctx, bo);
+    return build_tile(terrain, c, ctx);
 }
 
 } // namespace patchwork

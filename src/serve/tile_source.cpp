@@ -109,7 +109,6 @@ void TileSource::remember(TileKey key, const ContentPtr& content) {
 
 void TileSource::work() {
     BuildContext ctx;
-    TileBuildOptions opt;
     for (;;) {
         TileKey key;
         std::shared_ptr<Job> job;
@@ -122,7 +121,7 @@ void TileSource::work() {
             job = jobs_.at(key);
         }
         try {
-            const Tile tile = build_tile(terrain_, key, ctx, opt);
+            const Tile tile = build_tile(terrain_, key, ctx);
             ContentPtr c = content_of(tile);
             remember(key, c);
             if (cache_) {
