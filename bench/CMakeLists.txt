@@ -1,4 +1,4 @@
-add_executable(patchwork_bench bench_tile.cpp bench_noise.cpp bench_mesher.cpp bench_cache.cpp)
+add_executable(patchwork_bench bench_tile.cpp bench_noise.cpp bench_mesher.cpp bench_cache.cpp allocation_counter.cpp)
 patchwork_executable_defaults(patchwork_bench)
 target_link_libraries(patchwork_bench PRIVATE patchwork_cache patchwork_scene patchwork_stream benchmark::benchmark_main TBB::tbbmalloc_proxy PkgConfig::STB)
 target_compile_definitions(patchwork_bench PRIVATE PATCHWORK_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

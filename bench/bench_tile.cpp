@@ -17,8 +17,11 @@
 #include "patchwork/triangulate.hpp"
 #include "patchwork/water.hpp"
 
+#include "allocation_counter.hpp"
+
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <set>
 #include <thread>
 
@@ -67,10 +70,29 @@ struct Staged {
     void up_to_mesh(TileCoord coord, int level = 0) { stages.run(ctx, terrain, map, TileKey{level, coord.x, coord.z}); }
 };
 
+// Sets the benchmark's "allocs/iter" counter, when it goes out of scope, to the heap
+// allocations this thread made per iteration since it was made (allocation_counter.hpp). Made
+// just before the timed loop, it counts the first iteration's growth of reused buffers too.
+class AllocationCounter {
+public:
+    explicit AllocationCounter(benchmark::State& st) : st_(st), start_(bench::allocations_on_this_thread()) {}
+    AllocationCounter(const AllocationCounter&) = delete;
+    AllocationCounter& operator=(const AllocationCounter&) = delete;
+    ~AllocationCounter() {
+        const double made = static_cast<double>(bench::allocations_on_this_thread() - start_);
+        st_.counters["allocs/iter"] = made / static_cast<double>(std::max<benchmark::IterationCount>(st_.iterations(), 1));
+    }
+
+private:
+    benchmark::State& st_;
+    uint64_t start_;
+};
+
 void BM_StageHeights(benchmark::State& st) {
     Staged s;
     const auto tiles = bench_tiles();
     size_t k = 0;
+    const AllocationCounter allocations(st);
     for (auto _ : st) sample_heights(s.ctx, s.terrain, TileKey::level0(tiles[k++ % tiles.size()]), s.ts, s.grid);
 }
 BENCHMARK(BM_StageHeights)->Unit(benchmark::kMillisecond);
@@ -81,6 +103,7 @@ void BM_StageHeightsLevel(benchmark::State& st) {
     const auto tiles = bench_tiles();
     const int level = static_cast<int>(st.range(0));
     size_t k = 0;
+    const AllocationCounter allocations(st);
     for (auto _ : st) {
         const TileCoord c = tiles[k++ % tiles.size()];
         sample_heights(s.ctx, s.terrain, TileKey{level, c.x, c.z}, s.ts, s.grid);
@@ -91,6 +114,7 @@ BENCHMARK(BM_StageHeightsLevel)->Arg(0)->Arg(2)->Arg(4)->Arg(6)->Arg(8)->Unit(be
 void BM_StageFields(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
+    const AllocationCounter allocations(st);
     for (auto _ : st) build_tile_fields(s.ctx, s.map, s.grid, s.fields);
     st.counters["segments"] = static_cast<double>(s.fields.segments.size());
 }
@@ -99,6 +123,7 @@ BENCHMARK(BM_StageFields)->Unit(benchmark::kMillisecond);
 void BM_StageBorder(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
+    const AllocationCounter allocations(st);
     for (auto _ : st) select_border(s.ctx, s.terrain, s.map, s.grid, s.fields, s.bs, s.border);
 }
 BENCHMARK(BM_StageBorder)->Unit(benchmark::kMillisecond);
@@ -117,6 +142,7 @@ void BM_StageMeshAdaptive(benchmark::State& st) {
         segments[k] = s.fields.segments;
     }
     size_t k = 0, triangles = 0;
+    const AllocationCounter allocations(st);
     for (auto _ : st) {
         const size_t i = k++ % tiles.size();
         mesh_adaptive(s.ctx, grids[i], borders[i], segments[i], s.adaptive(), s.greedy, s.mesh);
@@ -130,6 +156,7 @@ BENCHMARK(BM_StageMeshAdaptive)->Unit(benchmark::kMillisecond);
 void BM_StagePointsPaper(benchmark::State& st) {
     Staged s(paper_world());
     s.up_to_mesh({1, 2});
+    const AllocationCounter allocations(st);
     for (auto _ : st) select_interior_points(s.ctx, s.params, s.grid, s.ss, s.points);
 }
 BENCHMARK(BM_StagePointsPaper)->Unit(benchmark::kMillisecond);
@@ -137,6 +164,7 @@ BENCHMARK(BM_StagePointsPaper)->Unit(benchmark::kMillisecond);
 void BM_StageMeshPaper(benchmark::State& st) {
     Staged s(paper_world());
     s.up_to_mesh({1, 2});
+    const AllocationCounter allocations(st);
     for (auto _ : st) triangulate(s.ctx, s.grid, s.border, s.points, s.mesh, {}, nullptr, s.fields.segments);
     st.counters["triangles"] = static_cast<double>(s.mesh.triangle_count());
 }
@@ -146,6 +174,7 @@ void BM_StageShade(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
     const ColorMapper mapper = ColorMapper::for_world(s.params, s.terrain.height_range());
+    const AllocationCounter allocations(st);
     for (auto _ : st) shade(s.ctx, mapper, s.mesh);
 }
 BENCHMARK(BM_StageShade)->Unit(benchmark::kMillisecond);
@@ -153,6 +182,7 @@ BENCHMARK(BM_StageShade)->Unit(benchmark::kMillisecond);
 void BM_StageWater(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({3, 5});  // a coastal tile
+    const AllocationCounter allocations(st);
     for (auto _ : st) build_water(s.ctx, s.params, s.grid, s.water);
 }
 BENCHMARK(BM_StageWater)->Unit(benchmark::kMillisecond);
@@ -162,6 +192,7 @@ void BM_StageScatter(benchmark::State& st) {
     s.up_to_mesh({0, 0});  // farmland: hedgerows and sheep
     Instances objects;
     shade(s.ctx, ColorMapper::for_world(s.params, s.terrain.height_range()), s.mesh);
+    const AllocationCounter allocations(st);
     for (auto _ : st) scatter(s.ctx, s.terrain, s.map, s.grid, s.fields, s.mesh, objects);
     st.counters["objects"] = static_cast<double>(objects.items.size());
 }
@@ -170,6 +201,7 @@ BENCHMARK(BM_StageScatter)->Unit(benchmark::kMillisecond);
 void BM_StageFinishError(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
+    const AllocationCounter allocations(st);
     for (auto _ : st) benchmark::DoNotOptimize(measure_mesh_error(s.grid, s.mesh));
 }
 BENCHMARK(BM_StageFinishError)->Unit(benchmark::kMillisecond);
@@ -181,13 +213,19 @@ void BM_WholeTile(benchmark::State& st) {
     const Terrain terrain(params);
     const auto tiles = bench_tiles();
     size_t k = 0, triangles = 0, objects = 0, fields = 0;
+    uint64_t allocations = 0;
     for (auto _ : st) {
+        const uint64_t before = bench::allocations_on_this_thread();
         BuildContext ctx;
         const Tile t = build_tile(terrain, tiles[k++ % tiles.size()], ctx);
+        allocations += bench::allocations_on_this_thread() - before;
         triangles += t.stats.triangles;
         objects += t.objects.items.size();
         fields += t.stats.fields;
     }
+    // Counted from the first iteration on, so a thread's first tiles (its buffers growing) are
+    // in the mean; the benchmark runs hundreds of tiles.
+    st.counters["allocs/tile"] = static_cast<double>(allocations) / static_cast<double>(k);
     st.counters["triangles/tile"] = static_cast<double>(triangles) / static_cast<double>(k);
     st.counters["objects/tile"] = static_cast<double>(objects) / static_cast<double>(k);
     st.counters["fields/tile"] = static_cast<double>(fields) / static_cast<double>(k);

@@ -85,19 +85,27 @@ void edge_vertices(const Terrain& terrain, const FieldMap& map, TileFields& fiel
     const WorldParams& params = terrain.params();
     const int n = static_cast<int>(params.tile.samples);
 
-    // Forced points: the coarser edge's vertices on this stretch (computed first: the
-    // recursion reuses the scratch buffers), then the field crossings.
-    std::vector<int> forced;
-    if (on_coarser_line(params, level, line)) {
-        const CoarserEdge c = coarser_edge(params, level, start);
-        EdgeVertices local;
-        EdgeVertices& coarse = coarser ? *coarser : local;
-        edge_vertices(terrain, map, fields, level + 1, c.start, line, along_x, nullptr, s, coarse);
-        for (int k : coarse.positions) {
+    // Forced points: the coarser edge's vertices on this stretch, then the field crossings.
+    // The coarser edge comes first: its recursion uses the same scratch buffers and is done
+    // with them before this call fills them.
+    const bool on_coarser = on_coarser_line(params, level, line);
+    CoarserEdge c{};
+    if (on_coarser) {
+        c = coarser_edge(params, level, start);
+        if (!coarser) {
+            // One per level, in a deque: growing it keeps the outer calls' edges in place.
+            if (s.coarser_edges.size() <= static_cast<size_t>(level + 1)) s.coarser_edges.resize(static_cast<size_t>(level + 2));
+            coarser = &s.coarser_edges[static_cast<size_t>(level + 1)];
+        }
+        edge_vertices(terrain, map, fields, level + 1, c.start, line, along_x, nullptr, s, *coarser);
+    }
+    std::vector<int>& forced = s.forced;
+    forced.clear();
+    if (on_coarser)
+        for (int k : coarser->positions) {
             const int64_t fine = 2 * static_cast<int64_t>(k) - c.offset;
             if (fine >= 0 && fine <= n - 1) forced.push_back(static_cast<int>(fine));
         }
-    }
     if (!crossings) {
         edge_crossings(map, fields, start, line, along_x, n, int64_t{1} << level, s.crossings);
         crossings = &s.crossings;
@@ -156,10 +164,12 @@ void select_border(BuildContext& ctx, const Terrain& terrain, const FieldMap& ma
     };
     const Side sides[4] = {{g.ix0, g.iz0, true}, {g.iz0, g.ix0 + last, false}, {g.ix0, g.iz0 + last, true}, {g.iz0, g.ix0, false}};
     // Each side, and the coarser polyline along the sides that lie on the coarser lattice.
-    EdgeVertices edge[4], coarse[4];
+    EdgeVertices* edge = s.sides;
+    EdgeVertices* coarse = s.coarser_sides;
     double offset[4] = {0, 0, 0, 0};
     bool has_coarse[4] = {false, false, false, false};
-    std::vector<float> side_profile(static_cast<size_t>(n));
+    std::vector<float>& side_profile = s.side_profile;
+    side_profile.resize(static_cast<size_t>(n));
     for (int k = 0; k < 4; ++k) {
         for (int a = 0; a < n; ++a)
             side_profile[static_cast<size_t>(a)] = k == kBottom ? g.height(a, 0) : k == kRight ? g.height(n - 1, a)

@@ -8,8 +8,6 @@
 #include "patchwork/terrain_stages.hpp"
 #include "patchwork/water.hpp"
 
-#include <utility>
-
 namespace patchwork {
 
 Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const TileBuildOptions& options) {
@@ -19,8 +17,11 @@ Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const Ti
     const int64_t limit = max_tile_coord(key.level);
     if (key.x < -limit || key.x > limit || key.z < -limit || key.z > limit)
         throw Error(describe(key) + " is outside the world: coordinates at this level are limited to ±" + std::to_string(limit));
-    // Buffers reused by every tile a thread builds (fresh memory is slow on this VM).
+    // Buffers reused by every tile a thread builds (fresh memory is slow on this VM). The
+    // tile's own arrays are copied out of them at their final sizes: one allocation each,
+    // where building into the tile would regrow them from nothing every time.
     thread_local TerrainStages s;
+    thread_local TileMesh water;
     const WorldParams& params = terrain.params();
     Tile tile;
     tile.key = key;
@@ -29,7 +30,7 @@ Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const Ti
     const double max_error_m = terrain.mesh_max_error_m(key.level);
     const FieldMap fields(terrain);
     s.run(ctx, terrain, fields, key, options.check_triangulation);
-    tile.terrain = std::move(s.mesh);
+    tile.terrain = s.mesh;
     tile.stats.budget_reached = s.budget_reached;
     if (s.budget_reached && ctx.log)
         ctx.log(describe(key) + ": sampling.max_triangles (" + std::to_string(params.sampling.max_triangles) +
@@ -38,7 +39,8 @@ Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const Ti
 
     shade(ctx, ColorMapper::for_world(params, terrain.height_range()), tile.terrain);
     if (params.color.mode == "terrain") tile.stats.fields = paint_fields(ctx, fields, s.grid, s.fields, tile.terrain);
-    build_water(ctx, params, s.grid, tile.water);
+    build_water(ctx, params, s.grid, water);
+    tile.water = water;
     // Objects are a few metres across: beyond level 0 they are smaller than a pixel or two
     // wherever the selection draws such a tile, so coarser levels leave them out (DESIGN.md §8).
     if (key.level == 0) scatter(ctx, terrain, fields, s.grid, s.fields, tile.terrain, tile.objects);

@@ -3,13 +3,13 @@
 #pragma once
 
 // CGAL's containers allocate through CGAL_ALLOCATOR; a triangulation is built per tile, and
-// its vertex and face blocks come from oneTBB's scalable allocator (scratch_vector.hpp says why).
+// its vertex and face blocks come from oneTBB's scalable allocator, counted (scratch_vector.hpp).
 // It must be defined before any CGAL header: this file is the only one that includes CGAL.
 #ifdef CGAL_MEMORY_H
 #error "cgal_cdt.hpp must be included before any other CGAL header"
 #endif
-#include <tbb/scalable_allocator.h>
-#define CGAL_ALLOCATOR(T) tbb::scalable_allocator<T>
+#include "patchwork/scratch_vector.hpp"
+#define CGAL_ALLOCATOR(T) patchwork::ScratchAllocator<T>
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -34,7 +34,26 @@ using FaceBase = CGAL::Triangulation_face_base_with_info_2<FaceCandidate, Kernel
 using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 // Constraints may meet at vertices and points may be inserted on them, but no intersection that
 // would need a constructed (non-sample) point is allowed: every vertex stays a grid sample.
-using Cdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_requiring_constructions_tag>;
+using CdtBase = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_requiring_constructions_tag>;
+
+/// CGAL's triangulation with constrain_existing_edge() added.
+class Cdt : public CdtBase {
+public:
+    using CdtBase::CdtBase;
+    /// Constrains the edge va–vb where it is already an edge of the triangulation, and returns
+    /// false (changing nothing) where it is not. This is what insert_constraint() does for such
+    /// an edge (CGAL's own mark_constraint), without the std::stack (a deque: two allocations)
+    /// that insert_constraint() makes for every call: a tile's border chain is a hundred hull
+    /// edges.
+    bool constrain_existing_edge(Vertex_handle va, Vertex_handle vb) {
+        Vertex_handle reached;
+        Face_handle f;
+        int i = 0;
+        if (!includes_edge(va, vb, reached, f, i) || reached != vb) return false;
+        mark_constraint(f, i);
+        return true;
+    }
+};
 using Point = Kernel::Point_2;
 
 } // namespace patchwork::cgal

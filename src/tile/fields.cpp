@@ -108,8 +108,10 @@ void voronoi_cell(const FieldMap& map, TileFields& cache, FieldId c, std::vector
     };
     // The cell lies within its 3×3 grid cells (seeds stay in the middle half of their cells).
     const double lo = -static_cast<double>(cs), hi = 2.0 * static_cast<double>(cs);
-    std::vector<PolyVertex> poly = {{lo, lo, -1}, {hi, lo, -1}, {hi, hi, -1}, {lo, hi, -1}};
-    std::vector<FieldId> neighbours;
+    // Per thread and reused: scatter asks for dozens of cells a tile.
+    thread_local std::vector<PolyVertex> poly;
+    thread_local std::vector<FieldId> neighbours;
+    poly.assign({{lo, lo, -1}, {hi, lo, -1}, {hi, hi, -1}, {lo, hi, -1}});
     clip_cell(c, local, poly, neighbours);
     for (size_t i = 0; i < poly.size(); ++i) {
         const PolyVertex& p = poly[i];
@@ -191,12 +193,13 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
                          (static_cast<double>(s.iz - g.iz0) + s.fz) * inv_step);
     };
 
-    std::vector<PolyVertex> poly;
-    std::vector<FieldId> neighbours;
+    // Buffers per thread, reused from tile to tile (DESIGN.md §4).
+    thread_local std::vector<PolyVertex> poly;
+    thread_local std::vector<FieldId> neighbours;
     for (int64_t cz = cz0; cz <= cz1; ++cz)
         for (int64_t cx = cx0; cx <= cx1; ++cx) {
             const FieldId c{cx, cz};
-            poly = {{0, 0, -1 - kBottom}, {lim, 0, -1 - kRight}, {lim, lim, -1 - kTop}, {0, lim, -1 - kLeft}};
+            poly.assign({{0, 0, -1 - kBottom}, {lim, 0, -1 - kRight}, {lim, lim, -1 - kTop}, {0, lim, -1 - kLeft}});
             clip_cell(c, local, poly, neighbours);
             if (poly.size() < 3) continue;
             for (size_t i = 0; i < poly.size(); ++i) {
@@ -239,7 +242,8 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
 
     // Rounding can make segments touch where the diagram's edges did not: drop such segments,
     // later ones first, and any that would lie along the border or pass through a vertex.
-    std::vector<glm::ivec2> points;
+    thread_local std::vector<glm::ivec2> points;
+    points.clear();
     for (int side = 0; side < 4; ++side)
         for (const FieldCrossing& x : out.crossings[side])
             points.push_back(side == kBottom ? glm::ivec2(x.k, 0)
@@ -251,7 +255,8 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
         return (s.a.y == 0 && s.b.y == 0) || (s.a.x == n - 1 && s.b.x == n - 1) || (s.a.y == n - 1 && s.b.y == n - 1) ||
                (s.a.x == 0 && s.b.x == 0);
     };
-    std::vector<FieldSegment> kept;
+    thread_local std::vector<FieldSegment> kept;
+    kept.clear();
     for (const FieldSegment& s : out.segments) {
         bool bad = along_border(s);
         for (const glm::ivec2& p : points) bad = bad || inside_segment(p, s.a, s.b);
@@ -273,7 +278,8 @@ uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& 
         const double fx = std::floor(xs), fz = std::floor(zs);
         return fields.field_at(map, {g.ix0 + static_cast<int64_t>(fx), g.iz0 + static_cast<int64_t>(fz), xs - fx, zs - fz});
     };
-    std::vector<FieldId> painted;
+    thread_local std::vector<FieldId> painted;  // per thread, reused
+    painted.clear();
     for (size_t t = 0; t < mesh.triangle_count(); ++t) {
         const glm::vec3& a = mesh.positions[mesh.indices[3 * t]];
         const glm::vec3& b = mesh.positions[mesh.indices[3 * t + 1]];

@@ -59,9 +59,13 @@ public:
         uint32_t sample;
         Face face;
     };
+    using Buckets = ScratchVector<ScratchVector<Entry>>;
 
-    /// Every entry's error is above `floor` (>= 0).
-    explicit CandidateQueue(float floor) : base_(key(floor)) {}
+    /// Every entry's error is above `floor` (>= 0). The buckets are the caller's, emptied here
+    /// and kept with their capacity.
+    CandidateQueue(float floor, Buckets& buckets) : base_(key(floor)), buckets_(buckets) {
+        for (auto& b : buckets_) b.clear();
+    }
 
     void push(const Entry& e) {
         const size_t b = key(e.error) - base_;
@@ -83,15 +87,30 @@ private:
     static uint32_t key(float e) { return std::bit_cast<uint32_t>(e) >> 16; }  // monotonic for e >= 0
 
     uint32_t base_;
-    ScratchVector<ScratchVector<Entry>> buckets_;
+    Buckets& buckets_;
     size_t top_ = 0;
     size_t size_ = 0;
 };
 
+// The mesher's buffers, kept per thread from one call to the next (DESIGN.md §4): grown from
+// nothing for every tile they cost fresh memory and a few hundred allocations (the queue's
+// buckets alone).
+struct MesherBuffers {
+    CandidateQueue::Buckets buckets;
+    ScratchVector<glm::ivec2> vertices;
+    ScratchVector<Vertex> handles;
+    ScratchVector<std::array<uint32_t, 3>> triangles;
+};
+
 class GreedyMesher {
 public:
-    GreedyMesher(const GridView& grid, const GreedyMeshOptions& options)
-        : g_(grid), opt_(options), queue_(static_cast<float>(options.max_error)) {}
+    GreedyMesher(const GridView& grid, const GreedyMeshOptions& options, MesherBuffers& buffers)
+        : g_(grid), opt_(options), vertices_(buffers.vertices), handles_(buffers.handles), triangles_(buffers.triangles),
+          queue_(static_cast<float>(options.max_error), buffers.buckets) {
+        vertices_.clear();
+        handles_.clear();
+        triangles_.clear();
+    }
 
     void run(std::span<const glm::ivec2> border, std::span<const GridSegment> constraints, GreedyMeshResult& out);
 
@@ -109,8 +128,9 @@ private:
     const GridView& g_;
     GreedyMeshOptions opt_;
     Cdt cdt_;
-    ScratchVector<glm::ivec2> vertices_;
-    ScratchVector<Vertex> handles_;
+    ScratchVector<glm::ivec2>& vertices_;
+    ScratchVector<Vertex>& handles_;
+    ScratchVector<std::array<uint32_t, 3>>& triangles_;
     CandidateQueue queue_;
 };
 
@@ -258,7 +278,11 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridS
         handles_.push_back(v);
     }
     assert(cdt_.number_of_vertices() == border.size() && "greedy_mesh(): duplicate border points");
-    for (size_t k = 0; k < border.size(); ++k) cdt_.insert_constraint(handles_[k], handles_[(k + 1) % border.size()]);
+    // Each side of the chain joins neighbours on the hull, so it is an edge already.
+    for (size_t k = 0; k < border.size(); ++k) {
+        const Vertex a = handles_[k], b = handles_[(k + 1) % border.size()];
+        if (!cdt_.constrain_existing_edge(a, b)) cdt_.insert_constraint(a, b);
+    }
     // Constraint ends: border points already are vertices; an interior end is added once.
     const auto vertex_at = [&](glm::ivec2 p) {
         const size_t before = cdt_.number_of_vertices();
@@ -310,24 +334,24 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridS
 
     out.valid = opt_.check_validity && cdt_.is_valid();
     out.vertices.assign(vertices_.begin(), vertices_.end());
-    ScratchVector<std::array<uint32_t, 3>> tris;
-    tris.reserve(static_cast<size_t>(2 * vertices_.size()));
+    triangles_.reserve(static_cast<size_t>(2 * vertices_.size()));
     for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) {
         std::array<uint32_t, 3> t = {f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()};
         std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
-        tris.push_back(t);
+        triangles_.push_back(t);
     }
-    if (opt_.canonical_order) std::sort(tris.begin(), tris.end());
+    if (opt_.canonical_order) std::sort(triangles_.begin(), triangles_.end());
     out.indices.clear();
-    out.indices.reserve(tris.size() * 3);
-    for (const auto& t : tris) out.indices.insert(out.indices.end(), t.begin(), t.end());
+    out.indices.reserve(triangles_.size() * 3);
+    for (const auto& t : triangles_) out.indices.insert(out.indices.end(), t.begin(), t.end());
 }
 
 } // namespace
 
 void greedy_mesh(const GridView& grid, std::span<const glm::ivec2> border, const GreedyMeshOptions& options,
                  GreedyMeshResult& out, std::span<const GridSegment> constraints) {
-    GreedyMesher mesher(grid, options);
+    thread_local MesherBuffers buffers;
+    GreedyMesher mesher(grid, options, buffers);
     mesher.run(border, constraints, out);
 }
 
@@ -338,8 +362,10 @@ void greedy_edge_samples(std::span<const float> profile, double max_error, std::
     if (n < 2) return;
     // Split recursively at the worst sample. Without a budget the order of splits does not
     // matter, so this is the 1-D greedy insertion; an explicit stack keeps it iterative.
-    std::vector<std::pair<int, int>> stack = {{0, n - 1}};
-    std::vector<int> picks;
+    thread_local std::vector<std::pair<int, int>> stack;  // per thread, reused: called per tile edge
+    thread_local std::vector<int> picks;
+    stack.assign(1, {0, n - 1});
+    picks.clear();
     while (!stack.empty()) {
         const auto [a, b] = stack.back();
         stack.pop_back();

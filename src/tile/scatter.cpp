@@ -24,23 +24,41 @@ SamplePos at_offset(int64_t ox, int64_t oz, double dx, double dz) {
     return {ox + static_cast<int64_t>(fx), oz + static_cast<int64_t>(fz), dx - fx, dz - fz};
 }
 
+// The scatter stage's buffers, kept per thread from one tile to the next (DESIGN.md §4).
+struct ScatterBuffers {
+    std::vector<uint32_t> bucket_start;  // MeshSurface: bucket b's triangles are [start[b], start[b + 1])
+    std::vector<uint32_t> bucket_triangles;
+    std::vector<VoronoiEdge> edges;
+    std::vector<std::pair<double, double>> flock;
+    std::vector<CloudAnchor> clouds;
+    std::vector<Instance> placed;  // in placement order, before the sort by kind
+    // The forest mask, made again only when the world or the sample spacing changes.
+    Fbm forest;
+    uint64_t forest_seed = 0;
+    double forest_wavelength = -1.0;  // samples; -1: none made yet
+};
+
 // Height and face normal of the tile mesh at a point, through a 16×16 bucket grid of its
-// triangles.
+// triangles (each bucket lists the triangles whose bounding box touches it).
 class MeshSurface {
 public:
-    MeshSurface(const TileMesh& m, double size) : m_(m), inv_(kBuckets / size) {
-        buckets_.resize(kBuckets * kBuckets);
-        for (uint32_t t = 0; t < m.triangle_count(); ++t) {
-            const glm::vec3 &a = m.positions[m.indices[3 * t]], &b = m.positions[m.indices[3 * t + 1]], &c = m.positions[m.indices[3 * t + 2]];
-            const int x0 = cell(std::min({a.x, b.x, c.x})), x1 = cell(std::max({a.x, b.x, c.x}));
-            const int z0 = cell(std::min({a.z, b.z, c.z})), z1 = cell(std::max({a.z, b.z, c.z}));
-            for (int z = z0; z <= z1; ++z)
-                for (int x = x0; x <= x1; ++x) buckets_[static_cast<size_t>(z * kBuckets + x)].push_back(t);
-        }
+    MeshSurface(const TileMesh& m, double size, ScatterBuffers& buffers)
+        : m_(m), inv_(kBuckets / size), start_(buffers.bucket_start), triangles_(buffers.bucket_triangles) {
+        // Two passes over the triangles: count per bucket, then fill.
+        start_.assign(kBuckets * kBuckets + 1, 0);
+        for_each_bucket([&](size_t b, uint32_t) { ++start_[b + 1]; });
+        for (size_t b = 0; b < kBuckets * kBuckets; ++b) start_[b + 1] += start_[b];
+        triangles_.resize(start_.back());
+        for_each_bucket([&](size_t b, uint32_t t) { triangles_[start_[b]++] = t; });
+        // Each start now holds the next bucket's start: shift back by one bucket.
+        for (size_t b = kBuckets * kBuckets; b > 0; --b) start_[b] = start_[b - 1];
+        start_[0] = 0;
     }
     // False only outside the mesh.
     bool at(double x, double z, double& y, glm::vec3& normal) const {
-        for (uint32_t t : buckets_[static_cast<size_t>(cell(z) * kBuckets + cell(x))]) {
+        const size_t b = static_cast<size_t>(cell(z) * kBuckets + cell(x));
+        for (uint32_t k = start_[b]; k < start_[b + 1]; ++k) {
+            const uint32_t t = triangles_[k];
             const glm::vec3 &a = m_.positions[m_.indices[3 * t]], &b = m_.positions[m_.indices[3 * t + 1]], &c = m_.positions[m_.indices[3 * t + 2]];
             const double d = (static_cast<double>(b.x) - a.x) * (c.z - a.z) - (static_cast<double>(b.z) - a.z) * (c.x - a.x);
             if (d == 0.0) continue;
@@ -58,17 +76,32 @@ public:
 private:
     static constexpr int kBuckets = 16;
     int cell(double v) const { return std::clamp(static_cast<int>(v * inv_), 0, kBuckets - 1); }
+    // Calls f(bucket, triangle) for each bucket each triangle's bounding box touches.
+    template <class F>
+    void for_each_bucket(F&& f) const {
+        const TileMesh& m = m_;
+        for (uint32_t t = 0; t < m.triangle_count(); ++t) {
+            const glm::vec3 &a = m.positions[m.indices[3 * t]], &b = m.positions[m.indices[3 * t + 1]], &c = m.positions[m.indices[3 * t + 2]];
+            const int x0 = cell(std::min({a.x, b.x, c.x})), x1 = cell(std::max({a.x, b.x, c.x}));
+            const int z0 = cell(std::min({a.z, b.z, c.z})), z1 = cell(std::max({a.z, b.z, c.z}));
+            for (int z = z0; z <= z1; ++z)
+                for (int x = x0; x <= x1; ++x) f(static_cast<size_t>(z * kBuckets + x), t);
+        }
+    }
     const TileMesh& m_;
     double inv_;
-    std::vector<std::vector<uint32_t>> buckets_;
+    std::vector<uint32_t>& start_;
+    std::vector<uint32_t>& triangles_;
 };
 
 class Placer {
 public:
     Placer(const Terrain& terrain, const FieldMap& map, const HeightGrid& g, TileFields& fields, const TileMesh& surface,
-           Instances& out)
-        : terrain_(terrain), map_(map), g_(g), fields_(fields), surface_(surface, g.size_m), out_(out), p_(terrain.params()),
-          seed_(static_cast<uint64_t>(p_.seed)) {}
+           ScatterBuffers& buffers)
+        : terrain_(terrain), map_(map), g_(g), fields_(fields), surface_(surface, g.size_m, buffers), b_(buffers),
+          out_(buffers.placed), p_(terrain.params()), seed_(static_cast<uint64_t>(p_.seed)) {
+        out_.clear();
+    }
 
     void hedgerows();
     void trees();
@@ -116,10 +149,10 @@ private:
     const HeightGrid& g_;
     TileFields& fields_;
     MeshSurface surface_;
-    Instances& out_;
+    ScatterBuffers& b_;
+    std::vector<Instance>& out_;  // b_.placed
     const WorldParams& p_;
     uint64_t seed_;
-    std::vector<VoronoiEdge> edges_;
 };
 
 void Placer::hedgerows() {
@@ -130,8 +163,8 @@ void Placer::hedgerows() {
     for (int64_t cz = cz0; cz <= cz1; ++cz)
         for (int64_t cx = cx0; cx <= cx1; ++cx) {
             const FieldId c{cx, cz};
-            voronoi_cell(map_, fields_, c, edges_);
-            for (const VoronoiEdge& e : edges_) {
+            voronoi_cell(map_, fields_, c, b_.edges);
+            for (const VoronoiEdge& e : b_.edges) {
                 if (!(c < e.other)) continue;  // each boundary once, from its smaller field
                 if (!fields_.is_farmland(map_, c) && !fields_.is_farmland(map_, e.other)) continue;
                 const double dx = e.x1 - e.x0, dz = e.z1 - e.z0;
@@ -151,7 +184,7 @@ void Placer::hedgerows() {
                     if (!owned(s)) continue;
                     const auto [y, grad2] = ground(s);
                     if (above_water(y) < p_.fields.shore_m * p_.scale.y) continue;
-                    out_.items.push_back({ModelKind::HedgerowTree, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * w),
+                    out_.push_back({ModelKind::HedgerowTree, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * w),
                                           static_cast<float>(0.8 + 0.4 * u)});
                 }
             }
@@ -161,7 +194,12 @@ void Placer::hedgerows() {
 void Placer::trees() {
     const int64_t tc = std::max<int64_t>(1, static_cast<int64_t>(std::floor(p_.objects.tree_cell_m / g_.spacing_m + 0.5)));
     const double wl = p_.objects.forest_wavelength_m / g_.spacing_m;
-    const Fbm forest(seed_, HashPurpose::ForestMask, 3, wl, wl, 2.0, 0.5);
+    if (b_.forest_seed != seed_ || b_.forest_wavelength != wl) {
+        b_.forest = Fbm(seed_, HashPurpose::ForestMask, 3, wl, wl, 2.0, 0.5);
+        b_.forest_seed = seed_;
+        b_.forest_wavelength = wl;
+    }
+    const Fbm& forest = b_.forest;
     const int64_t n1 = g_.samples - 1;
     const int64_t x0 = FieldMap::floor_div(g_.ix0, tc), x1 = FieldMap::floor_div(g_.ix0 + n1, tc);
     const int64_t z0 = FieldMap::floor_div(g_.iz0, tc), z1 = FieldMap::floor_div(g_.iz0 + n1, tc);
@@ -182,7 +220,7 @@ void Placer::trees() {
             const FieldId f = fields_.field_at(map_, s);
             if (fields_.is_farmland(map_, f)) continue;  // not in the fields (a farmland field is crop out to its boundary)
             const ModelKind kind = above > 0.3 * snow || hash_to_unit(mix64(h + 2)) < 0.2 ? ModelKind::Conifer : ModelKind::RoundTree;
-            out_.items.push_back({kind, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
+            out_.push_back({kind, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
                                   static_cast<float>(0.75 + 0.6 * hash_to_unit(mix64(h + 4)))});
         }
 }
@@ -194,7 +232,7 @@ void Placer::sheep() {
     const double clearance = p_.objects.sheep_clearance_m / g_.spacing_m;
     const double min_d = p_.objects.sheep_spacing_m / g_.spacing_m;
     const double min2 = min_d * min_d;
-    std::vector<std::pair<double, double>> flock;
+    std::vector<std::pair<double, double>>& flock = b_.flock;
     for (int64_t cz = cz0; cz <= cz1; ++cz)
         for (int64_t cx = cx0; cx <= cx1; ++cx) {
             const FieldId f{cx, cz};
@@ -228,16 +266,15 @@ void Placer::sheep() {
                 if (!owned(s)) continue;
                 glm::vec3 up;
                 const glm::vec3 at = on_surface(s, &up);
-                out_.items.push_back({ModelKind::Sheep, at, up, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
+                out_.push_back({ModelKind::Sheep, at, up, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
                                       static_cast<float>(0.9 + 0.2 * hash_to_unit(mix64(h + 4)))});
             }
         }
 }
 
 void Placer::clouds() {
-    thread_local std::vector<CloudAnchor> anchors;
-    tile_clouds(p_, {g_.key.x, g_.key.z}, anchors);
-    for (const CloudAnchor& a : anchors) out_.items.push_back({ModelKind::Cloud, a.position, {0, 1, 0}, a.yaw, a.scale, a.variant});
+    tile_clouds(p_, {g_.key.x, g_.key.z}, b_.clouds);
+    for (const CloudAnchor& a : b_.clouds) out_.push_back({ModelKind::Cloud, a.position, {0, 1, 0}, a.yaw, a.scale, a.variant});
 }
 
 } // namespace
@@ -265,13 +302,20 @@ void tile_clouds(const WorldParams& p, TileCoord c, std::vector<CloudAnchor>& ou
 void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid, TileFields& fields,
              const TileMesh& surface, Instances& out) {
     ScopedStageTimer timer(ctx, Stage::Scatter);
-    out.items.clear();
-    Placer placer(terrain, map, grid, fields, surface, out);
+    thread_local ScatterBuffers buffers;
+    Placer placer(terrain, map, grid, fields, surface, buffers);
     placer.hedgerows();
     placer.trees();
     placer.sheep();
     placer.clouds();
-    std::stable_sort(out.items.begin(), out.items.end(), [](const Instance& a, const Instance& b) { return a.kind < b.kind; });
+    // Sorted by kind, placement order kept within a kind: a counting sort straight into the
+    // output, which is allocated once at its size.
+    const std::vector<Instance>& placed = buffers.placed;
+    size_t start[static_cast<size_t>(ModelKind::Count) + 1] = {};
+    for (const Instance& i : placed) ++start[static_cast<size_t>(i.kind) + 1];
+    for (size_t k = 1; k <= static_cast<size_t>(ModelKind::Count); ++k) start[k] += start[k - 1];
+    out.items.resize(placed.size());
+    for (const Instance& i : placed) out.items[start[static_cast<size_t>(i.kind)]++] = i;
 }
 
 } // namespace patchwork

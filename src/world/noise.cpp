@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <utility>
 
 namespace patchwork {
 
@@ -40,53 +41,64 @@ inline void lattice_coord(int64_t index, double frac, int64_t freq, int64_t& cel
 }
 
 // The one place where corner gradients become a noise value: both paths call it, so they
-// agree to the bit.
-inline double combine(double g00x, double g00z, double g10x, double g10z, double g01x,
-                      double g01z, double g11x, double g11z, double fx, double fz, double u,
-                      double v) {
-    const double fx1 = fx - 1.0;
+// agree to the bit. The x terms of the four dot products (g·x, with x the offset from each
+// corner) come in already multiplied: the batch path computes them once per lattice row and
+// column, for every sample row of the cell (the products are the same roundings either way).
+inline double combine_products(double p00, double g00z, double p10, double g10z, double p01, double g01z, double p11,
+                               double g11z, double fz, double u, double v) {
     const double fz1 = fz - 1.0;
-    const double d00 = g00x * fx + g00z * fz;
-    const double d10 = g10x * fx1 + g10z * fz;
-    const double d01 = g01x * fx + g01z * fz1;
-    const double d11 = g11x * fx1 + g11z * fz1;
+    const double d00 = p00 + g00z * fz;
+    const double d10 = p10 + g10z * fz;
+    const double d01 = p01 + g01z * fz1;
+    const double d11 = p11 + g11z * fz1;
     const double a = d00 + u * (d10 - d00);
     const double b = d01 + u * (d11 - d01);
     return (a + v * (b - a)) * kNoiseScale;
 }
 
-// One sample row of one octave: dst[k] += amp * combine(...) over the row, the eight corner
-// gradients of each column's cell in `corners` (eight arrays of nx: 00x, 00z, 10x, 10z, 01x,
-// 01z, 11x, 11z). Contiguous arrays and no branches: one loop the compiler vectorises.
-using RowKernel = void (*)(int nx, const double* corners, const double* fx, const double* ux, double fz, double v, double amp,
+inline double combine(double g00x, double g00z, double g10x, double g10z, double g01x,
+                      double g01z, double g11x, double g11z, double fx, double fz, double u,
+                      double v) {
+    const double fx1 = fx - 1.0;
+    return combine_products(g00x * fx, g00z, g10x * fx1, g10z, g01x * fx, g01z, g11x * fx1, g11z, fz, u, v);
+}
+
+// One sample row of one octave: dst[k] += amp * combine(...) over the row, from each column's
+// cell's corners on the cell's lower lattice row in `lower` and on its upper one in `upper`
+// (four arrays of nx each: the left corner's gradient x times the sample's x offset, its
+// gradient z, the same for the right corner). Contiguous arrays and no branches: one loop
+// the compiler vectorises.
+using RowKernel = void (*)(int nx, const double* lower, const double* upper, const double* ux, double fz, double v, double amp,
                            double* dst);
 
-[[gnu::always_inline]] inline void row_body(int nx, const double* __restrict corners, const double* __restrict fx,
-                                             const double* __restrict ux, double fz, double v, double amp, double* __restrict dst) {
+[[gnu::always_inline]] inline void row_body(int nx, const double* __restrict lower, const double* __restrict upper,
+                                             const double* __restrict ux, double fz, double v, double amp,
+                                             double* __restrict dst) {
     const size_t n = static_cast<size_t>(nx);
-    const double* __restrict c00x = corners;
-    const double* __restrict c00z = corners + n;
-    const double* __restrict c10x = corners + 2 * n;
-    const double* __restrict c10z = corners + 3 * n;
-    const double* __restrict c01x = corners + 4 * n;
-    const double* __restrict c01z = corners + 5 * n;
-    const double* __restrict c11x = corners + 6 * n;
-    const double* __restrict c11z = corners + 7 * n;
+    const double* __restrict p00 = lower;
+    const double* __restrict c00z = lower + n;
+    const double* __restrict p10 = lower + 2 * n;
+    const double* __restrict c10z = lower + 3 * n;
+    const double* __restrict p01 = upper;
+    const double* __restrict c01z = upper + n;
+    const double* __restrict p11 = upper + 2 * n;
+    const double* __restrict c11z = upper + 3 * n;
     for (size_t k = 0; k < n; ++k)
-        dst[k] += amp * combine(c00x[k], c00z[k], c10x[k], c10z[k], c01x[k], c01z[k], c11x[k], c11z[k], fx[k], fz, ux[k], v);
+        dst[k] += amp * combine_products(p00[k], c00z[k], p10[k], c10z[k], p01[k], c01z[k], p11[k], c11z[k], fz, ux[k], v);
 }
 
-void row_baseline(int nx, const double* corners, const double* fx, const double* ux, double fz, double v, double amp, double* dst) {
-    row_body(nx, corners, fx, ux, fz, v, amp, dst);
+void row_baseline(int nx, const double* lower, const double* upper, const double* ux, double fz, double v, double amp,
+                  double* dst) {
+    row_body(nx, lower, upper, ux, fz, v, amp, dst);
 }
 #if defined(PATCHWORK_SIMD_X86)
-PATCHWORK_TARGET_AVX2 void row_avx2(int nx, const double* corners, const double* fx, const double* ux, double fz, double v,
-                                      double amp, double* dst) {
-    row_body(nx, corners, fx, ux, fz, v, amp, dst);
+PATCHWORK_TARGET_AVX2 void row_avx2(int nx, const double* lower, const double* upper, const double* ux, double fz, double v,
+                                    double amp, double* dst) {
+    row_body(nx, lower, upper, ux, fz, v, amp, dst);
 }
-PATCHWORK_TARGET_AVX512 void row_avx512(
-    int nx, const double* corners, const double* fx, const double* ux, double fz, double v, double amp, double* dst) {
-    row_body(nx, corners, fx, ux, fz, v, amp, dst);
+PATCHWORK_TARGET_AVX512 void row_avx512(int nx, const double* lower, const double* upper, const double* ux, double fz,
+                                        double v, double amp, double* dst) {
+    row_body(nx, lower, upper, ux, fz, v, amp, dst);
 }
 #endif
 
@@ -210,27 +222,33 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
                 s.grad_z[static_cast<size_t>(b) * gw + a] = kGradZ[g];
             }
 
-        // The sample rows of one lattice row share its cells: gather each column's eight corner
-        // gradients once per lattice row, then every sample row is one vectorised loop over
-        // contiguous arrays (row_kernel). Only data moves differently: each sample is combine()
-        // of the same values, so the bits are the scalar path's.
-        s.corners.resize(8 * static_cast<size_t>(nx));
-        double* c = s.corners.data();
+        // The sample rows of one lattice row share its cells: gather each column's corner
+        // gradients on the cell's two lattice rows once (with their x terms, combine_products),
+        // then every sample row is one vectorised loop over contiguous arrays (row_kernel).
+        // Moving up one lattice row, the upper row's become the lower's: only the new upper row
+        // is gathered. Each sample is the same operations on the same values as Fbm::at's, so
+        // the bits are the scalar path's.
         const size_t n = static_cast<size_t>(nx);
-        int64_t lattice_row = cz0 - 1;
-        for (int i = 0; i < nz; ++i) {
-            if (s.cell_z[i] != lattice_row) {
-                lattice_row = s.cell_z[i];
-                const size_t row0 = static_cast<size_t>(lattice_row - cz0) * gw, row1 = row0 + gw;
-                for (size_t k = 0; k < n; ++k) {
-                    const size_t a = static_cast<size_t>(s.cell_x[k] - cx0);
-                    c[k] = s.grad_x[row0 + a], c[n + k] = s.grad_z[row0 + a];
-                    c[2 * n + k] = s.grad_x[row0 + a + 1], c[3 * n + k] = s.grad_z[row0 + a + 1];
-                    c[4 * n + k] = s.grad_x[row1 + a], c[5 * n + k] = s.grad_z[row1 + a];
-                    c[6 * n + k] = s.grad_x[row1 + a + 1], c[7 * n + k] = s.grad_z[row1 + a + 1];
-                }
+        s.corners.resize(8 * n);
+        double* lower = s.corners.data();
+        double* upper = lower + 4 * n;
+        const auto gather = [&](int64_t lattice_row, double* dst) {
+            const size_t r = static_cast<size_t>(lattice_row - cz0) * static_cast<size_t>(gw);
+            for (size_t k = 0; k < n; ++k) {
+                const size_t a = r + static_cast<size_t>(s.cell_x[k] - cx0);
+                const double fx = s.frac_x[k];
+                dst[k] = s.grad_x[a] * fx, dst[n + k] = s.grad_z[a];
+                dst[2 * n + k] = s.grad_x[a + 1] * (fx - 1.0), dst[3 * n + k] = s.grad_z[a + 1];
             }
-            row(nx, c, s.frac_x.data(), s.fade_x.data(), s.frac_z[i], s.fade_z[i], amp, out + static_cast<size_t>(i) * n);
+        };
+        for (int i = 0; i < nz; ++i) {
+            const int64_t cell = s.cell_z[i];
+            if (i == 0 || cell != s.cell_z[i - 1]) {
+                if (i > 0 && cell == s.cell_z[i - 1] + 1) std::swap(lower, upper);
+                else gather(cell, lower);
+                gather(cell + 1, upper);
+            }
+            row(nx, lower, upper, s.fade_x.data(), s.frac_z[i], s.fade_z[i], amp, out + static_cast<size_t>(i) * n);
         }
     }
     for (size_t k = 0; k < count; ++k) out[k] *= inv_norm_;

@@ -3,7 +3,8 @@
 // order, so the results are its bits; tests/test_noise.cpp compares the two on every level.
 //
 // The scalar path computes the mountains' power only where the mountain weight is above 0; here
-// every lane computes it and the weight selects it, which is the same value. det_pow(e, y) is
+// every lane of a vector with such a sample computes it and the weight selects it, which is the
+// same value; a vector without one skips it. det_pow(e, y) is
 // spelled out for what reaches it: e is 0 or in [2^-54, 1] (0.5 plus a double, clamped: by
 // Sterbenz's lemma the sum is exact below 0.5, a multiple of 2^-54), y in [0.25, 8], so
 // |y log2 e| <= 432 and det_pow takes det_log2's normal path and det_exp2's moderate one. The
@@ -97,6 +98,14 @@ template <int W>
     return e > 0.0 ? (e == 1.0 ? splat<W>(1.0) : power) : splat<W>(0.0);
 }
 
+// Whether any lane of a comparison's mask is set.
+template <int W>
+[[gnu::always_inline]] inline bool any_lane(typename Lanes<W>::i mask) {
+    int64_t r = 0;
+    for (int k = 0; k < W; ++k) r |= mask[k];
+    return r != 0;
+}
+
 template <int W>
 [[gnu::always_inline]] inline typename Lanes<W>::d shape_lanes(const ShapeConstants& c, typename Lanes<W>::d detail,
                                                                 typename Lanes<W>::d biome) {
@@ -105,8 +114,11 @@ template <int W>
     const D b = clamp01<W>(0.5 + c.biome_scale * biome);
     const D hills = c.hill_height_m * e;
     const D wm = smoothstep<W>(c.mountain_lo, c.mountain_hi, b);
-    const D mountain = c.mountain_height_m * pow_unit<W>(e, c.redistribution);
-    const D mountains = wm > 0.0 ? mountain : splat<W>(0.0);
+    // The power (two thirds of the shape's arithmetic) only for vectors with mountain ground:
+    // most of the world has none.
+    const typename Lanes<W>::i on_mountains = wm > 0.0;
+    D mountains = splat<W>(0.0);
+    if (any_lane<W>(on_mountains)) mountains = on_mountains ? c.mountain_height_m * pow_unit<W>(e, c.redistribution) : mountains;
     const D land = c.land_base_m + (hills + wm * (mountains - hills));
     const D ws = smoothstep<W>(c.water_lo, c.water_hi, b);
     const D seabed = -c.sea_depth_m * (0.4 + 0.6 * (1.0 - e));
@@ -159,9 +171,8 @@ PATCHWORK_TARGET_AVX2 void pow_avx2(size_t n, const double* x, double y, double*
 PATCHWORK_TARGET_AVX512 void pow_avx512(size_t n, const double* x, double y, double* out) {
     pow_strip<8>(n, x, y, out);
 }
-PATCHWORK_TARGET_AVX512 void strip_avx512(const ShapeConstants& c, size_t n,
-                                                                                     const double* detail, const double* biome,
-                                                                                     float* out) {
+PATCHWORK_TARGET_AVX512 void strip_avx512(const ShapeConstants& c, size_t n, const double* detail, const double* biome,
+                                          float* out) {
     strip<8>(c, n, detail, biome, out);
 }
 #endif

@@ -62,13 +62,17 @@ double Terrain::height_at(const SamplePos& p, int level) const {
 }
 
 namespace {
-constexpr int kStripSamples = 4096;
+// 8192: 31 rows of a 257-sample tile. Each strip pays its own set-up (the octaves' lattice
+// columns, corner gradients and first gathers), so taller strips cost less per sample until the
+// two fields outgrow the cache: on this project's VM 4096 samples took 0.85 ms a tile, 8192
+// 0.75 ms, 16384 0.77-0.82 ms (BM_StageHeights, alternating).
+constexpr int kStripSamples = 8192;
 } // namespace
 
 void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, float* out,
                           TerrainScratch& s) const {
     const int64_t step = int64_t{1} << level;
-    // In strips of rows, kStripSamples samples at most: a strip's two noise fields (2 x 32 KiB
+    // In strips of rows, kStripSamples samples at most: a strip's two noise fields (2 x 64 KiB
     // of doubles) stay in the L2 cache and are reused, so a tile touches only its output as
     // fresh memory. A whole-tile pass needed 1 MiB of fresh scratch: most of a cold tile's time
     // on a VM where first touch of memory is slow. Every sample is computed by the same

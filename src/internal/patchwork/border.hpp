@@ -40,6 +40,7 @@
 
 #include <glm/vec2.hpp>
 
+#include <deque>
 #include <span>
 #include <vector>
 
@@ -54,19 +55,23 @@ struct BorderPoints {
     std::vector<float> coarse_heights;
 };
 
+/// One edge's vertices and heights.
+struct EdgeVertices {
+    std::vector<int> positions;   ///< ascending, in the edge's own samples, in [0, N-1]; 0 and N-1 included
+    std::vector<float> heights;   ///< h_level at each position, metres
+};
+
 /// Reusable buffers for the border stage.
 struct BorderScratch {
     SamplingScratch sampling;
     TerrainScratch terrain;
     std::vector<float> profile;
     std::vector<int> piece;
+    std::vector<int> forced;
     std::vector<FieldCrossing> crossings;
-};
-
-/// One edge's vertices and heights.
-struct EdgeVertices {
-    std::vector<int> positions;   ///< ascending, in the edge's own samples, in [0, N-1]; 0 and N-1 included
-    std::vector<float> heights;   ///< h_level at each position, metres
+    std::vector<float> side_profile;       ///< select_border: one side's heights from the grid
+    EdgeVertices sides[4], coarser_sides[4];  ///< select_border: each side, and the coarser polyline along it
+    std::deque<EdgeVertices> coarser_edges;   ///< edge_vertices' recursion: the coarser edge at each level
 };
 
 /// Chooses the samples along one edge (paper mode's 1-D sampler): from its height profile (N
