@@ -109,6 +109,7 @@ add_library(patchwork_generator STATIC
   src/tile/point_selection.cpp
   src/tile/triangulate.cpp
   src/tile/greedy_mesher.cpp
+  src/tile/triangle_scan.cpp
   src/tile/adaptive_mesh.cpp
   src/tile/color_mapper.cpp
   src/tile/shade.cpp

@@ -70,6 +70,23 @@ void BM_GenerateOneThread(benchmark::State& st) {
 }
 BENCHMARK(BM_GenerateOneThread)->Unit(benchmark::kMillisecond);
 
+// What bake adds to each tile on its worker: the canonical encoding, zstd and the checksum, over
+// the 16×16 region's tiles (farmland to mountains). Compare with BM_GenerateOneThread.
+void BM_EncodeOneThread(benchmark::State& st) {
+    const TileRegion region{0, 15, 0, 15};
+    const std::vector<Tile> tiles = build_tiles(WorldParams{}, region.coords(), 0, {false, false});
+    size_t raw = 0;
+    for (const Tile& t : tiles) raw += t.canonical_encoding().size();
+    size_t k = 0, encoded = 0;
+    for (auto _ : st) {
+        const std::vector<uint8_t> row = encode_tile(tiles[k++ % tiles.size()]);
+        encoded += row.size();
+    }
+    st.counters["raw bytes/tile"] = static_cast<double>(raw) / static_cast<double>(tiles.size());
+    st.counters["bytes/tile"] = static_cast<double>(encoded) / static_cast<double>(k);
+}
+BENCHMARK(BM_EncodeOneThread)->Unit(benchmark::kMillisecond);
+
 void BM_ReadDecodeOneThread(benchmark::State& st) {
     const std::string path = temp_path("read.db");
     remove_cache(path);

@@ -2,6 +2,8 @@
 // ties are broken by error, and the paper sampler is still there.
 #include "patchwork/build_tile.hpp"
 #include "patchwork/greedy_mesher.hpp"
+#include "patchwork/hash.hpp"
+#include "patchwork/triangle_scan.hpp"
 #include "patchwork/image_mesher.hpp"
 #include "patchwork/region.hpp"
 
@@ -10,6 +12,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -165,6 +169,66 @@ TEST(AdaptiveMesher, CocircularDiagonalsAreChosenByErrorNotByTheTriangulator) {
     const std::vector<float> ridge_b = {0, 0, 0, /**/ .5f, .5f, 0, /**/ 1, .5f, 0};
     EXPECT_EQ(error_at_centre(ridge_a), 0.0);
     EXPECT_EQ(error_at_centre(ridge_b), 0.0);
+}
+
+// The vectorised triangle scan against the plain loop: the same sample and the same error bits
+// on every instruction set, over a mountain tile's heights, a grid of few distinct heights (ties
+// everywhere: the first sample in row order must win), a flat grid and one narrower than a
+// vector, for thin, large and random triangles.
+TEST(AdaptiveMesher, TheTriangleScanFindsThePlainLoopsSampleWithEveryInstructionSet) {
+    const test::StagedTile mountain = test::run_stages(WorldParams{}, TileCoord{-6, -5});
+    const auto grid_of = [](int w, int h, auto height) {
+        std::vector<float> v(static_cast<size_t>(w) * h);
+        for (int j = 0; j < h; ++j)
+            for (int i = 0; i < w; ++i) v[static_cast<size_t>(j) * w + i] = height(i, j);
+        return v;
+    };
+    const std::vector<float> steps = grid_of(61, 47, [](int i, int j) {
+        return static_cast<float>(hash_coords(3, HashPurpose::DetailGradient, i, j) >> 62);  // 0..3
+    });
+    const std::vector<float> flat = grid_of(40, 40, [](int, int) { return 1.5f; });
+    const std::vector<float> narrow = grid_of(9, 30, [](int i, int j) { return static_cast<float>(i * j % 7); });
+    struct Case {
+        GridView g;
+        const char* name;
+    };
+    const Case cases[] = {{mountain.grid.tile_view(), "mountain tile"},
+                          {{61, 47, steps.data(), 61}, "four heights"},
+                          {{40, 40, flat.data(), 40}, "flat"},
+                          {{9, 30, narrow.data(), 9}, "narrow"}};
+    size_t compared = 0, nonempty = 0;
+    test::for_each_simd_level([&](SimdLevel level) {
+        for (const Case& c : cases) {
+            const int w = c.g.width, h = c.g.height;
+            std::vector<std::array<glm::ivec2, 3>> triangles = {
+                {glm::ivec2(0, 0), glm::ivec2(w - 1, 0), glm::ivec2(w - 1, h - 1)},  // half the grid
+                {glm::ivec2(0, 0), glm::ivec2(w - 1, h - 1), glm::ivec2(0, h - 1)},
+                {glm::ivec2(0, 0), glm::ivec2(w - 1, 1), glm::ivec2(1, 2)},          // thin
+                {glm::ivec2(2, 1), glm::ivec2(3, h - 1), glm::ivec2(1, h - 2)}};
+            for (uint64_t k = 0; k < 400; ++k) {
+                std::array<glm::ivec2, 3> t;
+                for (int v = 0; v < 3; ++v) {
+                    const uint64_t r = hash_coords(11, HashPurpose::DetailGradient, static_cast<int64_t>(k), v);
+                    t[v] = glm::ivec2(static_cast<int>(r % static_cast<uint64_t>(w)), static_cast<int>((r >> 32) % static_cast<uint64_t>(h)));
+                }
+                const int64_t o = static_cast<int64_t>(t[1].x - t[0].x) * (t[2].y - t[0].y) - static_cast<int64_t>(t[1].y - t[0].y) * (t[2].x - t[0].x);
+                if (o < 0) std::swap(t[1], t[2]);  // counter-clockwise
+                triangles.push_back(t);
+            }
+            for (const auto& t : triangles) {
+                const TriangleWorst want = worst_in_triangle_scalar(c.g, t[0], t[1], t[2]);
+                const TriangleWorst got = worst_in_triangle(c.g, t[0], t[1], t[2]);
+                ASSERT_EQ(std::bit_cast<uint64_t>(got.error), std::bit_cast<uint64_t>(want.error))
+                    << simd_level_name(level) << ", " << c.name << ": (" << t[0].x << "," << t[0].y << ") (" << t[1].x << ","
+                    << t[1].y << ") (" << t[2].x << "," << t[2].y << ")";
+                ASSERT_EQ(got.x, want.x) << simd_level_name(level) << ", " << c.name;
+                ASSERT_EQ(got.y, want.y) << simd_level_name(level) << ", " << c.name;
+                ++compared;
+                nonempty += want.error >= 0.0;
+            }
+        }
+    });
+    EXPECT_GT(nonempty, compared / 2);  // most triangles hold samples: the comparison is not vacuous
 }
 
 TEST(AdaptiveMesher, ThePaperSamplerIsStillSelectableAndWatertight) {

@@ -34,17 +34,13 @@ void expect_batch_matches_scalar(const Terrain& terrain, int64_t ix0, int64_t iz
     EXPECT_EQ(mismatches, 0) << "at (" << ix0 << ", " << iz0 << ")";
 }
 
-// Runs `check` once with each instruction set this CPU supports (simd_level.hpp), then goes
-// back to the best one.
+// test::for_each_simd_level, with the level named in every failure.
 template <class Check>
 void for_each_simd_level(Check check) {
-    const SimdLevel best = simd_level();
-    for (SimdLevel level : supported_simd_levels()) {
+    test::for_each_simd_level([&](SimdLevel level) {
         SCOPED_TRACE(simd_level_name(level));
-        set_simd_level(level);
         check();
-    }
-    set_simd_level(best);
+    });
 }
 
 } // namespace

@@ -2,6 +2,7 @@
 // the patchwork binary.
 #pragma once
 
+#include "patchwork/simd_level.hpp"
 #include "patchwork/terrain_stages.hpp"
 #include "patchwork/tile.hpp"
 #include "patchwork/world_params.hpp"
@@ -37,5 +38,18 @@ int run_command(const std::string& command, std::string& output);
 
 /// Runs the patchwork binary with `args` (a shell-quoted string), as run_command.
 int run_patchwork(const std::string& args, std::string& output);
+
+/// Runs `check` once with each instruction set this CPU supports (simd_level.hpp), then goes
+/// back to the one in use before. Wrap assertions in SCOPED_TRACE(simd_level_name(...)) to see
+/// which level failed.
+template <class Check>
+void for_each_simd_level(Check check) {
+    const SimdLevel before = simd_level();
+    for (SimdLevel level : supported_simd_levels()) {
+        set_simd_level(level);
+        check(level);
+    }
+    set_simd_level(before);
+}
 
 } // namespace patchwork::test

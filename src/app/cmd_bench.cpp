@@ -106,12 +106,23 @@ int run_bench(const std::vector<std::string>& argv) {
     std::vector<std::vector<double>> stage(kStageCount);
     std::vector<double> whole;
     double triangles = 0, objects = 0;
+    // The slowest tile: what the p95 is made of.
+    struct Slowest {
+        double ms = -1.0;
+        TileKey key;
+        uint64_t triangles = 0;
+        double stage_ms[kStageCount] = {};
+    } slowest;
     for (TileKey c : coords) {
         BuildContext ctx;
         ctx.timing = true;
         const auto t0 = Clock::now();
         const Tile t = build_tile(terrain, c, ctx);
         whole.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        if (whole.back() > slowest.ms) {
+            slowest.ms = whole.back(), slowest.key = c, slowest.triangles = t.stats.triangles;
+            for (int s = 0; s < kStageCount; ++s) slowest.stage_ms[s] = ctx.stage_ms[s];
+        }
         for (int s = 0; s < kStageCount; ++s) stage[s].push_back(ctx.stage_ms[s]);
         triangles += t.stats.triangles;
         objects += static_cast<double>(t.objects.items.size());
@@ -130,10 +141,15 @@ int run_bench(const std::vector<std::string>& argv) {
     }
     const double single = 1000.0 * static_cast<double>(n) / std::accumulate(whole.begin(), whole.end(), 0.0);
     std::printf("%-10s %10.3f (p95 %.3f)\n", "tile", median(whole), percentile(whole, 0.95));
+    std::printf("%-10s %10.3f (%s, %" PRIu64 " triangles:", "slowest", slowest.ms, describe(slowest.key).c_str(), slowest.triangles);
+    for (int s = 0; s < kStageCount; ++s)
+        if (slowest.stage_ms[s] >= 0.05) std::printf(" %s %.2f", stage_name(static_cast<Stage>(s)), slowest.stage_ms[s]);
+    std::printf(" ms)\n");
     std::printf("%-10s %10.3f (the process's first tile, %s; built again: %.3f ms, so %.2fx)\n\n", "cold", cold_ms,
                 describe(coords[0]).c_str(), rebuilt_ms, cold_ms / rebuilt_ms);
     rows.push_back({"tile", "median", median(whole), "ms"});
     rows.push_back({"tile", "p95", percentile(whole, 0.95), "ms"});
+    rows.push_back({"tile", "slowest", slowest.ms, "ms"});
     rows.push_back({"tile", "first_cold", cold_ms, "ms"});
     rows.push_back({"tile", "first_rebuilt_warm", rebuilt_ms, "ms"});
 

@@ -12,6 +12,7 @@
 
 #include "cgal_cdt.hpp"
 #include "patchwork/scratch_vector.hpp"
+#include "patchwork/triangle_scan.hpp"
 
 #include <algorithm>
 #include <array>
@@ -41,11 +42,7 @@ inline __int128 in_circle(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c, glm::ivec2 d
     return al * (bdx * cdy - cdx * bdy) - bl * (adx * cdy - cdx * ady) + cl * (adx * bdy - bdx * ady);
 }
 
-// The worst interior sample of a triangle.
-struct Scan {
-    double error = -1.0;  // -1: no interior sample inside
-    int x = 0, y = 0;
-};
+using Scan = TriangleWorst;
 
 // Candidates ordered by error, in buckets of 1/128 of an octave (the float's exponent and top
 // 7 mantissa bits), last in first out inside a bucket. Push and pop are O(1) and touch one
@@ -116,8 +113,7 @@ public:
 
 private:
     glm::ivec2 pos(Vertex v) const { return vertices_[v->info()]; }
-    float height(glm::ivec2 p) const { return g_.at(p.x, p.y); }
-    Scan scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const;
+    Scan scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const { return worst_in_triangle(g_, p0, p1, p2); }
     Scan scan(Face f) const { return scan(pos(f->vertex(0)), pos(f->vertex(1)), pos(f->vertex(2))); }
     void queue_face(Face f);
     bool settle_edge(Face f, int i);
@@ -133,75 +129,6 @@ private:
     ScratchVector<std::array<uint32_t, 3>>& triangles_;
     CandidateQueue queue_;
 };
-
-Scan GreedyMesher::scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const {
-    Scan best;
-    const int64_t det = orient(p0, p1, p2);
-    // Only finite, counter-clockwise faces reach here. A triangle of area 1/2 holds no lattice
-    // point but its corners (Pick's theorem): nothing to scan. Common late in a run.
-    if (det <= 1) return best;
-    // The plane through the three corners, relative to p0 (its error at the corners is rounding
-    // only, ~1e-16 of the heights; run() never inserts a corner).
-    const double z0 = height(p0);
-    const double dz1 = height(p1) - z0, dz2 = height(p2) - z0;
-    const double inv = 1.0 / static_cast<double>(det);
-    const double A = (dz1 * (p2.y - p0.y) - dz2 * (p1.y - p0.y)) * inv;
-    const double B = (dz2 * (p1.x - p0.x) - dz1 * (p2.x - p0.x)) * inv;
-
-    // Interior samples only: the border is fixed. Each row's span inside the triangle is
-    // exact: an edge a→b bounds the row at N / dy with N = a.x dy + (y - a.y) dx; an upward
-    // edge (dy > 0) bounds it on the right (x <= floor), a downward one on the left
-    // (x >= ceil). floor(N / |dy|) is carried from row to row as quotient and remainder, so a
-    // row costs a few additions (rows average ~3 samples late in a run, so this matters more
-    // than the samples). Horizontal edges of a counter-clockwise triangle exclude no row of its
-    // bounding box.
-    const int ylo = std::max({1, std::min({p0.y, p1.y, p2.y})});
-    const int yhi = std::min({g_.height - 2, std::max({p0.y, p1.y, p2.y})});
-    if (ylo > yhi) return best;
-    const glm::ivec2 corner[3] = {p0, p1, p2};
-    struct EdgeStep {
-        int64_t q, r, dq, dr, d;  // floor(N / d) = q, remainder r in [0, d); per row: + dq, + dr
-        bool right;
-    } edges[3];
-    int count = 0;
-    for (int e = 0; e < 3; ++e) {
-        const glm::ivec2 a = corner[e], b = corner[(e + 1) % 3];
-        const int64_t dx = b.x - a.x, dy = b.y - a.y;
-        if (dy == 0) continue;
-        EdgeStep& s = edges[count++];
-        s.right = dy > 0;
-        s.d = dy > 0 ? dy : -dy;
-        // With d = |dy|: right bound floor(N / dy) = floor(N / d); left bound ceil(N / dy) =
-        // -floor(N / d) when dy < 0. Either way carry floor(n / d) with n = N.
-        const int64_t n = a.x * dy + (ylo - a.y) * dx;
-        const int64_t step = dx;  // n grows by dx per row
-        s.q = n / s.d;
-        s.r = n % s.d;
-        if (s.r < 0) s.r += s.d, --s.q;
-        s.dq = step / s.d;
-        s.dr = step % s.d;
-        if (s.dr < 0) s.dr += s.d, --s.dq;
-    }
-    for (int y = ylo; y <= yhi; ++y) {
-        int64_t lo = 1, hi = g_.width - 2;
-        for (int e = 0; e < count; ++e) {
-            EdgeStep& s = edges[e];
-            if (s.right) hi = std::min(hi, s.q);
-            else lo = std::max(lo, -s.q);
-            s.q += s.dq;
-            s.r += s.dr;
-            if (s.r >= s.d) s.r -= s.d, ++s.q;
-        }
-        if (lo > hi) continue;
-        const float* row = g_.data + static_cast<size_t>(y) * g_.stride;
-        const double base = z0 + B * (y - p0.y) - A * p0.x;
-        for (int64_t x = lo; x <= hi; ++x) {
-            const double e = std::abs(static_cast<double>(row[x]) - (base + A * static_cast<double>(x)));
-            if (e > best.error) best = {e, static_cast<int>(x), y};
-        }
-    }
-    return best;
-}
 
 // Records the face's worst sample on the face and queues it when above the bound. A face that
 // changes later (split, flipped) is rescanned and records a new candidate, which is how a

@@ -1,0 +1,191 @@
+// worst_in_triangle: the rows of the triangle found exactly by integer edge stepping, then the
+// samples of each row in GCC vector types of 2, 4 or 8 doubles, compiled per instruction set
+// (simd_level.hpp). Each lane keeps its own worst error and the first sample index that reached
+// it; the triangle's worst is the largest lane and, among lanes that equal it, the smallest
+// index: the plain loop's first sample with the largest error. The lane helpers are always
+// inlined into the per-level functions, so GCC's note on passing wide vectors between functions
+// never applies.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+#include "patchwork/triangle_scan.hpp"
+
+#include "patchwork/simd_level.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstddef>
+
+namespace patchwork {
+
+namespace {
+
+// Twice the signed area of (a, b, c): > 0 when counter-clockwise in (i, j). Exact.
+inline int64_t orient(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c) {
+    return static_cast<int64_t>(b.x - a.x) * (c.y - a.y) - static_cast<int64_t>(b.y - a.y) * (c.x - a.x);
+}
+
+// Calls rows(y, lo, hi, base, slope) for each row y of the triangle's interior samples, x in
+// [lo, hi], with the plane's height at (x, y) being base + slope * x.
+template <class Rows>
+[[gnu::always_inline]] inline void for_each_row(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2, Rows& rows) {
+    const int64_t det = orient(p0, p1, p2);
+    if (det <= 1) return;
+    // The plane through the three corners, relative to p0 (its error at the corners is rounding
+    // only, ~1e-16 of the heights; the mesher never inserts a corner).
+    const double z0 = g.at(p0.x, p0.y);
+    const double dz1 = g.at(p1.x, p1.y) - z0, dz2 = g.at(p2.x, p2.y) - z0;
+    const double inv = 1.0 / static_cast<double>(det);
+    const double A = (dz1 * (p2.y - p0.y) - dz2 * (p1.y - p0.y)) * inv;
+    const double B = (dz2 * (p1.x - p0.x) - dz1 * (p2.x - p0.x)) * inv;
+
+    // Interior samples only: the border is fixed. Each row's span inside the triangle is
+    // exact: an edge a→b bounds the row at N / dy with N = a.x dy + (y - a.y) dx; an upward
+    // edge (dy > 0) bounds it on the right (x <= floor), a downward one on the left
+    // (x >= ceil). floor(N / |dy|) is carried from row to row as quotient and remainder, so a
+    // row costs a few additions (rows average ~3 samples late in a run, so this matters more
+    // than the samples). Horizontal edges of a counter-clockwise triangle exclude no row of its
+    // bounding box.
+    const int ylo = std::max({1, std::min({p0.y, p1.y, p2.y})});
+    const int yhi = std::min({g.height - 2, std::max({p0.y, p1.y, p2.y})});
+    if (ylo > yhi) return;
+    const glm::ivec2 corner[3] = {p0, p1, p2};
+    struct EdgeStep {
+        int64_t q, r, dq, dr, d;  // floor(N / d) = q, remainder r in [0, d); per row: + dq, + dr
+        bool right;
+    } edges[3];
+    int count = 0;
+    for (int e = 0; e < 3; ++e) {
+        const glm::ivec2 a = corner[e], b = corner[(e + 1) % 3];
+        const int64_t dx = b.x - a.x, dy = b.y - a.y;
+        if (dy == 0) continue;
+        EdgeStep& s = edges[count++];
+        s.right = dy > 0;
+        s.d = dy > 0 ? dy : -dy;
+        // With d = |dy|: right bound floor(N / dy) = floor(N / d); left bound ceil(N / dy) =
+        // -floor(N / d) when dy < 0. Either way carry floor(n / d) with n = N.
+        const int64_t n = a.x * dy + (ylo - a.y) * dx;
+        const int64_t step = dx;  // n grows by dx per row
+        s.q = n / s.d;
+        s.r = n % s.d;
+        if (s.r < 0) s.r += s.d, --s.q;
+        s.dq = step / s.d;
+        s.dr = step % s.d;
+        if (s.dr < 0) s.dr += s.d, --s.dq;
+    }
+    for (int y = ylo; y <= yhi; ++y) {
+        int64_t lo = 1, hi = g.width - 2;
+        for (int e = 0; e < count; ++e) {
+            EdgeStep& s = edges[e];
+            if (s.right) hi = std::min(hi, s.q);
+            else lo = std::max(lo, -s.q);
+            s.q += s.dq;
+            s.r += s.dr;
+            if (s.r >= s.d) s.r -= s.d, ++s.q;
+        }
+        if (lo > hi) continue;
+        rows(y, lo, hi, z0 + B * (y - p0.y) - A * p0.x, A);
+    }
+}
+
+struct ScalarRows {
+    const GridView& g;
+    TriangleWorst best;
+    void operator()(int y, int64_t lo, int64_t hi, double base, double slope) {
+        const float* row = g.data + static_cast<size_t>(y) * g.stride;
+        for (int64_t x = lo; x <= hi; ++x) {
+            const double e = std::abs(static_cast<double>(row[x]) - (base + slope * static_cast<double>(x)));
+            if (e > best.error) best = {e, static_cast<int>(x), y};
+        }
+    }
+};
+
+template <int W>
+struct Lanes {
+    typedef double d __attribute__((vector_size(8 * W)));
+    typedef int64_t i __attribute__((vector_size(8 * W)));
+    typedef float fu __attribute__((vector_size(4 * W), aligned(4), may_alias));  // loads at any float's address
+};
+
+// A row's samples W at a time. The last vector of a row reads up to W - 1 samples past its
+// end (lanes beyond hi are dropped): hi <= width - 2 and y <= height - 2, so they lie in this
+// row or the next, inside the grid, wherever width >= W.
+template <int W>
+struct VectorRows {
+    using D = typename Lanes<W>::d;
+    using I = typename Lanes<W>::i;
+    using FU = typename Lanes<W>::fu;
+
+    const GridView& g;
+    D worst, lane_x;
+    I first, lane;
+
+    [[gnu::always_inline]] explicit VectorRows(const GridView& grid) : g(grid) {
+        for (int k = 0; k < W; ++k) worst[k] = -1.0, first[k] = 0, lane_x[k] = k, lane[k] = k;
+    }
+    [[gnu::always_inline]] void operator()(int y, int64_t lo, int64_t hi, double base, double slope) {
+        const float* row = g.data + static_cast<size_t>(y) * g.stride;
+        const int64_t row_start = static_cast<int64_t>(y) * g.width;
+        const double last = static_cast<double>(hi);
+        for (int64_t x = lo; x <= hi; x += W) {
+            const D xs = static_cast<double>(x) + lane_x;  // exact: small integers
+            const D h = __builtin_convertvector(*reinterpret_cast<const FU*>(row + x), D);
+            const D d = h - (base + slope * xs);
+            D e = (D)((I)d & INT64_MAX);  // |d|: the sign bit cleared, as std::abs does
+            e = xs <= last ? e : -1.0;
+            const I better = e > worst;
+            worst = better ? e : worst;
+            first = better ? (row_start + x) + lane : first;
+        }
+    }
+    [[gnu::always_inline]] TriangleWorst result() const {
+        double m = -1.0;
+        for (int k = 0; k < W; ++k) m = worst[k] > m ? worst[k] : m;
+        if (m < 0.0) return {};
+        int64_t at = INT64_MAX;
+        for (int k = 0; k < W; ++k)
+            if (worst[k] == m && first[k] < at) at = first[k];
+        return {m, static_cast<int>(at % g.width), static_cast<int>(at / g.width)};
+    }
+};
+
+template <int W>
+[[gnu::always_inline]] inline TriangleWorst worst_vector(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) {
+    VectorRows<W> rows(g);
+    for_each_row(g, p0, p1, p2, rows);
+    return rows.result();
+}
+
+TriangleWorst worst_baseline(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) {
+    return worst_vector<2>(g, p0, p1, p2);
+}
+#if defined(PATCHWORK_SIMD_X86)
+PATCHWORK_TARGET_AVX2 TriangleWorst worst_avx2(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) {
+    return worst_vector<4>(g, p0, p1, p2);
+}
+PATCHWORK_TARGET_AVX512 TriangleWorst worst_avx512(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) {
+    return worst_vector<8>(g, p0, p1, p2);
+}
+#endif
+
+} // namespace
+
+TriangleWorst worst_in_triangle_scalar(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) {
+    ScalarRows rows{g, {}};
+    for_each_row(g, p0, p1, p2, rows);
+    return rows.best;
+}
+
+TriangleWorst worst_in_triangle(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) {
+    if (g.width < 8) return worst_in_triangle_scalar(g, p0, p1, p2);  // vectors would read past the grid
+#if defined(PATCHWORK_SIMD_X86)
+    switch (simd_level()) {
+    case SimdLevel::Avx512: return worst_avx512(g, p0, p1, p2);
+    case SimdLevel::Avx2: return worst_avx2(g, p0, p1, p2);
+    case SimdLevel::Baseline: break;
+    }
+#endif
+    return worst_baseline(g, p0, p1, p2);
+}
+
+} // namespace patchwork
