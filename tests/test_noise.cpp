@@ -112,6 +112,36 @@ TEST(HeightFunction, OnlyInstructionSetsThisCpuHasCanBeChosen) {
     }
 }
 
+// The five-point stencil of central differences (scatter, the farmland rule) against five
+// scalar calls, bit for bit: fractional positions, negative and far coordinates, and a world so
+// coarse (512 m samples, 16 m noise) that its first octave spans several cells between
+// neighbouring samples (the general path).
+TEST(HeightFunction, TheCrossStencilGivesHeightAtsBitsAtEachOfItsFivePositions) {
+    WorldParams coarse;
+    coarse.tile.size_m = 4096.0;
+    coarse.tile.samples = 9;
+    coarse.noise.wavelength_m = 16.0;
+    const Terrain terrains[] = {Terrain{WorldParams{}}, Terrain{test::small_world()}, Terrain{coarse}};
+    const auto bits = [](double v) { return std::bit_cast<uint64_t>(v); };
+    int checked = 0;
+    for (const Terrain& terrain : terrains)
+        for (uint64_t k = 0; k < 500; ++k) {
+            const uint64_t h = hash_coords(5, HashPurpose::DetailGradient, static_cast<int64_t>(k));
+            const int64_t span = k % 3 == 0 ? int64_t{1} << 40 : 5000;
+            const SamplePos p{static_cast<int64_t>(h % (2 * static_cast<uint64_t>(span))) - span,
+                              static_cast<int64_t>((h >> 20) % (2 * static_cast<uint64_t>(span))) - span,
+                              k % 4 == 0 ? 0.0 : static_cast<double>(h >> 53) * 0x1p-11, static_cast<double>((h >> 7) & 2047) * 0x1p-11};
+            const Terrain::Cross c = terrain.height_cross(p);
+            ASSERT_EQ(bits(c.centre), bits(terrain.height_at(p))) << k;
+            ASSERT_EQ(bits(c.x_minus), bits(terrain.height_at({p.ix - 1, p.iz, p.fx, p.fz}))) << k;
+            ASSERT_EQ(bits(c.x_plus), bits(terrain.height_at({p.ix + 1, p.iz, p.fx, p.fz}))) << k;
+            ASSERT_EQ(bits(c.z_minus), bits(terrain.height_at({p.ix, p.iz - 1, p.fx, p.fz}))) << k;
+            ASSERT_EQ(bits(c.z_plus), bits(terrain.height_at({p.ix, p.iz + 1, p.fx, p.fz}))) << k;
+            ++checked;
+        }
+    EXPECT_EQ(checked, 1500);
+}
+
 TEST(HeightFunction, FarFromTheOriginTheTerrainIsAsDetailedAsAtTheOrigin) {
     // Same statistics of sample-to-sample differences near and far: no precision staircase.
     const Terrain terrain{WorldParams{}};

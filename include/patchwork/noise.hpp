@@ -59,6 +59,11 @@ public:
     /// default; more than there are means all).
     double at(const SamplePos& p, int octaves = 1 << 30) const;
 
+    /// at() at p (out[0]) and one sample to either side of it: x - 1, x + 1 (out[1], out[2]),
+    /// z - 1, z + 1 (out[3], out[4]). The same bits as five calls, for less than half the
+    /// hashing: the five positions share their lattice corners.
+    void at_cross(const SamplePos& p, int octaves, double out[5]) const;
+
     /// The fBm at the samples ix0 + a·step, iz0 + b·step for a in [0, nx), b in [0, nz), written
     /// row by row (z outer) to out[0 .. nx*nz), summing the first `octaves` octaves. Gives
     /// exactly the bits of at() at each sample. step >= 1.

@@ -43,6 +43,14 @@ public:
     /// h_level at one position, in metres (the scalar path). level in [0, kMaxLevel].
     double height_at(const SamplePos& p, int level = 0) const;
 
+    /// h (level 0, metres) at p and one sample to either side along x and along z, for central
+    /// differences: the same bits as height_at at each of the five positions, in about half
+    /// its time (Fbm::at_cross).
+    struct Cross {
+        double centre, x_minus, x_plus, z_minus, z_plus;
+    };
+    Cross height_cross(const SamplePos& p) const;
+
     /// h at a global sample index, in metres.
     double height_at_sample(int64_t ix, int64_t iz, int level = 0) const {
         return height_at(SamplePos{ix, iz, 0.0, 0.0}, level);

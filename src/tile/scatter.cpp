@@ -128,12 +128,10 @@ private:
     }
     // Height and squared gradient (rise over run) at a position, by central differences.
     std::pair<double, double> ground(const SamplePos& s) const {
-        const double h = terrain_.height_at(s);
-        const double hx0 = terrain_.height_at({s.ix - 1, s.iz, s.fx, s.fz}), hx1 = terrain_.height_at({s.ix + 1, s.iz, s.fx, s.fz});
-        const double hz0 = terrain_.height_at({s.ix, s.iz - 1, s.fx, s.fz}), hz1 = terrain_.height_at({s.ix, s.iz + 1, s.fx, s.fz});
+        const Terrain::Cross h = terrain_.height_cross(s);
         const double inv = 1.0 / (2.0 * g_.spacing_m);
-        const double gx = (hx1 - hx0) * inv, gz = (hz1 - hz0) * inv;
-        return {h, gx * gx + gz * gz};
+        const double gx = (h.x_plus - h.x_minus) * inv, gz = (h.z_plus - h.z_minus) * inv;
+        return {h.centre, gx * gx + gz * gz};
     }
     double above_water(double h) const { return h - p_.water.level_m; }
 

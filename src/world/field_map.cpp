@@ -67,13 +67,11 @@ bool FieldMap::farmable(double height_m, double gradient2) const {
 
 bool FieldMap::is_farmland(FieldId f) const {
     const SamplePos s = seed(f);
-    const double h = terrain_.height_at(s);
     // Central differences over one sample each way.
-    const double hx0 = terrain_.height_at({s.ix - 1, s.iz, s.fx, s.fz}), hx1 = terrain_.height_at({s.ix + 1, s.iz, s.fx, s.fz});
-    const double hz0 = terrain_.height_at({s.ix, s.iz - 1, s.fx, s.fz}), hz1 = terrain_.height_at({s.ix, s.iz + 1, s.fx, s.fz});
+    const Terrain::Cross h = terrain_.height_cross(s);
     const double inv = 1.0 / (2.0 * terrain_.params().sample_spacing_m());
-    const double gx = (hx1 - hx0) * inv, gz = (hz1 - hz0) * inv;
-    return farmable(h, gx * gx + gz * gz);
+    const double gx = (h.x_plus - h.x_minus) * inv, gz = (h.z_plus - h.z_minus) * inv;
+    return farmable(h.centre, gx * gx + gz * gz);
 }
 
 Crop FieldMap::crop(FieldId f) const {

@@ -145,6 +145,43 @@ Fbm::Fbm(uint64_t world_seed, HashPurpose purpose, int octaves, double wavelengt
     inv_norm_ = 1.0 / norm;
 }
 
+void Fbm::at_cross(const SamplePos& p, int octaves, double out[5]) const {
+    // Each point's (x, z) index into the three lattice coordinates computed per axis.
+    constexpr int kAt[5][2] = {{1, 1}, {0, 1}, {2, 1}, {1, 0}, {1, 2}};
+    double sum[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
+    const size_t count = std::min(static_cast<size_t>(std::max(octaves, 0)), octaves_.size());
+    for (size_t k = 0; k < count; ++k) {
+        const NoiseOctave& o = octaves_[k];
+        int64_t cx[3], cz[3];
+        double fx[3], fz[3], ux[3], uz[3];
+        for (int a = 0; a < 3; ++a) {
+            lattice_coord(p.ix - 1 + a, p.fx, o.freq_x, cx[a], fx[a]);
+            lattice_coord(p.iz - 1 + a, p.fz, o.freq_z, cz[a], fz[a]);
+            ux[a] = fade(fx[a]), uz[a] = fade(fz[a]);
+        }
+        // Two samples span at most one cell wherever the wavelength is two samples or more
+        // (every octave but perhaps the first): the corners fit a 3 × 3 window.
+        const int64_t wx = cx[2] - cx[0] + 2, wz = cz[2] - cz[0] + 2;
+        if (wx > 3 || wz > 3) {
+            for (int q = 0; q < 5; ++q)
+                sum[q] += o.amplitude * gradient_noise(o.seed, cx[kAt[q][0]], cz[kAt[q][1]], fx[kAt[q][0]], fz[kAt[q][1]]);
+            continue;
+        }
+        int g[3][3];
+        for (int b = 0; b < wz; ++b)
+            for (int a = 0; a < wx; ++a) g[b][a] = gradient_index(o.seed, cx[0] + a, cz[0] + b);
+        for (int q = 0; q < 5; ++q) {
+            const int a = kAt[q][0], b = kAt[q][1];
+            const int i = static_cast<int>(cx[a] - cx[0]), j = static_cast<int>(cz[b] - cz[0]);
+            const int i00 = g[j][i], i10 = g[j][i + 1], i01 = g[j + 1][i], i11 = g[j + 1][i + 1];
+            // gradient_noise's combine() of the same corners and offsets.
+            sum[q] += o.amplitude * combine(kGradX[i00], kGradZ[i00], kGradX[i10], kGradZ[i10], kGradX[i01], kGradZ[i01],
+                                            kGradX[i11], kGradZ[i11], fx[a], fz[b], ux[a], uz[b]);
+        }
+    }
+    for (int q = 0; q < 5; ++q) out[q] = sum[q] * inv_norm_;
+}
+
 int Fbm::octaves_for_step(int64_t step) const {
     // Wavelength >= 2 steps  <=>  freq * 2 * step <= 2^48 (one lattice cell per two steps).
     int n = 1;

@@ -61,6 +61,14 @@ double Terrain::height_at(const SamplePos& p, int level) const {
     return shape(detail_.at(p, detail_octaves_[level]), biome_.at(p, biome_octaves_[level]));
 }
 
+Terrain::Cross Terrain::height_cross(const SamplePos& p) const {
+    double detail[5], biome[5];
+    detail_.at_cross(p, detail_octaves_[0], detail);
+    biome_.at_cross(p, biome_octaves_[0], biome);
+    return {shape(detail[0], biome[0]), shape(detail[1], biome[1]), shape(detail[2], biome[2]), shape(detail[3], biome[3]),
+            shape(detail[4], biome[4])};
+}
+
 namespace {
 // 8192: 31 rows of a 257-sample tile. Each strip pays its own set-up (the octaves' lattice
 // columns, corner gradients and first gathers), so taller strips cost less per sample until the
