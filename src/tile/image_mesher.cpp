@@ -73,8 +73,14 @@ ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles
       }
     }, tbb::simple_partitioner());
 
-    // Weld: vertices on block sides are shared; interior vertices belong to one block.
+    // Weld: vertices on block sides are shared; interior vertices belong to one block. The
+    // arrays are reserved at their final size (vertices: at most), not regrown: a large image's
+    // are megabytes of fresh memory.
     ImageMesh m;
+    size_t vertex_bound = 0, index_count = 0;
+    for (const Block& b : blocks) vertex_bound += b.mesh.vertices.size(), index_count += b.mesh.indices.size();
+    m.positions.reserve(vertex_bound);
+    m.indices.reserve(index_count);
     std::unordered_map<uint64_t, uint32_t> shared;
     std::vector<uint32_t> remap;
     for (const Block& b : blocks) {

@@ -117,11 +117,11 @@ struct VectorRows {
     using FU = typename Lanes<W>::fu;
 
     const GridView& g;
-    D worst, lane_x;
+    D worst, lane_x, none;  // none: -1 in every lane, the error of a lane past the row's end
     I first, lane;
 
     [[gnu::always_inline]] explicit VectorRows(const GridView& grid) : g(grid) {
-        for (int k = 0; k < W; ++k) worst[k] = -1.0, first[k] = 0, lane_x[k] = k, lane[k] = k;
+        for (int k = 0; k < W; ++k) worst[k] = -1.0, none[k] = -1.0, first[k] = 0, lane_x[k] = k, lane[k] = k;
     }
     [[gnu::always_inline]] void operator()(int y, int64_t lo, int64_t hi, double base, double slope) {
         const float* row = g.data + static_cast<size_t>(y) * g.stride;
@@ -132,7 +132,7 @@ struct VectorRows {
             const D h = __builtin_convertvector(*reinterpret_cast<const FU*>(row + x), D);
             const D d = h - (base + slope * xs);
             D e = (D)((I)d & INT64_MAX);  // |d|: the sign bit cleared, as std::abs does
-            e = xs <= last ? e : -1.0;
+            e = xs <= last ? e : none;
             const I better = e > worst;
             worst = better ? e : worst;
             first = better ? (row_start + x) + lane : first;
