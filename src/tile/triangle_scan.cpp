@@ -25,6 +25,37 @@ inline int64_t orient(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c) {
     return static_cast<int64_t>(b.x - a.x) * (c.y - a.y) - static_cast<int64_t>(b.y - a.y) * (c.x - a.x);
 }
 
+// One edge's bound on the rows: floor(N / d) = q with remainder r in [0, d), carried from row
+// to row by + dq, + dr (for_each_row says what N is).
+struct EdgeStep {
+    int64_t q, r, dq, dr, d;
+    [[gnu::always_inline]] void next_row() {
+        q += dq;
+        r += dr;
+        if (r >= d) r -= d, ++q;
+    }
+};
+
+// The plane through a triangle's corners: height z0 + A (x - p0.x) + B (y - p0.y).
+struct RowPlane {
+    double z0, A, B;
+    glm::ivec2 p0;
+};
+
+// The rows ylo..yhi bounded by R right edges and L left edges (unrolled: a triangle has one of
+// one kind and one or two of the other).
+template <int R, int L, class Rows>
+[[gnu::always_inline]] inline void scan_rows(const GridView& g, int ylo, int yhi, EdgeStep* right, EdgeStep* left,
+                                             const RowPlane& p, Rows& rows) {
+    for (int y = ylo; y <= yhi; ++y) {
+        int64_t lo = 1, hi = g.width - 2;
+        for (int e = 0; e < R; ++e) hi = std::min(hi, right[e].q), right[e].next_row();
+        for (int e = 0; e < L; ++e) lo = std::max(lo, -left[e].q), left[e].next_row();
+        if (lo > hi) continue;
+        rows(y, lo, hi, p.z0 + p.B * (y - p.p0.y) - p.A * p.p0.x, p.A);
+    }
+}
+
 // Calls rows(y, lo, hi, base, slope) for each row y of the triangle's interior samples, x in
 // [lo, hi], with the plane's height at (x, y) being base + slope * x.
 template <class Rows>
@@ -50,17 +81,17 @@ template <class Rows>
     const int yhi = std::min({g.height - 2, std::max({p0.y, p1.y, p2.y})});
     if (ylo > yhi) return;
     const glm::ivec2 corner[3] = {p0, p1, p2};
-    struct EdgeStep {
-        int64_t q, r, dq, dr, d;  // floor(N / d) = q, remainder r in [0, d); per row: + dq, + dr
-        bool right;
-    } edges[3];
-    int count = 0;
+    // Right bounds (upward edges) and left bounds (downward ones): the rows' spans are the
+    // intersection of the three edges' half-planes, so every edge bounds every row. A
+    // counter-clockwise triangle has one of one kind and one or two of the other.
+    EdgeStep right[2], left[2];
+    int nr = 0, nl = 0;
     for (int e = 0; e < 3; ++e) {
         const glm::ivec2 a = corner[e], b = corner[(e + 1) % 3];
         const int64_t dx = b.x - a.x, dy = b.y - a.y;
         if (dy == 0) continue;
-        EdgeStep& s = edges[count++];
-        s.right = dy > 0;
+        if ((dy > 0 ? nr : nl) == 2) return;  // cannot happen for a counter-clockwise triangle
+        EdgeStep& s = dy > 0 ? right[nr++] : left[nl++];
         s.d = dy > 0 ? dy : -dy;
         // With d = |dy|: right bound floor(N / dy) = floor(N / d); left bound ceil(N / dy) =
         // -floor(N / d) when dy < 0. Either way carry floor(n / d) with n = N.
@@ -73,19 +104,10 @@ template <class Rows>
         s.dr = step % s.d;
         if (s.dr < 0) s.dr += s.d, --s.dq;
     }
-    for (int y = ylo; y <= yhi; ++y) {
-        int64_t lo = 1, hi = g.width - 2;
-        for (int e = 0; e < count; ++e) {
-            EdgeStep& s = edges[e];
-            if (s.right) hi = std::min(hi, s.q);
-            else lo = std::max(lo, -s.q);
-            s.q += s.dq;
-            s.r += s.dr;
-            if (s.r >= s.d) s.r -= s.d, ++s.q;
-        }
-        if (lo > hi) continue;
-        rows(y, lo, hi, z0 + B * (y - p0.y) - A * p0.x, A);
-    }
+    const RowPlane plane{z0, A, B, p0};
+    if (nr == 1 && nl == 1) return scan_rows<1, 1>(g, ylo, yhi, right, left, plane, rows);
+    if (nr == 2 && nl == 1) return scan_rows<2, 1>(g, ylo, yhi, right, left, plane, rows);
+    if (nr == 1 && nl == 2) return scan_rows<1, 2>(g, ylo, yhi, right, left, plane, rows);
 }
 
 struct ScalarRows {
