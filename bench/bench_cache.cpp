@@ -39,7 +39,8 @@ void BM_GenerateAllThreads(benchmark::State& st) {
 }
 BENCHMARK(BM_GenerateAllThreads)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_BakeAllThreads(benchmark::State& st) {
+// Bake into a fresh cache with `threads` workers (0: every core).
+void bake_benchmark(benchmark::State& st, int threads) {
     const std::string path = temp_path("bake.db");
     uint64_t bytes = 0, tiles = 0;
     for (auto _ : st) {
@@ -48,6 +49,7 @@ void BM_BakeAllThreads(benchmark::State& st) {
         st.ResumeTiming();
         BakeOptions o;
         o.region = region_of(st);
+        o.threads = threads;
         tiles += bake(path, WorldParams{}, o).generated;
     }
     TileCache c = TileCache::open_existing(path, TileCache::Mode::ReadOnly);
@@ -56,7 +58,22 @@ void BM_BakeAllThreads(benchmark::State& st) {
     st.counters["bytes/tile"] = static_cast<double>(bytes) / static_cast<double>(c.count());
     remove_cache(path);
 }
+
+void BM_BakeAllThreads(benchmark::State& st) { bake_benchmark(st, 0); }
 BENCHMARK(BM_BakeAllThreads)->Arg(8)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One worker (and the writer thread): the scaling of bake against BM_BakeAllThreads/16.
+void BM_BakeOneThread(benchmark::State& st) { bake_benchmark(st, 1); }
+BENCHMARK(BM_BakeOneThread)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Plain generation on one thread over the same region: the scaling of generation against
+// BM_GenerateAllThreads/16.
+void BM_GenerateRegionOneThread(benchmark::State& st) {
+    const std::vector<TileCoord> coords = region_of(st).coords();
+    for (auto _ : st) benchmark::DoNotOptimize(build_tiles(WorldParams{}, coords, 1, {false, false}));
+    st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(st.iterations() * coords.size()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GenerateRegionOneThread)->Arg(16)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_GenerateOneThread(benchmark::State& st) {
     const std::vector<TileCoord> coords = kRegion.coords();

@@ -8,8 +8,10 @@ Prints the median wall time of:
   - `patchwork tile` for three tiles, with the tile's own build time (total_ms) taken off: the
     startup and teardown over its work;
   - `patchwork mesh-image --out FILE.stl` on the reference maps, against hmm doing the same
-    (`hmm -z 1 -q -e E`, STL written), when --hmm names an hmm binary
-    (github.com/fogleman/hmm, built with its own Makefile: `make release`).
+    (`hmm -z 1 -e E`, STL written), when --hmm names an hmm binary
+    (github.com/fogleman/hmm, built with its own Makefile: `make release`): the whole
+    process, and each program's own meshing time as it reports it (our mesh_ms, hmm's
+    "triangulating... S s"), one cold call each.
 Runs alternate between the programs so that drift on a shared machine hits both alike.
 """
 import argparse
@@ -59,7 +61,7 @@ def main():
         if not os.path.exists(path):
             print(f"mesh-image: {path} missing, skipped")
             continue
-        ours, theirs, cmd_ms = [], [], []
+        ours, theirs, cmd_ms, hmm_ms = [], [], [], []
         runs = a.runs if "257" in image else max(3, a.runs // 4)
         for _ in range(runs):
             ms, out = wall_ms([pw, "mesh-image", "--image", path, "--max-error", e, "--json",
@@ -67,12 +69,19 @@ def main():
             ours.append(ms)
             cmd_ms.append(json.loads(out)["mesh_ms"])
             if a.hmm:
-                theirs.append(wall_ms([a.hmm, "-z", "1", "-q", "-e", e, path, os.path.join(tmp, "hmm.stl")])[0])
+                ms, out = wall_ms([a.hmm, "-z", "1", "-e", e, path, os.path.join(tmp, "hmm.stl")])
+                theirs.append(ms)
+                for l in out.splitlines():
+                    if l.startswith("triangulating..."):
+                        hmm_ms.append(float(l.split()[-1].rstrip("s")) * 1000.0)
         line = f"mesh-image {image:18s} e={e:6s} {statistics.median(ours):7.1f} ms whole process " \
                f"(mesh_ms {statistics.median(cmd_ms):.1f})"
         if theirs:
             h = statistics.median(theirs)
             line += f"; hmm {h:7.1f} ms: {statistics.median(ours) / h:.2f}x"
+        if hmm_ms:
+            line += f"; meshing {statistics.median(cmd_ms):.1f} ms against hmm's {statistics.median(hmm_ms):.1f}: " \
+                    f"{statistics.median(cmd_ms) / statistics.median(hmm_ms):.2f}x"
         print(line)
 
 

@@ -88,7 +88,7 @@ int run_bench(const std::vector<std::string>& argv) {
     std::vector<Row> rows;
     std::vector<size_t> sizes = {65, 129, 257, 513, 1025};
     if (quick) sizes = {33, 65, 129};
-    BenchProgress progress(n * 2 + (size_sweep ? sizes.size() : 0));
+    BenchProgress progress(n * 3 + (size_sweep ? sizes.size() : 0));
 
     // Single thread, one tile at a time, with stage timers.
     const Terrain terrain(params);
@@ -153,17 +153,24 @@ int run_bench(const std::vector<std::string>& argv) {
     rows.push_back({"tile", "first_cold", cold_ms, "ms"});
     rows.push_back({"tile", "first_rebuilt_warm", rebuilt_ms, "ms"});
 
-    // All threads.
-    const auto t0 = Clock::now();
-    const std::vector<Tile> tiles = build_tiles(params, coords, 0);
-    const double all = static_cast<double>(n) / std::chrono::duration<double>(Clock::now() - t0).count();
-    for (size_t k = 0; k < n; ++k) progress.step("all threads");
+    // All threads. Like with like: the single-thread figure is warm (this thread built the cold
+    // tile first), so the workers get a pass of their own first; their first tiles pay for
+    // fresh buffers and the arena's start, a cold tile's cost each (reported beside).
+    double cold_all = 0.0, all = 0.0;
+    for (double* rate : {&cold_all, &all}) {
+        const auto t0 = Clock::now();
+        const std::vector<Tile> tiles = build_tiles(params, coords, 0);
+        *rate = static_cast<double>(n) / std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+    for (size_t k = 0; k < 2 * n; ++k) progress.step("all threads");
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-    std::printf("tiles/s     %.1f single thread, %.1f with %u threads (speed-up %.2fx, parallel efficiency %.0f%%)\n", single, all,
-                cores, all / single, 100.0 * all / single / cores);
+    std::printf("tiles/s     %.1f single thread, %.1f with %u threads (speed-up %.2fx, parallel efficiency %.0f%%; "
+                "the threads' first pass %.1f)\n",
+                single, all, cores, all / single, 100.0 * all / single / cores, cold_all);
     std::printf("per tile    %.0f triangles, %.0f objects\n", triangles / static_cast<double>(n), objects / static_cast<double>(n));
     rows.push_back({"throughput", "single_thread", single, "tiles/s"});
     rows.push_back({"throughput", "all_threads", all, "tiles/s"});
+    rows.push_back({"throughput", "all_threads_first_pass", cold_all, "tiles/s"});
     rows.push_back({"throughput", "threads", static_cast<double>(cores), "threads"});
     rows.push_back({"throughput", "parallel_efficiency", all / single / cores, "fraction"});
     rows.push_back({"tile", "triangles", triangles / static_cast<double>(n), "triangles"});
