@@ -158,7 +158,6 @@ TileCache::TileCache(const std::string& path, const WorldParams& params, Mode mo
             if (force_new) {
                 start_afresh();
             } else {
-                exec("PRAGMA page_size=16384");
                 init_schema(params);
                 read_metadata();
             }
