@@ -130,7 +130,9 @@ TEST(AdaptiveMesher, EdgeSamplesMeetTheBoundAlongTheEdge) {
                 const double lerp = profile[picks[a]] + t * (profile[picks[a + 1]] - profile[picks[a]]);
                 EXPECT_LE(std::abs(lerp - profile[k]), bound + 1e-6) << "bound " << bound << " at " << k;
             }
-        if (bound == 0.0) EXPECT_GT(picks.size(), 150u);
+        if (bound == 0.0) {
+            EXPECT_GT(picks.size(), 150u);
+        }
     }
 }
 

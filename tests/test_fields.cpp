@@ -89,7 +89,9 @@ TEST(Fields, EveryFieldBoundaryIsMadeOfMeshEdges) {
                     }
                 EXPECT_NEAR(covered, len, 1e-6) << mode << " segment (" << s.a.x << "," << s.a.y << ")-(" << s.b.x << "," << s.b.y << ")";
             }
-            if (c.x == 0 && c.z == 0) EXPECT_GT(t.fields.segments.size(), 3u) << "expected field boundaries in a lowland tile";
+            if (c.x == 0 && c.z == 0) {
+                EXPECT_GT(t.fields.segments.size(), 3u) << "expected field boundaries in a lowland tile";
+            }
         }
     }
 }
@@ -110,5 +112,7 @@ TEST(Fields, PastureIsTheMostCommonCrop) {
         for (int64_t x = 0; x < 60; ++x) ++count[map.crop({x, z})];
     EXPECT_EQ(count.size(), static_cast<size_t>(Crop::Count));
     for (const auto& [crop, n] : count)
-        if (crop != Crop::Pasture) EXPECT_GT(count[Crop::Pasture], n) << crop_name(crop);
+        if (crop != Crop::Pasture) {
+            EXPECT_GT(count[Crop::Pasture], n) << crop_name(crop);
+        }
 }

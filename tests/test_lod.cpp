@@ -167,8 +167,9 @@ TEST(Lod, CoarseBorderVerticesAreASubsetOfTheFineOnes) {
             if (t[0].terrain.positions[b].z == 0.0f) fine_x.insert(off + t[0].terrain.positions[b].x);
         for (uint32_t b = 0; b < t[1].terrain.border_vertex_count; ++b) {
             const glm::vec3& v = t[1].terrain.positions[b];
-            if (v.z == 0.0f && v.x >= off && v.x <= off + Sf)
+            if (v.z == 0.0f && v.x >= off && v.x <= off + Sf) {
                 EXPECT_TRUE(fine_x.count(v.x)) << "level " << level << ": coarse vertex at x = " << v.x << " missing on the fine side";
+            }
             if (v.z == 0.0f && v.x >= off && v.x <= off + Sf) coarse_x.insert(v.x);
         }
         EXPECT_GE(coarse_x.size(), 2u);

@@ -59,18 +59,30 @@ TEST(HeightFunction, BatchGridGivesTheSameBitsAsTheScalarPathWithEveryInstructio
     });
 }
 
+// One scratch through a run of calls that differ in step, columns, rows, the fBm's frequencies
+// and the octaves summed: every call gives Fbm::at's bits, whatever the scratch last held.
 TEST(HeightFunction, FbmGridMatchesFbmAtForEveryOctaveAndStepWithEveryInstructionSet) {
     for_each_simd_level([] {
         const Fbm fbm(99, HashPurpose::DetailGradient, 6, 37.5, 81.0, 2.1, 0.55);
+        const Fbm other(99, HashPurpose::DetailGradient, 6, 23.0, 81.0, 2.1, 0.55);  // other x frequencies
         FbmScratch scratch;
-        for (int64_t step : {1, 4}) {  // a level-2 grid too
-            std::vector<double> out(53 * 40);
-            fbm.grid(-20, 7, 53, 40, step, fbm.octaves_for_step(step), out.data(), scratch);
+        struct Call {
+            const Fbm* f;
+            int64_t ix0, iz0, step;
+            int nx, octaves;
+        };
+        const Call calls[] = {{&fbm, -20, 7, 1, 53, 6}, {&fbm, -20, 47, 1, 53, 6}, {&fbm, -20, 7, 4, 53, 0},
+                              {&other, -20, 7, 4, 53, 0}, {&other, -20, 7, 4, 53, 2}, {&fbm, -20, 7, 4, 53, 0},
+                              {&fbm, -21, 7, 4, 53, 0}, {&fbm, -21, 7, 4, 31, 0}};
+        for (const Call& c : calls) {
+            const int octaves = c.octaves ? c.octaves : c.f->octaves_for_step(c.step);
+            std::vector<double> out(static_cast<size_t>(c.nx) * 40);
+            c.f->grid(c.ix0, c.iz0, c.nx, 40, c.step, octaves, out.data(), scratch);
             for (int i = 0; i < 40; ++i)
-                for (int j = 0; j < 53; ++j)
-                    ASSERT_EQ(std::bit_cast<uint64_t>(out[i * 53 + j]),
-                              std::bit_cast<uint64_t>(fbm.at({-20 + j * step, 7 + i * step, 0.0, 0.0}, fbm.octaves_for_step(step))))
-                        << "step " << step << " at " << j << ", " << i;
+                for (int j = 0; j < c.nx; ++j)
+                    ASSERT_EQ(std::bit_cast<uint64_t>(out[static_cast<size_t>(i) * c.nx + j]),
+                              std::bit_cast<uint64_t>(c.f->at({c.ix0 + j * c.step, c.iz0 + i * c.step, 0.0, 0.0}, octaves)))
+                        << "step " << c.step << ", columns from " << c.ix0 << ", " << octaves << " octaves, at " << j << ", " << i;
         }
     });
 }

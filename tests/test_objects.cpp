@@ -65,7 +65,7 @@ TEST(Objects, HedgerowTreesStandOnFieldBoundaries) {
 
 TEST(Objects, NoTwoObjectsCoincideInABlockOfTiles) {
     // Farmland near the origin, and far away at (2^31 - 4, -2^31 + 8).
-    for (const auto [x0, z0] : {std::pair<int64_t, int64_t>{-1, -1}, {(int64_t{1} << 31) - 4, -(int64_t{1} << 31) + 7}}) {
+    for (const auto& [x0, z0] : {std::pair<int64_t, int64_t>{-1, -1}, {(int64_t{1} << 31) - 4, -(int64_t{1} << 31) + 7}}) {
         const std::vector<Tile> tiles = build_tiles(WorldParams{}, TileRegion{x0, x0 + 2, z0, z0 + 2}.coords(), 0);
         std::vector<Placed> all = objects_of(tiles, x0, z0);
         ASSERT_GT(all.size(), 50u);
