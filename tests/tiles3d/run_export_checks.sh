@@ -41,17 +41,20 @@ for K in ${EXPORT_ROOT_LEVELS:-9 5}; do
 
   # Port 0: the kernel picks a free port and http.server prints it, so there is no window in
   # which another process could take a port chosen beforehand. -u: print it unbuffered.
+  # A log of its own per server: the background shell truncates a shared one only when it gets
+  # to run, so the loop below could read the previous server's port (it did, once, in CI).
+  log="$work/http-K$K.log"
   echo "+ python3 -m http.server --bind 127.0.0.1 0 -d $dir"
-  python3 -u -m http.server --bind 127.0.0.1 0 -d "$dir" >"$work/http.log" 2>&1 &
+  python3 -u -m http.server --bind 127.0.0.1 0 -d "$dir" >"$log" 2>&1 &
   http_pid=$!
   port=""
   for _ in $(seq 100); do
-    port="$(sed -n 's/^Serving HTTP on .* port \([0-9]*\) .*/\1/p' "$work/http.log")"
+    port="$(sed -n 's/^Serving HTTP on .* port \([0-9]*\) .*/\1/p' "$log" 2>/dev/null)"
     [ -n "$port" ] && break
     kill -0 "$http_pid" 2>/dev/null || break
     sleep 0.1
   done
-  if [ -z "$port" ]; then echo "FAIL: python3 http.server did not start"; cat "$work/http.log"; exit 1; fi
+  if [ -z "$port" ]; then echo "FAIL: python3 http.server did not start"; cat "$log"; exit 1; fi
   url="http://127.0.0.1:$port/"
 
   # --max-tiles 48: every content tile of this small export gets the full check (24 tiles).
