@@ -36,22 +36,21 @@ using Tds = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 // would need a constructed (non-sample) point is allowed: every vertex stays a grid sample.
 using CdtBase = CGAL::Constrained_Delaunay_triangulation_2<Kernel, Tds, CGAL::No_constraint_intersection_requiring_constructions_tag>;
 
-/// CGAL's triangulation with constrain_existing_edge() added.
+/// CGAL's triangulation with constrain() added.
 class Cdt : public CdtBase {
 public:
     using CdtBase::CdtBase;
-    /// Constrains the edge va–vb where it is already an edge of the triangulation, and returns
-    /// false (changing nothing) where it is not. This is what insert_constraint() does for such
-    /// an edge (CGAL's own mark_constraint), without the std::stack (a deque: two allocations)
-    /// that insert_constraint() makes for every call: a tile's border chain is a hundred hull
-    /// edges.
-    bool constrain_existing_edge(Vertex_handle va, Vertex_handle vb) {
+    /// insert_constraint(va, vb), with its first case short: where va–vb is already an edge of
+    /// the triangulation it is marked constrained (CGAL's own mark_constraint, which is what
+    /// insert_constraint does for such an edge) without the std::stack (a deque: two
+    /// allocations) that insert_constraint makes for every call. A tile's border chain is a
+    /// hundred hull edges.
+    void constrain(Vertex_handle va, Vertex_handle vb) {
         Vertex_handle reached;
         Face_handle f;
         int i = 0;
-        if (!includes_edge(va, vb, reached, f, i) || reached != vb) return false;
-        mark_constraint(f, i);
-        return true;
+        if (includes_edge(va, vb, reached, f, i) && reached == vb) mark_constraint(f, i);
+        else insert_constraint(va, vb);
     }
 };
 using Point = Kernel::Point_2;

@@ -29,11 +29,6 @@ using Vertex = Cdt::Vertex_handle;
 
 namespace {
 
-// Twice the signed area of (a, b, c): > 0 when counter-clockwise in (i, j). Exact.
-inline int64_t orient(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c) {
-    return static_cast<int64_t>(b.x - a.x) * (c.y - a.y) - static_cast<int64_t>(b.y - a.y) * (c.x - a.x);
-}
-
 // > 0 when d lies inside the circle through the counter-clockwise a, b, c; 0 when the four are
 // co-circular. Exact in 128-bit integers for coordinates below 2^24.
 inline __int128 in_circle(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c, glm::ivec2 d) {
@@ -41,8 +36,6 @@ inline __int128 in_circle(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c, glm::ivec2 d
     const __int128 al = adx * adx + ady * ady, bl = bdx * bdx + bdy * bdy, cl = cdx * cdx + cdy * cdy;
     return al * (bdx * cdy - cdx * bdy) - bl * (adx * cdy - cdx * ady) + cl * (adx * bdy - bdx * ady);
 }
-
-using Scan = TriangleWorst;
 
 // Candidates ordered by error, in buckets of 1/128 of an octave (the float's exponent and top
 // 7 mantissa bits), last in first out inside a bucket. Push and pop are O(1) and touch one
@@ -113,8 +106,8 @@ public:
 
 private:
     glm::ivec2 pos(Vertex v) const { return vertices_[v->info()]; }
-    Scan scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const { return worst_in_triangle(g_, p0, p1, p2); }
-    Scan scan(Face f) const { return scan(pos(f->vertex(0)), pos(f->vertex(1)), pos(f->vertex(2))); }
+    TriangleWorst scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const { return worst_in_triangle(g_, p0, p1, p2); }
+    TriangleWorst scan(Face f) const { return scan(pos(f->vertex(0)), pos(f->vertex(1)), pos(f->vertex(2))); }
     void queue_face(Face f);
     bool settle_edge(Face f, int i);
     void settle_cocircular(Vertex v);
@@ -136,7 +129,7 @@ private:
 // points and flipping edges reuse CGAL's faces and never free one, so the handle stays valid.
 void GreedyMesher::queue_face(Face f) {
     if (cdt_.is_infinite(f)) return;
-    const Scan s = scan(f);
+    const TriangleWorst s = scan(f);
     cgal::FaceCandidate& c = f->info();
     c.error = static_cast<float>(s.error);
     c.sample = s.error < 0.0 ? UINT32_MAX : static_cast<uint32_t>(s.y) * static_cast<uint32_t>(g_.width) + static_cast<uint32_t>(s.x);
@@ -206,10 +199,7 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridS
     }
     assert(cdt_.number_of_vertices() == border.size() && "greedy_mesh(): duplicate border points");
     // Each side of the chain joins neighbours on the hull, so it is an edge already.
-    for (size_t k = 0; k < border.size(); ++k) {
-        const Vertex a = handles_[k], b = handles_[(k + 1) % border.size()];
-        if (!cdt_.constrain_existing_edge(a, b)) cdt_.insert_constraint(a, b);
-    }
+    for (size_t k = 0; k < border.size(); ++k) cdt_.constrain(handles_[k], handles_[(k + 1) % border.size()]);
     // Constraint ends: border points already are vertices; an interior end is added once.
     const auto vertex_at = [&](glm::ivec2 p) {
         const size_t before = cdt_.number_of_vertices();

@@ -10,8 +10,10 @@
 #include "patchwork/triangle_scan.hpp"
 
 #include "patchwork/simd_level.hpp"
+#include "patchwork/vector_lanes.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <cstddef>
@@ -19,11 +21,6 @@
 namespace patchwork {
 
 namespace {
-
-// Twice the signed area of (a, b, c): > 0 when counter-clockwise in (i, j). Exact.
-inline int64_t orient(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c) {
-    return static_cast<int64_t>(b.x - a.x) * (c.y - a.y) - static_cast<int64_t>(b.y - a.y) * (c.x - a.x);
-}
 
 // One edge's bound on the rows: floor(N / d) = q with remainder r in [0, d), carried from row
 // to row by + dq, + dr (for_each_row says what N is).
@@ -90,7 +87,8 @@ template <class Rows>
         const glm::ivec2 a = corner[e], b = corner[(e + 1) % 3];
         const int64_t dx = b.x - a.x, dy = b.y - a.y;
         if (dy == 0) continue;
-        if ((dy > 0 ? nr : nl) == 2) return;  // cannot happen for a counter-clockwise triangle
+        assert((dy > 0 ? nr : nl) < 2 && "worst_in_triangle: three edges of one kind (not a counter-clockwise triangle)");
+        if ((dy > 0 ? nr : nl) == 2) return;  // and in a build without assertions, nothing to scan
         EdgeStep& s = dy > 0 ? right[nr++] : left[nl++];
         s.d = dy > 0 ? dy : -dy;
         // With d = |dy|: right bound floor(N / dy) = floor(N / d); left bound ceil(N / dy) =
@@ -122,13 +120,6 @@ struct ScalarRows {
     }
 };
 
-template <int W>
-struct Lanes {
-    typedef double d __attribute__((vector_size(8 * W)));
-    typedef int64_t i __attribute__((vector_size(8 * W)));
-    typedef float fu __attribute__((vector_size(4 * W), aligned(4), may_alias));  // loads at any float's address
-};
-
 // A row's samples W at a time. The last vector of a row reads up to W - 1 samples past its
 // end (lanes beyond hi are dropped): hi <= width - 2 and y <= height - 2, so they lie in this
 // row or the next, inside the grid, wherever width >= W.
@@ -139,11 +130,12 @@ struct VectorRows {
     using FU = typename Lanes<W>::fu;
 
     const GridView& g;
-    D worst, lane_x, none;  // none: -1 in every lane, the error of a lane past the row's end
+    const D none = splat<W>(-1.0);  // the error of a lane past the row's end
+    D worst = none, lane_x;
     I first, lane;
 
     [[gnu::always_inline]] explicit VectorRows(const GridView& grid) : g(grid) {
-        for (int k = 0; k < W; ++k) worst[k] = -1.0, none[k] = -1.0, first[k] = 0, lane_x[k] = k, lane[k] = k;
+        for (int k = 0; k < W; ++k) first[k] = 0, lane_x[k] = k, lane[k] = k;
     }
     [[gnu::always_inline]] void operator()(int y, int64_t lo, int64_t hi, double base, double slope) {
         const float* row = g.data + static_cast<size_t>(y) * g.stride;

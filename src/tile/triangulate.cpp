@@ -52,8 +52,7 @@ void triangulate(BuildContext& ctx, const HeightGrid& g, const BorderPoints& bor
     // segment is already an edge; the constraint pins it against later insertions.
     ScratchVector<Cdt::Vertex_handle> handle(total);
     for (auto v = cdt.finite_vertices_begin(); v != cdt.finite_vertices_end(); ++v) handle[v->info()] = v;
-    for (uint32_t k = 0; k < nb; ++k)
-        if (!cdt.constrain_existing_edge(handle[k], handle[(k + 1) % nb])) cdt.insert_constraint(handle[k], handle[(k + 1) % nb]);
+    for (uint32_t k = 0; k < nb; ++k) cdt.constrain(handle[k], handle[(k + 1) % nb]);
     for (const auto& [a, b] : constrained) cdt.insert_constraint(handle[a], handle[b]);
 
     out.clear();

@@ -21,29 +21,13 @@
 
 #include "patchwork/det_math.hpp"
 #include "patchwork/simd_level.hpp"
+#include "patchwork/vector_lanes.hpp"
 
 #include <cstdint>
 
 namespace patchwork {
 
 namespace {
-
-template <int W>
-struct Lanes {
-    typedef double d __attribute__((vector_size(8 * W)));
-    typedef int64_t i __attribute__((vector_size(8 * W)));
-    typedef float f __attribute__((vector_size(4 * W)));
-    // The same, for loads and stores at any address (element alignment only).
-    typedef double du __attribute__((vector_size(8 * W), aligned(8), may_alias));
-    typedef float fu __attribute__((vector_size(4 * W), aligned(4), may_alias));
-};
-
-template <int W>
-[[gnu::always_inline]] inline typename Lanes<W>::d splat(double v) {
-    typename Lanes<W>::d r;
-    for (int k = 0; k < W; ++k) r[k] = v;
-    return r;
-}
 
 template <int W>
 [[gnu::always_inline]] inline typename Lanes<W>::d clamp01(typename Lanes<W>::d x) {

@@ -18,33 +18,28 @@ namespace patchwork {
 /// error below 2e-16 (the first dropped term is s^19/19); this is its polynomial in s^2, Horner
 /// form. ln(2^f) = f ln 2 = y, |y| <= 0.347: e^y by its Taylor series to y^12 (the first dropped
 /// term is below 2e-16).
+/// c[0] x^(N-1) + ... + c[N-1] by Horner's rule, highest power first: x * c[0] + c[1], then
+/// p * x + c[k]. N >= 2; the loop is unrolled (always inlined, N a constant).
+template <class T, int N>
+[[gnu::always_inline]] inline T det_horner(T x, const double (&c)[N]) {
+    T p = x * c[0] + c[1];
+    for (int k = 2; k < N; ++k) p = p * x + c[k];
+    return p;
+}
+inline constexpr double kDetLogSeries[] = {1.0 / 17.0, 1.0 / 15.0, 1.0 / 13.0, 1.0 / 11.0, 1.0 / 9.0,
+                                           1.0 / 7.0,  1.0 / 5.0,  1.0 / 3.0,  1.0};
+inline constexpr double kDetExpSeries[] = {1.0 / 479001600.0, 1.0 / 39916800.0, 1.0 / 3628800.0,  // 1/12!, 1/11!, 1/10!
+                                           1.0 / 362880.0,    1.0 / 40320.0,    1.0 / 5040.0,
+                                           1.0 / 720.0,       1.0 / 120.0,      1.0 / 24.0,
+                                           1.0 / 6.0,         0.5,              1.0,
+                                           1.0};
 template <class T>
 [[gnu::always_inline]] inline T det_log_series(T s2) {
-    T p = s2 * (1.0 / 17.0) + 1.0 / 15.0;
-    p = p * s2 + 1.0 / 13.0;
-    p = p * s2 + 1.0 / 11.0;
-    p = p * s2 + 1.0 / 9.0;
-    p = p * s2 + 1.0 / 7.0;
-    p = p * s2 + 1.0 / 5.0;
-    p = p * s2 + 1.0 / 3.0;
-    p = p * s2 + 1.0;
-    return p;
+    return det_horner(s2, kDetLogSeries);
 }
 template <class T>
 [[gnu::always_inline]] inline T det_exp_series(T y) {
-    T p = y * (1.0 / 479001600.0) + 1.0 / 39916800.0;  // 1/12!, 1/11!
-    p = p * y + 1.0 / 3628800.0;
-    p = p * y + 1.0 / 362880.0;
-    p = p * y + 1.0 / 40320.0;
-    p = p * y + 1.0 / 5040.0;
-    p = p * y + 1.0 / 720.0;
-    p = p * y + 1.0 / 120.0;
-    p = p * y + 1.0 / 24.0;
-    p = p * y + 1.0 / 6.0;
-    p = p * y + 0.5;
-    p = p * y + 1.0;
-    p = p * y + 1.0;
-    return p;
+    return det_horner(y, kDetExpSeries);
 }
 inline constexpr double kDetTwoOverLn2 = 2.88539008177792681472;
 inline constexpr double kDetLn2 = 0.69314718055994530942;

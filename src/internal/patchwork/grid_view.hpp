@@ -6,6 +6,7 @@
 #include <glm/vec2.hpp>
 
 #include <cstddef>
+#include <cstdint>
 
 namespace patchwork {
 
@@ -22,5 +23,11 @@ struct GridView {
 struct GridSegment {
     glm::ivec2 a, b;
 };
+
+/// Twice the signed area of the sample triangle (a, b, c): > 0 when counter-clockwise in
+/// (i, j). Exact for coordinates below 2^31.
+inline int64_t orient(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c) {
+    return static_cast<int64_t>(b.x - a.x) * (c.y - a.y) - static_cast<int64_t>(b.y - a.y) * (c.x - a.x);
+}
 
 } // namespace patchwork
