@@ -9,8 +9,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     try {
         const patchwork::Tile t = patchwork::decode_tile({data, size});
-        // A decoded tile re-encodes to the bytes it came from.
-        if (patchwork::Tile::from_canonical(t.canonical_encoding()).canonical_encoding() != t.canonical_encoding()) __builtin_trap();
+        // A decoded tile comes back with the same canonical bits from either encoding.
+        const std::vector<uint8_t> canonical = t.canonical_encoding();
+        if (patchwork::Tile::from_canonical(canonical).canonical_encoding() != canonical) __builtin_trap();
+        if (patchwork::Tile::from_compact(t.compact_encoding()).canonical_encoding() != canonical) __builtin_trap();
     } catch (const patchwork::Error&) {
     }
     return 0;

@@ -22,7 +22,7 @@ add_executable(patchwork_tests
 )
 patchwork_executable_defaults(patchwork_tests)
 target_link_libraries(patchwork_tests PRIVATE patchwork_cache patchwork_serve patchwork_pathtrace patchwork_stream GTest::gtest_main
-  PkgConfig::STB PkgConfig::SQLITE3 PkgConfig::HTTPLIB TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+  PkgConfig::STB PkgConfig::SQLITE3 PkgConfig::HTTPLIB PkgConfig::ZSTD PkgConfig::XXHASH TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_compile_definitions(patchwork_tests PRIVATE
   PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PATCHWORK_BINARY="$<TARGET_FILE:patchwork>"

@@ -46,6 +46,13 @@ struct Tile {
     /// stats).
     std::vector<uint8_t> canonical_encoding() const;
 
+    /// The cache's form of the same content (tile_codec.hpp): the canonical layout less each
+    /// mesh's face normals where all of them are face_normal() of their triangles (the
+    /// generator's always are; the decoder recomputes them bit for bit), and with 16-bit indices
+    /// where a mesh has at most 65536 vertices. from_compact(compact_encoding()) has this tile's
+    /// canonical encoding, whatever the tile holds. About 55% of the canonical size.
+    std::vector<uint8_t> compact_encoding() const;
+
     /// hash_bytes of the canonical encoding: equal tiles have equal hashes on every machine.
     uint64_t content_hash() const;
 
@@ -56,6 +63,9 @@ struct Tile {
     /// index is checked against the buffer: malformed bytes throw patchwork::Error, never read
     /// past the end.
     static Tile from_canonical(std::span<const uint8_t> bytes);
+
+    /// Parses a compact encoding, with the same checks.
+    static Tile from_compact(std::span<const uint8_t> bytes);
 };
 
 } // namespace patchwork

@@ -55,6 +55,11 @@ public:
     /// Stores a batch in one transaction (replacing rows with the same key), or as part of the
     /// transaction begin() opened.
     void put(const std::vector<std::pair<TileKey, std::vector<uint8_t>>>& batch);
+    /// Copies what has been committed from the write-ahead log into the database file now
+    /// (SQLite's passive checkpoint: it waits for no reader). A writer calls it between batches
+    /// so that the copy overlaps its other work instead of falling on the commit that fills the
+    /// log, or on closing, at the end. Failing to checkpoint loses nothing: the log keeps it.
+    void checkpoint();
     /// Every stored key, ascending by (level, x, z). A row whose key is not three integers with
     /// the level in [0, kMaxLevel] throws Error naming the file, unless `bad_rows` is given:
     /// then each is described there and skipped.

@@ -70,6 +70,11 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
                 cache.put(batch);
                 committed += batch.size();
                 if (opt.progress) opt.progress({committed, pending.size(), std::chrono::duration<double>(Clock::now() - start).count()});
+                // Copied into the file while the workers go on (mostly waiting on the disk, off
+                // the cores): left to SQLite, the copy of each 4 MB of log fell on a commit, and
+                // the last of it on closing, after the last tile: 20-30 ms of a 16x16 bake's
+                // 0.4 s (bench BM_BakeAllThreads).
+                cache.checkpoint();
             } catch (const Error& e) {
                 std::lock_guard<std::mutex> guard(error_lock);
                 if (!failed.exchange(true)) error = e.what();

@@ -330,6 +330,10 @@ void TileCache::put(const std::vector<std::pair<TileKey, std::vector<uint8_t>>>&
     }
 }
 
+void TileCache::checkpoint() {
+    if (writer_ && !in_transaction_) sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_PASSIVE, nullptr, nullptr);
+}
+
 std::vector<TileKey> TileCache::keys(std::vector<std::string>* bad_rows) {
     Statement q(db_, "SELECT lod, x, z FROM tiles ORDER BY lod, x, z");
     std::vector<TileKey> out;

@@ -38,7 +38,7 @@ uint64_t get64(std::span<const uint8_t> in, size_t at) {
 } // namespace
 
 std::vector<uint8_t> encode_tile(const Tile& tile) {
-    const std::vector<uint8_t> raw = tile.canonical_encoding();
+    const std::vector<uint8_t> raw = tile.compact_encoding();
     std::vector<uint8_t> out(kTileHeaderBytes + ZSTD_compressBound(raw.size()));
     const size_t n = ZSTD_compress(out.data() + kTileHeaderBytes, out.size() - kTileHeaderBytes, raw.data(), raw.size(), 1);
     if (ZSTD_isError(n)) throw Error(std::string("zstd cannot compress a tile: ") + ZSTD_getErrorName(n));
@@ -57,7 +57,10 @@ Tile decode_tile(std::span<const uint8_t> in) {
     const auto fail = [](const std::string& why) -> Tile { throw Error("corrupt tile: " + why); };
     if (in.size() < kTileHeaderBytes) return fail("shorter than its header (" + std::to_string(in.size()) + " bytes)");
     if (get32(in, 0) != kMagic) return fail("bad magic");
-    if (get32(in, 4) != kTileFormatVersion) return fail("format version " + std::to_string(get32(in, 4)) + ", expected " + std::to_string(kTileFormatVersion));
+    const uint32_t version = get32(in, 4);
+    if (version != kTileFormatVersion && version != kTileFormatCanonical)
+        return fail("format version " + std::to_string(version) + ", expected " + std::to_string(kTileFormatCanonical) + " or " +
+                    std::to_string(kTileFormatVersion));
     if (get32(in, 8) != kGeneratorVersion) return fail("made by generator version " + std::to_string(get32(in, 8)));
     if (get32(in, 12) != 0) return fail("reserved header field is not 0");
     const uint64_t raw_size = get64(in, 16), payload = get64(in, 24);
@@ -71,7 +74,7 @@ Tile decode_tile(std::span<const uint8_t> in) {
     std::vector<uint8_t> raw(raw_size);
     const size_t n = ZSTD_decompress(raw.data(), raw.size(), body.data(), body.size());
     if (ZSTD_isError(n) || n != raw_size) return fail("zstd cannot decompress it");
-    return Tile::from_canonical(raw);
+    return version == kTileFormatCanonical ? Tile::from_canonical(raw) : Tile::from_compact(raw);
 }
 
 } // namespace patchwork
