@@ -73,7 +73,7 @@ TEST(HeightFunction, FbmGridMatchesFbmAtForEveryOctaveAndStepWithEveryInstructio
         };
         const Call calls[] = {{&fbm, -20, 7, 1, 53, 6}, {&fbm, -20, 47, 1, 53, 6}, {&fbm, -20, 7, 4, 53, 0},
                               {&other, -20, 7, 4, 53, 0}, {&other, -20, 7, 4, 53, 2}, {&fbm, -20, 7, 4, 53, 0},
-                              {&fbm, -21, 7, 4, 53, 0}, {&fbm, -21, 7, 4, 31, 0}};
+                              {&fbm, -21, 7, 4, 53, 0}, {&fbm, -21, 7, 4, 31, 0}, {&fbm, 5, -3, 1, 53, 1}, {&other, 5, -3, 2, 19, 1}};
         for (const Call& c : calls) {
             const int octaves = c.octaves ? c.octaves : c.f->octaves_for_step(c.step);
             std::vector<double> out(static_cast<size_t>(c.nx) * 40);

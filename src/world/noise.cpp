@@ -63,18 +63,25 @@ inline double combine(double g00x, double g00z, double g10x, double g10z, double
     return combine_products(g00x * fx, g00z, g10x * fx1, g10z, g01x * fx, g01z, g11x * fx1, g11z, fz, u, v);
 }
 
-// One sample row of one octave: dst[k] += amp * combine(...) over the row, from each column's
-// cell's corners on the cell's lower lattice row in `lower` and on its upper one in `upper`
-// (four arrays of nx each: the left corner's gradient x times the sample's x offset, its
-// gradient z, the same for the right corner). Contiguous arrays and no branches: one loop
-// the compiler vectorises.
-using RowKernel = void (*)(int nx, const double* lower, const double* upper, const double* ux, double fz, double v, double amp,
-                           double* dst);
+// One or two sample rows of one octave: dst[k] += amp * combine(...) over each row, from each
+// column's cell's corners on the cell's lower lattice row in `lower` and on its upper one in
+// `upper` (four arrays of nx each: the left corner's gradient x times the sample's x offset, its
+// gradient z, the same for the right corner). Two rows in the same lattice row share those
+// corners: loaded once for both, the loop is no longer bound by its loads. Row r has its z
+// offset fz[r] and fade v[r], and its sums at dst + r * nx. Contiguous arrays and no branches:
+// loops the compiler vectorises. The first octave starts each sum from 0.0 instead of reading
+// dst and the last multiplies by the normalisation as it stores: the same operations as a
+// zeroed grid and a final pass, without two more passes over the strip.
+// Up to four rows at once: 0.64 -> 0.51 ms a tile's heights (BM_StageHeights; two rows 0.59,
+// eight 0.70: their sums no longer fit the registers).
+constexpr int kRowsAtOnce = 4;
+using RowKernel = void (*)(int nx, const double* lower, const double* upper, const double* ux, const double* fz, const double* v,
+                           int rows, double amp, bool first, bool last, double norm, double* dst);
 
-[[gnu::always_inline]] inline void row_body(int nx, const double* __restrict lower, const double* __restrict upper,
-                                             const double* __restrict ux, double fz, double v, double amp,
-                                             double* __restrict dst) {
-    const size_t n = static_cast<size_t>(nx);
+template <int Rows, bool First, bool Last>
+[[gnu::always_inline]] inline void row_loop(size_t n, const double* __restrict lower, const double* __restrict upper,
+                                             const double* __restrict ux, const double* fz, const double* v, double amp,
+                                             double norm, double* __restrict dst) {
     const double* __restrict p00 = lower;
     const double* __restrict c00z = lower + n;
     const double* __restrict p10 = lower + 2 * n;
@@ -83,22 +90,50 @@ using RowKernel = void (*)(int nx, const double* lower, const double* upper, con
     const double* __restrict c01z = upper + n;
     const double* __restrict p11 = upper + 2 * n;
     const double* __restrict c11z = upper + 3 * n;
-    for (size_t k = 0; k < n; ++k)
-        dst[k] += amp * combine_products(p00[k], c00z[k], p10[k], c10z[k], p01[k], c01z[k], p11[k], c11z[k], fz, ux[k], v);
+    double fzr[Rows], vr[Rows];
+    for (int r = 0; r < Rows; ++r) fzr[r] = fz[r], vr[r] = v[r];
+    for (size_t k = 0; k < n; ++k) {
+        for (int r = 0; r < Rows; ++r) {
+            double* __restrict d = dst + static_cast<size_t>(r) * n;
+            const double sum = (First ? 0.0 : d[k]) + amp * combine_products(p00[k], c00z[k], p10[k], c10z[k], p01[k], c01z[k], p11[k],
+                                                                           c11z[k], fzr[r], ux[k], vr[r]);
+            d[k] = Last ? sum * norm : sum;
+        }
+    }
 }
 
-void row_baseline(int nx, const double* lower, const double* upper, const double* ux, double fz, double v, double amp,
-                  double* dst) {
-    row_body(nx, lower, upper, ux, fz, v, amp, dst);
+template <int Rows>
+[[gnu::always_inline]] inline void rows_body(size_t n, const double* lower, const double* upper, const double* ux, const double* fz,
+                                              const double* v, double amp, bool first, bool last, double norm, double* dst) {
+    if (first && last) row_loop<Rows, true, true>(n, lower, upper, ux, fz, v, amp, norm, dst);
+    else if (first) row_loop<Rows, true, false>(n, lower, upper, ux, fz, v, amp, norm, dst);
+    else if (last) row_loop<Rows, false, true>(n, lower, upper, ux, fz, v, amp, norm, dst);
+    else row_loop<Rows, false, false>(n, lower, upper, ux, fz, v, amp, norm, dst);
+}
+
+[[gnu::always_inline]] inline void row_body(int nx, const double* lower, const double* upper, const double* ux, const double* fz,
+                                             const double* v, int rows, double amp, bool first, bool last, double norm, double* dst) {
+    const size_t n = static_cast<size_t>(nx);
+    switch (rows) {
+    case 4: return rows_body<4>(n, lower, upper, ux, fz, v, amp, first, last, norm, dst);
+    case 3: return rows_body<3>(n, lower, upper, ux, fz, v, amp, first, last, norm, dst);
+    case 2: return rows_body<2>(n, lower, upper, ux, fz, v, amp, first, last, norm, dst);
+    default: return rows_body<1>(n, lower, upper, ux, fz, v, amp, first, last, norm, dst);
+    }
+}
+
+void row_baseline(int nx, const double* lower, const double* upper, const double* ux, const double* fz, const double* v, int rows,
+                  double amp, bool first, bool last, double norm, double* dst) {
+    row_body(nx, lower, upper, ux, fz, v, rows, amp, first, last, norm, dst);
 }
 #if defined(PATCHWORK_SIMD_X86)
-PATCHWORK_TARGET_AVX2 void row_avx2(int nx, const double* lower, const double* upper, const double* ux, double fz, double v,
-                                    double amp, double* dst) {
-    row_body(nx, lower, upper, ux, fz, v, amp, dst);
+PATCHWORK_TARGET_AVX2 void row_avx2(int nx, const double* lower, const double* upper, const double* ux, const double* fz,
+                                    const double* v, int rows, double amp, bool first, bool last, double norm, double* dst) {
+    row_body(nx, lower, upper, ux, fz, v, rows, amp, first, last, norm, dst);
 }
-PATCHWORK_TARGET_AVX512 void row_avx512(int nx, const double* lower, const double* upper, const double* ux, double fz,
-                                        double v, double amp, double* dst) {
-    row_body(nx, lower, upper, ux, fz, v, amp, dst);
+PATCHWORK_TARGET_AVX512 void row_avx512(int nx, const double* lower, const double* upper, const double* ux, const double* fz,
+                                        const double* v, int rows, double amp, bool first, bool last, double norm, double* dst) {
+    row_body(nx, lower, upper, ux, fz, v, rows, amp, first, last, norm, dst);
 }
 #endif
 
@@ -212,14 +247,20 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
                FbmScratch& s) const {
     assert(step >= 1 && "Fbm::grid: step must be at least one sample");
     const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(nz);
-    for (size_t k = 0; k < count; ++k) out[k] = 0.0;
     s.cell_x.resize(nx), s.frac_x.resize(nx), s.fade_x.resize(nx);
     s.cell_z.resize(nz), s.frac_z.resize(nz), s.fade_z.resize(nz);
 
     const RowKernel row = row_kernel();
     const size_t used = std::min(static_cast<size_t>(std::max(octaves, 0)), octaves_.size());
+    if (used == 0) {
+        for (size_t k = 0; k < count; ++k) out[k] = 0.0 * inv_norm_;
+        return;
+    }
+    // The sum starts from 0.0 in the first octave and is multiplied by inv_norm_ in the last
+    // (see row_loop): a sample's operations are Fbm::at's, in its order.
     for (size_t oi = 0; oi < used; ++oi) {
         const NoiseOctave& o = octaves_[oi];
+        const bool first = oi == 0, last = oi + 1 == used;
         for (int j = 0; j < nx; ++j) {
             lattice_coord(ix0 + j * step, 0.0, o.freq_x, s.cell_x[j], s.frac_x[j]);
             s.fade_x[j] = fade(s.frac_x[j]);
@@ -243,8 +284,10 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
                     const int64_t cx = s.cell_x[j];
                     const int i00 = gradient_index(o.seed, cx, cz), i10 = gradient_index(o.seed, cx + 1, cz);
                     const int i01 = gradient_index(o.seed, cx, cz + 1), i11 = gradient_index(o.seed, cx + 1, cz + 1);
-                    dst[j] += amp * combine(kGradX[i00], kGradZ[i00], kGradX[i10], kGradZ[i10], kGradX[i01], kGradZ[i01],
-                                            kGradX[i11], kGradZ[i11], s.frac_x[j], s.frac_z[i], s.fade_x[j], s.fade_z[i]);
+                    const double sum = (first ? 0.0 : dst[j]) + amp * combine(kGradX[i00], kGradZ[i00], kGradX[i10], kGradZ[i10], kGradX[i01],
+                                                                               kGradZ[i01], kGradX[i11], kGradZ[i11], s.frac_x[j],
+                                                                               s.frac_z[i], s.fade_x[j], s.fade_z[i]);
+                    dst[j] = last ? sum * inv_norm_ : sum;
                 }
             }
             continue;
@@ -278,17 +321,20 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
                 dst[2 * n + k] = s.grad_x[a + 1] * (fx - 1.0), dst[3 * n + k] = s.grad_z[a + 1];
             }
         };
-        for (int i = 0; i < nz; ++i) {
+        for (int i = 0; i < nz;) {
             const int64_t cell = s.cell_z[i];
             if (i == 0 || cell != s.cell_z[i - 1]) {
                 if (i > 0 && cell == s.cell_z[i - 1] + 1) std::swap(lower, upper);
                 else gather(cell, lower);
                 gather(cell + 1, upper);
             }
-            row(nx, lower, upper, s.fade_x.data(), s.frac_z[i], s.fade_z[i], amp, out + static_cast<size_t>(i) * n);
+            int rows = 1;
+            while (rows < kRowsAtOnce && i + rows < nz && s.cell_z[i + rows] == cell) ++rows;
+            row(nx, lower, upper, s.fade_x.data(), s.frac_z.data() + i, s.fade_z.data() + i, rows, amp, first, last, inv_norm_,
+                out + static_cast<size_t>(i) * n);
+            i += rows;
         }
     }
-    for (size_t k = 0; k < count; ++k) out[k] *= inv_norm_;
 }
 
 } // namespace patchwork
