@@ -151,10 +151,21 @@ TileCache::TileCache(const std::string& path, const WorldParams& params, Mode mo
         };
         if (!has_table("metadata")) {
             if (mode == Mode::ReadOnly) throw Error("'" + path + "' is not a Patchwork tile cache (no metadata table)");
-            Statement any(db_, "SELECT count(*) FROM sqlite_master");
-            any.step();
-            if (sqlite3_column_int(any.get(), 0) > 0 && !force_new)
+            int objects = 0;
+            {
+                Statement any(db_, "SELECT count(*) FROM sqlite_master");
+                any.step();
+                objects = sqlite3_column_int(any.get(), 0);
+            }
+            if (objects > 0 && !force_new)
                 throw Error("'" + path + "' is an SQLite database but not a Patchwork tile cache (use --force-new to replace its contents)");
+            if (objects == 0) {
+                // A new database: in WAL mode from its first transaction, so that the schema's
+                // commit needs neither a rollback journal nor its four fsyncs (1-2 ms of a
+                // bake's set-up on this project's VM).
+                exec("PRAGMA journal_mode=WAL");
+                exec("PRAGMA synchronous=NORMAL");
+            }
             if (force_new) {
                 start_afresh();
             } else {
