@@ -233,6 +233,52 @@ TEST(AdaptiveMesher, TheTriangleScanFindsThePlainLoopsSampleWithEveryInstruction
     EXPECT_GT(nonempty, compared / 2);  // most triangles hold samples: the comparison is not vacuous
 }
 
+// Which samples a scan visits, against the definition: those inside the triangle or on its
+// edges (orient >= 0 for all three), off the grid's outer rows and columns. One raised sample on
+// a flat grid is found (error 1) exactly when it is visited; every sample of each triangle's
+// bounding box and its surroundings is tried, for triangles of every orientation, with edges of
+// both signs of slope and corners off the grid's border. An off-by-one row bound (the floor of a
+// negative quotient, say) fails it.
+TEST(AdaptiveMesher, TheTriangleScanVisitsExactlyTheSamplesInsideTheTriangle) {
+    constexpr int w = 23, h = 19;
+    std::vector<float> grid(static_cast<size_t>(w) * h, 0.0f);
+    const GridView g{w, h, grid.data(), static_cast<size_t>(w)};
+    size_t visited = 0, tried = 0;
+    test::for_each_simd_level([&](SimdLevel level) {
+        for (uint64_t k = 0; k < 150; ++k) {
+            std::array<glm::ivec2, 3> t;
+            for (int v = 0; v < 3; ++v) {
+                const uint64_t r = hash_coords(17, HashPurpose::DetailGradient, static_cast<int64_t>(k), v);
+                t[v] = glm::ivec2(static_cast<int>(r % w), static_cast<int>((r >> 32) % h));
+            }
+            const auto orient = [](glm::ivec2 a, glm::ivec2 b, glm::ivec2 c) {
+                return static_cast<int64_t>(b.x - a.x) * (c.y - a.y) - static_cast<int64_t>(b.y - a.y) * (c.x - a.x);
+            };
+            if (orient(t[0], t[1], t[2]) < 0) std::swap(t[1], t[2]);
+            if (orient(t[0], t[1], t[2]) <= 1) continue;  // no sample but the corners
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    const glm::ivec2 s(x, y);
+                    if (s == t[0] || s == t[1] || s == t[2]) continue;  // the plane passes through a corner
+                    const bool inside = orient(t[0], t[1], s) >= 0 && orient(t[1], t[2], s) >= 0 && orient(t[2], t[0], s) >= 0;
+                    const bool interior = x > 0 && y > 0 && x < w - 1 && y < h - 1;
+                    grid[static_cast<size_t>(y) * w + x] = 1.0f;
+                    const TriangleWorst scalar = worst_in_triangle_scalar(g, t[0], t[1], t[2]);
+                    const TriangleWorst vector = worst_in_triangle(g, t[0], t[1], t[2]);
+                    grid[static_cast<size_t>(y) * w + x] = 0.0f;
+                    const bool found = scalar.error == 1.0 && scalar.x == x && scalar.y == y;
+                    ASSERT_EQ(found, inside && interior) << "sample (" << x << "," << y << ") of (" << t[0].x << "," << t[0].y << ") ("
+                                                         << t[1].x << "," << t[1].y << ") (" << t[2].x << "," << t[2].y << ")";
+                    ASSERT_EQ(vector.error, scalar.error) << simd_level_name(level);
+                    ASSERT_EQ(vector.x, scalar.x) << simd_level_name(level);
+                    visited += found;
+                    ++tried;
+                }
+        }
+    });
+    EXPECT_GT(visited, tried / 20);  // not vacuous: many raised samples lay inside
+}
+
 TEST(AdaptiveMesher, ThePaperSamplerIsStillSelectableAndWatertight) {
     WorldParams p;
     p.sampling.mode = "paper";
