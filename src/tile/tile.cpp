@@ -30,9 +30,12 @@ constexpr uint32_t kCanonicalMagic = 0x31545750u;  // "PWT1"
 constexpr uint32_t kCompactMagic = 0x31435750u;    // "PWC1"
 
 // The generator's normals are face_normal() of the stored float corners (shade, lod_stitch);
-// a tile made any other way keeps its own.
+// a tile made any other way keeps its own (and one whose indices leave its vertices is stored
+// as it is, for the decoder to refuse).
 bool normals_are_derived(const TileMesh& m) {
     if (m.face_normals.size() != m.triangle_count()) return false;
+    for (uint32_t i : m.indices)
+        if (i >= m.positions.size()) return false;
     for (size_t t = 0; t < m.triangle_count(); ++t) {
         const glm::vec3 n = face_normal(m.positions[m.indices[3 * t]], m.positions[m.indices[3 * t + 1]], m.positions[m.indices[3 * t + 2]]);
         if (std::memcmp(&n, &m.face_normals[t], sizeof n) != 0) return false;

@@ -63,17 +63,17 @@ inline double combine(double g00x, double g00z, double g10x, double g10z, double
     return combine_products(g00x * fx, g00z, g10x * fx1, g10z, g01x * fx, g01z, g11x * fx1, g11z, fz, u, v);
 }
 
-// One or two sample rows of one octave: dst[k] += amp * combine(...) over each row, from each
-// column's cell's corners on the cell's lower lattice row in `lower` and on its upper one in
-// `upper` (four arrays of nx each: the left corner's gradient x times the sample's x offset, its
-// gradient z, the same for the right corner). Two rows in the same lattice row share those
-// corners: loaded once for both, the loop is no longer bound by its loads. Row r has its z
-// offset fz[r] and fade v[r], and its sums at dst + r * nx. Contiguous arrays and no branches:
+// Up to kRowsAtOnce sample rows of one octave: dst[k] += amp * combine(...) over each row, from
+// each column's cell's corners on the cell's lower lattice row in `lower` and on its upper one
+// in `upper` (four arrays of nx each: the left corner's gradient x times the sample's x offset,
+// its gradient z, the same for the right corner). Rows in the same lattice row share those
+// corners: loaded once for all of them, the loop is no longer bound by its loads. Row r has its
+// z offset fz[r] and fade v[r], and its sums at dst + r * nx. Contiguous arrays and no branches:
 // loops the compiler vectorises. The first octave starts each sum from 0.0 instead of reading
 // dst and the last multiplies by the normalisation as it stores: the same operations as a
 // zeroed grid and a final pass, without two more passes over the strip.
-// Up to four rows at once: 0.64 -> 0.51 ms a tile's heights (BM_StageHeights; two rows 0.59,
-// eight 0.70: their sums no longer fit the registers).
+// Four rows at once: 0.64 -> 0.51 ms a tile's heights (BM_StageHeights; two rows 0.59, eight
+// 0.70: their sums no longer fit the registers).
 constexpr int kRowsAtOnce = 4;
 using RowKernel = void (*)(int nx, const double* lower, const double* upper, const double* ux, const double* fz, const double* v,
                            int rows, double amp, bool first, bool last, double norm, double* dst);
