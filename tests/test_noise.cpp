@@ -59,8 +59,9 @@ TEST(HeightFunction, BatchGridGivesTheSameBitsAsTheScalarPathWithEveryInstructio
     });
 }
 
-// One scratch through a run of calls that differ in step, columns, rows, the fBm's frequencies
-// and the octaves summed: every call gives Fbm::at's bits, whatever the scratch last held.
+// One scratch through a run of calls that differ in step, columns (down to one, as the border
+// stage's coarser edges along z ask), rows, the fBm's frequencies and the octaves summed: every
+// call gives Fbm::at's bits, whatever the scratch last held.
 TEST(HeightFunction, FbmGridMatchesFbmAtForEveryOctaveAndStepWithEveryInstructionSet) {
     for_each_simd_level([] {
         const Fbm fbm(99, HashPurpose::DetailGradient, 6, 37.5, 81.0, 2.1, 0.55);
@@ -73,7 +74,8 @@ TEST(HeightFunction, FbmGridMatchesFbmAtForEveryOctaveAndStepWithEveryInstructio
         };
         const Call calls[] = {{&fbm, -20, 7, 1, 53, 6}, {&fbm, -20, 47, 1, 53, 6}, {&fbm, -20, 7, 4, 53, 0},
                               {&other, -20, 7, 4, 53, 0}, {&other, -20, 7, 4, 53, 2}, {&fbm, -20, 7, 4, 53, 0},
-                              {&fbm, -21, 7, 4, 53, 0}, {&fbm, -21, 7, 4, 31, 0}, {&fbm, 5, -3, 1, 53, 1}, {&other, 5, -3, 2, 19, 1}};
+                              {&fbm, -21, 7, 4, 53, 0}, {&fbm, -21, 7, 4, 31, 0}, {&fbm, 5, -3, 1, 53, 1}, {&other, 5, -3, 2, 19, 1},
+                              {&fbm, -20, 7, 1, 1, 6}, {&other, 5, -3, 4, 1, 0}, {&fbm, 9, 11, 2, 1, 1}};
         for (const Call& c : calls) {
             const int octaves = c.octaves ? c.octaves : c.f->octaves_for_step(c.step);
             std::vector<double> out(static_cast<size_t>(c.nx) * 40);
