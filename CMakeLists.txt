@@ -113,6 +113,7 @@ add_library(patchwork_generator STATIC
   src/tile/adaptive_mesh.cpp
   src/tile/color_mapper.cpp
   src/tile/shade.cpp
+  src/tile/face_normal.cpp
   src/tile/water.cpp
   src/tile/lod_stitch.cpp
   src/tile/terrain_stages.cpp

@@ -24,7 +24,7 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 add_library(fuzz_core STATIC ${SRC}/core/hash.cpp ${SRC}/core/det_math.cpp ${SRC}/world/world_params.cpp ${SRC}/world/world_params_toml.cpp)
 target_link_libraries(fuzz_core PUBLIC glm::glm TBB::tbbmalloc PRIVATE tomlplusplus::tomlplusplus)
 
-add_executable(fuzz_tile_decoder fuzz_tile_decoder.cpp ${SRC}/io/tile_codec.cpp ${SRC}/tile/tile.cpp)
+add_executable(fuzz_tile_decoder fuzz_tile_decoder.cpp ${SRC}/io/tile_codec.cpp ${SRC}/tile/tile.cpp ${SRC}/tile/face_normal.cpp)
 target_link_libraries(fuzz_tile_decoder PRIVATE fuzz_core PkgConfig::ZSTD PkgConfig::XXHASH)
 add_executable(fuzz_world_toml fuzz_world_toml.cpp)
 target_link_libraries(fuzz_world_toml PRIVATE fuzz_core)

@@ -2,7 +2,7 @@
 #include "patchwork/cloud_model.hpp"
 
 #include "patchwork/hash.hpp"
-#include "patchwork/shade.hpp"
+#include "patchwork/face_normal.hpp"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Composite.h>

@@ -1,7 +1,7 @@
 #include "patchwork/models.hpp"
 
 #include "patchwork/hash.hpp"
-#include "patchwork/shade.hpp"
+#include "patchwork/face_normal.hpp"
 
 #include <array>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "patchwork/stl.hpp"
 
-#include "patchwork/shade.hpp"
+#include "patchwork/face_normal.hpp"
 
 #include <algorithm>
 #include <bit>

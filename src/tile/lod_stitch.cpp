@@ -1,7 +1,7 @@
 #include "patchwork/lod_stitch.hpp"
 
 #include "patchwork/field_map.hpp"
-#include "patchwork/shade.hpp"
+#include "patchwork/face_normal.hpp"
 
 #include <algorithm>
 #include <cmath>

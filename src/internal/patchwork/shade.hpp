@@ -3,6 +3,7 @@
 
 #include "patchwork/build_context.hpp"
 #include "patchwork/color_mapper.hpp"
+#include "patchwork/face_normal.hpp"
 #include "patchwork/tile_mesh.hpp"
 
 namespace patchwork {
@@ -10,8 +11,5 @@ namespace patchwork {
 /// Fills mesh.face_normals (unit, y up) and mesh.face_colors from the triangles' centroid
 /// heights and normals.
 void shade(BuildContext& ctx, const ColorMapper& mapper, TileMesh& mesh);
-
-/// Unit normal of triangle (a, b, c): normalize((b-a)×(c-a)).
-glm::vec3 face_normal(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c);
 
 } // namespace patchwork
