@@ -87,18 +87,20 @@ void BM_GenerateOneThread(benchmark::State& st) {
 }
 BENCHMARK(BM_GenerateOneThread)->Unit(benchmark::kMillisecond);
 
-// What bake adds to each tile on its worker: the canonical encoding, zstd and the checksum, over
-// the 16×16 region's tiles (farmland to mountains). Compare with BM_GenerateOneThread.
+// What bake adds to each tile on its worker: the compact encoding, zstd and the checksum, over
+// the 16×16 region's tiles (farmland to mountains). Compare with BM_GenerateOneThread. The
+// canonical size is given beside the compact one that zstd is fed.
 void BM_EncodeOneThread(benchmark::State& st) {
     const TileRegion region{0, 15, 0, 15};
     const std::vector<Tile> tiles = build_tiles(WorldParams{}, region.coords(), 0, {false, false});
-    size_t raw = 0;
-    for (const Tile& t : tiles) raw += t.canonical_encoding().size();
+    size_t canonical = 0, raw = 0;
+    for (const Tile& t : tiles) canonical += t.canonical_encoding().size(), raw += t.compact_encoding().size();
     size_t k = 0, encoded = 0;
     for (auto _ : st) {
         const std::vector<uint8_t> row = encode_tile(tiles[k++ % tiles.size()]);
         encoded += row.size();
     }
+    st.counters["canonical bytes/tile"] = static_cast<double>(canonical) / static_cast<double>(tiles.size());
     st.counters["raw bytes/tile"] = static_cast<double>(raw) / static_cast<double>(tiles.size());
     st.counters["bytes/tile"] = static_cast<double>(encoded) / static_cast<double>(k);
 }

@@ -95,12 +95,17 @@ int run_bench(const std::vector<std::string>& argv) {
     // The first tile of the process pays for fresh memory, thread-local scratch and the
     // allocator's first blocks: what `patchwork tile` and a streamer that just started see.
     // It is reported beside the warm figures and not counted in them.
-    // Like with like: the same tile built again right after is its warm time.
+    // Like with like: the same tile built again right after is its warm time, and the issue's
+    // measure is against the warm median. Not the set's first tile: that is (-6, -5), a
+    // mountain tile with ten times the median's triangles, whose warm time would hide the cold
+    // extra (2.0x against 2.2-3.6x for ordinary tiles); the second, (1, 0), has a side on the
+    // origin's lattice line, which every coarser level shares; the third is ordinary.
+    const TileKey cold_key = coords[std::min<size_t>(2, n - 1)];
     double cold_ms = 0.0, rebuilt_ms = 0.0;
     for (double* ms : {&cold_ms, &rebuilt_ms}) {
         BuildContext ctx;
         const auto t0 = Clock::now();
-        build_tile(terrain, coords[0], ctx);
+        build_tile(terrain, cold_key, ctx);
         *ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     }
     std::vector<std::vector<double>> stage(kStageCount);
@@ -145,13 +150,14 @@ int run_bench(const std::vector<std::string>& argv) {
     for (int s = 0; s < kStageCount; ++s)
         if (slowest.stage_ms[s] >= 0.05) std::printf(" %s %.2f", stage_name(static_cast<Stage>(s)), slowest.stage_ms[s]);
     std::printf(" ms)\n");
-    std::printf("%-10s %10.3f (the process's first tile, %s; built again: %.3f ms, so %.2fx)\n\n", "cold", cold_ms,
-                describe(coords[0]).c_str(), rebuilt_ms, cold_ms / rebuilt_ms);
+    std::printf("%-10s %10.3f (the process's first tile, %s; built again: %.3f ms, so %.2fx; %.2fx the warm median)\n\n", "cold",
+                cold_ms, describe(cold_key).c_str(), rebuilt_ms, cold_ms / rebuilt_ms, cold_ms / median(whole));
     rows.push_back({"tile", "median", median(whole), "ms"});
     rows.push_back({"tile", "p95", percentile(whole, 0.95), "ms"});
     rows.push_back({"tile", "slowest", slowest.ms, "ms"});
     rows.push_back({"tile", "first_cold", cold_ms, "ms"});
     rows.push_back({"tile", "first_rebuilt_warm", rebuilt_ms, "ms"});
+    rows.push_back({"tile", "first_cold_over_warm_median", cold_ms / median(whole), "ratio"});
 
     // All threads. Like with like: the single-thread figure is warm (this thread built the cold
     // tile first), so the workers get a pass of their own first; their first tiles pay for

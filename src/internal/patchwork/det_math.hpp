@@ -12,12 +12,6 @@
 
 namespace patchwork {
 
-/// The series of det_log2 and det_exp2, for a double or a GCC vector of them (the terrain's
-/// shape kernel): the same operations in the same order either way, so the same bits per lane.
-/// ln(m) = 2 atanh(s) with s = (m - 1) / (m + 1), |s| < 0.1716: the odd series to s^17 leaves an
-/// error below 2e-16 (the first dropped term is s^19/19); this is its polynomial in s^2, Horner
-/// form. ln(2^f) = f ln 2 = y, |y| <= 0.347: e^y by its Taylor series to y^12 (the first dropped
-/// term is below 2e-16).
 /// c[0] x^(N-1) + ... + c[N-1] by Horner's rule, highest power first: x * c[0] + c[1], then
 /// p * x + c[k]. N >= 2; the loop is unrolled (always inlined, N a constant).
 template <class T, int N>
@@ -26,6 +20,13 @@ template <class T, int N>
     for (int k = 2; k < N; ++k) p = p * x + c[k];
     return p;
 }
+
+/// The series of det_log2 and det_exp2, for a double or a GCC vector of them (the terrain's
+/// shape kernel): the same operations in the same order either way, so the same bits per lane.
+/// ln(m) = 2 atanh(s) with s = (m - 1) / (m + 1), |s| < 0.1716: the odd series to s^17 leaves an
+/// error below 2e-16 (the first dropped term is s^19/19); kDetLogSeries is its polynomial in
+/// s^2. ln(2^f) = f ln 2 = y, |y| <= 0.347: e^y by its Taylor series to y^12 (the first dropped
+/// term is below 2e-16), kDetExpSeries.
 inline constexpr double kDetLogSeries[] = {1.0 / 17.0, 1.0 / 15.0, 1.0 / 13.0, 1.0 / 11.0, 1.0 / 9.0,
                                            1.0 / 7.0,  1.0 / 5.0,  1.0 / 3.0,  1.0};
 inline constexpr double kDetExpSeries[] = {1.0 / 479001600.0, 1.0 / 39916800.0, 1.0 / 3628800.0,  // 1/12!, 1/11!, 1/10!
