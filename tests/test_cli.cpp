@@ -177,10 +177,13 @@ TEST(Cli, BenchQuickPrintsEveryStageAndItsCsvHasEveryColumn) {
     std::getline(in, header);
     EXPECT_EQ(header, "section,name,value,unit");
     std::set<std::string> names;
+    int tile_rows = 0;
     while (std::getline(in, line)) {
         EXPECT_EQ(std::count(line.begin(), line.end(), ','), 3) << line;
         names.insert(line.substr(0, line.find(',', line.find(',') + 1)));
+        tile_rows += line.rfind("tile_ms,", 0) == 0;
     }
+    EXPECT_EQ(tile_rows, 3) << "one tile_ms row per tile";
     for (const char* key : {"stage,heights", "stage,mesh", "tile,median", "tile,p95", "throughput,single_thread", "throughput,all_threads",
                             "throughput,parallel_efficiency", "tile,triangles", "tile,objects", "sizes,exponent", "memory,peak_rss"})
         EXPECT_TRUE(names.count(key)) << key;

@@ -76,7 +76,7 @@ int run_bench(const std::vector<std::string>& argv) {
     cl.integer("tiles", n, 1, 100000, "N", "how many tiles").default_text("32, or 8 with --quick");
     // --level L: the same tile positions, in level-L tiles (DESIGN.md §8).
     cl.integer("level", level, 0, kMaxLevel, "L", "the same positions in level-L tiles");
-    cl.value("csv", csv, [](const std::string& t) { return check_output_file("csv", t), t; }, "FILE", "write every figure as CSV");
+    cl.value("csv", csv, [](const std::string& t) { return check_output_file("csv", t), t; }, "FILE", "write every figure as CSV, each tile's time too");
     cl.value("plot", plot, [](const std::string& t) { return check_output_file("plot", t), t; }, "FILE.png",
              "draw the sweep and the stage breakdown with gnuplot");
     cl.add_world_options();
@@ -158,6 +158,11 @@ int run_bench(const std::vector<std::string>& argv) {
     rows.push_back({"tile", "first_cold", cold_ms, "ms"});
     rows.push_back({"tile", "first_rebuilt_warm", rebuilt_ms, "ms"});
     rows.push_back({"tile", "first_cold_over_warm_median", cold_ms / median(whole), "ratio"});
+    // Every tile's time, to see what the p95 is made of; named "L<level> <x> <z>" (the CSV has
+    // no quoting, so no commas).
+    for (size_t k = 0; k < coords.size(); ++k)
+        rows.push_back({"tile_ms", "L" + std::to_string(coords[k].level) + " " + std::to_string(coords[k].x) + " " + std::to_string(coords[k].z),
+                        whole[k], "ms"});
 
     // All threads. Like with like: the single-thread figure is warm (this thread built the cold
     // tile first), so the workers get a pass of their own first; their first tiles pay for

@@ -180,8 +180,9 @@ void Placer::hedgerows() {
                     const double side = 0.25 * (v - 0.5) / len;  // up to ±1/8 sample off the line
                     const SamplePos s = at_offset(cx * cs, cz * cs, e.x0 + t * dx - side * dz, e.z0 + t * dz + side * dx);
                     if (!owned(s)) continue;
-                    const auto [y, grad2] = ground(s);
-                    if (above_water(y) < p_.fields.shore_m * p_.scale.y) continue;
+                    // Only the height matters here: height_at is ground()'s centre, the same
+                    // bits, at 4 lattice corners an octave against the stencil's 9.
+                    if (above_water(terrain_.height_at(s)) < p_.fields.shore_m * p_.scale.y) continue;
                     out_.push_back({ModelKind::HedgerowTree, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * w),
                                           static_cast<float>(0.8 + 0.4 * u)});
                 }

@@ -69,6 +69,7 @@ struct BorderScratch {
     std::vector<int> piece;
     std::vector<int> forced;
     std::vector<FieldCrossing> crossings;
+    TileFields edge_fields;                ///< edge_vertices: the seeds and farmland flags along a coarser edge
     std::vector<float> side_profile;       ///< select_border: one side's heights from the grid
     EdgeVertices sides[4], coarser_sides[4];  ///< select_border: each side, and the coarser polyline along it
     std::deque<EdgeVertices> coarser_edges;   ///< edge_vertices' recursion: the coarser edge at each level
@@ -85,11 +86,12 @@ void select_edge_samples(const WorldParams& params, std::span<const float> profi
 
 /// The vertices of the level-`level` edge of N samples starting at global index `start` on
 /// global line `line` (nested: includes the coarser edge's vertices on this stretch).
-/// `crossings` are the edge's field crossings if the caller has them (else they are found).
+/// `crossings` are the edge's field crossings if the caller has them (else they are found, with
+/// the cells along the edge cached in `scratch`: a coarser edge runs far past its tile's cells).
 /// Where the line is also a line of level + 1, the coarser edge containing this one goes to
 /// `coarser` (when given). `profile`: the N heights along the edge if the caller has them (a
 /// tile's own side, from its grid); otherwise they are sampled.
-void edge_vertices(const Terrain& terrain, const FieldMap& map, TileFields& fields, int level, int64_t start,
+void edge_vertices(const Terrain& terrain, const FieldMap& map, int level, int64_t start,
                    int64_t line, bool along_x, const std::vector<FieldCrossing>* crossings, BorderScratch& scratch,
                    EdgeVertices& out, EdgeVertices* coarser = nullptr, std::span<const float> profile = {});
 
