@@ -6,6 +6,8 @@
 #include <xxhash.h>
 #include <zstd.h>
 
+#include <memory>
+
 namespace patchwork {
 
 namespace {
@@ -40,7 +42,11 @@ uint64_t get64(std::span<const uint8_t> in, size_t at) {
 std::vector<uint8_t> encode_tile(const Tile& tile) {
     const std::vector<uint8_t> raw = tile.compact_encoding();
     std::vector<uint8_t> out(kTileHeaderBytes + ZSTD_compressBound(raw.size()));
-    const size_t n = ZSTD_compress(out.data() + kTileHeaderBytes, out.size() - kTileHeaderBytes, raw.data(), raw.size(), 1);
+    // One compression context per thread, reused: ZSTD_compress sets one up and frees it on
+    // every call (its tables are fresh memory each time).
+    thread_local const std::unique_ptr<ZSTD_CCtx, size_t (*)(ZSTD_CCtx*)> cctx(ZSTD_createCCtx(), &ZSTD_freeCCtx);
+    if (!cctx) throw Error("zstd cannot create a compression context (out of memory)");
+    const size_t n = ZSTD_compressCCtx(cctx.get(), out.data() + kTileHeaderBytes, out.size() - kTileHeaderBytes, raw.data(), raw.size(), 1);
     if (ZSTD_isError(n)) throw Error(std::string("zstd cannot compress a tile: ") + ZSTD_getErrorName(n));
     out.resize(kTileHeaderBytes + n);
     put32(out, 0, kMagic);

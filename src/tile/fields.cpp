@@ -168,16 +168,23 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
     const int64_t step = g.step;
     for (auto& c : out.crossings) c.clear();
     out.segments.clear();
-    if (!crisp_fields(map, step)) {
-        // Too many fields to cache; painting asks the map directly.
-        out.reset(map, 0, 0, -1, -1);
-        return;
-    }
     // The cells whose Voronoi cell can reach the tile, and their neighbours.
     const int64_t cs = map.cell_samples();
     const int64_t last = (n - 1) * step;  // global samples from the first to the last sample
     const int64_t cx0 = FieldMap::floor_div(g.ix0, cs) - 1, cx1 = FieldMap::floor_div(g.ix0 + last, cs) + 1;
     const int64_t cz0 = FieldMap::floor_div(g.iz0, cs) - 1, cz1 = FieldMap::floor_div(g.iz0 + last, cs) + 1;
+    if (!crisp_fields(map, step)) {
+        // Fields smaller than the tile's samples: painting asks for the fields at four points
+        // of each triangle, nine seeds each (a 4,000-triangle tile asks for ~150k). Where the
+        // tile has at most 8,192 cells their seeds are hashed once here: levels 4 and 5 of the
+        // default world, whose fields and shade stages took 0.46 and 0.50 ms without and 0.34
+        // and 0.42 ms with the cache. Beyond that, setting up the cache costs more than it
+        // saves (level 6, 27,000 cells: 0.78 against 0.53 ms), and painting asks the map.
+        constexpr int64_t kMaxCachedCells = int64_t{1} << 13;
+        if ((cx1 - cx0 + 1) * (cz1 - cz0 + 1) <= kMaxCachedCells) out.reset(map, cx0, cz0, cx1, cz1);
+        else out.reset(map, 0, 0, -1, -1);
+        return;
+    }
     out.reset(map, cx0 - 2, cz0 - 2, cx1 + 2, cz1 + 2);
 
     edge_crossings(map, out, g.ix0, g.iz0, true, n, step, out.crossings[kBottom]);

@@ -30,10 +30,13 @@ using Vertex = Cdt::Vertex_handle;
 namespace {
 
 // > 0 when d lies inside the circle through the counter-clockwise a, b, c; 0 when the four are
-// co-circular. Exact in 128-bit integers for coordinates below 2^24.
-inline __int128 in_circle(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c, glm::ivec2 d) {
-    const __int128 adx = a.x - d.x, ady = a.y - d.y, bdx = b.x - d.x, bdy = b.y - d.y, cdx = c.x - d.x, cdy = c.y - d.y;
-    const __int128 al = adx * adx + ady * ady, bl = bdx * bdx + bdy * bdy, cl = cdx * cdx + cdy * cdy;
+// co-circular. Exact in integers of type T: 128 bits for coordinates below 2^24, 64 bits below
+// 2^13 (differences below 2^13, squared lengths and cross products below 2^27, the sum of
+// three products below 2^56).
+template <class T>
+inline T in_circle(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c, glm::ivec2 d) {
+    const T adx = a.x - d.x, ady = a.y - d.y, bdx = b.x - d.x, bdy = b.y - d.y, cdx = c.x - d.x, cdy = c.y - d.y;
+    const T al = adx * adx + ady * ady, bl = bdx * bdx + bdy * bdy, cl = cdx * cdx + cdy * cdy;
     return al * (bdx * cdy - cdx * bdy) - bl * (adx * cdy - cdx * ady) + cl * (adx * bdy - bdx * ady);
 }
 
@@ -90,12 +93,15 @@ struct MesherBuffers {
     ScratchVector<glm::ivec2> vertices;
     ScratchVector<Vertex> handles;
     ScratchVector<std::array<uint32_t, 3>> triangles;
+    ScratchVector<uint64_t> keys, sorted;  // the canonical order's triangles, packed (run())
+    ScratchVector<uint32_t> starts;        // where each first vertex's triangles begin in `sorted`
 };
 
 class GreedyMesher {
 public:
     GreedyMesher(const GridView& grid, const GreedyMeshOptions& options, MesherBuffers& buffers)
-        : g_(grid), opt_(options), vertices_(buffers.vertices), handles_(buffers.handles), triangles_(buffers.triangles),
+        : g_(grid), opt_(options), vertices_(buffers.vertices), handles_(buffers.handles), triangles_(buffers.triangles), keys_(buffers.keys),
+          sorted_(buffers.sorted), starts_(buffers.starts),
           queue_(static_cast<float>(options.max_error), buffers.buckets) {
         vertices_.clear();
         handles_.clear();
@@ -115,11 +121,15 @@ private:
     Vertex add_vertex(glm::ivec2 p, Cdt::Locate_type lt, Face f, int li);
 
     const GridView& g_;
+    const bool small_grid_ = g_.width <= 8192 && g_.height <= 8192;  // coordinates below 2^13: in_circle in 64 bits
     GreedyMeshOptions opt_;
     Cdt cdt_;
     ScratchVector<glm::ivec2>& vertices_;
     ScratchVector<Vertex>& handles_;
     ScratchVector<std::array<uint32_t, 3>>& triangles_;
+    ScratchVector<uint64_t>& keys_;
+    ScratchVector<uint64_t>& sorted_;
+    ScratchVector<uint32_t>& starts_;
     CandidateQueue queue_;
 };
 
@@ -143,7 +153,9 @@ bool GreedyMesher::settle_edge(Face f, int i) {
     if (cdt_.is_infinite(f->neighbor(i))) return false;
     const glm::ivec2 pv = pos(f->vertex(i)), pa = pos(f->vertex(Cdt::ccw(i))), pb = pos(f->vertex(Cdt::cw(i)));
     const glm::ivec2 pw = pos(cdt_.mirror_vertex(f, i));
-    if (in_circle(pv, pa, pb, pw) != 0) return false;
+    // Tiles (257 samples) take the 64-bit test: the 128-bit one was most of this function.
+    const bool cocircular = small_grid_ ? in_circle<int64_t>(pv, pa, pb, pw) == 0 : in_circle<__int128>(pv, pa, pb, pw) == 0;
+    if (!cocircular) return false;
     // The neighbour is not around the new vertex, so the candidate it records is current.
     const double now = std::max(scan(pv, pa, pb).error, static_cast<double>(f->neighbor(i)->info().error));
     const double flip = std::max(scan(pv, pa, pw).error, scan(pv, pw, pb).error);
@@ -251,6 +263,35 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridS
 
     out.valid = opt_.check_validity && cdt_.is_valid();
     out.vertices.assign(vertices_.begin(), vertices_.end());
+    out.indices.clear();
+    out.indices.reserve(static_cast<size_t>(cdt_.number_of_faces()) * 3);
+    if (opt_.canonical_order && vertices_.size() <= (size_t{1} << 21)) {
+        // The canonical order without a comparison sort (a level-6 tile's 5,000 triangles: the
+        // sort of the triples was 4% of the tile, of packed integers still 3%, mostly
+        // mispredicted branches). Each triangle starts at its smallest index, so the order is
+        // by that index first: a counting sort by it, then the few triangles of each vertex
+        // (two on average) by the other two. Indices below 2^21 pack into one integer, first
+        // in the highest bits, which orders them as the triples.
+        const size_t nv = vertices_.size();
+        keys_.clear();
+        starts_.assign(nv + 1, 0);
+        for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) {
+            std::array<uint32_t, 3> t = {f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()};
+            std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+            keys_.push_back(uint64_t{t[0]} << 42 | uint64_t{t[1]} << 21 | t[2]);
+            ++starts_[t[0] + 1];
+        }
+        for (size_t v = 0; v < nv; ++v) starts_[v + 1] += starts_[v];
+        sorted_.resize(keys_.size());
+        for (uint64_t k : keys_) sorted_[starts_[k >> 42]++] = k;  // starts_[v] ends at v + 1's start
+        for (size_t v = 0, begin = 0; v < nv; begin = starts_[v++])
+            for (size_t a = begin + 1; a < starts_[v]; ++a)  // insertion sort: a handful each
+                for (size_t b = a; b > begin && sorted_[b] < sorted_[b - 1]; --b) std::swap(sorted_[b], sorted_[b - 1]);
+        constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
+        for (uint64_t k : sorted_)
+            out.indices.insert(out.indices.end(), {static_cast<uint32_t>(k >> 42), static_cast<uint32_t>(k >> 21 & kMask), static_cast<uint32_t>(k & kMask)});
+        return;
+    }
     triangles_.reserve(static_cast<size_t>(2 * vertices_.size()));
     for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) {
         std::array<uint32_t, 3> t = {f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()};
@@ -258,8 +299,6 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridS
         triangles_.push_back(t);
     }
     if (opt_.canonical_order) std::sort(triangles_.begin(), triangles_.end());
-    out.indices.clear();
-    out.indices.reserve(triangles_.size() * 3);
     for (const auto& t : triangles_) out.indices.insert(out.indices.end(), t.begin(), t.end());
 }
 

@@ -24,11 +24,28 @@ void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid&
     std::vector<int> edge(static_cast<size_t>(cells) + 1);
     for (int c = 0; c <= cells; ++c) edge[c] = static_cast<int>(static_cast<int64_t>(c) * (n - 1) / cells);
 
+    // Each cell's lowest sample. A minimum is exact in any order, so each row is taken eight
+    // samples at a time in eight running minima (vector instructions; a single running minimum
+    // stays scalar, and this loop was 5% of a level-6 tile).
+    const auto lowest_in = [&](int i0, int i1, int j0, int j1) {
+        constexpr int kLanes = 8;
+        float lanes[kLanes];
+        for (float& v : lanes) v = g.height(i0, j0);
+        float lowest = lanes[0];
+        const int count = i1 - i0 + 1;
+        for (int j = j0; j <= j1; ++j) {
+            const float* row = &g.heights[static_cast<size_t>(j + HeightGrid::kApron) * g.stride() + (i0 + HeightGrid::kApron)];
+            int k = 0;
+            for (; k + kLanes <= count; k += kLanes)
+                for (int l = 0; l < kLanes; ++l) lanes[l] = std::min(lanes[l], row[k + l]);
+            for (; k < count; ++k) lowest = std::min(lowest, row[k]);
+        }
+        for (float v : lanes) lowest = std::min(lowest, v);
+        return lowest;
+    };
     for (int b = 0; b < cells; ++b)
         for (int a = 0; a < cells; ++a) {
-            float lowest = g.height(edge[a], edge[b]);
-            for (int j = edge[b]; j <= edge[b + 1]; ++j)
-                for (int i = edge[a]; i <= edge[a + 1]; ++i) lowest = std::min(lowest, g.height(i, j));
+            const float lowest = lowest_in(edge[a], edge[a + 1], edge[b], edge[b + 1]);
             if (!(lowest < level)) continue;
 
             const auto base = static_cast<uint32_t>(out.positions.size());
