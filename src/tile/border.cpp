@@ -79,7 +79,7 @@ CoarserEdge coarser_edge(const WorldParams& p, int level, int64_t start) {
 
 } // namespace
 
-void edge_vertices(const Terrain& terrain, const FieldMap& map, int level, int64_t start,
+void edge_vertices(const Terrain& terrain, const FieldMap& map, const TileFields& fields, int level, int64_t start,
                    int64_t line, bool along_x, const std::vector<FieldCrossing>* crossings, BorderScratch& s,
                    EdgeVertices& out, EdgeVertices* coarser, std::span<const float> profile) {
     const WorldParams& params = terrain.params();
@@ -97,7 +97,7 @@ void edge_vertices(const Terrain& terrain, const FieldMap& map, int level, int64
             if (s.coarser_edges.size() <= static_cast<size_t>(level + 1)) s.coarser_edges.resize(static_cast<size_t>(level + 2));
             coarser = &s.coarser_edges[static_cast<size_t>(level + 1)];
         }
-        edge_vertices(terrain, map, level + 1, c.start, line, along_x, nullptr, s, *coarser);
+        edge_vertices(terrain, map, fields, level + 1, c.start, line, along_x, nullptr, s, *coarser);
     }
     std::vector<int>& forced = s.forced;
     forced.clear();
@@ -109,16 +109,17 @@ void edge_vertices(const Terrain& terrain, const FieldMap& map, int level, int64
     if (!crossings) {
         // A coarser edge runs 2, 4 or 8 tiles long, past the tile's cached cells. With the cells
         // within one of it cached, each seed is hashed and each field's farmland rule (five
-        // heights) decided once; uncached, every change of field along the edge asked for both
-        // fields' rules again (15% of a lattice-line tile's border stage, measured).
+        // heights) decided once, and those the tile has decided already are taken from its
+        // cache; uncached, every change of field along the edge asked for both fields' rules
+        // again (15% of a lattice-line tile's border stage, measured).
         const int64_t step = int64_t{1} << level;
         s.crossings.clear();
         if (crisp_fields(map, step)) {
             const int64_t cs = map.cell_samples();
             const int64_t a0 = FieldMap::floor_div(start, cs) - 1, a1 = FieldMap::floor_div(start + (n - 1) * step, cs) + 1;
             const int64_t b0 = FieldMap::floor_div(line, cs) - 1, b1 = b0 + 2;
-            if (along_x) s.edge_fields.reset(map, a0, b0, a1, b1);
-            else s.edge_fields.reset(map, b0, a0, b1, a1);
+            if (along_x) s.edge_fields.reset(map, a0, b0, a1, b1, &fields);
+            else s.edge_fields.reset(map, b0, a0, b1, a1, &fields);
             edge_crossings(map, s.edge_fields, start, line, along_x, n, step, s.crossings);
         }
         crossings = &s.crossings;
@@ -188,7 +189,7 @@ void select_border(BuildContext& ctx, const Terrain& terrain, const FieldMap& ma
             side_profile[static_cast<size_t>(a)] = k == kBottom ? g.height(a, 0) : k == kRight ? g.height(n - 1, a)
                                                  : k == kTop    ? g.height(a, n - 1)
                                                                 : g.height(0, a);
-        edge_vertices(terrain, map, level, sides[k].start, sides[k].line, sides[k].along_x, &fields.crossings[k],
+        edge_vertices(terrain, map, fields, level, sides[k].start, sides[k].line, sides[k].along_x, &fields.crossings[k],
                       s, edge[k], &coarse[k], side_profile);
         if (!on_coarser_line(params, level, sides[k].line)) continue;
         const CoarserEdge c = coarser_edge(params, level, sides[k].start);

@@ -75,13 +75,24 @@ void clip_cell(FieldId c, Local&& local, std::vector<PolyVertex>& poly, std::vec
 
 } // namespace
 
-void TileFields::reset(const FieldMap& map, int64_t cx0, int64_t cz0, int64_t cx1, int64_t cz1) {
+void TileFields::reset(const FieldMap& map, int64_t cx0, int64_t cz0, int64_t cx1, int64_t cz1, const TileFields* known) {
+    if (known && known->map_ != &map) known = nullptr;
     map_ = &map;
     cx0_ = cx0, cz0_ = cz0, w_ = cx1 - cx0 + 1, h_ = cz1 - cz0 + 1;
     seeds_.resize(static_cast<size_t>(w_ * h_));
-    for (int64_t z = 0; z < h_; ++z)
-        for (int64_t x = 0; x < w_; ++x) seeds_[static_cast<size_t>(z * w_ + x)] = map.seed({cx0 + x, cz0 + z});
     farmland_.assign(seeds_.size(), -1);
+    for (int64_t z = 0; z < h_; ++z)
+        for (int64_t x = 0; x < w_; ++x) {
+            const FieldId f{cx0 + x, cz0 + z};
+            const size_t k = static_cast<size_t>(z * w_ + x);
+            const int64_t at = known ? known->index(f) : -1;
+            if (at < 0) {
+                seeds_[k] = map.seed(f);
+                continue;
+            }
+            seeds_[k] = known->seeds_[static_cast<size_t>(at)];
+            farmland_[k] = known->farmland_[static_cast<size_t>(at)];
+        }
 }
 
 int64_t TileFields::index(FieldId f) const {

@@ -87,11 +87,12 @@ void select_edge_samples(const WorldParams& params, std::span<const float> profi
 /// The vertices of the level-`level` edge of N samples starting at global index `start` on
 /// global line `line` (nested: includes the coarser edge's vertices on this stretch).
 /// `crossings` are the edge's field crossings if the caller has them (else they are found, with
-/// the cells along the edge cached in `scratch`: a coarser edge runs far past its tile's cells).
+/// the cells along the edge cached in `scratch`: a coarser edge runs far past its tile's cells,
+/// whose cache `fields` is, and those it holds are copied from it).
 /// Where the line is also a line of level + 1, the coarser edge containing this one goes to
 /// `coarser` (when given). `profile`: the N heights along the edge if the caller has them (a
 /// tile's own side, from its grid); otherwise they are sampled.
-void edge_vertices(const Terrain& terrain, const FieldMap& map, int level, int64_t start,
+void edge_vertices(const Terrain& terrain, const FieldMap& map, const TileFields& fields, int level, int64_t start,
                    int64_t line, bool along_x, const std::vector<FieldCrossing>* crossings, BorderScratch& scratch,
                    EdgeVertices& out, EdgeVertices* coarser = nullptr, std::span<const float> profile = {});
 

@@ -64,7 +64,9 @@ struct TileFields {
     std::vector<FieldSegment> segments;
     /// A cache of the seeds and farmland flags of the cells around the tile (a seed costs two
     /// hashes, a farmland flag five height samples). Outside the window it falls back to map.
-    void reset(const FieldMap& map, int64_t cx0, int64_t cz0, int64_t cx1, int64_t cz1);
+    /// Where `known` (another cache of the same map) covers a cell, its seed and farmland flag
+    /// are copied instead of computed again.
+    void reset(const FieldMap& map, int64_t cx0, int64_t cz0, int64_t cx1, int64_t cz1, const TileFields* known = nullptr);
     SamplePos seed(const FieldMap& map, FieldId f);
     FieldId field_at(const FieldMap& map, const SamplePos& p);
     bool is_farmland(const FieldMap& map, FieldId f);
