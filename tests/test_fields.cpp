@@ -60,6 +60,28 @@ TEST(Fields, NeighboursFindTheSameCrossingsOnTheirSharedEdge) {
     EXPECT_GT(crossings, 0) << "the default world should have fields across these edges";
 }
 
+TEST(Fields, ACacheSetUpFromAnotherCopiesExactlyWhatTheMapWouldSay) {
+    const Terrain terrain{WorldParams{}};
+    const FieldMap map(terrain);
+    // A tile's cache with its farmland flags decided, then one over a window that overlaps it
+    // partly (as a coarser edge's does): every cell must answer as the map does, copied or not.
+    TileFields tile, edge;
+    tile.reset(map, -3, 2, 4, 9);
+    int farmland = 0;
+    for (int64_t cz = 2; cz <= 9; ++cz)
+        for (int64_t cx = -3; cx <= 4; ++cx) farmland += tile.is_farmland(map, {cx, cz});
+    edge.reset(map, 1, 6, 14, 8, &tile);
+    for (int64_t cz = 5; cz <= 9; ++cz)
+        for (int64_t cx = 0; cx <= 15; ++cx) {
+            const FieldId f{cx, cz};
+            const SamplePos a = edge.seed(map, f), b = map.seed(f);
+            EXPECT_TRUE(a.ix == b.ix && a.iz == b.iz && a.fx == b.fx && a.fz == b.fz) << cx << " " << cz;
+            EXPECT_EQ(edge.is_farmland(map, f), map.is_farmland(f)) << cx << " " << cz;
+        }
+    EXPECT_GT(farmland, 0) << "the window should hold farmland, or the copied flags test nothing";
+    EXPECT_LT(farmland, 64) << "and land that is not farmland";
+}
+
 TEST(Fields, EveryFieldBoundaryIsMadeOfMeshEdges) {
     // No triangle straddles two fields: each constraint segment is covered by mesh edges.
     for (const char* mode : {"adaptive", "paper"}) {

@@ -76,7 +76,7 @@ void clip_cell(FieldId c, Local&& local, std::vector<PolyVertex>& poly, std::vec
 } // namespace
 
 void TileFields::reset(const FieldMap& map, int64_t cx0, int64_t cz0, int64_t cx1, int64_t cz1, const TileFields* known) {
-    if (known && known->map_ != &map) known = nullptr;
+    if (known == this || (known && known->map_ != &map)) known = nullptr;  // nothing to copy from
     map_ = &map;
     cx0_ = cx0, cz0_ = cz0, w_ = cx1 - cx0 + 1, h_ = cz1 - cz0 + 1;
     seeds_.resize(static_cast<size_t>(w_ * h_));
