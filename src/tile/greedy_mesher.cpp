@@ -93,14 +93,14 @@ struct MesherBuffers {
     ScratchVector<glm::ivec2> vertices;
     ScratchVector<Vertex> handles;
     ScratchVector<std::array<uint32_t, 3>> triangles;
-    ScratchVector<uint64_t> keys, sorted;  // the canonical order's triangles, packed (run())
-    ScratchVector<uint32_t> starts;        // where each first vertex's triangles begin in `sorted`
+    ScratchVector<std::array<uint32_t, 3>> sorted;  // sort_by_first_index's output
+    ScratchVector<uint32_t> starts;                 // where each first index's triangles begin in it
 };
 
 class GreedyMesher {
 public:
     GreedyMesher(const GridView& grid, const GreedyMeshOptions& options, MesherBuffers& buffers)
-        : g_(grid), opt_(options), vertices_(buffers.vertices), handles_(buffers.handles), triangles_(buffers.triangles), keys_(buffers.keys),
+        : g_(grid), opt_(options), vertices_(buffers.vertices), handles_(buffers.handles), triangles_(buffers.triangles),
           sorted_(buffers.sorted), starts_(buffers.starts),
           queue_(static_cast<float>(options.max_error), buffers.buckets) {
         vertices_.clear();
@@ -119,6 +119,7 @@ private:
     void settle_cocircular(Vertex v);
     void settle_all();
     Vertex add_vertex(glm::ivec2 p, Cdt::Locate_type lt, Face f, int li);
+    void sort_by_first_index();
 
     const GridView& g_;
     const bool small_grid_ = g_.width <= 8192 && g_.height <= 8192;  // coordinates below 2^13: in_circle in 64 bits
@@ -127,8 +128,7 @@ private:
     ScratchVector<glm::ivec2>& vertices_;
     ScratchVector<Vertex>& handles_;
     ScratchVector<std::array<uint32_t, 3>>& triangles_;
-    ScratchVector<uint64_t>& keys_;
-    ScratchVector<uint64_t>& sorted_;
+    ScratchVector<std::array<uint32_t, 3>>& sorted_;
     ScratchVector<uint32_t>& starts_;
     CandidateQueue queue_;
 };
@@ -199,6 +199,23 @@ Vertex GreedyMesher::add_vertex(glm::ivec2 p, Cdt::Locate_type lt, Face f, int l
     return v;
 }
 
+// The canonical order (the triples sorted) without a comparison sort: std::sort of the triples
+// was 4% of a level-6 tile's 5,000 triangles, mostly mispredicted branches. The first index
+// leads, so a counting sort by it, then an insertion sort of each vertex's few triangles (two
+// on average) by the other two.
+void GreedyMesher::sort_by_first_index() {
+    const size_t nv = vertices_.size();
+    starts_.assign(nv + 1, 0);
+    for (const auto& t : triangles_) ++starts_[t[0] + 1];
+    for (size_t v = 0; v < nv; ++v) starts_[v + 1] += starts_[v];
+    sorted_.resize(triangles_.size());
+    for (const auto& t : triangles_) sorted_[starts_[t[0]]++] = t;  // starts_[v] ends at v + 1's start
+    for (size_t v = 0, begin = 0; v < nv; begin = starts_[v++])
+        for (size_t a = begin + 1; a < starts_[v]; ++a)
+            for (size_t b = a; b > begin && sorted_[b] < sorted_[b - 1]; --b) std::swap(sorted_[b], sorted_[b - 1]);
+    triangles_.swap(sorted_);
+}
+
 void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridSegment> constraints,
                        GreedyMeshResult& out) {
     assert(border.size() >= 3 && "greedy_mesh(): the border chain needs at least three points");
@@ -263,42 +280,16 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridS
 
     out.valid = opt_.check_validity && cdt_.is_valid();
     out.vertices.assign(vertices_.begin(), vertices_.end());
-    out.indices.clear();
-    out.indices.reserve(static_cast<size_t>(cdt_.number_of_faces()) * 3);
-    if (opt_.canonical_order && vertices_.size() <= (size_t{1} << 21)) {
-        // The canonical order without a comparison sort (a level-6 tile's 5,000 triangles: the
-        // sort of the triples was 4% of the tile, of packed integers still 3%, mostly
-        // mispredicted branches). Each triangle starts at its smallest index, so the order is
-        // by that index first: a counting sort by it, then the few triangles of each vertex
-        // (two on average) by the other two. Indices below 2^21 pack into one integer, first
-        // in the highest bits, which orders them as the triples.
-        const size_t nv = vertices_.size();
-        keys_.clear();
-        starts_.assign(nv + 1, 0);
-        for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) {
-            std::array<uint32_t, 3> t = {f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()};
-            std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
-            keys_.push_back(uint64_t{t[0]} << 42 | uint64_t{t[1]} << 21 | t[2]);
-            ++starts_[t[0] + 1];
-        }
-        for (size_t v = 0; v < nv; ++v) starts_[v + 1] += starts_[v];
-        sorted_.resize(keys_.size());
-        for (uint64_t k : keys_) sorted_[starts_[k >> 42]++] = k;  // starts_[v] ends at v + 1's start
-        for (size_t v = 0, begin = 0; v < nv; begin = starts_[v++])
-            for (size_t a = begin + 1; a < starts_[v]; ++a)  // insertion sort: a handful each
-                for (size_t b = a; b > begin && sorted_[b] < sorted_[b - 1]; --b) std::swap(sorted_[b], sorted_[b - 1]);
-        constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
-        for (uint64_t k : sorted_)
-            out.indices.insert(out.indices.end(), {static_cast<uint32_t>(k >> 42), static_cast<uint32_t>(k >> 21 & kMask), static_cast<uint32_t>(k & kMask)});
-        return;
-    }
+    // Each triangle from its smallest index.
     triangles_.reserve(static_cast<size_t>(2 * vertices_.size()));
     for (auto f = cdt_.finite_faces_begin(); f != cdt_.finite_faces_end(); ++f) {
         std::array<uint32_t, 3> t = {f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()};
         std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
         triangles_.push_back(t);
     }
-    if (opt_.canonical_order) std::sort(triangles_.begin(), triangles_.end());
+    if (opt_.canonical_order) sort_by_first_index();
+    out.indices.clear();
+    out.indices.reserve(triangles_.size() * 3);
     for (const auto& t : triangles_) out.indices.insert(out.indices.end(), t.begin(), t.end());
 }
 
