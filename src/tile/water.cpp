@@ -21,20 +21,22 @@ void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid&
     };
     const int n = g.samples;
     const int cells = static_cast<int>(std::min<int64_t>(params.water.cells_per_tile, n - 1));
-    std::vector<int> edge(static_cast<size_t>(cells) + 1);
+    thread_local std::vector<int> edge;  // per thread and reused: no allocation a tile
+    edge.resize(static_cast<size_t>(cells) + 1);
     for (int c = 0; c <= cells; ++c) edge[c] = static_cast<int>(static_cast<int64_t>(c) * (n - 1) / cells);
 
     // Each cell's lowest sample. A minimum is exact in any order, so each row is taken eight
     // samples at a time in eight running minima (vector instructions; a single running minimum
     // stays scalar, and this loop was 5% of a level-6 tile).
+    const GridView tile = g.tile_view();
     const auto lowest_in = [&](int i0, int i1, int j0, int j1) {
         constexpr int kLanes = 8;
         float lanes[kLanes];
-        for (float& v : lanes) v = g.height(i0, j0);
+        for (float& v : lanes) v = tile.at(i0, j0);
         float lowest = lanes[0];
         const int count = i1 - i0 + 1;
         for (int j = j0; j <= j1; ++j) {
-            const float* row = &g.heights[static_cast<size_t>(j + HeightGrid::kApron) * g.stride() + (i0 + HeightGrid::kApron)];
+            const float* row = tile.data + static_cast<size_t>(j) * tile.stride + static_cast<size_t>(i0);
             int k = 0;
             for (; k + kLanes <= count; k += kLanes)
                 for (int l = 0; l < kLanes; ++l) lanes[l] = std::min(lanes[l], row[k + l]);
