@@ -1,4 +1,5 @@
 #include "patchwork/fields.hpp"
+#include "patchwork/grid_view.hpp"  // orient
 
 #include <algorithm>
 #include <cmath>
@@ -6,10 +7,6 @@
 namespace patchwork {
 
 namespace {
-
-int64_t orient(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c) {
-    return static_cast<int64_t>(b.x - a.x) * (c.y - a.y) - static_cast<int64_t>(b.y - a.y) * (c.x - a.x);
-}
 
 // p lies on segment [a, b], endpoints excluded.
 bool inside_segment(glm::ivec2 p, glm::ivec2 a, glm::ivec2 b) {
