@@ -43,6 +43,8 @@ FieldMap::FieldMap(const Terrain& terrain) : terrain_(terrain) {
     const double cells = std::floor(p.fields.cell_size_m / p.sample_spacing_m() + 0.5);
     cell_ = cells < 2.0 ? 2 : static_cast<int64_t>(cells);
     jitter_ = p.fields.jitter;
+    seed_lo_ = (0.5 - 0.5 * jitter_) * static_cast<double>(cell_) - 1e-6;
+    seed_hi_ = (0.5 + 0.5 * jitter_) * static_cast<double>(cell_) + 1e-6;
 }
 
 SamplePos FieldMap::seed(FieldId f) const {

@@ -76,13 +76,30 @@ public:
 
     /// field_at with the seeds supplied by seed_of(FieldId) (a cache of seed()): the one
     /// definition of the nearest-seed rule, so cached and uncached look-ups agree to the bit.
+    ///
+    /// A neighbour cell whose seed cannot come as near as the best so far is not asked for its
+    /// seed: seeds lie in [seed_lo_, seed_hi_] of their cell on both axes, so the gap from p to
+    /// that band bounds the distance from below. The bound has a margin far above any rounding,
+    /// so a skipped cell could neither be nearer nor tie: the result is the full 3×3 search's,
+    /// bit for bit, for about half the seeds (a coarse tile's painting hashes one seed a look-up
+    /// fewer than four times instead of ten).
     template <class SeedOf>
     FieldId nearest(const SamplePos& p, SeedOf&& seed_of) const {
         const int64_t cx = floor_div(p.ix, cell_), cz = floor_div(p.iz, cell_);
         FieldId best{cx, cz};
         double best_d = distance2(p, seed_of(best));
+        // p within its cell, and its gap to the seed band of the cell before, its own and the next.
+        const double c = static_cast<double>(cell_);
+        const double lx = static_cast<double>(p.ix - cx * cell_) + p.fx, lz = static_cast<double>(p.iz - cz * cell_) + p.fz;
+        const double gap_x[3] = {lx + c - seed_hi_, lx < seed_lo_ ? seed_lo_ - lx : (lx > seed_hi_ ? lx - seed_hi_ : 0.0),
+                                 c + seed_lo_ - lx};
+        const double gap_z[3] = {lz + c - seed_hi_, lz < seed_lo_ ? seed_lo_ - lz : (lz > seed_hi_ ? lz - seed_hi_ : 0.0),
+                                 c + seed_lo_ - lz};
         for (int64_t dz = -1; dz <= 1; ++dz)
             for (int64_t dx = -1; dx <= 1; ++dx) {
+                if (dx == 0 && dz == 0) continue;  // asked first
+                const double gx = gap_x[dx + 1], gz = gap_z[dz + 1];
+                if (gx * gx + gz * gz > best_d * (1.0 + 1e-9) + 1e-9) continue;
                 const FieldId f{cx + dx, cz + dz};
                 const double d = distance2(p, seed_of(f));
                 if (d < best_d || (d == best_d && FieldId{f.cz, f.cx} < FieldId{best.cz, best.cx})) best_d = d, best = f;
@@ -100,6 +117,9 @@ private:
     const Terrain& terrain_;
     int64_t cell_ = 0;
     double jitter_ = 0.0;
+    // Where a seed may lie in its cell, in samples from the cell's lower edge, on either axis
+    // ((0.5 ± jitter / 2) cells), widened by a millionth of a sample against rounding.
+    double seed_lo_ = 0.0, seed_hi_ = 0.0;
 };
 
 } // namespace patchwork
