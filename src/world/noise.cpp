@@ -247,7 +247,6 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
                FbmScratch& s) const {
     assert(step >= 1 && "Fbm::grid: step must be at least one sample");
     const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(nz);
-    s.cell_x.resize(nx), s.frac_x.resize(nx), s.fade_x.resize(nx);
     s.cell_z.resize(nz), s.frac_z.resize(nz), s.fade_z.resize(nz);
 
     const RowKernel row = row_kernel();
@@ -256,23 +255,39 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
         for (size_t k = 0; k < count; ++k) out[k] = 0.0 * inv_norm_;
         return;
     }
+    // The columns' lattice coordinates, unless the scratch holds them for these columns and
+    // these octaves' frequencies: everything they are computed from.
+    bool kept = s.columns_ix0 == ix0 && s.columns_step == step && s.columns_nx == nx && s.columns_freq.size() == used;
+    for (size_t oi = 0; kept && oi < used; ++oi) kept = s.columns_freq[oi] == octaves_[oi].freq_x;
+    if (!kept) {
+        s.cell_x.resize(used * nx), s.frac_x.resize(used * nx), s.fade_x.resize(used * nx);
+        s.columns_freq.resize(used);
+        for (size_t oi = 0; oi < used; ++oi) {
+            s.columns_freq[oi] = octaves_[oi].freq_x;
+            for (int j = 0; j < nx; ++j) {
+                const size_t k = oi * nx + j;
+                lattice_coord(ix0 + j * step, 0.0, octaves_[oi].freq_x, s.cell_x[k], s.frac_x[k]);
+                s.fade_x[k] = fade(s.frac_x[k]);
+            }
+        }
+        s.columns_ix0 = ix0, s.columns_step = step, s.columns_nx = nx;
+    }
     // The sum starts from 0.0 in the first octave and is multiplied by inv_norm_ in the last
     // (see row_loop): a sample's operations are Fbm::at's, in its order.
     for (size_t oi = 0; oi < used; ++oi) {
         const NoiseOctave& o = octaves_[oi];
         const bool first = oi == 0, last = oi + 1 == used;
-        for (int j = 0; j < nx; ++j) {
-            lattice_coord(ix0 + j * step, 0.0, o.freq_x, s.cell_x[j], s.frac_x[j]);
-            s.fade_x[j] = fade(s.frac_x[j]);
-        }
+        const int64_t* cell_x = s.cell_x.data() + oi * nx;
+        const double* frac_x = s.frac_x.data() + oi * nx;
+        const double* fade_x = s.fade_x.data() + oi * nx;
         for (int i = 0; i < nz; ++i) {
             lattice_coord(iz0 + i * step, 0.0, o.freq_z, s.cell_z[i], s.frac_z[i]);
             s.fade_z[i] = fade(s.frac_z[i]);
         }
         // Frequencies are positive, so cells grow with the index: the lattice points the grid
         // touches are the rectangle [cell_x[0], cell_x[nx-1]+1] × [cell_z[0], cell_z[nz-1]+1].
-        const int64_t cx0 = s.cell_x[0], cz0 = s.cell_z[0];
-        const int64_t gw64 = s.cell_x[nx - 1] - cx0 + 2, gh64 = s.cell_z[nz - 1] - cz0 + 2;
+        const int64_t cx0 = cell_x[0], cz0 = s.cell_z[0];
+        const int64_t gw64 = cell_x[nx - 1] - cx0 + 2, gh64 = s.cell_z[nz - 1] - cz0 + 2;
         const double amp = o.amplitude;
         if (gw64 * gh64 > 4 * static_cast<int64_t>(count)) {
             // A sparse grid (a coarse level's first octave: more cells than samples): hash
@@ -281,12 +296,12 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
                 const int64_t cz = s.cell_z[i];
                 double* dst = out + static_cast<size_t>(i) * nx;
                 for (int j = 0; j < nx; ++j) {
-                    const int64_t cx = s.cell_x[j];
+                    const int64_t cx = cell_x[j];
                     const int i00 = gradient_index(o.seed, cx, cz), i10 = gradient_index(o.seed, cx + 1, cz);
                     const int i01 = gradient_index(o.seed, cx, cz + 1), i11 = gradient_index(o.seed, cx + 1, cz + 1);
                     const double sum = (first ? 0.0 : dst[j]) + amp * combine(kGradX[i00], kGradZ[i00], kGradX[i10], kGradZ[i10], kGradX[i01],
-                                                                               kGradZ[i01], kGradX[i11], kGradZ[i11], s.frac_x[j],
-                                                                               s.frac_z[i], s.fade_x[j], s.fade_z[i]);
+                                                                               kGradZ[i01], kGradX[i11], kGradZ[i11], frac_x[j],
+                                                                               s.frac_z[i], fade_x[j], s.fade_z[i]);
                     dst[j] = last ? sum * inv_norm_ : sum;
                 }
             }
@@ -315,8 +330,8 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
         const auto gather = [&](int64_t lattice_row, double* dst) {
             const size_t r = static_cast<size_t>(lattice_row - cz0) * static_cast<size_t>(gw);
             for (size_t k = 0; k < n; ++k) {
-                const size_t a = r + static_cast<size_t>(s.cell_x[k] - cx0);
-                const double fx = s.frac_x[k];
+                const size_t a = r + static_cast<size_t>(cell_x[k] - cx0);
+                const double fx = frac_x[k];
                 dst[k] = s.grad_x[a] * fx, dst[n + k] = s.grad_z[a];
                 dst[2 * n + k] = s.grad_x[a + 1] * (fx - 1.0), dst[3 * n + k] = s.grad_z[a + 1];
             }
@@ -330,7 +345,7 @@ void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octav
             }
             int rows = 1;
             while (rows < kRowsAtOnce && i + rows < nz && s.cell_z[i + rows] == cell) ++rows;
-            row(nx, lower, upper, s.fade_x.data(), s.frac_z.data() + i, s.fade_z.data() + i, rows, amp, first, last, inv_norm_,
+            row(nx, lower, upper, fade_x, s.frac_z.data() + i, s.fade_z.data() + i, rows, amp, first, last, inv_norm_,
                 out + static_cast<size_t>(i) * n);
             i += rows;
         }

@@ -103,8 +103,8 @@ void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, f
     for (int z = 0; z < nz; z += strip) {
         const int rows = std::min(strip, nz - z);
         const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(rows);
-        detail_.grid(ix0, iz0 + z * step, nx, rows, step, detail_octaves_[level], s.detail.data(), s.fbm);
-        biome_.grid(ix0, iz0 + z * step, nx, rows, step, biome_octaves_[level], s.biome.data(), s.fbm);
+        detail_.grid(ix0, iz0 + z * step, nx, rows, step, detail_octaves_[level], s.detail.data(), s.detail_fbm);
+        biome_.grid(ix0, iz0 + z * step, nx, rows, step, biome_octaves_[level], s.biome.data(), s.biome_fbm);
         shape_strip(constants, count, s.detail.data(), s.biome.data(), out + static_cast<size_t>(z) * static_cast<size_t>(nx));
     }
 }
