@@ -4,7 +4,6 @@ add_executable(patchwork_tests
   test_determinism.cpp
   test_seams.cpp
   test_triangulation.cpp
-  test_grid_kernel.cpp
   test_io.cpp
   test_cli.cpp
   test_adaptive.cpp

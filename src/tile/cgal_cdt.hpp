@@ -8,7 +8,6 @@
 #ifdef CGAL_MEMORY_H
 #error "cgal_cdt.hpp must be included before any other CGAL header"
 #endif
-#include "patchwork/grid_view.hpp"
 #include "patchwork/scratch_vector.hpp"
 #define CGAL_ALLOCATOR(T) patchwork::ScratchAllocator<T>
 
@@ -21,40 +20,7 @@
 
 namespace patchwork::cgal {
 
-/// CGAL's kernel with the triangulation's two busiest predicates computed exactly in integers.
-/// Every point a Patchwork triangulation holds is a grid sample: integral coordinates below
-/// 2^24 in magnitude, and no constraint intersection ever constructs another
-/// (No_constraint_intersection_requiring_constructions_tag below). CGAL's filtered predicates
-/// try floating point first and, where its error bound cannot decide, interval arithmetic
-/// under a switched rounding mode: on a grid, where collinear triples and co-circular
-/// quadruples are everywhere (every square of four samples is one), that fallback was the
-/// larger part of the in-circle test's cost, itself 15% of meshing a 257² image. Both are
-/// exact, so they return the same signs and the triangulation is the same, face for face
-/// (tests/test_grid_kernel.cpp compares them on every kind of configuration).
-struct GridKernel : CGAL::Exact_predicates_inexact_constructions_kernel {
-    using Base = CGAL::Exact_predicates_inexact_constructions_kernel;
-    static glm::ivec2 sample(const Base::Point_2& p) { return {static_cast<int>(p.x()), static_cast<int>(p.y())}; }
-
-    struct Orientation_2 {
-        using result_type = CGAL::Orientation;
-        CGAL::Orientation operator()(const Base::Point_2& p, const Base::Point_2& q, const Base::Point_2& r) const {
-            const int64_t o = orient(sample(p), sample(q), sample(r));
-            return o > 0 ? CGAL::LEFT_TURN : (o < 0 ? CGAL::RIGHT_TURN : CGAL::COLLINEAR);
-        }
-    };
-    /// ON_POSITIVE_SIDE where t lies inside the circle through p, q, r taken counter-clockwise
-    /// (outside for a clockwise p, q, r), as CGAL's own.
-    struct Side_of_oriented_circle_2 {
-        using result_type = CGAL::Oriented_side;
-        CGAL::Oriented_side operator()(const Base::Point_2& p, const Base::Point_2& q, const Base::Point_2& r,
-                                       const Base::Point_2& t) const {
-            return static_cast<CGAL::Oriented_side>(in_circle_sign(sample(p), sample(q), sample(r), sample(t)));
-        }
-    };
-    Orientation_2 orientation_2_object() const { return {}; }
-    Side_of_oriented_circle_2 side_of_oriented_circle_2_object() const { return {}; }
-};
-using Kernel = GridKernel;
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 /// What the greedy mesher keeps on each face: its worst interior sample and that sample's
 /// error. Unused by the plain triangulation.
 struct FaceCandidate {
