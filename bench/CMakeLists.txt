@@ -7,3 +7,8 @@ target_compile_definitions(patchwork_bench PRIVATE PATCHWORK_SHARED_DATA="${PROJ
 add_executable(serve_load serve_load.cpp)
 patchwork_executable_defaults(serve_load)
 target_link_libraries(serve_load PRIVATE PkgConfig::HTTPLIB)
+
+# One tile built N times: bench/tile_instructions.sh counts its instructions under cachegrind.
+add_executable(tile_repeat tile_repeat.cpp)
+patchwork_executable_defaults(tile_repeat)
+target_link_libraries(tile_repeat PRIVATE patchwork_generator)
