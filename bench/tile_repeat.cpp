@@ -1,12 +1,11 @@
 // tile_repeat LEVEL X Z COUNT: builds one tile of the default world COUNT times on one thread
-// and prints the content hash of the last. For bench/tile_instructions.sh, which counts the instructions of
-// a warm build under cachegrind as the difference between two counts: a figure that does not
-// drift with the machine's speed, for changes smaller than a shared VM's swings.
+// and prints the content hash of the last. For bench/tile_instructions.sh, which counts a warm
+// build's instructions under cachegrind as the difference between two counts: a figure that
+// does not drift with the machine's speed, for changes smaller than a shared VM's swings.
 #include "patchwork/build_tile.hpp"
 
 #include <charconv>
 #include <cstdio>
-#include <cstring>
 #include <string_view>
 
 using namespace patchwork;

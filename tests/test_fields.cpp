@@ -33,9 +33,9 @@ TEST(Fields, TheFieldAtAPointIsTheNearestSeedAmongAllCells) {
 
 // field_at skips the neighbour cells whose seeds cannot come near enough: the field it returns
 // must still be the full search's, the tie rule included, wherever a point lies in its cell.
-// Jitter 0 puts every seed at its cell's centre, so points on the cells' mid-lines and at their
-// corners tie between two or four seeds; 0.5 lets seeds reach the edges of the band.
-TEST(Fields, TheFieldAtAPointIsTheFullSearchsWithTiesToTheSmallerCellForEveryJitter) {
+// Jitter 0 puts every seed at its cell's centre, so points on the cells' boundaries tie between
+// two seeds and their corners between four; 0.5 lets seeds reach the edges of the band.
+TEST(Fields, FieldAtFindsTheNearestSeedWithTiesToTheSmallerCellForEveryJitter) {
     for (const double jitter : {0.0, 0.25, 0.45, 0.5}) {
         for (const double cell_m : {8.0, 20.0, 64.0}) {
             WorldParams params;

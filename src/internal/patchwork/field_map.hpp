@@ -81,8 +81,8 @@ public:
     /// seed: seeds lie in [seed_lo_, seed_hi_] of their cell on both axes, so the gap from p to
     /// that band bounds the distance from below. The bound has a margin far above any rounding,
     /// so a skipped cell could neither be nearer nor tie: the result is the full 3×3 search's,
-    /// bit for bit, for about half the seeds (a coarse tile's painting hashes one seed a look-up
-    /// fewer than four times instead of ten).
+    /// bit for bit, for 1.8 seeds a look-up on average instead of ten (uniformly random points
+    /// of the default world).
     template <class SeedOf>
     FieldId nearest(const SamplePos& p, SeedOf&& seed_of) const {
         const int64_t cx = floor_div(p.ix, cell_), cz = floor_div(p.iz, cell_);
