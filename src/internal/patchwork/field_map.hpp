@@ -79,10 +79,12 @@ public:
     ///
     /// A neighbour cell whose seed cannot come as near as the best so far is not asked for its
     /// seed: seeds lie in [seed_lo_, seed_hi_] of their cell on both axes, so the gap from p to
-    /// that band bounds the distance from below. The bound has a margin far above any rounding,
-    /// so a skipped cell could neither be nearer nor tie: the result is the full 3×3 search's,
-    /// bit for bit, for 1.8 seeds a look-up on average instead of ten (uniformly random points
-    /// of the default world).
+    /// that band bounds the distance from below. Rounding makes the computed bound and the
+    /// computed distance differ from the true ones by a few ulps (about 1e-15 of them); a cell
+    /// is skipped only where its bound exceeds the best by 1e-9 of the best plus 1e-9 samples²,
+    /// so its computed distance is above the best: it could neither be nearer nor tie, and the
+    /// result is the full 3×3 search's, bit for bit, for 1.8 seeds a look-up on average instead
+    /// of ten (uniformly random points of the default world).
     template <class SeedOf>
     FieldId nearest(const SamplePos& p, SeedOf&& seed_of) const {
         const int64_t cx = floor_div(p.ix, cell_), cz = floor_div(p.iz, cell_);
