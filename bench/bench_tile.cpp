@@ -22,6 +22,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -41,6 +42,26 @@ WorldParams paper_world() {
     p.sampling.mode = "paper";
     return p;
 }
+
+// A tile built as if no neighbour had been built before it on this thread: with a terrain of
+// its own, made outside the timer (microseconds), the tile computes every coarser edge its sides
+// need, where a benchmark cycling through a few tiles would otherwise find them all in the
+// thread's cache of coarser edges (border.hpp) from the cycle before. BM_Region builds
+// neighbours, and shows what that cache saves.
+class TerrainPerTile {
+public:
+    explicit TerrainPerTile(const WorldParams& params) : params_(params) {}
+    const Terrain& fresh(benchmark::State& st) {
+        st.PauseTiming();
+        terrain_.emplace(params_);
+        st.ResumeTiming();
+        return *terrain_;
+    }
+
+private:
+    WorldParams params_;
+    std::optional<Terrain> terrain_;
+};
 
 struct Staged {
     explicit Staged(WorldParams p = {}) : params(p), terrain(p), map(terrain) {}
@@ -124,7 +145,10 @@ void BM_StageBorder(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
     const AllocationCounter allocations(st);
-    for (auto _ : st) select_border(s.ctx, s.terrain, s.map, s.grid, s.fields, s.bs, s.border);
+    for (auto _ : st) {
+        s.bs.coarser_cache.clear();  // every coarser edge computed, as for a tile without neighbours
+        select_border(s.ctx, s.terrain, s.map, s.grid, s.fields, s.bs, s.border);
+    }
 }
 BENCHMARK(BM_StageBorder)->Unit(benchmark::kMillisecond);
 
@@ -210,11 +234,12 @@ BENCHMARK(BM_StageFinishError)->Unit(benchmark::kMillisecond);
 // (default), 1: the paper sampler.
 void BM_WholeTile(benchmark::State& st) {
     const WorldParams params = st.range(0) ? paper_world() : WorldParams{};
-    const Terrain terrain(params);
+    TerrainPerTile terrains(params);
     const auto tiles = bench_tiles();
     size_t k = 0, triangles = 0, objects = 0, fields = 0;
     uint64_t allocations = 0;
     for (auto _ : st) {
+        const Terrain& terrain = terrains.fresh(st);
         const uint64_t before = bench::allocations_on_this_thread();
         BuildContext ctx;
         const Tile t = build_tile(terrain, tiles[k++ % tiles.size()], ctx);
@@ -238,13 +263,14 @@ BENCHMARK(BM_WholeTile)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Repetiti
 // BM_WholeTileLevel/0 in the same run.
 void BM_WholeTileLevel(benchmark::State& st) {
     const WorldParams params;
-    const Terrain terrain(params);
+    TerrainPerTile terrains(params);
     const int level = static_cast<int>(st.range(0));
     const auto tiles = bench_tiles();
     TileBuildOptions options;
     options.measure_error = false;
     size_t k = 0, triangles = 0;
     for (auto _ : st) {
+        const Terrain& terrain = terrains.fresh(st);
         BuildContext ctx;
         const TileCoord c = tiles[k++ % tiles.size()];
         const Tile t = build_tile(terrain, TileKey{level, c.x, c.z}, ctx, options);
@@ -258,13 +284,14 @@ BENCHMARK(BM_WholeTileLevel)->DenseRange(0, 8, 2)->Arg(12)->Unit(benchmark::kMil
 // proportions), the fair reference for coarse tiles, which each span all of those.
 void BM_WholeTileSpread(benchmark::State& st) {
     const WorldParams params;
-    const Terrain terrain(params);
+    TerrainPerTile terrains(params);
     TileBuildOptions options;
     options.measure_error = false;
     std::vector<TileCoord> tiles;
     for (int64_t k = 0; k < 97; ++k) tiles.push_back({(k * 7919) % 401 - 200, (k * 104729) % 397 - 198});
     size_t k = 0, triangles = 0;
     for (auto _ : st) {
+        const Terrain& terrain = terrains.fresh(st);
         BuildContext ctx;
         const Tile t = build_tile(terrain, tiles[k++ % tiles.size()], ctx, options);
         triangles += t.stats.triangles;

@@ -28,10 +28,14 @@ int main(int argc, char** argv) {
         return 2;
     }
     try {
-        const Terrain terrain{WorldParams{}};
+        const WorldParams params;
         const TileKey key{static_cast<int>(v[0]), v[1], v[2]};
         Tile tile;
         for (int64_t k = 0; k < v[3]; ++k) {
+            // A terrain of its own for each build, so that each computes every coarser edge its
+            // sides need (the thread's cache of them, border.hpp, would hand the later builds
+            // those of the first); making one is a few thousand instructions.
+            const Terrain terrain(params);
             BuildContext ctx;
             tile = build_tile(terrain, key, ctx);
         }

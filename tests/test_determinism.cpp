@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <thread>
 
 using namespace patchwork;
 
@@ -55,4 +56,45 @@ TEST(Determinism, TheSeedAndEveryTileParameterChangeTheTile) {
     WorldParams q;
     q.sampling.max_error = 0.0005;
     EXPECT_NE(build_tile(q, TileCoord{0, 0}, ctx).content_hash(), base);
+}
+
+// Tiles share the coarser edges along their sides (border.hpp keeps those a thread computed),
+// which must never make a tile depend on what was built before it. Reference: each tile alone on
+// a thread of its own. Then the same tiles on this thread with one terrain, in row order and in
+// reverse, with a second world's tiles interleaved: neighbours around the origin, whose sides lie
+// on lines every coarser level shares, at levels 0, 1 and 3.
+TEST(Determinism, ATileDoesNotDependOnTheTilesItsThreadBuiltBefore) {
+    WorldParams other;
+    other.seed = 7;
+    std::vector<TileKey> keys;
+    for (int level : {0, 1, 3})
+        for (int64_t z = -1; z <= 1; ++z)
+            for (int64_t x = -2; x <= 1; ++x) keys.push_back({level, x, z});
+    const auto alone = [&](const WorldParams& params) {
+        std::vector<uint64_t> h(keys.size());
+        for (size_t k = 0; k < keys.size(); ++k)
+            std::thread([&] {
+                BuildContext ctx;
+                h[k] = build_tile(params, keys[k], ctx).content_hash();
+            }).join();
+        return h;
+    };
+    const std::vector<uint64_t> ref = alone(WorldParams{}), ref_other = alone(other);
+    ASSERT_NE(ref, ref_other);
+
+    const Terrain terrain{WorldParams{}}, terrain_other{other};
+    std::vector<uint64_t> forward(keys.size()), backward(keys.size()), forward_other(keys.size());
+    for (size_t k = 0; k < keys.size(); ++k) {
+        BuildContext ctx;
+        forward[k] = build_tile(terrain, keys[k], ctx).content_hash();
+        forward_other[k] = build_tile(terrain_other, keys[k], ctx).content_hash();
+    }
+    const Terrain again{WorldParams{}};
+    for (size_t k = keys.size(); k-- > 0;) {
+        BuildContext ctx;
+        backward[k] = build_tile(again, keys[k], ctx).content_hash();
+    }
+    EXPECT_EQ(forward, ref);
+    EXPECT_EQ(backward, ref);
+    EXPECT_EQ(forward_other, ref_other);
 }

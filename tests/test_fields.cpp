@@ -70,7 +70,9 @@ TEST(Fields, FieldAtFindsTheNearestSeedWithTiesToTheSmallerCellForEveryJitter) {
                                                  << p.fx << ", " << p.iz << "+" << p.fz << "): cell (" << got.cx << ", " << got.cz
                                                  << ") instead of (" << best.cx << ", " << best.cz << ")";
                     }
-            if (jitter == 0.0) EXPECT_GT(ties, 0) << "cell " << cell_m << " m: the tie rule was never exercised";
+            if (jitter == 0.0) {
+                EXPECT_GT(ties, 0) << "cell " << cell_m << " m: the tie rule was never exercised";
+            }
         }
     }
 }

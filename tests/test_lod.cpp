@@ -176,6 +176,35 @@ TEST(Lod, CoarseBorderVerticesAreASubsetOfTheFineOnes) {
     }
 }
 
+TEST(Lod, TheCoarserEdgeCacheMatchesWholeNamesAndForgetsTheLeastRecentlyUsed) {
+    CoarserEdgeCache cache;
+    const auto edge = [](int k) { return EdgeVertices{{0, k, 256}, {1.0f, static_cast<float>(k), 2.0f}}; };
+    const size_t n = CoarserEdgeCache::kCapacity;
+    for (size_t k = 0; k < n; ++k) cache.store(1, 2, static_cast<int64_t>(k) * 1024, -2048, true, edge(static_cast<int>(k)));
+    for (size_t k = 0; k < n; ++k) {
+        const EdgeVertices* e = cache.find(1, 2, static_cast<int64_t>(k) * 1024, -2048, true);
+        ASSERT_NE(e, nullptr) << k;
+        EXPECT_EQ(e->positions, edge(static_cast<int>(k)).positions);
+        EXPECT_EQ(e->heights, edge(static_cast<int>(k)).heights);
+    }
+    // Every part of the name counts: terrain, level, start, line, direction.
+    EXPECT_EQ(cache.find(2, 2, 0, -2048, true), nullptr);
+    EXPECT_EQ(cache.find(1, 3, 0, -2048, true), nullptr);
+    EXPECT_EQ(cache.find(1, 2, 1, -2048, true), nullptr);
+    EXPECT_EQ(cache.find(1, 2, 0, 2048, true), nullptr);
+    EXPECT_EQ(cache.find(1, 2, 0, -2048, false), nullptr);
+    // Full: touching the first entry makes the second the least recently used, which goes.
+    ASSERT_NE(cache.find(1, 2, 0, -2048, true), nullptr);
+    cache.store(1, 2, 0, -2048, false, edge(7));
+    EXPECT_NE(cache.find(1, 2, 0, -2048, true), nullptr);
+    EXPECT_EQ(cache.find(1, 2, 1024, -2048, true), nullptr);
+    ASSERT_NE(cache.find(1, 2, 0, -2048, false), nullptr);
+    EXPECT_EQ(cache.find(1, 2, 0, -2048, false)->positions, edge(7).positions);
+    cache.clear();
+    EXPECT_EQ(cache.find(1, 2, 0, -2048, true), nullptr);
+    EXPECT_EQ(cache.find(1, 2, 0, -2048, false), nullptr);
+}
+
 TEST(Lod, ErrorBoundHoldsAtEveryLevel) {
     const WorldParams p;
     const Terrain terrain(p);

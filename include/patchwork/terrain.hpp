@@ -22,6 +22,7 @@
 #include "patchwork/world_params.hpp"
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 namespace patchwork {
@@ -74,6 +75,11 @@ public:
 
     const WorldParams& params() const { return params_; }
 
+    /// A number no other terrain of this process has (a copy keeps it: its contents are the
+    /// same). Caches of values derived from a terrain key on it, so an entry of another world,
+    /// or of a terrain since destroyed whose address a new one reuses, can never match.
+    uint64_t instance_id() const { return instance_id_; }
+
 private:
     double shape(double detail, double biome) const;
 
@@ -82,6 +88,7 @@ private:
     Fbm biome_;
     std::array<int, kMaxLevel + 1> detail_octaves_{};  // octaves summed at each level
     std::array<int, kMaxLevel + 1> biome_octaves_{};
+    uint64_t instance_id_ = 0;
 };
 
 } // namespace patchwork

@@ -91,7 +91,6 @@ int run_bench(const std::vector<std::string>& argv) {
     BenchProgress progress(n * 3 + (size_sweep ? sizes.size() : 0));
 
     // Single thread, one tile at a time, with stage timers.
-    const Terrain terrain(params);
     // The first tile of the process pays for fresh memory, thread-local scratch and the
     // allocator's first blocks: what `patchwork tile` and a streamer that just started see.
     // It is reported beside the warm figures and not counted in them.
@@ -103,9 +102,11 @@ int run_bench(const std::vector<std::string>& argv) {
     const TileKey cold_key = coords[std::min<size_t>(2, n - 1)];
     double cold_ms = 0.0, rebuilt_ms = 0.0;
     for (double* ms : {&cold_ms, &rebuilt_ms}) {
+        // Each build with a terrain of its own, as every tile of the set (below).
+        const Terrain own(params);
         BuildContext ctx;
         const auto t0 = Clock::now();
-        build_tile(terrain, cold_key, ctx);
+        build_tile(own, cold_key, ctx);
         *ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     }
     std::vector<std::vector<double>> stage(kStageCount);
@@ -119,10 +120,16 @@ int run_bench(const std::vector<std::string>& argv) {
         double stage_ms[kStageCount] = {};
     } slowest;
     for (TileKey c : coords) {
+        // A terrain of its own (made outside the timer, microseconds): the set's tiles are
+        // samples of the world, each timed as a tile whose neighbours were not built before it
+        // on this thread, so it computes every coarser edge its sides need (the set holds
+        // neighbours around the origin, which would otherwise share theirs; the region and bake
+        // figures show what sharing saves).
+        const Terrain own(params);
         BuildContext ctx;
         ctx.timing = true;
         const auto t0 = Clock::now();
-        const Tile t = build_tile(terrain, c, ctx);
+        const Tile t = build_tile(own, c, ctx);
         whole.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         if (whole.back() > slowest.ms) {
             slowest.ms = whole.back(), slowest.key = c, slowest.triangles = t.stats.triangles;

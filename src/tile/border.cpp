@@ -79,6 +79,36 @@ CoarserEdge coarser_edge(const WorldParams& p, int level, int64_t start) {
 
 } // namespace
 
+const EdgeVertices* CoarserEdgeCache::find(uint64_t terrain, int level, int64_t start, int64_t line, bool along_x) {
+    for (Entry& e : entries_)
+        if (e.terrain == terrain && e.start == start && e.line == line && e.level == level && e.along_x == along_x) {
+            e.used = ++clock_;
+            return &e.edge;
+        }
+    return nullptr;
+}
+
+void CoarserEdgeCache::store(uint64_t terrain, int level, int64_t start, int64_t line, bool along_x, const EdgeVertices& edge) {
+    Entry* slot = nullptr;
+    if (entries_.size() < kCapacity) {
+        if (entries_.empty()) entries_.reserve(kCapacity);
+        slot = &entries_.emplace_back();
+    } else {
+        slot = &entries_.front();
+        for (Entry& e : entries_)
+            if (e.used < slot->used) slot = &e;
+    }
+    slot->terrain = terrain, slot->start = start, slot->line = line, slot->level = level, slot->along_x = along_x;
+    slot->used = ++clock_;
+    // Assigned, not copied whole: the slot keeps its vectors' capacity.
+    slot->edge.positions.assign(edge.positions.begin(), edge.positions.end());
+    slot->edge.heights.assign(edge.heights.begin(), edge.heights.end());
+}
+
+void CoarserEdgeCache::clear() {
+    for (Entry& e : entries_) e.terrain = 0, e.used = 0;  // no terrain has id 0
+}
+
 void edge_vertices(const Terrain& terrain, const FieldMap& map, const TileFields& fields, int level, int64_t start,
                    int64_t line, bool along_x, const std::vector<FieldCrossing>* crossings, BorderScratch& s,
                    EdgeVertices& out, EdgeVertices* coarser, std::span<const float> profile) {
@@ -97,7 +127,14 @@ void edge_vertices(const Terrain& terrain, const FieldMap& map, const TileFields
             if (s.coarser_edges.size() <= static_cast<size_t>(level + 1)) s.coarser_edges.resize(static_cast<size_t>(level + 2));
             coarser = &s.coarser_edges[static_cast<size_t>(level + 1)];
         }
-        edge_vertices(terrain, map, fields, level + 1, c.start, line, along_x, nullptr, s, *coarser);
+        // A pure function of its name: taken from the tiles built before where it can be.
+        if (const EdgeVertices* held = s.coarser_cache.find(terrain.instance_id(), level + 1, c.start, line, along_x)) {
+            coarser->positions.assign(held->positions.begin(), held->positions.end());
+            coarser->heights.assign(held->heights.begin(), held->heights.end());
+        } else {
+            edge_vertices(terrain, map, fields, level + 1, c.start, line, along_x, nullptr, s, *coarser);
+            s.coarser_cache.store(terrain.instance_id(), level + 1, c.start, line, along_x, *coarser);
+        }
     }
     std::vector<int>& forced = s.forced;
     forced.clear();

@@ -4,6 +4,8 @@
 #include "patchwork/det_math.hpp"
 #include "patchwork/shape_kernel.hpp"
 
+#include <atomic>
+
 namespace patchwork {
 
 namespace {
@@ -15,6 +17,8 @@ constexpr double kBiomeStretch = 1.7;
 } // namespace
 
 Terrain::Terrain(const WorldParams& params) : params_(params) {
+    static std::atomic<uint64_t> next_id{1};
+    instance_id_ = next_id.fetch_add(1, std::memory_order_relaxed);
     const double spacing = params.sample_spacing_m();
     const double wx = params.noise.wavelength_m * params.scale.x / spacing;
     const double wz = params.noise.wavelength_m * params.scale.z / spacing;

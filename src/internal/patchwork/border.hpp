@@ -61,6 +61,38 @@ struct EdgeVertices {
     std::vector<float> heights;   ///< h_level at each position, metres
 };
 
+/// The coarser edges one thread computed last (DESIGN.md §8). A coarser edge is a function of
+/// the world and its name (level, start, line, direction) alone, and the 2^(L+1) level-0 tiles
+/// along both sides of its stretch each need the level-L edge, so neighbours built on the same
+/// thread (a region's rows, a streamer's ring) compute it once: without it a tile on the origin's
+/// lines, which every level shares, computed twelve coarser edges a side (a quarter of its
+/// instructions).
+/// Entries are keyed by Terrain::instance_id as well, so nothing of another world matches. At
+/// most kCapacity entries; the one used longest ago is replaced.
+class CoarserEdgeCache {
+public:
+    static constexpr size_t kCapacity = 128;
+
+    /// The edge if it is held (and marks it used), else nullptr.
+    const EdgeVertices* find(uint64_t terrain, int level, int64_t start, int64_t line, bool along_x);
+    /// Holds a copy of `edge` under its name (replacing the least recently used entry when full).
+    void store(uint64_t terrain, int level, int64_t start, int64_t line, bool along_x, const EdgeVertices& edge);
+    /// Holds nothing afterwards (the entries keep their memory for the next stores).
+    void clear();
+
+private:
+    struct Entry {
+        uint64_t terrain = 0;
+        int64_t start = 0, line = 0;
+        int level = 0;
+        bool along_x = false;
+        uint64_t used = 0;  // the clock at its last find or store
+        EdgeVertices edge;
+    };
+    std::vector<Entry> entries_;
+    uint64_t clock_ = 0;
+};
+
 /// Reusable buffers for the border stage.
 struct BorderScratch {
     SamplingScratch sampling;
@@ -73,6 +105,7 @@ struct BorderScratch {
     std::vector<float> side_profile;       ///< select_border: one side's heights from the grid
     EdgeVertices sides[4], coarser_sides[4];  ///< select_border: each side, and the coarser polyline along it
     std::deque<EdgeVertices> coarser_edges;   ///< edge_vertices' recursion: the coarser edge at each level
+    CoarserEdgeCache coarser_cache;           ///< edge_vertices: coarser edges computed for earlier tiles
 };
 
 /// Chooses the samples along one edge (paper mode's 1-D sampler): from its height profile (N
