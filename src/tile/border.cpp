@@ -100,9 +100,7 @@ void CoarserEdgeCache::store(uint64_t terrain, int level, int64_t start, int64_t
     }
     slot->terrain = terrain, slot->start = start, slot->line = line, slot->level = level, slot->along_x = along_x;
     slot->used = ++clock_;
-    // Assigned, not copied whole: the slot keeps its vectors' capacity.
-    slot->edge.positions.assign(edge.positions.begin(), edge.positions.end());
-    slot->edge.heights.assign(edge.heights.begin(), edge.heights.end());
+    slot->edge = edge;  // copy-assigned: a slot reused keeps its vectors' memory
 }
 
 void CoarserEdgeCache::clear() {
@@ -129,8 +127,7 @@ void edge_vertices(const Terrain& terrain, const FieldMap& map, const TileFields
         }
         // A pure function of its name: taken from the tiles built before where it can be.
         if (const EdgeVertices* held = s.coarser_cache.find(terrain.instance_id(), level + 1, c.start, line, along_x)) {
-            coarser->positions.assign(held->positions.begin(), held->positions.end());
-            coarser->heights.assign(held->heights.begin(), held->heights.end());
+            *coarser = *held;  // a copy: select_border rescales its coarser sides' positions
         } else {
             edge_vertices(terrain, map, fields, level + 1, c.start, line, along_x, nullptr, s, *coarser);
             s.coarser_cache.store(terrain.instance_id(), level + 1, c.start, line, along_x, *coarser);

@@ -64,11 +64,10 @@ struct EdgeVertices {
 /// The coarser edges one thread computed last (DESIGN.md §8). A coarser edge is a function of
 /// the world and its name (level, start, line, direction) alone, and the 2^(L+1) level-0 tiles
 /// along both sides of its stretch each need the level-L edge, so neighbours built on the same
-/// thread (a region's rows, a streamer's ring) compute it once: without it a tile on the origin's
-/// lines, which every level shares, computed twelve coarser edges a side (a quarter of its
-/// instructions).
-/// Entries are keyed by Terrain::instance_id as well, so nothing of another world matches. At
-/// most kCapacity entries; the one used longest ago is replaced.
+/// thread (a region's rows, a streamer's ring) compute it once: without it a tile on the
+/// origin's lines, which every level shares, computed twelve coarser edges a side (a quarter of
+/// its instructions). Entries are keyed by Terrain::instance_id as well, so nothing of another
+/// world matches. At most kCapacity entries; the one used longest ago is replaced.
 class CoarserEdgeCache {
 public:
     static constexpr size_t kCapacity = 128;
