@@ -10,6 +10,7 @@
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <array>
@@ -338,4 +339,29 @@ TEST(ImageMesher, BlocksMeetExactlyAndNormalsFaceUp) {
         const glm::vec3 &a = m.positions[m.indices[k]], &b = m.positions[m.indices[k + 1]], &c = m.positions[m.indices[k + 2]];
         EXPECT_GT((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x), 0.0f) << "STL faces must be counter-clockwise seen from +z";
     }
+}
+
+TEST(ImageMesher, TheMeshDoesNotDependOnTheThreadCount) {
+    // Blocks are meshed largest first by whichever thread is free, so the order they finish in
+    // changes from run to run; the welded mesh must not. A rough 700×500 map: 88 blocks of
+    // very different costs, so two threads do finish them out of order.
+    std::vector<float> v(700 * 500);
+    for (int y = 0; y < 500; ++y)
+        for (int x = 0; x < 700; ++x) {
+            const double rough = x > 400 ? 0.02 * std::sin(x * 0.9) * std::cos(y * 1.3) : 0.0;
+            v[y * 700 + x] = static_cast<float>(0.5 + 0.3 * std::sin(x * 0.013) * std::cos(y * 0.011) + rough);
+        }
+    const GridView g{700, 500, v.data(), 700};
+    const auto mesh_with = [&](int threads) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        return mesh_image(g, 0.002, 0);
+    };
+    const ImageMesh one = mesh_with(1);
+    for (int threads : {2, 4}) {
+        const ImageMesh many = mesh_with(threads);
+        EXPECT_EQ(many.positions, one.positions) << threads << " threads";
+        EXPECT_EQ(many.indices, one.indices) << threads << " threads";
+        EXPECT_EQ(many.border_vertices, one.border_vertices);
+    }
+    EXPECT_GT(one.indices.size() / 3, 10000u);  // the rough part is meshed finely
 }

@@ -20,7 +20,34 @@
 
 namespace patchwork::cgal {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+/// CGAL's Epick, with one addition: its in-circle test can count the tests that find four
+/// points on one circle. The greedy mesher settles such diagonals by error after each
+/// insertion, and CGAL's insertion has already put every edge it leaves opposite the new
+/// vertex through this test, so an insertion that counted none has nothing to settle
+/// (GreedyMesher::run). Default-constructed, as the plain triangulation and CGAL's own
+/// helpers make it, it counts nothing.
+struct Kernel : CGAL::Exact_predicates_inexact_constructions_kernel {
+    using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
+    struct Side_of_oriented_circle_2 {
+        Epick::Side_of_oriented_circle_2 exact;
+        uint32_t* cocircular;
+        CGAL::Oriented_side operator()(const Epick::Point_2& p, const Epick::Point_2& q, const Epick::Point_2& r,
+                                       const Epick::Point_2& t) const {
+            const CGAL::Oriented_side side = exact(p, q, r, t);
+            if (cocircular && side == CGAL::ON_ORIENTED_BOUNDARY) ++*cocircular;
+            return side;
+        }
+    };
+    Kernel() = default;
+    /// Counts into *cocircular (owned by the caller, outliving every copy of this kernel).
+    explicit Kernel(uint32_t* cocircular) : cocircular_(cocircular) {}
+    Side_of_oriented_circle_2 side_of_oriented_circle_2_object() const {
+        return {Epick::side_of_oriented_circle_2_object(), cocircular_};
+    }
+
+private:
+    uint32_t* cocircular_ = nullptr;
+};
 /// What the greedy mesher keeps on each face: its worst interior sample and that sample's
 /// error. Unused by the plain triangulation.
 struct FaceCandidate {

@@ -111,8 +111,13 @@ public:
     void run(std::span<const glm::ivec2> border, std::span<const GridSegment> constraints, GreedyMeshResult& out);
 
 private:
-    glm::ivec2 pos(Vertex v) const { return vertices_[v->info()]; }
-    TriangleWorst scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const { return worst_in_triangle(g_, p0, p1, p2); }
+    // A vertex's sample, from CGAL's own copy of it (small integers, so exact in doubles): one
+    // dependent load fewer than our vertex array, on the path of every scan and in-circle test.
+    static glm::ivec2 pos(Vertex v) {
+        const Point& p = v->point();
+        return {static_cast<int>(p.x()), static_cast<int>(p.y())};
+    }
+    TriangleWorst scan(glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) const { return worst_(g_, p0, p1, p2); }
     TriangleWorst scan(Face f) const { return scan(pos(f->vertex(0)), pos(f->vertex(1)), pos(f->vertex(2))); }
     void queue_face(Face f);
     bool settle_edge(Face f, int i);
@@ -122,9 +127,11 @@ private:
     void sort_by_first_index();
 
     const GridView& g_;
+    const WorstInTriangleFn worst_ = worst_in_triangle_for(g_);
     const bool small_grid_ = g_.width <= 8192 && g_.height <= 8192;  // coordinates below 2^13: in_circle in 64 bits
     GreedyMeshOptions opt_;
-    Cdt cdt_;
+    uint32_t cocircular_ = 0;  // in-circle tests that found four points on one circle (cgal::Kernel)
+    Cdt cdt_{cgal::Kernel(&cocircular_)};
     ScratchVector<glm::ivec2>& vertices_;
     ScratchVector<Vertex>& handles_;
     ScratchVector<std::array<uint32_t, 3>>& triangles_;
@@ -271,8 +278,9 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridS
         if (o0 == 0) lt = Cdt::EDGE, li = 0;
         else if (o1 == 0) lt = Cdt::EDGE, li = 1;
         else if (o2 == 0) lt = Cdt::EDGE, li = 2;
+        cocircular_ = 0;
         const Vertex v = add_vertex(p, lt, f, li);
-        settle_cocircular(v);
+        if (cocircular_ != 0) settle_cocircular(v);  // else no diagonal around v has a choice
         Cdt::Face_circulator nc = cdt_.incident_faces(v), ndone = nc;
         do queue_face(nc);
         while (++nc != ndone);

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <unordered_map>
 
@@ -57,11 +58,24 @@ ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles
             blocks.push_back({bx * (w - 1) / nbx, (bx + 1) * (w - 1) / nbx, by * (h - 1) / nby, (by + 1) * (h - 1) / nby, {}});
 
     const double total_cells = static_cast<double>(w - 1) * (h - 1);
-    // One task per block (blocks differ a lot in cost: flat ground against mountains).
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-      for (size_t k = range.begin(); k != range.end(); ++k) {
+    // Blocks differ a lot in cost (flat ground against mountains): one rough block can be a
+    // quarter of the image's work. They are meshed largest first, each thread taking the next
+    // block when it is free (longest-processing-time-first), so the last block to finish is a
+    // small one. The size estimate is the block's border chain: its sides' 1-D greedy points,
+    // which follow the same roughness as its interior. Only the order of the work depends on
+    // it, never a block's mesh.
+    std::vector<std::vector<glm::ivec2>> chains(blocks.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size()), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t k = range.begin(); k != range.end(); ++k) chains[k] = block_chain(g, blocks[k], max_error);
+    });
+    std::vector<uint32_t> order(blocks.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<uint32_t>(k);
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return chains[a].size() > chains[b].size(); });
+    std::atomic<size_t> next{0};
+    // One task per block; each meshes whichever block is next in that order.
+    tbb::parallel_for(size_t{0}, blocks.size(), [&](size_t) {
+        const size_t k = order[next.fetch_add(1, std::memory_order_relaxed)];
         Block& b = blocks[k];
-        const std::vector<glm::ivec2> chain = block_chain(g, b, max_error);
         GreedyMeshOptions opt;
         opt.max_error = max_error;
         opt.canonical_order = false;  // an STL needs no canonical order
@@ -69,8 +83,7 @@ ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles
         const double share = static_cast<double>(b.c1 - b.c0) * (b.r1 - b.r0) / total_cells;
         opt.max_triangles = max_triangles ? std::max<uint64_t>(2, static_cast<uint64_t>(static_cast<double>(max_triangles) * share)) : 0;
         const GridView sub{b.c1 - b.c0 + 1, b.r1 - b.r0 + 1, g.data + static_cast<size_t>(b.r0) * g.stride + b.c0, g.stride};
-        greedy_mesh(sub, chain, opt, b.mesh);
-      }
+        greedy_mesh(sub, chains[k], opt, b.mesh);
     }, tbb::simple_partitioner());
 
     // Weld: vertices on block sides are shared; interior vertices belong to one block. The

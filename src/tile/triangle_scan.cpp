@@ -201,16 +201,20 @@ TriangleWorst worst_in_triangle_scalar(const GridView& g, glm::ivec2 p0, glm::iv
     return rows.best;
 }
 
-TriangleWorst worst_in_triangle(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) {
-    if (g.width < 8) return worst_in_triangle_scalar(g, p0, p1, p2);  // vectors would read past the grid
+WorstInTriangleFn worst_in_triangle_for(const GridView& g) {
+    if (g.width < 8) return worst_in_triangle_scalar;  // vectors would read past the grid
 #if defined(PATCHWORK_SIMD_X86)
     switch (simd_level()) {
-    case SimdLevel::Avx512: return worst_avx512(g, p0, p1, p2);
-    case SimdLevel::Avx2: return worst_avx2(g, p0, p1, p2);
+    case SimdLevel::Avx512: return worst_avx512;
+    case SimdLevel::Avx2: return worst_avx2;
     case SimdLevel::Baseline: break;
     }
 #endif
-    return worst_baseline(g, p0, p1, p2);
+    return worst_baseline;
+}
+
+TriangleWorst worst_in_triangle(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) {
+    return worst_in_triangle_for(g)(g, p0, p1, p2);
 }
 
 } // namespace patchwork

@@ -23,6 +23,12 @@ struct TriangleWorst {
 /// area 1/2 or less has none (Pick's theorem: no lattice point but its corners).
 TriangleWorst worst_in_triangle(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2);
 
+/// worst_in_triangle for the SIMD level in force and this grid's size, as a function to call
+/// directly: a mesher scans tens of thousands of triangles, and choosing the level on every
+/// call was a few percent of its instructions. Valid until set_simd_level changes the level.
+using WorstInTriangleFn = TriangleWorst (*)(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2);
+WorstInTriangleFn worst_in_triangle_for(const GridView& g);
+
 /// The same, one sample at a time: the reference the vectorised levels must match (tests).
 TriangleWorst worst_in_triangle_scalar(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2);
 
