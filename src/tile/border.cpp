@@ -1,5 +1,6 @@
 #include "patchwork/border.hpp"
 
+#include "patchwork/border_chain.hpp"
 #include "patchwork/greedy_mesher.hpp"
 #include "patchwork/hash.hpp"
 
@@ -245,12 +246,8 @@ void select_border(BuildContext& ctx, const Terrain& terrain, const FieldMap& ma
         out.chain.emplace_back(i, j);
         out.coarse_heights.push_back(coarse_height(out.chain.back()));
     };
-    // Bottom (j = 0), left to right; right (i = N-1), bottom to top; top, right to left; left,
-    // top to bottom. Each side's last point is the next side's first.
-    for (size_t a = 0; a + 1 < edge[kBottom].positions.size(); ++a) add(edge[kBottom].positions[a], 0);
-    for (size_t a = 0; a + 1 < edge[kRight].positions.size(); ++a) add(n - 1, edge[kRight].positions[a]);
-    for (size_t a = edge[kTop].positions.size() - 1; a > 0; --a) add(edge[kTop].positions[a], n - 1);
-    for (size_t a = edge[kLeft].positions.size() - 1; a > 0; --a) add(0, edge[kLeft].positions[a]);
+    walk_border_chain(n - 1, n - 1, edge[kBottom].positions, edge[kRight].positions, edge[kTop].positions,
+                      edge[kLeft].positions, add);
 }
 
 } // namespace patchwork

@@ -1,5 +1,7 @@
 #include "patchwork/image_mesher.hpp"
 
+#include "patchwork/border_chain.hpp"
+
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -23,22 +25,21 @@ struct Block {
 // two blocks sharing a side choose the same points.
 std::vector<glm::ivec2> block_chain(const GridView& g, const Block& b, double max_error) {
     const int w = b.c1 - b.c0, h = b.r1 - b.r0;
-    std::vector<glm::ivec2> chain;
     std::vector<float> profile;
-    std::vector<int> picks;
-    const auto side = [&](int n, auto sample, auto emit, bool reverse) {
+    const auto side = [&](int n, auto sample) {
         profile.resize(static_cast<size_t>(n) + 1);
         for (int k = 0; k <= n; ++k) profile[k] = sample(k);
+        std::vector<int> picks;
         greedy_edge_samples(profile, max_error, picks);
-        if (!reverse)
-            for (size_t a = 0; a + 1 < picks.size(); ++a) emit(picks[a]);
-        else
-            for (size_t a = picks.size() - 1; a > 0; --a) emit(picks[a]);
+        return picks;
     };
-    side(w, [&](int k) { return g.at(b.c0 + k, b.r0); }, [&](int k) { chain.emplace_back(k, 0); }, false);
-    side(h, [&](int k) { return g.at(b.c1, b.r0 + k); }, [&](int k) { chain.emplace_back(w, k); }, false);
-    side(w, [&](int k) { return g.at(b.c0 + k, b.r1); }, [&](int k) { chain.emplace_back(k, h); }, true);
-    side(h, [&](int k) { return g.at(b.c0, b.r0 + k); }, [&](int k) { chain.emplace_back(0, k); }, true);
+    const std::vector<int> bottom = side(w, [&](int k) { return g.at(b.c0 + k, b.r0); });
+    const std::vector<int> right = side(h, [&](int k) { return g.at(b.c1, b.r0 + k); });
+    const std::vector<int> top = side(w, [&](int k) { return g.at(b.c0 + k, b.r1); });
+    const std::vector<int> left = side(h, [&](int k) { return g.at(b.c0, b.r0 + k); });
+    std::vector<glm::ivec2> chain;
+    chain.reserve(bottom.size() + right.size() + top.size() + left.size());
+    walk_border_chain(w, h, bottom, right, top, left, [&](int i, int j) { chain.emplace_back(i, j); });
     return chain;
 }
 
