@@ -16,37 +16,67 @@
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
+#include <glm/vec2.hpp>
+
+#include <cassert>
 #include <cstdint>
 
 namespace patchwork::cgal {
 
-/// CGAL's Epick, with one addition: its in-circle test can count the tests that find four
-/// points on one circle. The greedy mesher settles such diagonals by error after each
-/// insertion, and CGAL's insertion has already put every edge it leaves opposite the new
-/// vertex through this test, so an insertion that counted none has nothing to settle
-/// (GreedyMesher::run). Default-constructed, as the plain triangulation and CGAL's own
-/// helpers make it, it counts nothing.
+/// > 0 when d lies inside the circle through the counter-clockwise a, b, c; 0 when the four are
+/// co-circular. Exact in integers of type T: 128 bits for coordinates below 2^24, 64 bits below
+/// 2^13 (differences below 2^13, squared lengths and cross products below 2^27, the sum of
+/// three products below 2^56).
+template <class T>
+inline T in_circle(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c, glm::ivec2 d) {
+    const T adx = a.x - d.x, ady = a.y - d.y, bdx = b.x - d.x, bdy = b.y - d.y, cdx = c.x - d.x, cdy = c.y - d.y;
+    const T al = adx * adx + ady * ady, bl = bdx * bdx + bdy * bdy, cl = cdx * cdx + cdy * cdy;
+    return al * (bdx * cdy - cdx * bdy) - bl * (adx * cdy - cdx * ady) + cl * (adx * bdy - bdx * ady);
+}
+
+/// CGAL's Epick, with two additions to its in-circle test, for the greedy mesher:
+/// * it can count the tests that find four points on one circle. The mesher settles such
+///   diagonals by error after each insertion, and CGAL's insertion has already put every edge
+///   it leaves opposite the new vertex through this test, so an insertion that counted none has
+///   nothing to settle (GreedyMesher::run);
+/// * where every point is a grid sample with coordinates below 2^13 (the mesher's grids), it is
+///   in_circle in 64-bit integers: the same exact sign as Epick's filtered test, which spent
+///   ~150 instructions a call on its floating-point filter and, for every co-circular four (a
+///   grid has many), its exact fallback.
+/// Default-constructed, as the plain triangulation and CGAL's own helpers make it, it is Epick's
+/// test and counts nothing.
 struct Kernel : CGAL::Exact_predicates_inexact_constructions_kernel {
     using Epick = CGAL::Exact_predicates_inexact_constructions_kernel;
     struct Side_of_oriented_circle_2 {
         Epick::Side_of_oriented_circle_2 exact;
         uint32_t* cocircular;
+        bool small_integers;
         CGAL::Oriented_side operator()(const Epick::Point_2& p, const Epick::Point_2& q, const Epick::Point_2& r,
                                        const Epick::Point_2& t) const {
-            const CGAL::Oriented_side side = exact(p, q, r, t);
+            CGAL::Oriented_side side;
+            if (small_integers) {
+                const auto sample = [](const Epick::Point_2& a) { return glm::ivec2(static_cast<int>(a.x()), static_cast<int>(a.y())); };
+                const int64_t d = in_circle<int64_t>(sample(p), sample(q), sample(r), sample(t));
+                side = d > 0 ? CGAL::ON_POSITIVE_SIDE : d < 0 ? CGAL::ON_NEGATIVE_SIDE : CGAL::ON_ORIENTED_BOUNDARY;
+                assert(side == exact(p, q, r, t) && "cgal::Kernel: the integer in-circle test disagrees with Epick's");
+            } else {
+                side = exact(p, q, r, t);
+            }
             if (cocircular && side == CGAL::ON_ORIENTED_BOUNDARY) ++*cocircular;
             return side;
         }
     };
     Kernel() = default;
     /// Counts into *cocircular (owned by the caller, outliving every copy of this kernel).
-    explicit Kernel(uint32_t* cocircular) : cocircular_(cocircular) {}
+    /// small_integers: every point will be a sample (integer coordinates) in [0, 8192).
+    Kernel(uint32_t* cocircular, bool small_integers) : cocircular_(cocircular), small_integers_(small_integers) {}
     Side_of_oriented_circle_2 side_of_oriented_circle_2_object() const {
-        return {Epick::side_of_oriented_circle_2_object(), cocircular_};
+        return {Epick::side_of_oriented_circle_2_object(), cocircular_, small_integers_};
     }
 
 private:
     uint32_t* cocircular_ = nullptr;
+    bool small_integers_ = false;
 };
 /// What the greedy mesher keeps on each face: its worst interior sample and that sample's
 /// error. Unused by the plain triangulation.

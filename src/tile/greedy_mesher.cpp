@@ -29,17 +29,6 @@ using Vertex = Cdt::Vertex_handle;
 
 namespace {
 
-// > 0 when d lies inside the circle through the counter-clockwise a, b, c; 0 when the four are
-// co-circular. Exact in integers of type T: 128 bits for coordinates below 2^24, 64 bits below
-// 2^13 (differences below 2^13, squared lengths and cross products below 2^27, the sum of
-// three products below 2^56).
-template <class T>
-inline T in_circle(glm::ivec2 a, glm::ivec2 b, glm::ivec2 c, glm::ivec2 d) {
-    const T adx = a.x - d.x, ady = a.y - d.y, bdx = b.x - d.x, bdy = b.y - d.y, cdx = c.x - d.x, cdy = c.y - d.y;
-    const T al = adx * adx + ady * ady, bl = bdx * bdx + bdy * bdy, cl = cdx * cdx + cdy * cdy;
-    return al * (bdx * cdy - cdx * bdy) - bl * (adx * cdy - cdx * ady) + cl * (adx * bdy - bdx * ady);
-}
-
 // Candidates ordered by error, in buckets of 1/128 of an octave (the float's exponent and top
 // 7 mantissa bits), last in first out inside a bucket. Push and pop are O(1) and touch one
 // bucket's end, where a binary heap of a million entries spent most of its time on cache
@@ -131,7 +120,7 @@ private:
     const bool small_grid_ = g_.width <= 8192 && g_.height <= 8192;  // coordinates below 2^13: in_circle in 64 bits
     GreedyMeshOptions opt_;
     uint32_t cocircular_ = 0;  // in-circle tests that found four points on one circle (cgal::Kernel)
-    Cdt cdt_{cgal::Kernel(&cocircular_)};
+    Cdt cdt_{cgal::Kernel(&cocircular_, small_grid_)};
     ScratchVector<glm::ivec2>& vertices_;
     ScratchVector<Vertex>& handles_;
     ScratchVector<std::array<uint32_t, 3>>& triangles_;
@@ -161,11 +150,15 @@ bool GreedyMesher::settle_edge(Face f, int i) {
     const glm::ivec2 pv = pos(f->vertex(i)), pa = pos(f->vertex(Cdt::ccw(i))), pb = pos(f->vertex(Cdt::cw(i)));
     const glm::ivec2 pw = pos(cdt_.mirror_vertex(f, i));
     // Tiles (257 samples) and most images take the 64-bit test (the mesh stage 1-2% faster).
-    const bool cocircular = small_grid_ ? in_circle<int64_t>(pv, pa, pb, pw) == 0 : in_circle<__int128>(pv, pa, pb, pw) == 0;
+    const bool cocircular = small_grid_ ? cgal::in_circle<int64_t>(pv, pa, pb, pw) == 0 : cgal::in_circle<__int128>(pv, pa, pb, pw) == 0;
     if (!cocircular) return false;
     // The neighbour is not around the new vertex, so the candidate it records is current.
     const double now = std::max(scan(pv, pa, pb).error, static_cast<double>(f->neighbor(i)->info().error));
-    const double flip = std::max(scan(pv, pa, pw).error, scan(pv, pw, pb).error);
+    // The flip's worst is the larger of its two triangles': where the first alone is no better,
+    // the second need not be scanned.
+    const double flip_first = scan(pv, pa, pw).error;
+    if (!(flip_first < now)) return false;
+    const double flip = std::max(flip_first, scan(pv, pw, pb).error);
     if (!(flip < now)) return false;
     cdt_.flip(f, i);
     return true;
