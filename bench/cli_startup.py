@@ -11,7 +11,8 @@ Prints the median wall time of:
     (`hmm -z 1 -e E`, STL written), when --hmm names an hmm binary
     (github.com/fogleman/hmm, built with its own Makefile: `make release`): the whole
     process, and each program's own meshing time as it reports it (our mesh_ms, hmm's
-    "triangulating... S s"), one cold call each.
+    "triangulating... S s"), one cold call each, as the ratio of the two medians and as the
+    median (and range) of the ratios of each run to the hmm run right after it.
 Runs alternate between the programs so that drift on a shared machine hits both alike.
 """
 import argparse
@@ -80,8 +81,12 @@ def main():
             h = statistics.median(theirs)
             line += f"; hmm {h:7.1f} ms: {statistics.median(ours) / h:.2f}x"
         if hmm_ms:
+            # Each of our runs against the hmm run right after it: on a machine whose speed
+            # swings from minute to minute the pairs share a minute, the two medians need not.
+            pairs = [o / h for o, h in zip(cmd_ms, hmm_ms)]
             line += f"; meshing {statistics.median(cmd_ms):.1f} ms against hmm's {statistics.median(hmm_ms):.1f}: " \
-                    f"{statistics.median(cmd_ms) / statistics.median(hmm_ms):.2f}x"
+                    f"{statistics.median(cmd_ms) / statistics.median(hmm_ms):.2f}x (run by run: median " \
+                    f"{statistics.median(pairs):.2f}x, {min(pairs):.2f}-{max(pairs):.2f}x)"
         print(line)
 
 

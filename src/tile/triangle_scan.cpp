@@ -55,15 +55,28 @@ struct RowPlane {
     glm::ivec2 p0;
 };
 
-// The rows ylo..yhi bounded by R right edges and L left edges (unrolled: a triangle has one of
-// one kind and one or two of the other).
-template <int R, int L, class Rows>
-[[gnu::always_inline]] inline void scan_rows(const GridView& g, int ylo, int yhi, EdgeStep* right, EdgeStep* left,
+// A triangle's edge a→b (dy != 0) and its bound on row y, floor(N / |dy|) with
+// N = a.x dy + (y - a.y) dx (see for_each_row), carried from row y0 on.
+struct Edge {
+    glm::ivec2 a;
+    int64_t dx, dy;
+};
+[[gnu::always_inline]] inline EdgeStep step_from(const Edge& e, int y0) {
+    EdgeStep s;
+    s.d = e.dy > 0 ? e.dy : -e.dy;
+    floor_divide(e.a.x * e.dy + (y0 - e.a.y) * e.dx, s.d, s.q, s.r);
+    floor_divide(e.dx, s.d, s.dq, s.dr);  // N grows by dx a row
+    return s;
+}
+
+// The rows y0..y1 between one right edge and one left edge.
+template <class Rows>
+[[gnu::always_inline]] inline void scan_rows(const GridView& g, int y0, int y1, EdgeStep& right, EdgeStep& left,
                                              const RowPlane& p, Rows& rows) {
-    for (int y = ylo; y <= yhi; ++y) {
-        int64_t lo = 1, hi = g.width - 2;
-        for (int e = 0; e < R; ++e) hi = std::min(hi, right[e].q), right[e].next_row();
-        for (int e = 0; e < L; ++e) lo = std::max(lo, -left[e].q), left[e].next_row();
+    for (int y = y0; y <= y1; ++y) {
+        const int64_t hi = std::min<int64_t>(g.width - 2, right.q), lo = std::max<int64_t>(1, -left.q);
+        right.next_row();
+        left.next_row();
         rows(y, lo, hi, p.z0 + p.B * (y - p.p0.y) - p.A * p.p0.x, p.A);
     }
 }
@@ -93,10 +106,9 @@ template <class Rows>
     const int yhi = std::min({g.height - 2, std::max({p0.y, p1.y, p2.y})});
     if (ylo > yhi) return;
     const glm::ivec2 corner[3] = {p0, p1, p2};
-    // Right bounds (upward edges) and left bounds (downward ones): the rows' spans are the
-    // intersection of the three edges' half-planes, so every edge bounds every row. A
-    // counter-clockwise triangle has one of one kind and one or two of the other.
-    EdgeStep right[2], left[2];
+    // Right bounds (upward edges) and left bounds (downward ones). A counter-clockwise triangle
+    // has one of one kind and one or two of the other.
+    Edge right[2], left[2];
     int nr = 0, nl = 0;
     for (int e = 0; e < 3; ++e) {
         const glm::ivec2 a = corner[e], b = corner[(e + 1) % 3];
@@ -104,19 +116,33 @@ template <class Rows>
         if (dy == 0) continue;
         assert((dy > 0 ? nr : nl) < 2 && "worst_in_triangle: three edges of one kind (not a counter-clockwise triangle)");
         if ((dy > 0 ? nr : nl) == 2) return;  // and in a build without assertions, nothing to scan
-        EdgeStep& s = dy > 0 ? right[nr++] : left[nl++];
-        s.d = dy > 0 ? dy : -dy;
-        // With d = |dy|: right bound floor(N / dy) = floor(N / d); left bound ceil(N / dy) =
-        // -floor(N / d) when dy < 0. Either way carry floor(n / d) with n = N.
-        const int64_t n = a.x * dy + (ylo - a.y) * dx;
-        const int64_t step = dx;  // n grows by dx per row
-        floor_divide(n, s.d, s.q, s.r);
-        floor_divide(step, s.d, s.dq, s.dr);
+        (dy > 0 ? right[nr++] : left[nl++]) = {a, dx, dy};
     }
     const RowPlane plane{z0, A, B, p0};
-    if (nr == 1 && nl == 1) return scan_rows<1, 1>(g, ylo, yhi, right, left, plane, rows);
-    if (nr == 2 && nl == 1) return scan_rows<2, 1>(g, ylo, yhi, right, left, plane, rows);
-    if (nr == 1 && nl == 2) return scan_rows<1, 2>(g, ylo, yhi, right, left, plane, rows);
+    if (nr == 1 && nl == 1) {
+        EdgeStep r = step_from(right[0], ylo), l = step_from(left[0], ylo);
+        return scan_rows(g, ylo, yhi, r, l, plane, rows);
+    }
+    // Two edges on one side meet at the middle corner, where both bound its row at its column:
+    // the lower bounds the rows up to it, the upper those above it (inside its span each is
+    // the nearer of the two), so a row steps two edges, not three. An upward edge's lower end
+    // is a, a downward one's b.
+    const bool two_right = nr == 2;
+    const Edge* pair = two_right ? right : left;
+    const auto low_end = [&](const Edge& e) { return two_right ? e.a.y : e.a.y + static_cast<int>(e.dy); };
+    const bool first_lower = low_end(pair[0]) < low_end(pair[1]);
+    const Edge& lower = pair[first_lower ? 0 : 1];
+    const Edge& upper = pair[first_lower ? 1 : 0];
+    const int middle = low_end(upper);
+    EdgeStep single = step_from(two_right ? left[0] : right[0], ylo), part = step_from(lower, ylo);
+    const int split = std::min(middle, yhi);
+    if (two_right) scan_rows(g, ylo, split, part, single, plane, rows);
+    else scan_rows(g, ylo, split, single, part, plane, rows);
+    const int above = std::max(middle + 1, ylo);  // single has been stepped to this row
+    if (above > yhi) return;
+    part = step_from(upper, above);
+    if (two_right) scan_rows(g, above, yhi, part, single, plane, rows);
+    else scan_rows(g, above, yhi, single, part, plane, rows);
 }
 
 struct ScalarRows {
@@ -170,7 +196,10 @@ struct VectorRows {
         int64_t at = INT64_MAX;
         for (int k = 0; k < W; ++k)
             if (worst[k] == m && first[k] < at) at = first[k];
-        return {m, static_cast<int>(at % g.width), static_cast<int>(at / g.width)};
+        // at < width * height < 2^30 (greedy_mesh's bound): a 32-bit division, several times
+        // quicker than a 64-bit one on the x86-64 cores at hand.
+        const uint32_t index = static_cast<uint32_t>(at), width = static_cast<uint32_t>(g.width);
+        return {m, static_cast<int>(index % width), static_cast<int>(index / width)};
     }
 };
 

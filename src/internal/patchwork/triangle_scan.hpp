@@ -21,6 +21,7 @@ struct TriangleWorst {
 /// and off the grid's outer rows and columns: the largest |height - plane through the three
 /// corners' heights|, and the first sample in row-major order with that error. A triangle of
 /// area 1/2 or less has none (Pick's theorem: no lattice point but its corners).
+/// The grid has fewer than 2^32 samples (greedy_mesh's grids: below 32768 a side).
 TriangleWorst worst_in_triangle(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2);
 
 /// worst_in_triangle for the SIMD level in force and this grid's size, as a function to call
