@@ -106,6 +106,17 @@ template <class Rows>
     const int yhi = std::min({g.height - 2, std::max({p0.y, p1.y, p2.y})});
     if (ylo > yhi) return;
     const glm::ivec2 corner[3] = {p0, p1, p2};
+    // Triangles at most two vectors wide (most, late in a mesh) take the vectors' own path;
+    // its last vector reads up to 2W - 1 samples past a row's interior start, inside the next
+    // row where the grid is at least 2W + 2 wide.
+    if constexpr (Rows::kNarrowWidth > 0) {
+        constexpr int W = Rows::kNarrowWidth;
+        const int xlo = std::max({1, std::min({p0.x, p1.x, p2.x})});
+        const int xhi = std::min({g.width - 2, std::max({p0.x, p1.x, p2.x})});
+        const RowPlane plane{z0, A, B, p0};
+        if (xhi - xlo < W) return rows.template narrow<1>(ylo, yhi, xlo, xhi, corner, plane);
+        if (xhi - xlo < 2 * W && g.width >= 2 * W + 2) return rows.template narrow<2>(ylo, yhi, xlo, xhi, corner, plane);
+    }
     // Right bounds (upward edges) and left bounds (downward ones). A counter-clockwise triangle
     // has one of one kind and one or two of the other.
     Edge right[2], left[2];
@@ -146,6 +157,7 @@ template <class Rows>
 }
 
 struct ScalarRows {
+    static constexpr int kNarrowWidth = 0;  // row spans only: the reference
     const GridView& g;
     TriangleWorst best;
     void operator()(int y, int64_t lo, int64_t hi, double base, double slope) {
@@ -187,6 +199,46 @@ struct VectorRows {
             const I better = e > worst;
             worst = better ? e : worst;
             first = better ? (row_start + x) + lane : first;
+        }
+    }
+    // A triangle whose columns (inside the grid's interior) fit in K vectors: each row is K
+    // vectors from column xlo, their lanes inside the triangle chosen by the edges' functions
+    // E(x, y) = (a.x - x) dy + (y - a.y) dx >= 0 (x at most the right edges' floor and at least
+    // the left edges' ceiling, as in for_each_row: the same samples; a horizontal edge's is
+    // never negative on the triangle's rows). A row costs a few vector additions and a mask a
+    // vector, where stepping the edges' quotients cost some fifty instructions; late in a mesh
+    // most triangles are this narrow (three or more vectors a row gave more instructions: a
+    // triangle fills half its box). The samples' errors and their order are the row spans'
+    // own, so the result is theirs.
+    static constexpr int kNarrowWidth = W;
+    template <int K>  // vectors a row
+    [[gnu::always_inline]] void narrow(int ylo, int yhi, int xlo, int xhi, const glm::ivec2* corner, const RowPlane& p) {
+        I edge[3], step[3], next_chunk[3];
+        for (int e = 0; e < 3; ++e) {
+            const glm::ivec2 a = corner[e], b = corner[(e + 1) % 3];
+            const int64_t dx = b.x - a.x, dy = b.y - a.y;
+            const int64_t at_xlo = (a.x - static_cast<int64_t>(xlo)) * dy + (ylo - a.y) * dx;
+            for (int k = 0; k < W; ++k) edge[e][k] = at_xlo - k * dy, step[e][k] = dx, next_chunk[e][k] = W * dy;
+        }
+        const D xs = static_cast<double>(xlo) + lane_x;  // exact: small integers
+        for (int y = ylo; y <= yhi; ++y) {
+            const float* row = g.data + static_cast<size_t>(y) * g.stride + xlo;
+            const double base = p.z0 + p.B * (y - p.p0.y) - p.A * p.p0.x, slope = p.A;
+            const int64_t at = static_cast<int64_t>(y) * g.width + xlo;
+            I chunk[3] = {edge[0], edge[1], edge[2]};
+            for (int c = 0; c < K; ++c) {
+                const D cx = xs + static_cast<double>(c * W);
+                const I inside = (cx <= static_cast<double>(xhi)) & ((chunk[0] | chunk[1] | chunk[2]) >= 0);
+                for (int e = 0; e < 3; ++e) chunk[e] -= next_chunk[e];
+                const D h = __builtin_convertvector(*reinterpret_cast<const FU*>(row + c * W), D);
+                const D d = h - (base + slope * cx);
+                D err = (D)((I)d & INT64_MAX);  // |d|: the sign bit cleared, as std::abs does
+                err = inside ? err : none;
+                const I better = err > worst;
+                worst = better ? err : worst;
+                first = better ? (at + c * W) + lane : first;
+            }
+            for (int e = 0; e < 3; ++e) edge[e] += step[e];
         }
     }
     [[gnu::always_inline]] TriangleWorst result() const {
