@@ -1,10 +1,11 @@
 // worst_in_triangle: the rows of the triangle found exactly by integer edge stepping, then the
 // samples of each row in GCC vector types of 2, 4 or 8 doubles, compiled per instruction set
-// (simd_level.hpp). Each lane keeps its own worst error and the first sample index that reached
-// it; the triangle's worst is the largest lane and, among lanes that equal it, the smallest
-// index: the plain loop's first sample with the largest error. The lane helpers are always
-// inlined into the per-level functions, so GCC's note on passing wide vectors between functions
-// never applies.
+// (simd_level.hpp); a triangle at most two vectors wide instead takes whole vectors a row, their
+// lanes chosen by the edges' integer functions (the same samples). Each lane keeps its own worst
+// error and the first sample index that reached it; the triangle's worst is the largest lane
+// and, among lanes that equal it, the smallest index: the plain loop's first sample with the
+// largest error. The lane helpers are always inlined into the per-level functions, so GCC's
+// note on passing wide vectors between functions never applies.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 #include "patchwork/triangle_scan.hpp"
@@ -106,9 +107,10 @@ template <class Rows>
     const int yhi = std::min({g.height - 2, std::max({p0.y, p1.y, p2.y})});
     if (ylo > yhi) return;
     const glm::ivec2 corner[3] = {p0, p1, p2};
-    // Triangles at most two vectors wide (most, late in a mesh) take the vectors' own path;
-    // its last vector reads up to 2W - 1 samples past a row's interior start, inside the next
-    // row where the grid is at least 2W + 2 wide.
+    // Triangles at most two vectors wide (most, late in a mesh) take the vectors' own path.
+    // Its vectors read from column xlo <= width - 2 up to xlo + KW - 1: past the row's end by
+    // at most KW - 2 samples, inside the next row (y <= height - 2) where the grid is at least
+    // that wide (one vector: width >= 8 >= W, worst_in_triangle_for's bound; two: checked).
     if constexpr (Rows::kNarrowWidth > 0) {
         constexpr int W = Rows::kNarrowWidth;
         const int xlo = std::max({1, std::min({p0.x, p1.x, p2.x})});
