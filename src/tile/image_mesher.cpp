@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <unordered_map>
+#include <vector>
 
 namespace patchwork {
 
@@ -17,6 +17,7 @@ namespace {
 // its neighbours.
 struct Block {
     int c0, c1, r0, r1;
+    int bx, by;  // its column and row in the layout
     GreedyMeshResult mesh;
 };
 
@@ -56,7 +57,7 @@ ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles
     std::vector<Block> blocks;
     for (int by = 0; by < nby; ++by)
         for (int bx = 0; bx < nbx; ++bx)
-            blocks.push_back({bx * (w - 1) / nbx, (bx + 1) * (w - 1) / nbx, by * (h - 1) / nby, (by + 1) * (h - 1) / nby, {}});
+            blocks.push_back({bx * (w - 1) / nbx, (bx + 1) * (w - 1) / nbx, by * (h - 1) / nby, (by + 1) * (h - 1) / nby, bx, by, {}});
 
     const double total_cells = static_cast<double>(w - 1) * (h - 1);
     // Blocks differ a lot in cost (flat ground against mountains): one rough block can be a
@@ -95,7 +96,13 @@ ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles
     for (const Block& b : blocks) vertex_bound += b.mesh.vertices.size(), index_count += b.mesh.indices.size();
     m.positions.reserve(vertex_bound);
     m.indices.reserve(index_count);
-    std::unordered_map<uint64_t, uint32_t> shared;
+    // A shared vertex lies on a line between block rows (then it is found by that line and its
+    // column, corners included) or on one between block columns (by that line and its row):
+    // a slot per sample of those lines, where a hash map of them was a node allocation and a
+    // cache miss each.
+    constexpr uint32_t kUnset = UINT32_MAX;
+    std::vector<uint32_t> on_row_line(static_cast<size_t>(nby + 1) * static_cast<size_t>(w), kUnset);
+    std::vector<uint32_t> on_column_line(static_cast<size_t>(nbx + 1) * static_cast<size_t>(h), kUnset);
     std::vector<uint32_t> remap;
     for (const Block& b : blocks) {
         const int bw = b.c1 - b.c0, bh = b.r1 - b.r0;
@@ -107,18 +114,18 @@ ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles
                 m.positions.emplace_back(static_cast<float>(x), static_cast<float>(h - 1 - y), g.at(x, y));
                 return static_cast<uint32_t>(m.positions.size() - 1);
             };
-            if (s.x == 0 || s.y == 0 || s.x == bw || s.y == bh) {
-                const uint64_t key = static_cast<uint64_t>(y) * static_cast<uint64_t>(w) + static_cast<uint64_t>(x);
-                auto [it, fresh] = shared.try_emplace(key, 0u);
-                if (fresh) {
-                    it->second = add();
-                    const bool outer = x == 0 || y == 0 || x == w - 1 || y == h - 1;
-                    m.border_vertices += outer;
-                }
-                remap[k] = it->second;
-            } else {
+            uint32_t* slot = nullptr;
+            if (s.y == 0 || s.y == bh) slot = &on_row_line[static_cast<size_t>(b.by + (s.y == bh)) * w + x];
+            else if (s.x == 0 || s.x == bw) slot = &on_column_line[static_cast<size_t>(b.bx + (s.x == bw)) * h + y];
+            if (!slot) {
                 remap[k] = add();
+                continue;
             }
+            if (*slot == kUnset) {
+                *slot = add();
+                m.border_vertices += x == 0 || y == 0 || x == w - 1 || y == h - 1;
+            }
+            remap[k] = *slot;
         }
         // Counter-clockwise in (column, row) turns clockwise once rows run down: swap two corners.
         for (size_t k = 0; k < b.mesh.indices.size(); k += 3) {
