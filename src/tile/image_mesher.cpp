@@ -27,17 +27,16 @@ struct Block {
 std::vector<glm::ivec2> block_chain(const GridView& g, const Block& b, double max_error) {
     const int w = b.c1 - b.c0, h = b.r1 - b.r0;
     std::vector<float> profile;
-    const auto side = [&](int n, auto sample) {
+    std::vector<int> bottom, right, top, left;
+    const auto side = [&](int n, auto sample, std::vector<int>& picks) {
         profile.resize(static_cast<size_t>(n) + 1);
         for (int k = 0; k <= n; ++k) profile[k] = sample(k);
-        std::vector<int> picks;
         greedy_edge_samples(profile, max_error, picks);
-        return picks;
     };
-    const std::vector<int> bottom = side(w, [&](int k) { return g.at(b.c0 + k, b.r0); });
-    const std::vector<int> right = side(h, [&](int k) { return g.at(b.c1, b.r0 + k); });
-    const std::vector<int> top = side(w, [&](int k) { return g.at(b.c0 + k, b.r1); });
-    const std::vector<int> left = side(h, [&](int k) { return g.at(b.c0, b.r0 + k); });
+    side(w, [&](int k) { return g.at(b.c0 + k, b.r0); }, bottom);
+    side(h, [&](int k) { return g.at(b.c1, b.r0 + k); }, right);
+    side(w, [&](int k) { return g.at(b.c0 + k, b.r1); }, top);
+    side(h, [&](int k) { return g.at(b.c0, b.r0 + k); }, left);
     std::vector<glm::ivec2> chain;
     chain.reserve(bottom.size() + right.size() + top.size() + left.size());
     walk_border_chain(w, h, bottom, right, top, left, [&](int i, int j) { chain.emplace_back(i, j); });

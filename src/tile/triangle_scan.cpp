@@ -111,11 +111,11 @@ template <class Rows>
     // Its vectors read from column xlo <= width - 2 up to xlo + KW - 1: past the row's end by
     // at most KW - 2 samples, inside the next row (y <= height - 2) where the grid is at least
     // that wide (one vector: width >= 8 >= W, worst_in_triangle_for's bound; two: checked).
+    const RowPlane plane{z0, A, B, p0};
     if constexpr (Rows::kNarrowWidth > 0) {
         constexpr int W = Rows::kNarrowWidth;
         const int xlo = std::max({1, std::min({p0.x, p1.x, p2.x})});
         const int xhi = std::min({g.width - 2, std::max({p0.x, p1.x, p2.x})});
-        const RowPlane plane{z0, A, B, p0};
         if (xhi - xlo < W) return rows.template narrow<1>(ylo, yhi, xlo, xhi, corner, plane);
         if (xhi - xlo < 2 * W && g.width >= 2 * W + 2) return rows.template narrow<2>(ylo, yhi, xlo, xhi, corner, plane);
     }
@@ -131,7 +131,6 @@ template <class Rows>
         if ((dy > 0 ? nr : nl) == 2) return;  // and in a build without assertions, nothing to scan
         (dy > 0 ? right[nr++] : left[nl++]) = {a, dx, dy};
     }
-    const RowPlane plane{z0, A, B, p0};
     if (nr == 1 && nl == 1) {
         EdgeStep r = step_from(right[0], ylo), l = step_from(left[0], ylo);
         return scan_rows(g, ylo, yhi, r, l, plane, rows);
@@ -188,19 +187,24 @@ struct VectorRows {
     [[gnu::always_inline]] explicit VectorRows(const GridView& grid) : g(grid) {
         for (int k = 0; k < W; ++k) first[k] = 0, lane_x[k] = k, lane[k] = k;
     }
+    // One vector of samples: heights h at columns xs (index `index` for the first lane), the
+    // lanes in `inside` taken, the others counting as no sample.
+    [[gnu::always_inline]] void take(const float* h_at, D xs, double base, double slope, I inside, int64_t index) {
+        const D h = __builtin_convertvector(*reinterpret_cast<const FU*>(h_at), D);
+        const D d = h - (base + slope * xs);
+        D e = (D)((I)d & INT64_MAX);  // |d|: the sign bit cleared, as std::abs does
+        e = inside ? e : none;
+        const I better = e > worst;
+        worst = better ? e : worst;
+        first = better ? index + lane : first;
+    }
     [[gnu::always_inline]] void operator()(int y, int64_t lo, int64_t hi, double base, double slope) {
         const float* row = g.data + static_cast<size_t>(y) * g.stride;
         const int64_t row_start = static_cast<int64_t>(y) * g.width;
         const double last = static_cast<double>(hi);
         for (int64_t x = lo; x <= hi; x += W) {
             const D xs = static_cast<double>(x) + lane_x;  // exact: small integers
-            const D h = __builtin_convertvector(*reinterpret_cast<const FU*>(row + x), D);
-            const D d = h - (base + slope * xs);
-            D e = (D)((I)d & INT64_MAX);  // |d|: the sign bit cleared, as std::abs does
-            e = xs <= last ? e : none;
-            const I better = e > worst;
-            worst = better ? e : worst;
-            first = better ? (row_start + x) + lane : first;
+            take(row + x, xs, base, slope, xs <= last, row_start + x);
         }
     }
     // A triangle whose columns (inside the grid's interior) fit in K vectors: each row is K
@@ -232,13 +236,7 @@ struct VectorRows {
                 const D cx = xs + static_cast<double>(c * W);
                 const I inside = (cx <= static_cast<double>(xhi)) & ((chunk[0] | chunk[1] | chunk[2]) >= 0);
                 for (int e = 0; e < 3; ++e) chunk[e] -= next_chunk[e];
-                const D h = __builtin_convertvector(*reinterpret_cast<const FU*>(row + c * W), D);
-                const D d = h - (base + slope * cx);
-                D err = (D)((I)d & INT64_MAX);  // |d|: the sign bit cleared, as std::abs does
-                err = inside ? err : none;
-                const I better = err > worst;
-                worst = better ? err : worst;
-                first = better ? (at + c * W) + lane : first;
+                take(row + c * W, cx, base, slope, inside, at + c * W);
             }
             for (int e = 0; e < 3; ++e) edge[e] += step[e];
         }
