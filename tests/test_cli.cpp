@@ -1,13 +1,19 @@
 // The patchwork command line: outputs, exit codes and messages for bad input.
 #include "test_support.hpp"
 
+#include "patchwork/image_heightfield.hpp"
+#include "patchwork/image_mesher.hpp"
+#include "patchwork/stl.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <stb_image_write.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 using namespace patchwork;
 
@@ -36,6 +42,31 @@ TEST(Cli, JsonOutputParsesEvenForAPathWithAQuoteAndABackslash) {
     const nlohmann::json t = nlohmann::json::parse(out);
     EXPECT_EQ(t.at("hash").get<std::string>().size(), 16u);
     EXPECT_EQ(t.at("z").get<int>(), -2);
+}
+
+// The command meshes in an arena whose scheduler it starts while the image decodes
+// (scheduler_head_start.hpp): its STL must be the library's mesh, byte for byte, on a map large
+// enough for several blocks on every core.
+TEST(Cli, MeshImageWritesTheMeshTheLibraryMakes) {
+    test::TempDir dir;
+    const std::filesystem::path image = dir.path() / "hills.png", stl = dir.path() / "hills.stl";
+    const int w = 300, h = 170;
+    std::vector<unsigned char> px(w * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) px[y * w + x] = static_cast<unsigned char>(128 + 100 * std::sin(x * 0.045) * std::cos(y * 0.06 + x * 0.01));
+    ASSERT_TRUE(stbi_write_png(image.c_str(), w, h, 1, px.data(), w));
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("mesh-image --max-error 0.004 --image '" + image.string() + "' --out '" + stl.string() + "'", out), 0) << out;
+    std::ifstream f(stl, std::ios::binary);
+    const std::string written((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+
+    const ImageHeightfield img = load_heightfield_image(image.string());
+    const ImageMesh m = mesh_image(img.view(), 0.004, 0);
+    ASSERT_GT(m.indices.size(), 3u * 500);
+    std::ostringstream expected;
+    write_binary_stl(expected, m.positions, m.indices);
+    EXPECT_EQ(written.size(), expected.str().size());
+    EXPECT_TRUE(written == expected.str()) << "the command's STL differs from the library's mesh";
 }
 
 TEST(Cli, ExportWritesTheRegionFilesAndNoTemporaries) {

@@ -49,6 +49,7 @@ add_executable(patchwork
   cmd_tile.cpp
   cmd_heightfield.cpp
   cmd_mesh_image.cpp
+  scheduler_head_start.cpp
   cmd_bake.cpp
   cmd_cache.cpp
   cmd_bench.cpp

@@ -3,6 +3,7 @@
 #include "option_values.hpp"
 #include "commands.hpp"
 #include "json_output.hpp"
+#include "scheduler_head_start.hpp"
 
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/image_heightfield.hpp"
@@ -46,39 +47,44 @@ int run_mesh_image(const std::vector<std::string>& argv) {
     (void)cl.world();  // world options do not apply here, but bad ones are still reported
     if (cl.given("out")) check_output_file("out", out);
 
+    // The scheduler starts on the other core while the image decodes (scheduler_head_start.hpp);
+    // the meshing, the check and the STL run in its arena.
+    SchedulerHeadStart head_start;
     const ImageHeightfield img = load_heightfield_image(path);
-    const ImageMesh m = mesh_image(img.view(), max_error, max_triangles);
+    return head_start.arena().execute([&] {
+        const ImageMesh m = mesh_image(img.view(), max_error, max_triangles);
 
-    // The true error, from an independent check of every pixel (not the mesher's own queue).
-    std::vector<glm::vec3> in_grid(m.positions.size());
-    for (size_t k = 0; k < m.positions.size(); ++k)
-        in_grid[k] = glm::vec3(m.positions[k].x, m.positions[k].z, static_cast<float>(img.height - 1) - m.positions[k].y);
-    // The independent check and the STL are independent work: one on each core.
-    MeshError err;
-    tbb::parallel_invoke([&] { err = measure_grid_error(img.view(), in_grid, m.indices); },
-                         [&] {
-                             if (!cl.given("out")) return;
-                             AtomicFile stl(out);
-                             write_binary_stl(stl.stream(), m.positions, m.indices);
-                             stl.commit();
-                         });
-    const size_t triangles = m.indices.size() / 3;
-    if (json) {
-        JsonObject j;
-        j["image"] = path, j["width"] = img.width, j["height"] = img.height;
-        j["triangles"] = triangles, j["vertices"] = m.positions.size();
-        j["max_error"] = significant(err.max_m, 8), j["rms_error"] = significant(err.rms_m, 8);
-        j["mesh_ms"] = decimals(m.mesh_ms, 3);
-        j["budget_reached"] = m.budget_reached;
-        print_json(j);
-    } else {
-        std::printf("%s: %dx%d, %d-bit\n", path.c_str(), img.width, img.height, img.bit_depth);
-        std::printf("  triangles   %zu\n  vertices    %zu (%zu on the border)\n", triangles, m.positions.size(), m.border_vertices);
-        std::printf("  max error   %.6f%s\n  rms error   %.6f\n  mesh time   %.2f ms\n", err.max_m,
-                    m.budget_reached ? "  (stopped by --max-triangles)" : "", err.rms_m, m.mesh_ms);
-        if (cl.given("out")) std::printf("  wrote       %s\n", out.c_str());
-    }
-    return 0;
+        // The true error, from an independent check of every pixel (not the mesher's own queue).
+        std::vector<glm::vec3> in_grid(m.positions.size());
+        for (size_t k = 0; k < m.positions.size(); ++k)
+            in_grid[k] = glm::vec3(m.positions[k].x, m.positions[k].z, static_cast<float>(img.height - 1) - m.positions[k].y);
+        // The independent check and the STL are independent work: one on each core.
+        MeshError err;
+        tbb::parallel_invoke([&] { err = measure_grid_error(img.view(), in_grid, m.indices); },
+                             [&] {
+                                 if (!cl.given("out")) return;
+                                 AtomicFile stl(out);
+                                 write_binary_stl(stl.stream(), m.positions, m.indices);
+                                 stl.commit();
+                             });
+        const size_t triangles = m.indices.size() / 3;
+        if (json) {
+            JsonObject j;
+            j["image"] = path, j["width"] = img.width, j["height"] = img.height;
+            j["triangles"] = triangles, j["vertices"] = m.positions.size();
+            j["max_error"] = significant(err.max_m, 8), j["rms_error"] = significant(err.rms_m, 8);
+            j["mesh_ms"] = decimals(m.mesh_ms, 3);
+            j["budget_reached"] = m.budget_reached;
+            print_json(j);
+        } else {
+            std::printf("%s: %dx%d, %d-bit\n", path.c_str(), img.width, img.height, img.bit_depth);
+            std::printf("  triangles   %zu\n  vertices    %zu (%zu on the border)\n", triangles, m.positions.size(), m.border_vertices);
+            std::printf("  max error   %.6f%s\n  rms error   %.6f\n  mesh time   %.2f ms\n", err.max_m,
+                        m.budget_reached ? "  (stopped by --max-triangles)" : "", err.rms_m, m.mesh_ms);
+            if (cl.given("out")) std::printf("  wrote       %s\n", out.c_str());
+        }
+        return 0;
+    });
 }
 
 } // namespace patchwork::cli
