@@ -52,34 +52,59 @@ template <int W>
     return (D)(v + magic_bits) - kMagic;
 }
 
-template <int W>
-[[gnu::always_inline]] inline typename Lanes<W>::d pow_unit(typename Lanes<W>::d e, double y) {
+// c[0] x^(K-1) + ... + c[K-1] for N vectors, det_horner's operations in its order on each.
+template <int W, int N, int K>
+[[gnu::always_inline]] inline void horner(const typename Lanes<W>::d (&x)[N], const double (&c)[K], typename Lanes<W>::d (&p)[N]) {
+    for (int i = 0; i < N; ++i) p[i] = x[i] * c[0] + c[1];
+    for (int k = 2; k < K; ++k)
+        for (int i = 0; i < N; ++i) p[i] = p[i] * x[i] + c[k];
+}
+
+// det_pow(e, y) for N vectors at once. Each statement is written for all N before the next:
+// the lanes do the same operations as for one vector (the same bits), but the instruction
+// stream holds N independent chains. One vector's power is two series of dependent multiplies
+// and adds (~160 cycles of latency for ~180 instructions), and the core's reorder window holds
+// little more than one vector's worth of them, so one at a time it waited on its own chain:
+// four at once, a strip of mountain ground takes 40% less time (bench/README, eighth pass).
+template <int W, int N>
+[[gnu::always_inline]] inline void pow_units(const typename Lanes<W>::d (&e)[N], double y, typename Lanes<W>::d (&out)[N]) {
     using D = typename Lanes<W>::d;
     using I = typename Lanes<W>::i;
-    // det_log2_normal of e (1 where e is 0: selected away by the caller).
-    const D safe = e > 0.0 ? e : splat<W>(1.0);
-    const I bits = (I)safe;
-    I ex = ((bits >> 52) & 0x7ff) - 1022;
-    D m = (D)((bits & 0x000fffffffffffffLL) | (int64_t{1022} << 52));
-    // det_log2_parts.
-    const I low = m < 0.70710678118654752440;
-    const D doubled = m * 2.0;
-    m = low ? doubled : m;
-    ex = low ? ex - 1 : ex;
-    const D s = (m - 1.0) / (m + 1.0);
-    const D log2e = to_double<W>(ex) + s * det_log_series(s * s) * kDetTwoOverLn2;
-    // det_exp2_moderate of y * log2e: n = floor(x + 0.5), the series of 2^f, 2^n from bits.
-    const D x = y * log2e;
-    const D t = x + 0.5;
-    const D nearest = (t + kMagic) - kMagic;
-    const D below = nearest - 1.0;
-    const D n = nearest > t ? below : nearest;
-    const D q = det_exp_series((x - n) * kDetLn2);
-    // n + 1023 is in [590, 1456]: added to 2^52 + 2^51 it is the low bits of the mantissa.
-    const I biased = ((I)(n + 1023.0 + kMagic)) & 0xfff;
-    const D power = q * (D)(biased << 52);
-    // det_pow's cases: 0 for e = 0, 1 for e = 1.
-    return e > 0.0 ? (e == 1.0 ? splat<W>(1.0) : power) : splat<W>(0.0);
+    D m[N], s[N], s2[N], series[N], f[N], n[N];
+    I ex[N];
+    for (int i = 0; i < N; ++i) {
+        // det_log2_normal of e (1 where e is 0: selected away below).
+        const D safe = e[i] > 0.0 ? e[i] : splat<W>(1.0);
+        const I bits = (I)safe;
+        ex[i] = ((bits >> 52) & 0x7ff) - 1022;
+        m[i] = (D)((bits & 0x000fffffffffffffLL) | (int64_t{1022} << 52));
+        // det_log2_parts.
+        const I low = m[i] < 0.70710678118654752440;
+        const D doubled = m[i] * 2.0;
+        m[i] = low ? doubled : m[i];
+        ex[i] = low ? ex[i] - 1 : ex[i];
+    }
+    for (int i = 0; i < N; ++i) s[i] = (m[i] - 1.0) / (m[i] + 1.0);
+    for (int i = 0; i < N; ++i) s2[i] = s[i] * s[i];
+    horner<W, N>(s2, kDetLogSeries, series);
+    for (int i = 0; i < N; ++i) {
+        const D log2e = to_double<W>(ex[i]) + s[i] * series[i] * kDetTwoOverLn2;
+        // det_exp2_moderate of y * log2e: n = floor(x + 0.5), the series of 2^f, 2^n from bits.
+        const D x = y * log2e;
+        const D t = x + 0.5;
+        const D nearest = (t + kMagic) - kMagic;
+        const D below = nearest - 1.0;
+        n[i] = nearest > t ? below : nearest;
+        f[i] = (x - n[i]) * kDetLn2;
+    }
+    horner<W, N>(f, kDetExpSeries, series);
+    for (int i = 0; i < N; ++i) {
+        // n + 1023 is in [590, 1456]: added to 2^52 + 2^51 it is the low bits of the mantissa.
+        const I biased = ((I)(n[i] + 1023.0 + kMagic)) & 0xfff;
+        const D power = series[i] * (D)(biased << 52);
+        // det_pow's cases: 0 for e = 0, 1 for e = 1.
+        out[i] = e[i] > 0.0 ? (e[i] == 1.0 ? splat<W>(1.0) : power) : splat<W>(0.0);
+    }
 }
 
 // Whether any lane of a comparison's mask is set.
@@ -90,56 +115,92 @@ template <int W>
     return r != 0;
 }
 
-template <int W>
-[[gnu::always_inline]] inline typename Lanes<W>::d shape_lanes(const ShapeConstants& c, typename Lanes<W>::d detail,
-                                                                typename Lanes<W>::d biome) {
+// Terrain::shape for N vectors, interleaved as pow_units is.
+template <int W, int N>
+[[gnu::always_inline]] inline void shape_lanes(const ShapeConstants& c, const typename Lanes<W>::d (&detail)[N],
+                                               const typename Lanes<W>::d (&biome)[N], typename Lanes<W>::d (&out)[N]) {
     using D = typename Lanes<W>::d;
-    const D e = clamp01<W>(0.5 + c.detail_scale * detail);
-    const D b = clamp01<W>(0.5 + c.biome_scale * biome);
-    const D hills = c.hill_height_m * e;
-    const D wm = smoothstep<W>(c.mountain_lo, c.mountain_hi, b);
+    using I = typename Lanes<W>::i;
+    D e[N], b[N], wm[N], mountains[N];
+    I on_mountains[N], any = {};
+    for (int i = 0; i < N; ++i) {
+        e[i] = clamp01<W>(0.5 + c.detail_scale * detail[i]);
+        b[i] = clamp01<W>(0.5 + c.biome_scale * biome[i]);
+        wm[i] = smoothstep<W>(c.mountain_lo, c.mountain_hi, b[i]);
+        on_mountains[i] = wm[i] > 0.0;
+        any |= on_mountains[i];
+        mountains[i] = splat<W>(0.0);
+    }
     // The power (two thirds of the shape's arithmetic) only for vectors with mountain ground:
     // most of the world has none.
-    const typename Lanes<W>::i on_mountains = wm > 0.0;
-    D mountains = splat<W>(0.0);
-    if (any_lane<W>(on_mountains)) mountains = on_mountains ? c.mountain_height_m * pow_unit<W>(e, c.redistribution) : mountains;
-    const D land = c.land_base_m + (hills + wm * (mountains - hills));
-    const D ws = smoothstep<W>(c.water_lo, c.water_hi, b);
-    const D seabed = -c.sea_depth_m * (0.4 + 0.6 * (1.0 - e));
-    return c.water_level_m + c.scale_y * (seabed + ws * (land - seabed));
+    if (any_lane<W>(any)) {
+        D power[N];
+        pow_units<W, N>(e, c.redistribution, power);
+        for (int i = 0; i < N; ++i) mountains[i] = on_mountains[i] ? c.mountain_height_m * power[i] : mountains[i];
+    }
+    for (int i = 0; i < N; ++i) {
+        const D hills = c.hill_height_m * e[i];
+        const D land = c.land_base_m + (hills + wm[i] * (mountains[i] - hills));
+        const D ws = smoothstep<W>(c.water_lo, c.water_hi, b[i]);
+        const D seabed = -c.sea_depth_m * (0.4 + 0.6 * (1.0 - e[i]));
+        out[i] = c.water_level_m + c.scale_y * (seabed + ws * (land - seabed));
+    }
+}
+
+// Vectors a group (pow_units): 2, 3, 4 and 6 took 17%, 35%, 41% and 45% off a strip of mountain
+// ground on the Zen 3 machine (AVX2), 8 less than 4 (its registers spill).
+constexpr int kGroup = 4;
+
+// N vectors of the strip from sample k. (A function, not a lambda: a lambda would be compiled
+// for the baseline instruction set, not its caller's.)
+template <int W, int N>
+[[gnu::always_inline]] inline void shape_vectors(const ShapeConstants& c, const double* detail, const double* biome, float* out) {
+    using D = typename Lanes<W>::d;
+    using DU = typename Lanes<W>::du;
+    using FU = typename Lanes<W>::fu;
+    D d[N], b[N], h[N];
+    for (int i = 0; i < N; ++i) d[i] = *reinterpret_cast<const DU*>(detail + i * W), b[i] = *reinterpret_cast<const DU*>(biome + i * W);
+    shape_lanes<W, N>(c, d, b, h);
+    for (int i = 0; i < N; ++i) *reinterpret_cast<FU*>(out + i * W) = __builtin_convertvector(h[i], typename Lanes<W>::f);
 }
 
 template <int W>
 [[gnu::always_inline]] inline void strip(const ShapeConstants& c, size_t n, const double* detail, const double* biome, float* out) {
     using D = typename Lanes<W>::d;
     using F = typename Lanes<W>::f;
-    using DU = typename Lanes<W>::du;
-    using FU = typename Lanes<W>::fu;
     size_t k = 0;
-    for (; k + W <= n; k += W) {
-        const D d = *reinterpret_cast<const DU*>(detail + k);
-        const D b = *reinterpret_cast<const DU*>(biome + k);
-        *reinterpret_cast<FU*>(out + k) = __builtin_convertvector(shape_lanes<W>(c, d, b), F);
-    }
+    for (; k + kGroup * W <= n; k += kGroup * W) shape_vectors<W, kGroup>(c, detail + k, biome + k, out + k);
+    for (; k + W <= n; k += W) shape_vectors<W, 1>(c, detail + k, biome + k, out + k);
     if (k == n) return;
     // The last samples in a vector padded with zeros (any value would do: lanes do not mix).
-    double d[W] = {}, b[W] = {};
-    float h[W];
-    for (size_t j = 0; k + j < n; ++j) d[j] = detail[k + j], b[j] = biome[k + j];
-    *reinterpret_cast<FU*>(h) = __builtin_convertvector(shape_lanes<W>(c, *reinterpret_cast<const DU*>(d), *reinterpret_cast<const DU*>(b)), F);
-    for (size_t j = 0; k + j < n; ++j) out[k + j] = h[j];
+    D d[1] = {}, b[1] = {}, h[1];
+    for (size_t j = 0; k + j < n; ++j) d[0][j] = detail[k + j], b[0][j] = biome[k + j];
+    shape_lanes<W, 1>(c, d, b, h);
+    const F hf = __builtin_convertvector(h[0], F);
+    for (size_t j = 0; k + j < n; ++j) out[k + j] = hf[j];
+}
+
+template <int W, int N>
+[[gnu::always_inline]] inline void pow_vectors(const double* x, double y, double* out) {
+    using D = typename Lanes<W>::d;
+    using DU = typename Lanes<W>::du;
+    D e[N], p[N];
+    for (int i = 0; i < N; ++i) e[i] = *reinterpret_cast<const DU*>(x + i * W);
+    pow_units<W, N>(e, y, p);
+    for (int i = 0; i < N; ++i) *reinterpret_cast<DU*>(out + i * W) = p[i];
 }
 
 template <int W>
 [[gnu::always_inline]] inline void pow_strip(size_t n, const double* x, double y, double* out) {
-    using DU = typename Lanes<W>::du;
+    using D = typename Lanes<W>::d;
     size_t k = 0;
-    for (; k + W <= n; k += W) *reinterpret_cast<DU*>(out + k) = pow_unit<W>(*reinterpret_cast<const DU*>(x + k), y);
+    for (; k + kGroup * W <= n; k += kGroup * W) pow_vectors<W, kGroup>(x + k, y, out + k);
+    for (; k + W <= n; k += W) pow_vectors<W, 1>(x + k, y, out + k);
     for (; k < n; ++k) {
-        double in[W] = {}, r[W];
-        in[0] = x[k];
-        *reinterpret_cast<DU*>(r) = pow_unit<W>(*reinterpret_cast<const DU*>(in), y);
-        out[k] = r[0];
+        D e[1] = {}, p[1];
+        e[0][0] = x[k];
+        pow_units<W, 1>(e, y, p);
+        out[k] = p[0][0];
     }
 }
 
