@@ -3,16 +3,15 @@
 // order, so the results are its bits; tests/test_noise.cpp compares the two on every level.
 //
 // The scalar path computes the mountains' power only where the mountain weight is above 0; here
-// every lane of a vector with such a sample computes it and the weight selects it, which is the
-// same value; a vector without one skips it. det_pow(e, y) is
-// spelled out for what reaches it: e is 0 or in [2^-54, 1] (0.5 plus a double, clamped: by
+// every lane of a group of vectors (kGroup, taken together: see pow_units) with such a sample
+// computes it and the weight selects it, which is the same value; a group without one skips it.
+// det_pow(e, y) is spelled out for what reaches it: e is 0 or in [2^-54, 1] (0.5 plus a double, clamped: by
 // Sterbenz's lemma the sum is exact below 0.5, a multiple of 2^-54), y in [0.25, 8], so
 // |y log2 e| <= 432 and det_pow takes det_log2's normal path and det_exp2's moderate one. The
 // three operations det_math does with the exponent's bits are done on the lanes' bits: frexp
 // (mask and shift), floor (rounding by the 2^52 + 2^51 trick, exact below 2^51, then a step
 // down where it rounded up) and the power of two (its exponent field from the integer).
-// The lane helpers below (and det_math's series, instantiated for vectors) take and return
-// vectors wider than the baseline's registers; they are always inlined into the functions
+// The lane helpers below take and return vectors wider than the baseline's registers; they are always inlined into the functions
 // compiled for the instruction set that has them, so the calling convention GCC warns about
 // never applies.
 #pragma GCC diagnostic ignored "-Wpsabi"

@@ -21,8 +21,9 @@ template <class T, int N>
     return p;
 }
 
-/// The series of det_log2 and det_exp2, for a double or a GCC vector of them (the terrain's
-/// shape kernel): the same operations in the same order either way, so the same bits per lane.
+/// The series of det_log2 and det_exp2. The terrain's shape kernel evaluates the same
+/// coefficients on vectors, several at a time (shape_kernel.cpp's horner: det_horner's
+/// operations in its order on each lane), so the same bits per lane.
 /// ln(m) = 2 atanh(s) with s = (m - 1) / (m + 1), |s| < 0.1716: the odd series to s^17 leaves an
 /// error below 2e-16 (the first dropped term is s^19/19); kDetLogSeries is its polynomial in
 /// s^2. ln(2^f) = f ln 2 = y, |y| <= 0.347: e^y by its Taylor series to y^12 (the first dropped
