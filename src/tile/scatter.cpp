@@ -211,13 +211,16 @@ void Placer::trees() {
             if (!owned(s)) continue;
             const double mask = smoothstep(-0.2, 0.3, forest.at(s));
             if (!(chance < p_.objects.forest_density * mask)) continue;
+            // Not in the fields (a farmland field is crop out to its boundary). Asked before the
+            // ground, which costs ten times the field's look-up (five heights of both noise
+            // fields); every test here is a pure function of the candidate, so their order
+            // changes nothing but the cost.
+            if (fields_.is_farmland(map_, fields_.field_at(map_, s))) continue;
             const auto [y, grad2] = ground(s);
             const double above = above_water(y);
             if (above < p_.fields.shore_m * p_.scale.y || above > snow || grad2 > 0.8 * 0.8) continue;
             // Fewer on the mountains.
             if (above > 0.5 * snow && chance > 0.3 * p_.objects.forest_density * mask) continue;
-            const FieldId f = fields_.field_at(map_, s);
-            if (fields_.is_farmland(map_, f)) continue;  // not in the fields (a farmland field is crop out to its boundary)
             const ModelKind kind = above > 0.3 * snow || hash_to_unit(mix64(h + 2)) < 0.2 ? ModelKind::Conifer : ModelKind::RoundTree;
             out_.push_back({kind, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
                                   static_cast<float>(0.75 + 0.6 * hash_to_unit(mix64(h + 4)))});
