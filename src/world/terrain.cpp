@@ -74,11 +74,15 @@ Terrain::Cross Terrain::height_cross(const SamplePos& p) const {
 }
 
 namespace {
-// 8192: 31 rows of a 257-sample tile. Each strip pays its own set-up (the octaves' lattice
-// columns, corner gradients and first gathers), so taller strips cost less per sample until the
-// two fields outgrow the cache: on this project's VM 4096 samples took 0.85 ms a tile, 8192
-// 0.75 ms, 16384 0.77-0.82 ms (BM_StageHeights, alternating).
-constexpr int kStripSamples = 8192;
+// 16384: 63 rows of a 257-sample tile (the two fields' 256 KiB stay in a 512 KiB L2 cache).
+// Each strip pays its own set-up (the octaves' corner gradients and first gathers), so taller
+// strips cost less per sample until the fields outgrow the cache. On the first (AVX-512)
+// development VM 4096 samples took 0.85 ms a tile, 8192 0.75 ms, 16384 0.77-0.82 ms
+// (BM_StageHeights, alternating); on the second (Zen 3, AVX2), after the columns' coordinates
+// were kept from strip to strip, 16384 took 2.6% fewer instructions than 8192 and 2.5-6% less
+// time (fastest of 60, five alternating runs), a whole tile at once 4.6% fewer instructions
+// but times that swung with the cache (0.80-1.41 against 0.86-1.15 ms).
+constexpr int kStripSamples = 16384;
 } // namespace
 
 void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, float* out,
