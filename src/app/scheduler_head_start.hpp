@@ -6,7 +6,7 @@
 // workers (1.0-1.5 ms on the development VMs); and a virtual CPU idle since the process started
 // runs slowly for its first milliseconds there. Begun here, both happen on the other core while
 // the caller decodes its image. `patchwork mesh-image` on ref-tile257 (bench/README, issue 14's
-// eighth pass): the whole process 1-5 ms shorter, its meshing call 1.3-6.6 ms.
+// eighth pass): the whole process 0.8-5.8 ms shorter, its meshing call 1.3-6.6 ms.
 //
 //   SchedulerHeadStart head_start;               // the thread starts the arena
 //   const Image img = read_input();              // serial work, in parallel with it

@@ -5,15 +5,15 @@
 // The scalar path computes the mountains' power only where the mountain weight is above 0; here
 // every lane of a group of vectors (kGroup, taken together: see pow_units) with such a sample
 // computes it and the weight selects it, which is the same value; a group without one skips it.
-// det_pow(e, y) is spelled out for what reaches it: e is 0 or in [2^-54, 1] (0.5 plus a double, clamped: by
-// Sterbenz's lemma the sum is exact below 0.5, a multiple of 2^-54), y in [0.25, 8], so
-// |y log2 e| <= 432 and det_pow takes det_log2's normal path and det_exp2's moderate one. The
+// det_pow(e, y) is spelled out for what reaches it: e is 0 or in [2^-54, 1] (0.5 plus a double,
+// clamped: by Sterbenz's lemma the sum is exact below 0.5, a multiple of 2^-54), y in [0.25, 8],
+// so |y log2 e| <= 432 and det_pow takes det_log2's normal path and det_exp2's moderate one. The
 // three operations det_math does with the exponent's bits are done on the lanes' bits: frexp
 // (mask and shift), floor (rounding by the 2^52 + 2^51 trick, exact below 2^51, then a step
 // down where it rounded up) and the power of two (its exponent field from the integer).
-// The lane helpers below take and return vectors wider than the baseline's registers; they are always inlined into the functions
-// compiled for the instruction set that has them, so the calling convention GCC warns about
-// never applies.
+// The lane helpers below take and return vectors wider than the baseline's registers; they are
+// always inlined into the functions compiled for the instruction set that has them, so the
+// calling convention GCC warns about never applies.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
 #include "patchwork/shape_kernel.hpp"
@@ -64,7 +64,7 @@ template <int W, int N, int K>
 // stream holds N independent chains. One vector's power is two series of dependent multiplies
 // and adds (~160 cycles of latency for ~180 instructions), and the core's reorder window holds
 // little more than one vector's worth of them, so one at a time it waited on its own chain:
-// four at once, a strip of mountain ground takes 40% less time (bench/README, eighth pass).
+// four at once, a strip of mountain ground takes 45% less time (bench/README, eighth pass).
 template <int W, int N>
 [[gnu::always_inline]] inline void pow_units(const typename Lanes<W>::d (&e)[N], double y, typename Lanes<W>::d (&out)[N]) {
     using D = typename Lanes<W>::d;
@@ -146,8 +146,8 @@ template <int W, int N>
     }
 }
 
-// Vectors a group (pow_units): 2, 3, 4 and 6 took 17%, 35%, 41% and 45% off a strip of mountain
-// ground on the Zen 3 machine (AVX2), 8 less than 4 (its registers spill).
+// Vectors a group (pow_units): 2 and 3 took 17% and 35% off a strip of mountain ground on the
+// Zen 3 machine (AVX2), 4 and 6 some 45%, 8 less than 4 (its registers spill).
 constexpr int kGroup = 4;
 
 // N vectors of the strip from sample k. (A function, not a lambda: a lambda would be compiled
