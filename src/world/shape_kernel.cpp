@@ -150,8 +150,8 @@ template <int W, int N>
 // Zen 3 machine (AVX2), 4 and 6 some 45%, 8 less than 4 (its registers spill).
 constexpr int kGroup = 4;
 
-// N vectors of the strip from sample k. (A function, not a lambda: a lambda would be compiled
-// for the baseline instruction set, not its caller's.)
+// N vectors of samples from detail, biome and out on. (A function, not a lambda: a lambda would
+// be compiled for the baseline instruction set, not its caller's.)
 template <int W, int N>
 [[gnu::always_inline]] inline void shape_vectors(const ShapeConstants& c, const double* detail, const double* biome, float* out) {
     using D = typename Lanes<W>::d;
@@ -195,12 +195,12 @@ template <int W>
     size_t k = 0;
     for (; k + kGroup * W <= n; k += kGroup * W) pow_vectors<W, kGroup>(x + k, y, out + k);
     for (; k + W <= n; k += W) pow_vectors<W, 1>(x + k, y, out + k);
-    for (; k < n; ++k) {
-        D e[1] = {}, p[1];
-        e[0][0] = x[k];
-        pow_units<W, 1>(e, y, p);
-        out[k] = p[0][0];
-    }
+    if (k == n) return;
+    // The last samples in a vector padded with zeros, as strip's.
+    D e[1] = {}, p[1];
+    for (size_t j = 0; k + j < n; ++j) e[0][j] = x[k + j];
+    pow_units<W, 1>(e, y, p);
+    for (size_t j = 0; k + j < n; ++j) out[k + j] = p[0][j];
 }
 
 void strip_baseline(const ShapeConstants& c, size_t n, const double* detail, const double* biome, float* out) {

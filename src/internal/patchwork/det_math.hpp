@@ -14,9 +14,9 @@ namespace patchwork {
 
 /// c[0] x^(N-1) + ... + c[N-1] by Horner's rule, highest power first: x * c[0] + c[1], then
 /// p * x + c[k]. N >= 2; the loop is unrolled (always inlined, N a constant).
-template <class T, int N>
-[[gnu::always_inline]] inline T det_horner(T x, const double (&c)[N]) {
-    T p = x * c[0] + c[1];
+template <int N>
+[[gnu::always_inline]] inline double det_horner(double x, const double (&c)[N]) {
+    double p = x * c[0] + c[1];
     for (int k = 2; k < N; ++k) p = p * x + c[k];
     return p;
 }
@@ -35,14 +35,8 @@ inline constexpr double kDetExpSeries[] = {1.0 / 479001600.0, 1.0 / 39916800.0, 
                                            1.0 / 720.0,       1.0 / 120.0,      1.0 / 24.0,
                                            1.0 / 6.0,         0.5,              1.0,
                                            1.0};
-template <class T>
-[[gnu::always_inline]] inline T det_log_series(T s2) {
-    return det_horner(s2, kDetLogSeries);
-}
-template <class T>
-[[gnu::always_inline]] inline T det_exp_series(T y) {
-    return det_horner(y, kDetExpSeries);
-}
+[[gnu::always_inline]] inline double det_log_series(double s2) { return det_horner(s2, kDetLogSeries); }
+[[gnu::always_inline]] inline double det_exp_series(double y) { return det_horner(y, kDetExpSeries); }
 inline constexpr double kDetTwoOverLn2 = 2.88539008177792681472;
 inline constexpr double kDetLn2 = 0.69314718055994530942;
 
