@@ -65,8 +65,9 @@ function(patchwork_target_defaults target)
     # (the tests, and the installed package's consumers in tests/embed).
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
   endif()
-  # Ours and the headers of our own layers (src/internal: never installed).
-  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src/internal ${PROJECT_SOURCE_DIR}/src)
+  # Our internal headers, by folder: `#include "tile/border.hpp"` names the library that owns it.
+  # Never installed.
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src)
 endfunction()
 
 # An executable links only the shared libraries it calls: the CLI starts in milliseconds only if
@@ -74,6 +75,32 @@ endfunction()
 function(patchwork_executable_defaults target)
   patchwork_target_defaults(${target})
   target_link_options(${target} PRIVATE -Wl,--as-needed)
+endfunction()
+
+# A library of ours, declared in its folder's CMakeLists.txt: patchwork_<name> (alias
+# patchwork::<name>, exported as <name>) from the folder's SOURCES; PUBLIC_HEADERS are its
+# installed headers in include/patchwork/. Every library and executable is recorded for the
+# layer check (build/layers.json, scripts/check-layers.py).
+function(patchwork_add_library name)
+  cmake_parse_arguments(arg "" "" "SOURCES;PUBLIC_HEADERS" ${ARGN})
+  set(target patchwork_${name})
+  add_library(${target} STATIC ${arg_SOURCES})
+  add_library(patchwork::${name} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  patchwork_target_defaults(${target})
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  if(arg_PUBLIC_HEADERS)
+    list(TRANSFORM arg_PUBLIC_HEADERS PREPEND ${PROJECT_SOURCE_DIR}/include/patchwork/)
+    target_sources(${target} PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR}/include FILES ${arg_PUBLIC_HEADERS})
+  endif()
+  set_property(GLOBAL APPEND PROPERTY PATCHWORK_TARGETS ${target})
+endfunction()
+
+# An executable of ours (the tools, the tests, the benchmarks), recorded for the layer check.
+function(patchwork_add_executable target)
+  add_executable(${target} ${ARGN})
+  patchwork_executable_defaults(${target})
+  set_property(GLOBAL APPEND PROPERTY PATCHWORK_TARGETS ${target})
 endfunction()
 
 # ---------------------------------------------------------------------------------------------
@@ -86,61 +113,49 @@ find_package(tomlplusplus REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+if(PATCHWORK_BUILD_CACHE)
+  pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+endif()
+if(PATCHWORK_BUILD_SCENE)
+  # Debian ships OpenVDB's own Find module beside its library.
+  if(CMAKE_LIBRARY_ARCHITECTURE AND EXISTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB)
+    list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB)
+  endif()
+  find_package(OpenVDB REQUIRED)
+  find_package(TinyGLTF REQUIRED)
+  find_package(meshoptimizer REQUIRED)
+  find_package(nlohmann_json REQUIRED)
+  pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+endif()
+if(PATCHWORK_BUILD_APPS)
+  find_package(TBB REQUIRED COMPONENTS tbbmalloc_proxy)
+  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+  find_package(CLI11 2.1 CONFIG REQUIRED)  # Debian libcli11-dev: every command's options and --help
+  if(PATCHWORK_BUILD_RENDERER)
+    find_package(embree 3 REQUIRED)
+  endif()
+  if(PATCHWORK_BUILD_VIEWER)
+    find_package(glfw3 REQUIRED)
+    pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+    pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  endif()
+endif()
 
 # ---------------------------------------------------------------------------------------------
-# patchwork::generator: world parameters, the terrain, the tile pipeline, the tile codec.
-# Internally layered as DESIGN.md §3 says (core <- world <- tile <- codec); one library outside.
-# CGAL is included by src/tile/triangulate.cpp and src/tile/greedy_mesher.cpp only.
+# The libraries, one folder each, lowest layer first (docs/ARCHITECTURE.md, "Layers"):
+#   core <- world <- tile <- {lod, clouds, scene, cache} <- tiles3d <- serve; render,
+#   pathtrace, cli, viewer and app above them.
+# patchwork::generator (core + world + tile) is the installed generator component.
 # ---------------------------------------------------------------------------------------------
-add_library(patchwork_generator STATIC
-  src/core/hash.cpp
-  src/core/det_math.cpp
-  src/world/world_params.cpp
-  src/world/world_params_toml.cpp
-  src/world/noise.cpp
-  src/world/simd_level.cpp
-  src/world/shape_kernel.cpp
-  src/world/terrain.cpp
-  src/world/field_map.cpp
-  src/tile/build_context.cpp
-  src/tile/height_grid.cpp
-  src/tile/fields.cpp
-  src/tile/border.cpp
-  src/tile/point_selection.cpp
-  src/tile/triangulate.cpp
-  src/tile/greedy_mesher.cpp
-  src/tile/triangle_scan.cpp
-  src/tile/adaptive_mesh.cpp
-  src/tile/color_mapper.cpp
-  src/tile/shade.cpp
-  src/tile/face_normal.cpp
-  src/tile/water.cpp
-  src/tile/lod_stitch.cpp
-  src/tile/terrain_stages.cpp
-  src/tile/scatter.cpp
-  src/tile/mesh_error.cpp
-  src/tile/tile.cpp
-  src/tile/build_tile.cpp
-  src/tile/region.cpp
-  src/tile/build_tiles.cpp
-  src/tile/grid_mesh.cpp
-  src/tile/image_mesher.cpp
-  src/io/tile_codec.cpp
-)
+add_subdirectory(src/core)
+add_subdirectory(src/world)
+add_subdirectory(src/tile)
+add_library(patchwork_generator INTERFACE)
 add_library(patchwork::generator ALIAS patchwork_generator)
 set_target_properties(patchwork_generator PROPERTIES EXPORT_NAME generator)
-patchwork_target_defaults(patchwork_generator)
-# Only the public headers travel with the target: our own targets reach src/internal through
-# patchwork_target_defaults, a parent project under add_subdirectory does not.
-target_include_directories(patchwork_generator PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:include>)
-# tbbmalloc: the scratch buffers and the triangulation allocate through oneTBB's scalable
-# allocator themselves, so embedders get the fast path without linking tbbmalloc_proxy.
-target_link_libraries(patchwork_generator
-  PUBLIC glm::glm TBB::tbb
-  PRIVATE TBB::tbbmalloc CGAL::CGAL tomlplusplus::tomlplusplus PkgConfig::ZSTD PkgConfig::XXHASH)
-set(patchwork_exported patchwork_generator)
+target_link_libraries(patchwork_generator INTERFACE patchwork_core patchwork_world patchwork_tile)
+set_property(GLOBAL APPEND PROPERTY PATCHWORK_TARGETS patchwork_generator)
+set(patchwork_exported_generator patchwork_core patchwork_world patchwork_tile patchwork_generator)
 
 # The golden content hashes (tests/golden): built with the generator in this project (not as
 # a subproject unless its tests are wanted).
@@ -151,74 +166,40 @@ if(PROJECT_IS_TOP_LEVEL OR PATCHWORK_BUILD_TESTS)
   add_subdirectory(tests/golden)
 endif()
 
-# ---------------------------------------------------------------------------------------------
-# patchwork::cache: the SQLite tile cache and the bake driver.
-# ---------------------------------------------------------------------------------------------
+if(NOT PATCHWORK_GENERATOR_ONLY)
+  add_subdirectory(src/lod)
+endif()
 if(PATCHWORK_BUILD_CACHE)
-  pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-  add_library(patchwork_cache STATIC src/cache/tile_cache.cpp src/cache/bake_request.cpp src/cache/bake.cpp)
-  add_library(patchwork::cache ALIAS patchwork_cache)
-set_target_properties(patchwork_cache PROPERTIES EXPORT_NAME cache)
-  patchwork_target_defaults(patchwork_cache)
-  target_link_libraries(patchwork_cache PUBLIC patchwork_generator PRIVATE PkgConfig::SQLITE3)
-  list(APPEND patchwork_exported patchwork_cache)
+  add_subdirectory(src/cache)
+  set(patchwork_exported_cache patchwork_cache)
 endif()
-
-# ---------------------------------------------------------------------------------------------
-# patchwork::clouds (OpenVDB: src/assets/cloud_model.cpp only) and patchwork::scene: the
-# procedural models, OBJ/MTL, STL, scene.json, glTF (scene.glb and per-tile GLB), images.
-# ---------------------------------------------------------------------------------------------
 if(PATCHWORK_BUILD_SCENE)
-  # Debian ships OpenVDB's own Find module beside its library.
-  if(CMAKE_LIBRARY_ARCHITECTURE AND EXISTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB)
-    list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB)
-  endif()
-  find_package(OpenVDB REQUIRED)
-  find_package(TinyGLTF REQUIRED)
-  find_package(meshoptimizer REQUIRED)
-  pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
-
-  add_library(patchwork_clouds STATIC src/assets/cloud_model.cpp src/stream/cloud_sky.cpp)
-  add_library(patchwork::clouds ALIAS patchwork_clouds)
-set_target_properties(patchwork_clouds PROPERTIES EXPORT_NAME clouds)
-  patchwork_target_defaults(patchwork_clouds)
-  target_link_libraries(patchwork_clouds PUBLIC patchwork_generator PRIVATE OpenVDB::openvdb)
-
-  add_library(patchwork_scene STATIC
-    src/assets/models.cpp
-    src/io/atomic_file.cpp
-    src/io/color_space.cpp
-    src/io/obj.cpp
-    src/io/image_heightfield.cpp
-    src/io/stl.cpp
-    src/io/scene_file.cpp
-    src/io/glb_builder.cpp
-    src/io/gltf_scene.cpp
-    src/io/tile_glb.cpp
-  )
-  add_library(patchwork::scene ALIAS patchwork_scene)
-set_target_properties(patchwork_scene PROPERTIES EXPORT_NAME scene)
-  patchwork_target_defaults(patchwork_scene)
-  target_link_libraries(patchwork_scene PUBLIC patchwork_generator patchwork_clouds
-                                        PRIVATE PkgConfig::STB TinyGLTF::TinyGLTF meshoptimizer::meshoptimizer)
-  list(APPEND patchwork_exported patchwork_clouds patchwork_scene)
+  add_subdirectory(src/clouds)
+  add_subdirectory(src/scene)
+  set(patchwork_exported_clouds patchwork_clouds)
+  set(patchwork_exported_scene patchwork_scene)
 endif()
-
 if(PATCHWORK_BUILD_APPS)
-  # Found here rather than in src/app so that the tests and benchmarks see the imported targets.
-  find_package(TBB REQUIRED COMPONENTS tbbmalloc_proxy)
-  pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-  find_package(nlohmann_json REQUIRED)
-  find_package(CLI11 2.1 CONFIG REQUIRED)  # Debian libcli11-dev: every command's options and --help
+  add_subdirectory(src/tiles3d)
+  add_subdirectory(src/serve)
+  add_subdirectory(src/cli)
   if(PATCHWORK_BUILD_RENDERER)
-    find_package(embree 3 REQUIRED)
+    add_subdirectory(src/pathtrace)
   endif()
-  if(PATCHWORK_BUILD_VIEWER)
-    find_package(glfw3 REQUIRED)
-    pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
-    pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  # oneTBB's scalable allocator also replaces malloc in most executables (not under the
+  # sanitizers: AddressSanitizer must own malloc). The generator reaches it by itself; the
+  # executables also set its huge-page mode (main.cpp), hence tbbmalloc itself.
+  set(PATCHWORK_MALLOC_PROXY TBB::tbbmalloc TBB::tbbmalloc_proxy)
+  if(PATCHWORK_SANITIZE)
+    set(PATCHWORK_MALLOC_PROXY TBB::tbbmalloc)
   endif()
+  # The web viewer (web/: three.js and 3d-tiles-renderer from npm) copied into the build tree.
+  add_subdirectory(web)
   add_subdirectory(src/app)
+  if(PATCHWORK_BUILD_VIEWER)
+    add_subdirectory(src/render)
+    add_subdirectory(src/viewer)
+  endif()
 endif()
 
 if(PATCHWORK_BUILD_TESTS)
@@ -230,6 +211,62 @@ if(PATCHWORK_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+# The layer check's input: every target of ours, its folder, sources, public headers and the
+# targets of ours it links (scripts/check-layers.py; the test Layout.* runs it).
+if(PROJECT_IS_TOP_LEVEL)
+  get_property(patchwork_targets GLOBAL PROPERTY PATCHWORK_TARGETS)
+  set(layers_json "{")
+  set(sep "")
+  foreach(target IN LISTS patchwork_targets)
+    get_target_property(dir ${target} SOURCE_DIR)
+    get_target_property(type ${target} TYPE)
+    get_target_property(sources ${target} SOURCES)
+    if(type STREQUAL "INTERFACE_LIBRARY")
+      get_target_property(links ${target} INTERFACE_LINK_LIBRARIES)
+    else()
+      get_target_property(links ${target} LINK_LIBRARIES)
+      get_target_property(headers ${target} HEADER_SET)
+    endif()
+    set(entry "\"dir\": \"${dir}\", \"type\": \"${type}\", \"sources\": [")
+    set(s2 "")
+    if(NOT sources)
+      set(sources "")
+    endif()
+    if(NOT links)
+      set(links "")
+    endif()
+    foreach(src IN LISTS sources)
+      if(NOT IS_ABSOLUTE "${src}")
+        set(src "${dir}/${src}")
+      endif()
+      string(APPEND entry "${s2}\"${src}\"")
+      set(s2 ", ")
+    endforeach()
+    string(APPEND entry "], \"links\": [")
+    set(s2 "")
+    foreach(link IN LISTS links)
+      string(REGEX REPLACE "^patchwork::" "patchwork_" link "${link}")
+      if(TARGET "${link}")
+        string(APPEND entry "${s2}\"${link}\"")
+        set(s2 ", ")
+      endif()
+    endforeach()
+    string(APPEND entry "], \"public_headers\": [")
+    set(s2 "")
+    if(headers AND NOT type STREQUAL "INTERFACE_LIBRARY")
+      foreach(h IN LISTS headers)
+        string(APPEND entry "${s2}\"${h}\"")
+        set(s2 ", ")
+      endforeach()
+    endif()
+    string(APPEND entry "]")
+    string(APPEND layers_json "${sep}\n  \"${target}\": {${entry}}")
+    set(sep ",")
+  endforeach()
+  string(APPEND layers_json "\n}\n")
+  file(WRITE ${CMAKE_BINARY_DIR}/layers.json "${layers_json}")
+endif()
+
 # ---------------------------------------------------------------------------------------------
 # Install: static libraries, the public headers and a CMake package,
 #   find_package(patchwork CONFIG REQUIRED COMPONENTS generator cache scene clouds)
@@ -239,16 +276,19 @@ if(PATCHWORK_INSTALL)
   include(CMakePackageConfigHelpers)
   set(patchwork_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/patchwork)
   # One export set per component, so a consumer of the generator alone needs none of the
-  # others' dependencies (SQLite, OpenVDB) installed.
+  # others' dependencies (SQLite, OpenVDB) installed. Only the public headers each library
+  # declares are installed (its FILE_SET HEADERS); internal headers never are.
   set(PATCHWORK_INSTALLED_COMPONENTS "")
-  foreach(target IN LISTS patchwork_exported)
-    get_target_property(component ${target} EXPORT_NAME)
+  foreach(component IN ITEMS generator clouds scene cache)
+    if(NOT patchwork_exported_${component})
+      continue()
+    endif()
     list(APPEND PATCHWORK_INSTALLED_COMPONENTS ${component})
-    install(TARGETS ${target} EXPORT patchwork-${component}-targets
-            ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+    install(TARGETS ${patchwork_exported_${component}} EXPORT patchwork-${component}-targets
+            ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+            FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
     install(EXPORT patchwork-${component}-targets NAMESPACE patchwork:: DESTINATION ${patchwork_cmake_dir})
   endforeach()
-  install(DIRECTORY include/patchwork DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   configure_package_config_file(cmake/patchworkConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/patchworkConfig.cmake
                                 INSTALL_DESTINATION ${patchwork_cmake_dir})
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/patchworkConfigVersion.cmake

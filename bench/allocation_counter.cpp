@@ -1,6 +1,6 @@
 #include "allocation_counter.hpp"
 
-#include "patchwork/scratch_vector.hpp"
+#include "core/scratch_vector.hpp"
 
 #include <tbb/scalable_allocator.h>
 

@@ -1,8 +1,8 @@
-// The adaptive mesher against hmm's figures on the reference heightmaps (../shared/data), one
+// The adaptive mesher against hmm's figures on the reference heightmaps (data-files/heightmaps), one
 // row per (map, max error): triangles, max error and RMSE checked over every pixel, and the
 // median meshing time. hmm's own figures, measured on this machine, are printed beside ours.
-#include "patchwork/image_mesher.hpp"
-#include "patchwork/mesh_error.hpp"
+#include "tile/image_mesher.hpp"
+#include "tile/mesh_error.hpp"
 
 #include <benchmark/benchmark.h>
 #include <stb_image.h>
@@ -42,7 +42,7 @@ const Image& load(const std::string& name) {
     auto it = cache.find(name);
     if (it != cache.end()) return it->second;
     Image img;
-    const std::string path = std::string(PATCHWORK_SHARED_DATA) + "/" + name + ".png";
+    const std::string path = std::string(PATCHWORK_HEIGHTMAPS) + "/" + name + ".png";
     int c = 0;
     std::unique_ptr<stbi_us, void (*)(void*)> px(stbi_load_16(path.c_str(), &img.w, &img.h, &c, 1), &stbi_image_free);
     if (px) {
@@ -56,7 +56,7 @@ void BM_MeshImage(benchmark::State& st) {
     const Reference& ref = kRows[st.range(0)];
     const Image& img = load(ref.map);
     if (img.v.empty()) {
-        st.SkipWithError((std::string("cannot read ") + PATCHWORK_SHARED_DATA + "/" + ref.map + ".png").c_str());
+        st.SkipWithError((std::string("cannot read ") + PATCHWORK_HEIGHTMAPS + "/" + ref.map + ".png").c_str());
         return;
     }
     ImageMesh m;

@@ -1,7 +1,7 @@
 // Noise: our batch fBm (Fbm::grid) against glm::simplex fBm with the same octaves over the same
 // grid (the default tile's 259×259 samples, 8 octaves), in one run.
 #include "patchwork/noise.hpp"
-#include "patchwork/terrain_scratch.hpp"
+#include "world/terrain_scratch.hpp"
 #include "patchwork/world_params.hpp"
 
 #include <benchmark/benchmark.h>

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Whole-process figures of the command-line tool (issue 13, section 2): what a user waits for.
 
-usage: bench/cli_startup.py [--patchwork build/patchwork] [--hmm PATH_TO_HMM] [--data ../shared/data] [--runs N]
+usage: bench/cli_startup.py [--patchwork build/patchwork] [--hmm PATH_TO_HMM] [--data data-files/heightmaps] [--runs N]
 
 Prints the median wall time of:
   - /bin/true (the cost of starting any process here) and `patchwork --help`;
@@ -37,7 +37,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--patchwork", default="build/patchwork")
     ap.add_argument("--hmm")
-    ap.add_argument("--data", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data"))
+    ap.add_argument("--data", default=os.path.join(os.path.dirname(__file__), "..", "data-files", "heightmaps"))
     ap.add_argument("--runs", type=int, default=21)
     a = ap.parse_args()
     pw = a.patchwork

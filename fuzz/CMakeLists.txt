@@ -11,7 +11,7 @@ endif()
 set(SRC ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 add_compile_options(-g -O1 -ffp-contract=off -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 add_link_options(-fsanitize=fuzzer,address,undefined)
-include_directories(${CMAKE_CURRENT_SOURCE_DIR}/../include ${CMAKE_CURRENT_SOURCE_DIR}/../src/internal)
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/../include ${CMAKE_CURRENT_SOURCE_DIR}/../src)
 
 find_package(glm REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -24,16 +24,16 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 add_library(fuzz_core STATIC ${SRC}/core/hash.cpp ${SRC}/core/det_math.cpp ${SRC}/world/world_params.cpp ${SRC}/world/world_params_toml.cpp)
 target_link_libraries(fuzz_core PUBLIC glm::glm TBB::tbbmalloc PRIVATE tomlplusplus::tomlplusplus)
 
-add_executable(fuzz_tile_decoder fuzz_tile_decoder.cpp ${SRC}/io/tile_codec.cpp ${SRC}/tile/tile.cpp ${SRC}/tile/face_normal.cpp)
+add_executable(fuzz_tile_decoder fuzz_tile_decoder.cpp ${SRC}/tile/tile_codec.cpp ${SRC}/tile/tile.cpp ${SRC}/tile/face_normal.cpp)
 target_link_libraries(fuzz_tile_decoder PRIVATE fuzz_core PkgConfig::ZSTD PkgConfig::XXHASH)
 add_executable(fuzz_world_toml fuzz_world_toml.cpp)
 target_link_libraries(fuzz_world_toml PRIVATE fuzz_core)
-add_executable(fuzz_png_heightmap fuzz_png_heightmap.cpp ${SRC}/io/image_heightfield.cpp)
+add_executable(fuzz_png_heightmap fuzz_png_heightmap.cpp ${SRC}/scene/image_heightfield.cpp)
 target_link_libraries(fuzz_png_heightmap PRIVATE fuzz_core PkgConfig::STB)
 
 # patchwork serve's router, over a real tileset (the default world, root level 9).
 find_package(nlohmann_json REQUIRED)
 add_executable(fuzz_request_path fuzz_request_path.cpp ${SRC}/serve/request_path.cpp ${SRC}/tiles3d/implicit_tileset.cpp
   ${SRC}/tile/region.cpp ${SRC}/world/noise.cpp ${SRC}/world/terrain.cpp ${SRC}/world/field_map.cpp
-  ${SRC}/world/simd_level.cpp ${SRC}/world/shape_kernel.cpp)
+  ${SRC}/core/simd_level.cpp ${SRC}/world/shape_kernel.cpp)
 target_link_libraries(fuzz_request_path PRIVATE fuzz_core nlohmann_json::nlohmann_json)

@@ -1,7 +1,7 @@
 // libFuzzer target: a heightmap image file's bytes. Either an image within the limits comes back
 // (values in [0, 1]) or patchwork::Error: no crash, and no allocation beyond the size limits.
 #include "patchwork/error.hpp"
-#include "patchwork/image_heightfield.hpp"
+#include "scene/image_heightfield.hpp"
 
 #include <cstddef>
 #include <cstdint>

@@ -2,7 +2,7 @@
 // its percent-decoding. Whatever comes in, the route must keep its promises: a tile or subtree
 // route names something the tileset holds, a web file name has no '.'/'..' segment, no
 // leading '/' and only the allowed characters, and a refusal is a 400 or 404 with one line.
-#include "../src/serve/request_path.hpp"
+#include "serve/request_path.hpp"
 
 #include "patchwork/world_params.hpp"
 

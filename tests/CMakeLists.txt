@@ -1,37 +1,56 @@
-add_executable(patchwork_tests
-  test_world_params.cpp
-  test_noise.cpp
-  test_determinism.cpp
-  test_seams.cpp
-  test_triangulation.cpp
-  test_io.cpp
-  test_cli.cpp
-  test_adaptive.cpp
-  test_fields.cpp
-  test_objects.cpp
-  test_scene.cpp
-  test_streamer.cpp
-  test_viewer.cpp
-  test_cache.cpp
-  test_lod.cpp
-  test_lod_selection.cpp
-  test_render.cpp
-  test_abuse.cpp
-  test_tiles3d.cpp
-  test_support.cpp
-)
-patchwork_executable_defaults(patchwork_tests)
-target_link_libraries(patchwork_tests PRIVATE patchwork_cache patchwork_serve patchwork_pathtrace patchwork_stream GTest::gtest_main
-  PkgConfig::STB PkgConfig::SQLITE3 PkgConfig::HTTPLIB PkgConfig::ZSTD PkgConfig::XXHASH TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
-target_compile_definitions(patchwork_tests PRIVATE
-  PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PATCHWORK_BINARY="$<TARGET_FILE:patchwork>"
-  PATCHWORK_VIEWER="$<TARGET_FILE:patchwork-viewer>")
-add_dependencies(patchwork_tests patchwork patchwork-viewer)
+# The tests: one GoogleTest executable per library (tests/<library>/), linking that library and
+# what it links, nothing above it — the generator's tests (core, world, tile) need no GLFW,
+# Embree, SQLite or OpenVDB, and neither they nor the level-of-detail tests run a program. The
+# tests of the libraries behind a command (cache, scene, pathtrace) also run that command where
+# its messages and files are what is tested; tests/app holds the command line's own tests and the
+# abuse suite. Scripted checks (Node, Python, shell) run the programs from CTest too.
 include(GoogleTest)
-# A hung test fails after 10 minutes instead of holding CI to its limit (the longest, the
-# viewer under ASan, takes 2).
-gtest_discover_tests(patchwork_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Helpers every test executable may use (small worlds, temporary directories, every instruction
+# set in turn, running the patchwork binary), and the watertightness check of a union of tile
+# meshes for the tests of the tile and above.
+add_library(patchwork_test_support STATIC support/test_support.cpp)
+patchwork_target_defaults(patchwork_test_support)
+target_include_directories(patchwork_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(patchwork_test_support PUBLIC patchwork_world)
+target_compile_definitions(patchwork_test_support PRIVATE PATCHWORK_BINARY="${CMAKE_BINARY_DIR}/patchwork")
+add_library(patchwork_test_watertight STATIC support/watertight.cpp)
+patchwork_target_defaults(patchwork_test_watertight)
+target_link_libraries(patchwork_test_watertight PUBLIC patchwork_tile patchwork_test_support)
+set_property(GLOBAL APPEND PROPERTY PATCHWORK_TARGETS patchwork_test_support patchwork_test_watertight)
+
+# <library>_tests from tests/<library>/*.cpp, linking LINKS. A hung test fails after 10 minutes
+# instead of holding CI to its limit (the longest, the viewer under ASan, takes 2).
+function(patchwork_add_tests library)
+  cmake_parse_arguments(arg "" "" "LINKS;NEEDS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${library}/*.cpp)
+  set(target ${library}_tests)
+  patchwork_add_executable(${target} ${sources})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${target} PRIVATE ${arg_LINKS} patchwork_test_support GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               PATCHWORK_BINARY="${CMAKE_BINARY_DIR}/patchwork")
+  if(arg_NEEDS)
+    add_dependencies(${target} ${arg_NEEDS})
+  endif()
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+patchwork_add_tests(core LINKS patchwork_core)
+patchwork_add_tests(world LINKS patchwork_world)
+patchwork_add_tests(tile LINKS patchwork_tile patchwork_test_watertight PkgConfig::ZSTD PkgConfig::XXHASH)
+patchwork_add_tests(lod LINKS patchwork_lod patchwork_test_watertight)
+patchwork_add_tests(clouds LINKS patchwork_clouds patchwork_test_watertight)
+patchwork_add_tests(scene LINKS patchwork_scene patchwork_test_watertight PkgConfig::STB TinyGLTF::TinyGLTF NEEDS patchwork)
+patchwork_add_tests(cache LINKS patchwork_cache NEEDS patchwork)
+patchwork_add_tests(tiles3d LINKS patchwork_tiles3d TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+patchwork_add_tests(serve LINKS patchwork_serve PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+patchwork_add_tests(pathtrace LINKS patchwork_pathtrace NEEDS patchwork)
+patchwork_add_tests(viewer LINKS patchwork_world PkgConfig::STB NEEDS patchwork-viewer)
+target_compile_definitions(viewer_tests PRIVATE PATCHWORK_VIEWER="$<TARGET_FILE:patchwork-viewer>")
+patchwork_add_tests(app LINKS patchwork_cache patchwork_scene patchwork_tile PkgConfig::STB nlohmann_json::nlohmann_json
+                    NEEDS patchwork patchwork-viewer)
+target_compile_definitions(app_tests PRIVATE PATCHWORK_VIEWER="$<TARGET_FILE:patchwork-viewer>")
 
 # The README's Slurm recipe on a one-node cluster the test starts and stops (tests/slurm).
 add_test(NAME Slurm.TheReadmeRecipeBakesCancelsResumesAndMerges
@@ -63,3 +82,8 @@ set_tests_properties(Embed.AConsumerOfTheInstalledPackageBuildsTheSameTilesWithG
 add_test(NAME Scene.SceneJsonFollowsItsSchemaAndKeepsEveryTreeUpright
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/scene/check_scene_schema.py $<TARGET_FILE:patchwork>
                  ${PROJECT_SOURCE_DIR}/docs/scene.schema.json ${CMAKE_BINARY_DIR}/test-out)
+
+# The include lines agree with the link graph: no library includes a header of one it does not
+# link, so no lower layer includes a higher one (scripts/check-layers.py, build/layers.json).
+add_test(NAME Layout.NoLibraryIncludesALibraryItDoesNotLink
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-layers.py ${CMAKE_BINARY_DIR}/layers.json)

@@ -7,7 +7,10 @@
 
 #include "patchwork/region.hpp"
 #include "patchwork/tile.hpp"
+#include "patchwork/tile_mesh.hpp"
 
+#include <cstdint>
+#include <functional>
 #include <ostream>
 #include <span>
 
@@ -30,11 +33,18 @@ enum class GltfInstancing {
     Nodes,
 };
 
+/// The mesh of cloud shape `variant` (metres, centred on the origin): make_cloud of
+/// patchwork/cloud_model.hpp (patchwork::clouds, OpenVDB), or any other maker of cloud meshes.
+using CloudMeshFn = std::function<TileMesh(uint32_t variant)>;
+
 /// Writes the tiles of `region` to `out` as GLB: indexed meshes, welded and ordered for the
 /// GPU's caches (meshoptimizer). With `quantize`, KHR_mesh_quantization (required): the terrain's
 /// and water's positions as unsigned shorts over their box (a step of 1/65535 of it per axis),
-/// normals as bytes, colours as unsigned shorts. Throws patchwork::Error if tinygltf fails.
+/// normals as bytes, colours as unsigned shorts. Each cloud gets the mesh `cloud_mesh` makes for
+/// its variant; without `cloud_mesh` the clouds are left out. Throws patchwork::Error if tinygltf
+/// fails.
 GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region,
-                            GltfInstancing instancing = GltfInstancing::Gpu, bool quantize = false);
+                            GltfInstancing instancing = GltfInstancing::Gpu, bool quantize = false,
+                            const CloudMeshFn& cloud_mesh = {});
 
 } // namespace patchwork

@@ -1,7 +1,7 @@
 // patchwork bake: generate a region into a tile cache, resumably.
-#include "option_values.hpp"
-#include "commands.hpp"
-#include "progress_bar.hpp"
+#include "cli/option_values.hpp"
+#include "app/commands.hpp"
+#include "cli/progress_bar.hpp"
 
 #include "patchwork/bake.hpp"
 

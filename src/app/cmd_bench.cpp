@@ -1,11 +1,11 @@
 // patchwork bench: per-tile throughput of the pipeline, per stage, single- and multi-threaded,
 // and the paper's graph of generation time against the area of a tile.
-#include "option_values.hpp"
+#include "cli/option_values.hpp"
 
-#include "patchwork/simd_level.hpp"
-#include "commands.hpp"
-#include "progress_bar.hpp"
-#include "run_stats.hpp"
+#include "core/simd_level.hpp"
+#include "app/commands.hpp"
+#include "cli/progress_bar.hpp"
+#include "cli/run_stats.hpp"
 
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/build_tile.hpp"

@@ -1,6 +1,6 @@
 // patchwork cache info|verify|merge: look into, check and combine tile caches.
-#include "command_line.hpp"
-#include "commands.hpp"
+#include "cli/command_line.hpp"
+#include "app/commands.hpp"
 
 #include "patchwork/build_tile.hpp"
 #include "patchwork/tile_cache.hpp"

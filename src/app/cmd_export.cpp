@@ -1,12 +1,12 @@
 // patchwork export: a region of tiles as OBJ/MTL files.
-#include "commands.hpp"
-#include "export_3dtiles.hpp"
-#include "stitched_view.hpp"
+#include "app/commands.hpp"
+#include "app/export_3dtiles.hpp"
+#include "lod/stitched_view.hpp"
 
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/gltf_scene.hpp"
-#include "patchwork/implicit_tileset.hpp"
+#include "tiles3d/implicit_tileset.hpp"
 #include "patchwork/models.hpp"
 #include "patchwork/obj.hpp"
 #include "patchwork/region.hpp"
@@ -227,7 +227,8 @@ int run_export(const std::vector<std::string>& argv) {
 
     if (format == "gltf") {
         AtomicFile glb((dir / "scene.glb").string());
-        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing, quantize);
+        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing, quantize,
+                                                  [](uint32_t variant) { return make_cloud(variant); });
         glb.commit();
         out_dir.keep();
         std::printf("exported %" PRIu64 " tiles (%zu terrain triangles, %zu objects) of world %016" PRIx64 "\n",

@@ -1,10 +1,10 @@
 // patchwork heightfield: the paper's first milestone, a heightfield OBJ from a greyscale image.
-#include "option_values.hpp"
-#include "commands.hpp"
+#include "cli/option_values.hpp"
+#include "app/commands.hpp"
 
 #include "patchwork/atomic_file.hpp"
-#include "patchwork/grid_mesh.hpp"
-#include "patchwork/image_heightfield.hpp"
+#include "tile/grid_mesh.hpp"
+#include "scene/image_heightfield.hpp"
 #include "patchwork/obj.hpp"
 
 #include <charconv>

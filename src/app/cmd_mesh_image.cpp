@@ -1,14 +1,14 @@
 // patchwork mesh-image: mesh a standalone heightmap to an error bound, the way hmm does, so
 // users can compare the two directly.
-#include "option_values.hpp"
-#include "commands.hpp"
-#include "json_output.hpp"
-#include "scheduler_head_start.hpp"
+#include "cli/option_values.hpp"
+#include "app/commands.hpp"
+#include "cli/json_output.hpp"
+#include "app/scheduler_head_start.hpp"
 
 #include "patchwork/atomic_file.hpp"
-#include "patchwork/image_heightfield.hpp"
-#include "patchwork/image_mesher.hpp"
-#include "patchwork/mesh_error.hpp"
+#include "scene/image_heightfield.hpp"
+#include "tile/image_mesher.hpp"
+#include "tile/mesh_error.hpp"
 #include "patchwork/stl.hpp"
 
 #include <tbb/parallel_invoke.h>

@@ -1,6 +1,6 @@
 // patchwork models: write the procedural models as OBJ/MTL files.
-#include "command_line.hpp"
-#include "commands.hpp"
+#include "cli/command_line.hpp"
+#include "app/commands.hpp"
 
 #include "patchwork/atomic_file.hpp"
 #include "patchwork/cloud_model.hpp"

@@ -1,11 +1,11 @@
 // patchwork render: the world from a camera, to PNG, without a window.
-#include "option_values.hpp"
-#include "commands.hpp"
-#include "progress_bar.hpp"
-#include "stitched_view.hpp"
+#include "cli/option_values.hpp"
+#include "app/commands.hpp"
+#include "cli/progress_bar.hpp"
+#include "lod/stitched_view.hpp"
 
 #include "patchwork/region.hpp"
-#include "patchwork/scene_render.hpp"
+#include "pathtrace/scene_render.hpp"
 
 #include <stb_image_write.h>
 

@@ -1,10 +1,10 @@
 // patchwork serve: the world as a live 3D Tiles 1.1 source and a web viewer (src/serve).
-#include "command_line.hpp"
-#include "commands.hpp"
+#include "cli/command_line.hpp"
+#include "app/commands.hpp"
 
-#include "../serve/tile_server.hpp"
+#include "serve/tile_server.hpp"
 
-#include "patchwork/implicit_tileset.hpp"
+#include "tiles3d/implicit_tileset.hpp"
 #include "patchwork/tile_cache.hpp"
 
 #include <pthread.h>

@@ -1,7 +1,7 @@
 // patchwork tile: build one tile and report its figures.
-#include "command_line.hpp"
-#include "commands.hpp"
-#include "json_output.hpp"
+#include "cli/command_line.hpp"
+#include "app/commands.hpp"
+#include "cli/json_output.hpp"
 
 #include "patchwork/build_tile.hpp"
 #include "patchwork/hash.hpp"

@@ -5,9 +5,9 @@
 //
 // The whole export is written into a sibling directory and renamed into place at the end, so
 // the output directory appears complete or not at all (it must not exist yet, or be empty).
-#include "export_3dtiles.hpp"
+#include "app/export_3dtiles.hpp"
 
-#include "patchwork/implicit_tileset.hpp"
+#include "tiles3d/implicit_tileset.hpp"
 #include "patchwork/region.hpp"
 #include "patchwork/tile_cache.hpp"
 #include "patchwork/tile_glb.hpp"

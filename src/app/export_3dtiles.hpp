@@ -1,9 +1,9 @@
 // export --format 3dtiles: a region's tiles of some levels as a static 3D Tiles 1.1 tileset.
 #pragma once
 
-#include "option_values.hpp"
+#include "cli/option_values.hpp"
 
-#include "patchwork/implicit_tileset.hpp"
+#include "tiles3d/implicit_tileset.hpp"
 
 #include <filesystem>
 

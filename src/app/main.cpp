@@ -1,6 +1,6 @@
 // patchwork: the command-line tool. `patchwork help` lists the commands.
-#include "command_line.hpp"
-#include "commands.hpp"
+#include "cli/command_line.hpp"
+#include "app/commands.hpp"
 
 #include <tbb/scalable_allocator.h>
 #include <unistd.h>

@@ -1,6 +1,6 @@
 // The commands `patchwork` itself holds: those that need only the generator, the cache and the
 // file writers (commands.hpp).
-#include "commands.hpp"
+#include "app/commands.hpp"
 
 namespace patchwork::cli {
 

@@ -1,6 +1,6 @@
 // The commands patchwork-scene holds: those that need OpenVDB (the clouds) or Embree (the
 // renderer). `patchwork` runs this executable in their place (commands.hpp).
-#include "commands.hpp"
+#include "app/commands.hpp"
 
 namespace patchwork::cli {
 

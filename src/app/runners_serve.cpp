@@ -1,6 +1,6 @@
 // The command patchwork-serve holds: the HTTP server (cpp-httplib, which brings OpenSSL).
 // `patchwork serve` runs this executable in its place (commands.hpp).
-#include "commands.hpp"
+#include "app/commands.hpp"
 
 namespace patchwork::cli {
 

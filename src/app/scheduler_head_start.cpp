@@ -1,4 +1,4 @@
-#include "scheduler_head_start.hpp"
+#include "app/scheduler_head_start.hpp"
 
 #include <tbb/parallel_for.h>
 

@@ -1,4 +1,4 @@
-#include "patchwork/det_math.hpp"
+#include "core/det_math.hpp"
 
 #include <bit>
 #include <cmath>

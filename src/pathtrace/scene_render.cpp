@@ -1,5 +1,5 @@
 // Ray casting and path tracing with Embree 3. The only file that includes Embree.
-#include "patchwork/scene_render.hpp"
+#include "pathtrace/scene_render.hpp"
 
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/error.hpp"

@@ -1,4 +1,4 @@
-#include "gl_objects.hpp"
+#include "render/gl_objects.hpp"
 
 #include "patchwork/error.hpp"
 

@@ -1,4 +1,4 @@
-#include "renderer.hpp"
+#include "render/renderer.hpp"
 
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/models.hpp"

@@ -3,12 +3,12 @@
 // paper's view modes. Only the main thread calls it. GL lives in src/render only.
 #pragma once
 
-#include "gl_objects.hpp"
+#include "render/gl_objects.hpp"
 
 #include "patchwork/instances.hpp"
 #include "patchwork/tile_coord.hpp"
 #include "patchwork/tile_mesh.hpp"
-#include "patchwork/viewer_tile.hpp"
+#include "render/viewer_tile.hpp"
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>

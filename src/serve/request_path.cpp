@@ -1,4 +1,4 @@
-#include "request_path.hpp"
+#include "serve/request_path.hpp"
 
 #include <charconv>
 #include <vector>

@@ -9,7 +9,7 @@
 // '/' read as one (clients join base and relative URLs with an extra slash).
 #pragma once
 
-#include "patchwork/implicit_tileset.hpp"
+#include "tiles3d/implicit_tileset.hpp"
 
 #include <string>
 #include <string_view>

@@ -1,6 +1,6 @@
-#include "tile_server.hpp"
+#include "serve/tile_server.hpp"
 
-#include "request_path.hpp"
+#include "serve/request_path.hpp"
 
 #include "patchwork/error.hpp"
 #include "patchwork/hash.hpp"

@@ -9,8 +9,8 @@
 // answer allows any origin (CORS), so a viewer on another site can stream the world.
 #pragma once
 
-#include "patchwork/implicit_tileset.hpp"
-#include "tile_source.hpp"
+#include "tiles3d/implicit_tileset.hpp"
+#include "serve/tile_source.hpp"
 
 #include <atomic>
 #include <cstdint>

@@ -1,4 +1,4 @@
-#include "tile_source.hpp"
+#include "serve/tile_source.hpp"
 
 #include "patchwork/build_tile.hpp"
 #include "patchwork/error.hpp"

@@ -1,4 +1,4 @@
-#include "patchwork/adaptive_mesh.hpp"
+#include "tile/adaptive_mesh.hpp"
 
 #include <algorithm>
 

@@ -1,7 +1,7 @@
-#include "patchwork/border.hpp"
+#include "tile/border.hpp"
 
-#include "patchwork/border_chain.hpp"
-#include "patchwork/greedy_mesher.hpp"
+#include "tile/border_chain.hpp"
+#include "tile/greedy_mesher.hpp"
 #include "patchwork/hash.hpp"
 
 #include <algorithm>

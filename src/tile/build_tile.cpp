@@ -1,12 +1,12 @@
 #include "patchwork/build_tile.hpp"
 
-#include "patchwork/color_mapper.hpp"
+#include "tile/color_mapper.hpp"
 #include "patchwork/error.hpp"
-#include "patchwork/mesh_error.hpp"
-#include "patchwork/scatter.hpp"
-#include "patchwork/shade.hpp"
-#include "patchwork/terrain_stages.hpp"
-#include "patchwork/water.hpp"
+#include "tile/mesh_error.hpp"
+#include "tile/scatter.hpp"
+#include "tile/shade.hpp"
+#include "tile/terrain_stages.hpp"
+#include "tile/water.hpp"
 
 namespace patchwork {
 

@@ -8,7 +8,7 @@
 #ifdef CGAL_MEMORY_H
 #error "cgal_cdt.hpp must be included before any other CGAL header"
 #endif
-#include "patchwork/scratch_vector.hpp"
+#include "core/scratch_vector.hpp"
 #define CGAL_ALLOCATOR(T) patchwork::ScratchAllocator<T>
 
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>

@@ -1,6 +1,6 @@
-#include "patchwork/color_mapper.hpp"
+#include "tile/color_mapper.hpp"
 
-#include "patchwork/det_math.hpp"
+#include "core/det_math.hpp"
 #include "patchwork/error.hpp"
 
 namespace patchwork {

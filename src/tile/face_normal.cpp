@@ -1,4 +1,4 @@
-#include "patchwork/face_normal.hpp"
+#include "tile/face_normal.hpp"
 
 #include <cmath>
 

@@ -1,5 +1,5 @@
-#include "patchwork/fields.hpp"
-#include "patchwork/grid_view.hpp"  // orient
+#include "tile/fields.hpp"
+#include "tile/grid_view.hpp"  // orient
 
 #include <algorithm>
 #include <cmath>

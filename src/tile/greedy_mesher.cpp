@@ -8,11 +8,11 @@
 //          ├─ insert the sample (in a face or on an edge)
 //          ├─ settle co-circular diagonals around the new vertex by error
 //          └─ rescan the faces around the new vertex, queue those above max_error
-#include "patchwork/greedy_mesher.hpp"
+#include "tile/greedy_mesher.hpp"
 
-#include "cgal_cdt.hpp"
-#include "patchwork/scratch_vector.hpp"
-#include "patchwork/triangle_scan.hpp"
+#include "tile/cgal_cdt.hpp"
+#include "core/scratch_vector.hpp"
+#include "tile/triangle_scan.hpp"
 
 #include <algorithm>
 #include <array>

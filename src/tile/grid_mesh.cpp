@@ -1,6 +1,6 @@
-#include "patchwork/grid_mesh.hpp"
+#include "tile/grid_mesh.hpp"
 
-#include "patchwork/shade.hpp"
+#include "tile/shade.hpp"
 
 #include <cmath>
 

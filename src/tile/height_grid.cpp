@@ -1,5 +1,5 @@
-#include "patchwork/height_grid.hpp"
-#include "patchwork/terrain_scratch.hpp"
+#include "tile/height_grid.hpp"
+#include "world/terrain_scratch.hpp"
 
 #include <cmath>
 

@@ -1,6 +1,6 @@
-#include "patchwork/image_mesher.hpp"
+#include "tile/image_mesher.hpp"
 
-#include "patchwork/border_chain.hpp"
+#include "tile/border_chain.hpp"
 
 #include <tbb/parallel_for.h>
 

@@ -1,4 +1,4 @@
-#include "patchwork/mesh_error.hpp"
+#include "tile/mesh_error.hpp"
 
 #include <algorithm>
 #include <cmath>

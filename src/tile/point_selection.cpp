@@ -1,4 +1,4 @@
-#include "patchwork/point_selection.hpp"
+#include "tile/point_selection.hpp"
 
 #include "patchwork/hash.hpp"
 

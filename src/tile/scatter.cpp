@@ -1,6 +1,6 @@
-#include "patchwork/scatter.hpp"
+#include "tile/scatter.hpp"
 
-#include "patchwork/det_math.hpp"
+#include "core/det_math.hpp"
 #include "patchwork/hash.hpp"
 
 #include <algorithm>

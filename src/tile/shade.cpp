@@ -1,4 +1,4 @@
-#include "patchwork/shade.hpp"
+#include "tile/shade.hpp"
 
 #include <glm/geometric.hpp>
 

@@ -1,6 +1,6 @@
-#include "patchwork/terrain_stages.hpp"
+#include "tile/terrain_stages.hpp"
 
-#include "patchwork/adaptive_mesh.hpp"
+#include "tile/adaptive_mesh.hpp"
 
 namespace patchwork {
 

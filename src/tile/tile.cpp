@@ -1,7 +1,7 @@
 #include "patchwork/tile.hpp"
 
 #include "patchwork/hash.hpp"
-#include "patchwork/face_normal.hpp"
+#include "tile/face_normal.hpp"
 #include "patchwork/world_params.hpp"
 
 #include "patchwork/error.hpp"

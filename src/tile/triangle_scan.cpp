@@ -8,10 +8,10 @@
 // note on passing wide vectors between functions never applies.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
-#include "patchwork/triangle_scan.hpp"
+#include "tile/triangle_scan.hpp"
 
-#include "patchwork/simd_level.hpp"
-#include "patchwork/vector_lanes.hpp"
+#include "core/simd_level.hpp"
+#include "core/vector_lanes.hpp"
 
 #include <algorithm>
 #include <cassert>

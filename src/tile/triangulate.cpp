@@ -1,8 +1,8 @@
 // One of the two files that include CGAL (DESIGN.md §3; the other is greedy_mesher.cpp).
-#include "patchwork/triangulate.hpp"
+#include "tile/triangulate.hpp"
 
-#include "cgal_cdt.hpp"
-#include "patchwork/scratch_vector.hpp"
+#include "tile/cgal_cdt.hpp"
+#include "core/scratch_vector.hpp"
 
 #include <algorithm>
 #include <array>

@@ -1,6 +1,6 @@
-#include "patchwork/water.hpp"
+#include "tile/water.hpp"
 
-#include "patchwork/det_math.hpp"
+#include "core/det_math.hpp"
 
 #include <algorithm>
 

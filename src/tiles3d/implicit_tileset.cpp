@@ -1,8 +1,8 @@
-#include "patchwork/implicit_tileset.hpp"
+#include "tiles3d/implicit_tileset.hpp"
 
 #include "patchwork/error.hpp"
 #include "patchwork/hash.hpp"
-#include "patchwork/lod_world.hpp"
+#include "lod/lod_world.hpp"
 #include "patchwork/scene_file.hpp"
 #include "patchwork/world_params.hpp"
 

@@ -1,6 +1,6 @@
-#include "patchwork/field_map.hpp"
+#include "world/field_map.hpp"
 
-#include "patchwork/det_math.hpp"
+#include "core/det_math.hpp"
 #include "patchwork/hash.hpp"
 
 #include <cmath>

@@ -1,7 +1,7 @@
 // Gradient noise and fBm; see noise.hpp for the method and the precision scheme.
 #include "patchwork/noise.hpp"
-#include "patchwork/simd_level.hpp"
-#include "patchwork/terrain_scratch.hpp"
+#include "core/simd_level.hpp"
+#include "world/terrain_scratch.hpp"
 
 #include <algorithm>
 #include <cassert>

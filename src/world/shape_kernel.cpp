@@ -16,11 +16,11 @@
 // calling convention GCC warns about never applies.
 #pragma GCC diagnostic ignored "-Wpsabi"
 
-#include "patchwork/shape_kernel.hpp"
+#include "world/shape_kernel.hpp"
 
-#include "patchwork/det_math.hpp"
-#include "patchwork/simd_level.hpp"
-#include "patchwork/vector_lanes.hpp"
+#include "core/det_math.hpp"
+#include "core/simd_level.hpp"
+#include "core/vector_lanes.hpp"
 
 #include <cstdint>
 

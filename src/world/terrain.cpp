@@ -1,8 +1,8 @@
 #include "patchwork/terrain.hpp"
-#include "patchwork/terrain_scratch.hpp"
+#include "world/terrain_scratch.hpp"
 
-#include "patchwork/det_math.hpp"
-#include "patchwork/shape_kernel.hpp"
+#include "core/det_math.hpp"
+#include "world/shape_kernel.hpp"
 
 #include <atomic>
 
