@@ -52,10 +52,10 @@ patchwork_add_tests(app LINKS patchwork_cache patchwork_scene patchwork_tile Pkg
                     NEEDS patchwork patchwork-viewer)
 target_compile_definitions(app_tests PRIVATE PATCHWORK_VIEWER="$<TARGET_FILE:patchwork-viewer>")
 
-# The README's Slurm recipe on a one-node cluster the test starts and stops (tests/slurm).
-add_test(NAME Slurm.TheReadmeRecipeBakesCancelsResumesAndMerges
+# docs/caches.md's Slurm recipe on a one-node cluster the test starts and stops (tests/slurm).
+add_test(NAME Slurm.TheDocumentedRecipeBakesCancelsResumesAndMerges
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_bake.sh $<TARGET_FILE:patchwork>)
-set_tests_properties(Slurm.TheReadmeRecipeBakesCancelsResumesAndMerges PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(Slurm.TheDocumentedRecipeBakesCancelsResumesAndMerges PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 
 # The web viewer in headless chromium, served live and from a static 3D Tiles export (tests/browser).
 add_test(NAME Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport
@@ -87,3 +87,11 @@ add_test(NAME Scene.SceneJsonFollowsItsSchemaAndKeepsEveryTreeUpright
 # link, so no lower layer includes a higher one (scripts/check-layers.py, build/layers.json).
 add_test(NAME Layout.NoLibraryIncludesALibraryItDoesNotLink
          COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-layers.py ${CMAKE_BINARY_DIR}/layers.json)
+
+# The documents: every link resolves inside the repository, no page reads as a diary, the README
+# keeps its two commands (scripts/check-docs.py); docs/performance.md's tables are what
+# bench/results/*.csv hold (scripts/perf-table.py --check).
+add_test(NAME Docs.EveryLinkResolvesInsideTheRepositoryAndNoPageIsADiary
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-docs.py)
+add_test(NAME Docs.ThePerformanceTablesAreTheResultsFiles
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/perf-table.py --check)

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Checks that the README's Slurm recipe works as written: on a throwaway one-node cluster it runs
-# the recipe's lines (on a smaller region), cancels one task mid-bake, sees the merge refuse the
-# incomplete set of shards, resubmits the task as the README says, merges, verifies, and compares
-# the merged cache with a single bake of the region, row for row.
+# Checks that the Slurm recipe in docs/caches.md works as written: on a throwaway one-node
+# cluster it runs the recipe's lines (on a smaller region), cancels one task mid-bake, sees the
+# merge refuse the incomplete set of shards, resubmits the task as docs/caches.md says, merges,
+# verifies, and compares the merged cache with a single bake of the region, row for row.
 #
 #   tests/slurm/test_slurm_bake.sh PATCHWORK_BINARY
 #
@@ -16,7 +16,7 @@ if [ $# -ne 1 ] || [ ! -x "$1" ]; then
 fi
 binary=$(realpath "$1")
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-readme=$here/../../README.md
+recipe_doc=$here/../../docs/caches.md
 
 # The daemons live in sbin, which a CTest environment may leave out of PATH.
 PATH=$PATH:/usr/sbin:/sbin
@@ -39,7 +39,7 @@ done < <(compgen -e | grep -E '^(SLURM|SBATCH|SQUEUE|SINFO|SCANCEL)_' || true)
 # shellcheck source=tests/slurm/cluster.sh
 source "$here/cluster.sh"
 
-# The small region the recipe runs on here, and the README line that gets it instead.
+# The small region the recipe runs on here, and the docs/caches.md line that gets it instead.
 region=-16:15,-16:15
 levels=0:1
 shards=4
@@ -101,25 +101,25 @@ expect_state() {
   [ "$state" = "$3" ] || fail "task $2 of job $1 is $state, not $3"
 }
 
-step "extracting the recipe from $readme"
-[ -r "$readme" ] || fail "no README at $readme"
+step "extracting the recipe from $recipe_doc"
+[ -r "$recipe_doc" ] || fail "no docs/caches.md at $recipe_doc"
 recipe=$(awk '/^<!-- slurm-recipe:end -->/ { inside = 0 }
               inside && !/^```/ { print }
-              /^<!-- slurm-recipe:begin -->/ { inside = 1 }' "$readme")
-[ -n "$recipe" ] || fail "no slurm-recipe block in the README"
+              /^<!-- slurm-recipe:begin -->/ { inside = 1 }' "$recipe_doc")
+[ -n "$recipe" ] || fail "no slurm-recipe block in docs/caches.md"
 region_re='^(export )?REGION='
 [ "$(grep -cE "$region_re" <<<"$recipe")" -eq 1 ] || fail "the recipe has no single REGION= line"
-readme_region_line=$(grep -E "$region_re" <<<"$recipe")
+doc_region_line=$(grep -E "$region_re" <<<"$recipe")
 # Replacing the values is safe only while the line assigns just these three.
-[[ "$readme_region_line" =~ ^(export\ )?REGION=[^[:space:]]+\ LEVELS=[^[:space:]]+\ SHARDS=[^[:space:]]+[[:space:]]*$ ]] ||
-  fail "the recipe's REGION line changed shape ('$readme_region_line'); update this test"
+[[ "$doc_region_line" =~ ^(export\ )?REGION=[^[:space:]]+\ LEVELS=[^[:space:]]+\ SHARDS=[^[:space:]]+[[:space:]]*$ ]] ||
+  fail "the recipe's REGION line changed shape ('$doc_region_line'); update this test"
 region_line=${BASH_REMATCH[1]}$region_line
-recipe=${recipe/"$readme_region_line"/"$region_line"}
-echo "note: running the README's recipe with '$region_line' in place of" \
-  "'$readme_region_line' (the only change)"
+recipe=${recipe/"$doc_region_line"/"$region_line"}
+echo "note: running the recipe of docs/caches.md with '$region_line' in place of" \
+  "'$doc_region_line' (the only change)"
 printf '%s\n' "$recipe" >"$work/recipe.sh"
 # The resubmission of task K is the same sbatch command with --array=K appended: sbatch takes the
-# last --array it is given, so put anywhere before the README's own it would be overridden.
+# last --array it is given, so put anywhere before the recipe's own it would be overridden.
 awk -v extra=" --array=$cancelled" '
   /^sbatch / { in_sbatch = 1 }
   { line = $0 }
@@ -179,7 +179,7 @@ grep -Eiq "\bshards?[[:space:]:#]*([0-9]+[,[:space:]]+)*$cancelled([^0-9]|$)" <<
   fail "the failed merge does not name shard $cancelled"
 [ ! -e world.db ] || fail "the failed merge left world.db behind"
 
-step "resubmitting task $cancelled as the README says"
+step "resubmitting task $cancelled as docs/caches.md says"
 sed 's/^/    /' "$work/resubmit.sh"
 job2=$(submit "$work/resubmit.sh")
 slurm_wait "$job2" 300 || fail "job $job2 did not finish"
