@@ -39,7 +39,7 @@ std::vector<TileCoord> bench_tiles() {
 
 WorldParams paper_world() {
     WorldParams p;
-    p.sampling.mode = "paper";
+    p.sampling.mode = SamplingMode::Paper;
     return p;
 }
 

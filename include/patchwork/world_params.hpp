@@ -20,6 +20,24 @@ namespace patchwork {
 /// Bumped whenever a change to the generator changes tile content for the same parameters.
 inline constexpr uint32_t kGeneratorVersion = 2;  // 2: levels of detail (TileKey, nested borders)
 
+/// How a tile's mesh vertices are chosen (sampling.mode; "adaptive" or "paper" in TOML and --set).
+enum class SamplingMode : uint8_t {
+    /// Greedy insertion until every sample is within sampling.max_error (a fraction of the
+    /// world's height range) or sampling.max_triangles is reached; the border is chosen by the
+    /// same rule along each edge.
+    Adaptive,
+    /// The paper's sampler: a budget of sampling.density × the interior samples split between
+    /// threshold, importance and random sampling by the three mix weights.
+    Paper,
+};
+
+/// How terrain triangles are coloured (color.mode; "terrain", "height" or "normal").
+enum class ColorMode : uint8_t {
+    Terrain,  ///< the paper's continuous height/slope colouring, farmland fields in their crops
+    Height,   ///< grey by height: low is black, high is white
+    Normal,   ///< grey by the surface normal: flat is white, steep is dark
+};
+
 struct WorldParams {
     int64_t seed = 1;  ///< world seed [0, 2^63-1]
 
@@ -69,14 +87,9 @@ struct WorldParams {
         int64_t cells_per_tile = 16;    ///< water quads per tile edge [1, 256]
     } water;
 
-    /// How the mesh's vertices are chosen.
-    ///  * "adaptive" (default): greedy insertion until every sample is within max_error
-    ///    (a fraction of the world's height range) or max_triangles is reached; the border is
-    ///    chosen by the same rule along each edge.
-    ///  * "paper": the paper's sampler, a budget of density × interior samples split between
-    ///    threshold, importance and random sampling by the three mix weights.
+    /// How the mesh's vertices are chosen (SamplingMode).
     struct Sampling {
-        std::string mode = "adaptive";    ///< "adaptive" or "paper"
+        SamplingMode mode = SamplingMode::Adaptive;  ///< "adaptive" or "paper"
         double max_error = 0.0008;        ///< adaptive: vertical error bound, fraction of the world's height range [0, 1]
         int64_t max_triangles = 20000;    ///< adaptive: triangle budget per tile [2, 8388608]
         double density = 0.04;            ///< paper: fraction of interior samples kept [0.0005, 1]
@@ -124,7 +137,7 @@ struct WorldParams {
 
     /// Triangle colouring (ColorMapper).
     struct Color {
-        std::string mode = "terrain";  ///< "terrain", "height" (grey, high = white) or "normal" (grey, steep = dark)
+        ColorMode mode = ColorMode::Terrain;  ///< "terrain", "height" or "normal" (ColorMode)
         double snow_line_m = 260.0;    ///< height above the water where snow begins [0, 100000] m
         double beach_height_m = 1.5;   ///< sand up to this height above the water [0, 100] m
     } color;
@@ -136,8 +149,9 @@ struct WorldParams {
     double sample_spacing_m() const { return tile.size_m / static_cast<double>(tile.samples - 1); }
 };
 
-/// Describes one parameter: its dotted key, unit, range and meaning. For string parameters
-/// `choices` lists the allowed values and min/max are unused.
+/// Describes one parameter: its dotted key, unit, range and meaning. For a mode (an enum field)
+/// `choices` lists its names in the enum's order, the name of value k at index k, and min/max
+/// are unused.
 struct ParamInfo {
     std::string_view key;
     std::string_view unit;
@@ -148,7 +162,7 @@ struct ParamInfo {
 };
 
 /// Calls f(const ParamInfo&, field&) for every parameter, in a fixed order (the canonical
-/// order). field is int64_t&, double& or std::string& (const when P is const).
+/// order). field is int64_t&, double&, SamplingMode& or ColorMode& (const when P is const).
 template <class P, class F>
 void visit_params(P& p, F&& f) {
     f(ParamInfo{"seed", "", "world seed", 0.0, 9223372036854775807.0}, p.seed);
@@ -219,6 +233,24 @@ bool with_param(WorldParams& p, std::string_view key, F&& f) {
 /// unreadable or malformed files throw patchwork::Error naming the file, the key and the line.
 /// Does not validate ranges (call validate() after applying overrides).
 WorldParams load_world_file(const std::string& path);
+
+/// The name of mode value `index` of the parameter `info` describes (info.choices[index]), or an
+/// empty view for a value outside the enum.
+inline std::string_view mode_name(const ParamInfo& info, size_t index) {
+    return index < info.choices.size() ? info.choices[index] : std::string_view{};
+}
+
+/// "adaptive" / "paper", "terrain" / "height" / "normal": the names TOML and --set use.
+std::string_view to_string(SamplingMode mode);
+std::string_view to_string(ColorMode mode);
+
+/// The mode named `name`; throws patchwork::Error naming the parameter and its names otherwise.
+SamplingMode parse_sampling_mode(std::string_view name);
+ColorMode parse_color_mode(std::string_view name);
+
+/// Sets `out` to the mode named `name` among info.choices; false when it has no such name.
+bool parse_mode_name(const ParamInfo& info, std::string_view name, SamplingMode& out);
+bool parse_mode_name(const ParamInfo& info, std::string_view name, ColorMode& out);
 
 /// Parses TOML text (for tests and embedded worlds); `source` names it in messages.
 WorldParams parse_world_toml(std::string_view text, std::string_view source);

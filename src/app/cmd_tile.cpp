@@ -76,7 +76,7 @@ int run_tile(const std::vector<std::string>& argv) {
     std::printf("  objects         %u farmland fields; %u hedgerow trees, %u trees, %u sheep, %u clouds\n", s.fields,
                 s.hedgerow_trees, s.trees, s.sheep, s.clouds);
     std::printf("  max error       %.4f m  (%.5f of the tile's height range)\n", s.max_error_m, max_frac);
-    if (params.sampling.mode == "adaptive")
+    if (params.sampling.mode == SamplingMode::Adaptive)
         std::printf("  error bound     %.4f m  (sampling.max_error %g of the world's height range)%s\n",
                     s.max_error_bound_m, params.sampling.max_error,
                     s.budget_reached ? "  NOT MET: stopped by sampling.max_triangles" : "");

@@ -23,7 +23,7 @@ inline LodWorld lod_world(const Terrain& terrain) {
     w.tile_size_m = terrain.params().tile.size_m;
     const WorldParams& p = terrain.params();
     const HeightRange r = terrain.height_range();
-    const bool bounded = p.sampling.mode == "adaptive" && p.sampling.max_error > 0.0;
+    const bool bounded = p.sampling.mode == SamplingMode::Adaptive && p.sampling.max_error > 0.0;
     double stand_in = WorldParams{}.sampling.max_error * (r.max_m - r.min_m);
     for (int level = 0; level <= kMaxLevel; ++level) {
         w.geometric_error_m[static_cast<size_t>(level)] = bounded ? terrain.mesh_max_error_m(level) : stand_in;

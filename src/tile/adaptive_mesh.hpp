@@ -1,4 +1,4 @@
-// Stage 3+5 in adaptive mode (sampling.mode = "adaptive", the default): the tile mesh by greedy
+// Stage 3+5 in adaptive mode (SamplingMode::Adaptive, the default): the tile mesh by greedy
 // insertion (greedy_mesher.hpp) from the stitched border, lifted to tile-local metres.
 #pragma once
 

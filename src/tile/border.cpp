@@ -174,7 +174,7 @@ void edge_vertices(const Terrain& terrain, const FieldMap& map, const TileFields
     }
 
     std::vector<int>& result = out.positions;
-    if (params.sampling.mode != "adaptive") {
+    if (params.sampling.mode != SamplingMode::Adaptive) {
         select_edge_samples(params, s.profile, start, line, along_x, level, s.sampling, result);
         result.insert(result.end(), forced.begin(), forced.end());
         std::sort(result.begin(), result.end());

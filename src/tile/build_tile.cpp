@@ -38,7 +38,7 @@ Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const Ti
     if (s.report.checked && !s.report.valid) throw Error(describe(key) + ": CGAL reports an invalid triangulation");
 
     shade(ctx, ColorMapper::for_world(params, terrain.height_range()), tile.terrain);
-    if (params.color.mode == "terrain") tile.stats.fields = paint_fields(ctx, fields, s.grid, s.fields, tile.terrain);
+    if (params.color.mode == ColorMode::Terrain) tile.stats.fields = paint_fields(ctx, fields, s.grid, s.fields, tile.terrain);
     build_water(ctx, params, s.grid, water);
     tile.water = water;
     // Objects are a few metres across: beyond level 0 they are smaller than a pixel or two
@@ -51,7 +51,7 @@ Tile build_tile(const Terrain& terrain, TileKey key, BuildContext& ctx, const Ti
         TileStats& st = tile.stats;
         st.height_min_m = s.grid.min_m;
         st.height_max_m = s.grid.max_m;
-        st.max_error_bound_m = params.sampling.mode == "adaptive" ? max_error_m : 0.0;
+        st.max_error_bound_m = params.sampling.mode == SamplingMode::Adaptive ? max_error_m : 0.0;
         if (options.measure_error) {
             const MeshError e = measure_mesh_error(s.grid, tile.terrain);
             st.max_error_m = e.max_m;

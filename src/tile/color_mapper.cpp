@@ -30,13 +30,6 @@ constexpr Rgb kSnow{0.95, 0.96, 0.98};
 
 } // namespace
 
-ColorMode parse_color_mode(std::string_view name) {
-    if (name == "terrain") return ColorMode::Terrain;
-    if (name == "height") return ColorMode::Height;
-    if (name == "normal") return ColorMode::Normal;
-    throw Error("unknown colour mode '" + std::string(name) + "': expected terrain, height or normal");
-}
-
 ColorMapper ColorMapper::for_world(const WorldParams& p, const HeightRange& range) {
     Bands b;
     b.water_level_m = p.water.level_m;
@@ -44,7 +37,7 @@ ColorMapper ColorMapper::for_world(const WorldParams& p, const HeightRange& rang
     b.snow_line_m = p.color.snow_line_m * p.scale.y;
     b.min_height_m = range.min_m;
     b.max_height_m = range.max_m > range.min_m ? range.max_m : range.min_m + 1.0;
-    return ColorMapper(parse_color_mode(p.color.mode), b);
+    return ColorMapper(p.color.mode, b);
 }
 
 glm::u8vec3 ColorMapper::color(double height_m, const glm::vec3& n) const {

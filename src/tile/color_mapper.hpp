@@ -19,11 +19,6 @@
 
 namespace patchwork {
 
-enum class ColorMode { Terrain, Height, Normal };
-
-/// Parses "terrain", "height" or "normal"; throws patchwork::Error otherwise.
-ColorMode parse_color_mode(std::string_view name);
-
 class ColorMapper {
 public:
     /// Heights in metres that place the colour bands.

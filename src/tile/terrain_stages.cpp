@@ -10,7 +10,7 @@ void TerrainStages::run(BuildContext& ctx, const Terrain& terrain, const FieldMa
     build_tile_fields(ctx, map, grid, fields);
     select_border(ctx, terrain, map, grid, fields, border_scratch, border);
     report = {};
-    if (params.sampling.mode == "adaptive") {
+    if (params.sampling.mode == SamplingMode::Adaptive) {
         GreedyMeshOptions opt;
         opt.max_error = terrain.mesh_max_error_m(key.level);
         opt.max_triangles = static_cast<uint64_t>(params.sampling.max_triangles);

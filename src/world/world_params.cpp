@@ -40,10 +40,32 @@ std::string format_range(const ParamInfo& info) {
 }
 
 template <class T>
-std::string format_value(const T& v) {
+std::string format_value(const ParamInfo& info, const T& v) {
     if constexpr (std::is_same_v<T, int64_t>) return std::to_string(v);
     else if constexpr (std::is_same_v<T, double>) return format_double(v);
-    else return "\"" + v + "\"";
+    else return "\"" + std::string(mode_name(info, static_cast<size_t>(v))) + "\"";
+}
+
+// The value of a mode parameter named `name`, or false for a name it does not have.
+template <class Mode>
+bool parse_mode(const ParamInfo& info, std::string_view name, Mode& out) {
+    for (size_t k = 0; k < info.choices.size(); ++k)
+        if (info.choices[k] == name) {
+            out = static_cast<Mode>(k);
+            return true;
+        }
+    return false;
+}
+
+// The name of a mode value, from the parameter table (the one list of names).
+template <class Mode>
+std::string_view mode_to_string(Mode mode) {
+    std::string_view name;
+    const WorldParams defaults;
+    visit_params(defaults, [&](const ParamInfo& info, const auto& field) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(field)>, Mode>) name = mode_name(info, static_cast<size_t>(mode));
+    });
+    return name;
 }
 
 [[noreturn]] void out_of_range(const ParamInfo& info, const std::string& value) {
@@ -73,17 +95,17 @@ bool parse_double(std::string_view s, double& out) {
 void WorldParams::validate() const {
     visit_params(*this, [](const ParamInfo& info, const auto& v) {
         using T = std::decay_t<decltype(v)>;
-        if constexpr (std::is_same_v<T, std::string>) {
-            for (auto c : info.choices)
-                if (v == c) return;
-            throw Error("parameter " + std::string(info.key) + " = \"" + v +
-                        "\" is not allowed: expected " + format_range(info));
+        if constexpr (std::is_enum_v<T>) {
+            // Only code can make a value outside the enum (parsing takes names).
+            if (mode_name(info, static_cast<size_t>(v)).empty())
+                throw Error("parameter " + std::string(info.key) + " = " + std::to_string(static_cast<int>(v)) +
+                            " is not allowed: expected " + format_range(info));
         } else {
             const double d = static_cast<double>(v);
             // -0 compares equal to 0 but is not the same number: code that keys on a value's bits
             // (the mesher's error queue) would treat it as a huge one.
             if (std::isnan(d) || !(d >= info.min && d <= info.max) || (d == 0.0 && std::signbit(d) && info.min >= 0.0))
-                out_of_range(info, format_value(v));
+                out_of_range(info, format_value(info, v));
         }
     });
     if (!(biome.water_threshold < biome.mountain_threshold))
@@ -106,7 +128,7 @@ void apply_override(WorldParams& params, std::string_view assignment) {
     };
     const std::string_view key = trim(assignment.substr(0, eq));
     std::string_view value = trim(assignment.substr(eq + 1));
-    const bool found = with_param(params, key, [&](const ParamInfo&, auto& field) {
+    const bool found = with_param(params, key, [&](const ParamInfo& info, auto& field) {
         using T = std::decay_t<decltype(field)>;
         if constexpr (std::is_same_v<T, int64_t>) {
             if (!parse_int(value, field))
@@ -117,7 +139,9 @@ void apply_override(WorldParams& params, std::string_view assignment) {
         } else {
             if (value.size() >= 2 && value.front() == '"' && value.back() == '"')
                 value = value.substr(1, value.size() - 2);
-            field = std::string(value);
+            if (!parse_mode(info, value, field))
+                throw Error("parameter " + std::string(key) + " = \"" + std::string(value) + "\" is not allowed: expected " +
+                            format_range(info));
         }
     });
     if (!found) throw Error("--set " + std::string(assignment) + ": unknown parameter '" + std::string(key) + "'");
@@ -126,10 +150,36 @@ void apply_override(WorldParams& params, std::string_view assignment) {
 std::string to_canonical_toml(const WorldParams& params) {
     std::string out;
     visit_params(params, [&](const ParamInfo& info, const auto& v) {
-        out += std::string(info.key) + " = " + format_value(v) + "\n";
+        out += std::string(info.key) + " = " + format_value(info, v) + "\n";
     });
     return out;
 }
+
+// The mode named `name`, from the parameter table; throws naming the parameter otherwise.
+template <class Mode>
+Mode mode_from_string(std::string_view name) {
+    Mode mode{};
+    bool found = false;
+    std::string why;
+    const WorldParams defaults;
+    visit_params(defaults, [&](const ParamInfo& info, const auto& field) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(field)>, Mode>) {
+            found = parse_mode(info, name, mode);
+            if (!found) why = std::string(info.key) + " \"" + std::string(name) + "\" is not allowed: expected " + format_range(info);
+        }
+    });
+    if (!found) throw Error(why);
+    return mode;
+}
+
+SamplingMode parse_sampling_mode(std::string_view name) { return mode_from_string<SamplingMode>(name); }
+ColorMode parse_color_mode(std::string_view name) { return mode_from_string<ColorMode>(name); }
+
+std::string_view to_string(SamplingMode mode) { return mode_to_string(mode); }
+std::string_view to_string(ColorMode mode) { return mode_to_string(mode); }
+
+bool parse_mode_name(const ParamInfo& info, std::string_view name, SamplingMode& out) { return parse_mode(info, name, out); }
+bool parse_mode_name(const ParamInfo& info, std::string_view name, ColorMode& out) { return parse_mode(info, name, out); }
 
 uint64_t params_hash(const WorldParams& params) {
     const std::string text = to_canonical_toml(params);

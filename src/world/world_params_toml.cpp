@@ -14,6 +14,13 @@ namespace patchwork {
 
 namespace {
 
+// "\"adaptive\", \"paper\"": a mode's names, for messages.
+std::string choices_text(const ParamInfo& info) {
+    std::string s;
+    for (size_t k = 0; k < info.choices.size(); ++k) s += (k ? ", \"" : "\"") + std::string(info.choices[k]) + "\"";
+    return s;
+}
+
 std::string where(std::string_view source, const toml::node& node) {
     const auto& src = node.source();
     return std::string(source) + ":" + std::to_string(src.begin.line);
@@ -30,7 +37,7 @@ void apply_table(WorldParams& params, const toml::table& table, const std::strin
             apply_table(params, *sub, key, source);
             continue;
         }
-        const bool found = with_param(params, key, [&](const ParamInfo&, auto& field) {
+        const bool found = with_param(params, key, [&](const ParamInfo& info, auto& field) {
             using T = std::decay_t<decltype(field)>;
             if constexpr (std::is_same_v<T, int64_t>) {
                 if (auto v = node.value_exact<int64_t>()) field = *v;
@@ -39,8 +46,10 @@ void apply_table(WorldParams& params, const toml::table& table, const std::strin
                 if (auto v = node.value<double>(); v && (node.is_floating_point() || node.is_integer())) field = *v;
                 else throw Error(where(source, node) + ": " + key + " must be a number");
             } else {
-                if (auto v = node.value_exact<std::string>()) field = *v;
-                else throw Error(where(source, node) + ": " + key + " must be a string");
+                const auto v = node.value_exact<std::string>();
+                if (!v) throw Error(where(source, node) + ": " + key + " must be a string");
+                if (!parse_mode_name(info, *v, field))
+                    throw Error(where(source, node) + ": " + key + " = \"" + *v + "\" is not one of " + choices_text(info));
             }
         });
         if (!found) throw Error(where(source, node) + ": unknown parameter '" + key + "'");

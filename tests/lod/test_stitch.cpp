@@ -79,7 +79,7 @@ TEST(Stitch, SelectionOfTheDefaultWorldIsWatertight) {
 
 TEST(Stitch, SelectionIsWatertightWithThePaperSampler) {
     WorldParams p = test::small_world(9);
-    p.sampling.mode = "paper";
+    p.sampling.mode = SamplingMode::Paper;
     expect_stitched_selection_watertight(p, {0, 0});
     expect_stitched_selection_watertight(p, {3, -2});
 }

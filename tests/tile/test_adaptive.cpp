@@ -283,7 +283,7 @@ TEST(AdaptiveMesher, TheTriangleScanVisitsExactlyTheSamplesInsideTheTriangle) {
 
 TEST(AdaptiveMesher, ThePaperSamplerIsStillSelectableAndWatertight) {
     WorldParams p;
-    p.sampling.mode = "paper";
+    p.sampling.mode = SamplingMode::Paper;
     const std::vector<Tile> paper = build_tiles(p, TileRegion{0, 1, 0, 0}.coords(), 1);
     const std::vector<Tile> adaptive = build_tiles(WorldParams{}, TileRegion{0, 1, 0, 0}.coords(), 1);
     EXPECT_NE(paper[0].content_hash(), adaptive[0].content_hash());

@@ -71,7 +71,7 @@ TEST(Fields, ACacheSetUpFromAnotherCopiesExactlyWhatTheMapWouldSay) {
 
 TEST(Fields, EveryFieldBoundaryIsMadeOfMeshEdges) {
     // No triangle straddles two fields: each constraint segment is covered by mesh edges.
-    for (const char* mode : {"adaptive", "paper"}) {
+    for (const SamplingMode mode : {SamplingMode::Adaptive, SamplingMode::Paper}) {
         WorldParams p;
         p.sampling.mode = mode;
         for (TileCoord c : {TileCoord{0, 0}, TileCoord{1, 1}, TileCoord{-4, 3}}) {
@@ -96,7 +96,7 @@ TEST(Fields, EveryFieldBoundaryIsMadeOfMeshEdges) {
                         };
                         if (on(v[i]) && on(v[j]) && seen.insert({i, j}).second) covered += glm::length(v[j] - v[i]);
                     }
-                EXPECT_NEAR(covered, len, 1e-6) << mode << " segment (" << s.a.x << "," << s.a.y << ")-(" << s.b.x << "," << s.b.y << ")";
+                EXPECT_NEAR(covered, len, 1e-6) << to_string(mode) << " segment (" << s.a.x << "," << s.a.y << ")-(" << s.b.x << "," << s.b.y << ")";
             }
             if (c.x == 0 && c.z == 0) {
                 EXPECT_GT(t.fields.segments.size(), 3u) << "expected field boundaries in a lowland tile";

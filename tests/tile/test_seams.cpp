@@ -62,7 +62,7 @@ TEST(Seams, A3x3BlockFarFromTheOriginIsWatertight) {
 
 TEST(Seams, ThePaperSamplersBlocksAreWatertightToo) {
     WorldParams p;
-    p.sampling.mode = "paper";
+    p.sampling.mode = SamplingMode::Paper;
     expect_watertight_block(p, -1, -1);
     expect_neighbours_share_edges(p, 3, 3);
 }

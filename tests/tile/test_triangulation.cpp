@@ -104,7 +104,7 @@ TEST(PaperSampler, ThresholdSamplingPrefersFeaturesAndTheMixIsRespected) {
 
 TEST(PaperSampler, MoreDensityGivesMoreTrianglesAndLessError) {
     WorldParams sparse, dense;
-    sparse.sampling.mode = dense.sampling.mode = "paper";
+    sparse.sampling.mode = dense.sampling.mode = SamplingMode::Paper;
     sparse.sampling.density = 0.01;
     dense.sampling.density = 0.08;
     BuildContext ctx;
@@ -134,7 +134,7 @@ TEST(TileContents, WaterAppearsOnlyWhereTheTerrainDipsBelowTheWaterLevel) {
 
 TEST(TileContents, ColourModesFollowTheirDefinitions) {
     WorldParams h;
-    h.color.mode = "height";
+    h.color.mode = ColorMode::Height;
     BuildContext ctx;
     const Tile t = build_tile(h, TileCoord{0, 0}, ctx);
     // Height mode: grey, brighter for higher triangles.
@@ -155,7 +155,7 @@ TEST(TileContents, ColourModesFollowTheirDefinitions) {
 
     // Normal mode: steeper triangles are darker.
     WorldParams n;
-    n.color.mode = "normal";
+    n.color.mode = ColorMode::Normal;
     const Tile u = build_tile(n, TileCoord{0, 0}, ctx);
     for (size_t k = 0; k < u.terrain.triangle_count(); ++k) {
         const auto c = u.terrain.face_colors[k];

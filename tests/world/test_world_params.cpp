@@ -32,7 +32,7 @@ TEST(WorldParams, CanonicalTomlRoundTripsExactly) {
     WorldParams p;
     p.seed = 123456789012345;
     p.noise.gain = 0.1 + 0.2;  // not a short decimal
-    p.sampling.mode = "paper";
+    p.sampling.mode = SamplingMode::Paper;
     const WorldParams q = parse_world_toml(to_canonical_toml(p), "canonical");
     EXPECT_EQ(to_canonical_toml(p), to_canonical_toml(q));
     EXPECT_EQ(q.noise.gain, p.noise.gain);
@@ -57,7 +57,7 @@ TEST(WorldParams, ValidationRejectsNaNZeroSamplesAndBadChoices) {
     EXPECT_NE(error_of([&] { zero.validate(); }).find("tile.samples"), std::string::npos);
 
     WorldParams mode;
-    mode.color.mode = "rainbow";
+    mode.color.mode = static_cast<ColorMode>(7);  // only code can make one
     EXPECT_NE(error_of([&] { mode.validate(); }).find("color.mode"), std::string::npos);
 
     WorldParams order;
@@ -92,10 +92,29 @@ TEST(WorldParams, OverridesUseDottedKeysAndCheckTypes) {
     apply_override(p, "color.mode=height");
     EXPECT_EQ(p.noise.octaves, 5);
     EXPECT_EQ(p.scale.y, 2.5);
-    EXPECT_EQ(p.color.mode, "height");
+    EXPECT_EQ(p.color.mode, ColorMode::Height);
     EXPECT_NE(error_of([&] { apply_override(p, "noise.octaves=many"); }).find("integer"), std::string::npos);
     EXPECT_NE(error_of([&] { apply_override(p, "noise.nope=1"); }).find("unknown parameter"), std::string::npos);
     EXPECT_NE(error_of([&] { apply_override(p, "seed"); }).find("key=value"), std::string::npos);
+}
+
+// Modes are enums in code and names in files and on the command line: each name parses to its
+// value and prints back as itself; an unknown name is refused with the parameter and the names.
+TEST(WorldParams, ModesAreParsedOnceFromTheirNames) {
+    WorldParams p;
+    apply_override(p, "sampling.mode=paper");
+    EXPECT_EQ(p.sampling.mode, SamplingMode::Paper);
+    EXPECT_EQ(to_string(p.sampling.mode), "paper");
+    EXPECT_EQ(to_string(ColorMode::Normal), "normal");
+    EXPECT_NE(to_canonical_toml(p).find("sampling.mode = \"paper\""), std::string::npos);
+    EXPECT_EQ(parse_world_toml(to_canonical_toml(p), "canonical").sampling.mode, SamplingMode::Paper);
+    const std::string bad = error_of([&] { apply_override(p, "sampling.mode=magic"); });
+    EXPECT_NE(bad.find("sampling.mode"), std::string::npos) << bad;
+    EXPECT_NE(bad.find("\"adaptive\""), std::string::npos) << bad;
+    EXPECT_EQ(p.sampling.mode, SamplingMode::Paper) << "a refused value changes nothing";
+    const std::string toml = error_of([] { parse_world_toml("[color]\nmode = \"rainbow\"\n", "w.toml"); });
+    EXPECT_NE(toml.find("w.toml:2"), std::string::npos) << toml;
+    EXPECT_NE(toml.find("color.mode"), std::string::npos) << toml;
 }
 
 TEST(WorldParams, HashIsStableAndSeesEveryParameter) {
@@ -108,7 +127,7 @@ TEST(WorldParams, HashIsStableAndSeesEveryParameter) {
         WorldParams q;
         std::string value;
         using T = std::decay_t<decltype(field)>;
-        if constexpr (std::is_same_v<T, std::string>) value = std::string(info.choices.back()) == field ? "x" : std::string(info.choices.back());
+        if constexpr (std::is_enum_v<T>) value = std::string(info.choices[(static_cast<size_t>(field) + 1) % info.choices.size()]);
         else value = std::to_string(field + 1);
         apply_override(q, std::string(info.key) + "=" + value);
         if (params_hash(q) != params_hash(a)) ++changed;
