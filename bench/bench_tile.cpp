@@ -80,7 +80,11 @@ struct Staged {
     SamplingScratch& ss = stages.sampling;
     BorderScratch& bs = stages.border_scratch;
     GreedyMeshResult& greedy = stages.greedy;
+    GreedyMeshScratch& mesher = stages.mesher;
+    FieldsScratch& fs = stages.fields_scratch;
     TileMesh water;
+    WaterScratch ws;
+    ScatterScratch scatter;
     BuildContext ctx;
     GreedyMeshOptions adaptive(int level = 0) const {
         GreedyMeshOptions o;
@@ -136,7 +140,7 @@ void BM_StageFields(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({1, 2});
     const AllocationCounter allocations(st);
-    for (auto _ : st) build_tile_fields(s.ctx, s.map, s.grid, s.fields);
+    for (auto _ : st) build_tile_fields(s.ctx, s.map, s.grid, s.fs, s.fields);
     st.counters["segments"] = static_cast<double>(s.fields.segments.size());
 }
 BENCHMARK(BM_StageFields)->Unit(benchmark::kMillisecond);
@@ -169,7 +173,7 @@ void BM_StageMeshAdaptive(benchmark::State& st) {
     const AllocationCounter allocations(st);
     for (auto _ : st) {
         const size_t i = k++ % tiles.size();
-        mesh_adaptive(s.ctx, grids[i], borders[i], segments[i], s.adaptive(), s.greedy, s.mesh);
+        mesh_adaptive(s.ctx, grids[i], borders[i], segments[i], s.adaptive(), s.mesher, s.greedy, s.mesh);
         triangles += s.mesh.triangle_count();
     }
     st.counters["triangles"] = static_cast<double>(triangles) / static_cast<double>(k);
@@ -207,7 +211,7 @@ void BM_StageWater(benchmark::State& st) {
     Staged s;
     s.up_to_mesh({3, 5});  // a coastal tile
     const AllocationCounter allocations(st);
-    for (auto _ : st) build_water(s.ctx, s.params, s.grid, s.water);
+    for (auto _ : st) build_water(s.ctx, s.params, s.grid, s.ws, s.water);
 }
 BENCHMARK(BM_StageWater)->Unit(benchmark::kMillisecond);
 
@@ -217,7 +221,7 @@ void BM_StageScatter(benchmark::State& st) {
     Instances objects;
     shade(s.ctx, ColorMapper::for_world(s.params, s.terrain.height_range()), s.mesh);
     const AllocationCounter allocations(st);
-    for (auto _ : st) scatter(s.ctx, s.terrain, s.map, s.grid, s.fields, s.mesh, objects);
+    for (auto _ : st) scatter(s.ctx, s.terrain, s.map, s.grid, s.fields, s.mesh, s.fs, s.scatter, objects);
     st.counters["objects"] = static_cast<double>(objects.items.size());
 }
 BENCHMARK(BM_StageScatter)->Unit(benchmark::kMillisecond);

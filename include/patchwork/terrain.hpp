@@ -36,6 +36,18 @@ struct HeightRange {
 /// Scratch buffers for Terrain::height_grid (defined in the internal terrain_scratch.hpp).
 struct TerrainScratch;
 
+/// The constants of the height shaping, derived once from the world parameters by the Terrain:
+/// what turns the two noise fields into a height, at one sample or over a strip of them. Plain
+/// data; the arithmetic that reads it is compiled into the library only.
+struct ShapeConstants {
+    double detail_scale = 0.0, biome_scale = 0.0;  ///< 0.5 × each field's stretch
+    double hill_height_m = 0.0, mountain_height_m = 0.0, land_base_m = 0.0, sea_depth_m = 0.0;
+    double mountain_lo = 0.0, mountain_hi = 0.0;    ///< the mountain weight's smoothstep edges (biome value)
+    double water_lo = 0.0, water_hi = 0.0;          ///< the land weight's smoothstep edges (biome value)
+    double redistribution = 1.0;                    ///< the mountains' exponent, [0.25, 8]
+    double water_level_m = 0.0, scale_y = 1.0;
+};
+
 class Terrain {
 public:
     /// Precomputes the octave lattices (microseconds). params must be valid.
@@ -81,9 +93,8 @@ public:
     uint64_t instance_id() const { return instance_id_; }
 
 private:
-    double shape(double detail, double biome) const;
-
     WorldParams params_;
+    ShapeConstants shape_;
     Fbm detail_;
     Fbm biome_;
     std::array<int, kMaxLevel + 1> detail_octaves_{};  // octaves summed at each level

@@ -1,6 +1,7 @@
 // The commands patchwork-scene holds: those that need OpenVDB (the clouds) or Embree (the
 // renderer). `patchwork` runs this executable in their place (commands.hpp).
 #include "app/commands.hpp"
+#include "cli/command_line.hpp"
 
 namespace patchwork::cli {
 

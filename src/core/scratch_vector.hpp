@@ -19,7 +19,9 @@
 
 namespace patchwork {
 
-/// Blocks the scratch allocator has handed out on this thread since it started.
+/// Blocks the scratch allocator has handed out on this thread since it started. A counter the
+/// benchmarks read (allocations per warm tile), thread-local so that counting takes no lock and
+/// threads do not share a cache line; nothing reads it to decide anything.
 inline thread_local uint64_t scratch_allocations = 0;
 
 /// oneTBB's scalable allocator, counting what it hands out (scratch_allocations).

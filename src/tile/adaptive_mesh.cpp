@@ -6,9 +6,9 @@ namespace patchwork {
 
 bool mesh_adaptive(BuildContext& ctx, const HeightGrid& g, const BorderPoints& border,
                    std::span<const GridSegment> constraints, const GreedyMeshOptions& options,
-                   GreedyMeshResult& r, TileMesh& out) {
+                   GreedyMeshScratch& scratch, GreedyMeshResult& r, TileMesh& out) {
     ScopedStageTimer timer(ctx, Stage::Mesh);
-    greedy_mesh(g.tile_view(), border.chain, options, r, constraints);
+    greedy_mesh(g.tile_view(), border.chain, options, scratch, r, constraints);
     out.clear();
     out.border_vertex_count = static_cast<uint32_t>(border.chain.size());
     out.border_coarse_heights = border.coarse_heights;

@@ -12,10 +12,10 @@ namespace patchwork {
 
 /// Meshes the tile with vertical error at most options.max_error metres (or stops at
 /// options.max_triangles), no triangle crossing a constraint (field boundaries). Positions and
-/// indices go to `out`; border chain first. Returns whether the triangle budget stopped it
-/// before the error bound was met.
+/// indices go to `out`; border chain first; `result` holds the mesher's own output in sample
+/// coordinates. Returns whether the triangle budget stopped it before the error bound was met.
 bool mesh_adaptive(BuildContext& ctx, const HeightGrid& grid, const BorderPoints& border,
                    std::span<const GridSegment> constraints, const GreedyMeshOptions& options,
-                   GreedyMeshResult& scratch, TileMesh& out);
+                   GreedyMeshScratch& scratch, GreedyMeshResult& result, TileMesh& out);
 
 } // namespace patchwork

@@ -186,7 +186,7 @@ void edge_vertices(const Terrain& terrain, const FieldMap& map, const TileFields
         int from = 0;
         const auto run_to = [&](int to) {
             if (to <= from) return;
-            greedy_edge_samples(std::span<const float>(s.profile).subspan(from, to - from + 1), max_error_m, s.piece);
+            greedy_edge_samples(std::span<const float>(s.profile).subspan(from, to - from + 1), max_error_m, s.edge_samples, s.piece);
             for (size_t a = 1; a < s.piece.size(); ++a) result.push_back(from + s.piece[a]);
             from = to;
         };

@@ -33,6 +33,7 @@
 #include "world/terrain_scratch.hpp"
 #include "world/field_map.hpp"
 #include "tile/fields.hpp"
+#include "tile/greedy_mesher.hpp"
 #include "tile/height_grid.hpp"
 #include "tile/point_selection.hpp"
 #include "patchwork/terrain.hpp"
@@ -98,6 +99,7 @@ struct BorderScratch {
     TerrainScratch terrain;
     std::vector<float> profile;
     std::vector<int> piece;
+    EdgeSampleScratch edge_samples;        ///< the 1-D greedy rule's stack
     std::vector<int> forced;
     std::vector<FieldCrossing> crossings;
     TileFields edge_fields;                ///< edge_vertices: the seeds and farmland flags along a coarser edge

@@ -30,17 +30,16 @@ bool conflict(const FieldSegment& s, const FieldSegment& t) {
     return ((o1 > 0) != (o2 > 0)) && ((o3 > 0) != (o4 > 0)) && o1 != 0 && o2 != 0 && o3 != 0 && o4 != 0;
 }
 
-struct PolyVertex {
-    double x, z;
-    int label;  // the edge from this vertex to the next: >= 0 a neighbour index, < 0 a tile side (-1 - side)
-};
+using PolyVertex = FieldsScratch::PolyVertex;
 
 // Clips `poly` to the Voronoi cell of c: the half-planes nearer c's seed than each seed in the
 // 5×5 cells around it. `local(f)` gives a seed in the polygon's frame. Edges made by a
 // bisector are labelled with the index of its field in `neighbours`.
 template <class Local>
-void clip_cell(FieldId c, Local&& local, std::vector<PolyVertex>& poly, std::vector<FieldId>& neighbours) {
-    thread_local std::vector<PolyVertex> next;
+void clip_cell(FieldId c, Local&& local, FieldsScratch& scratch) {
+    std::vector<PolyVertex>& poly = scratch.poly;
+    std::vector<PolyVertex>& next = scratch.next;
+    std::vector<FieldId>& neighbours = scratch.neighbours;
     const auto [sx, sz] = local(c);
     neighbours.clear();
     for (int64_t dz = -2; dz <= 2 && !poly.empty(); ++dz)
@@ -106,7 +105,7 @@ FieldId TileFields::field_at(const FieldMap& map, const SamplePos& p) {
     return map.nearest(p, [&](FieldId f) { return seed(map, f); });
 }
 
-void voronoi_cell(const FieldMap& map, TileFields& cache, FieldId c, std::vector<VoronoiEdge>& out) {
+void voronoi_cell(const FieldMap& map, TileFields& cache, FieldId c, FieldsScratch& scratch, std::vector<VoronoiEdge>& out) {
     out.clear();
     const int64_t cs = map.cell_samples();
     const int64_t ox = c.cx * cs, oz = c.cz * cs;
@@ -116,11 +115,11 @@ void voronoi_cell(const FieldMap& map, TileFields& cache, FieldId c, std::vector
     };
     // The cell lies within its 3×3 grid cells (seeds stay in the middle half of their cells).
     const double lo = -static_cast<double>(cs), hi = 2.0 * static_cast<double>(cs);
-    // Per thread and reused: scatter asks for dozens of cells a tile.
-    thread_local std::vector<PolyVertex> poly;
-    thread_local std::vector<FieldId> neighbours;
-    poly.assign({{lo, lo, -1}, {hi, lo, -1}, {hi, hi, -1}, {lo, hi, -1}});
-    clip_cell(c, local, poly, neighbours);
+    // The caller's buffers, reused: scatter asks for dozens of cells a tile.
+    const std::vector<PolyVertex>& poly = scratch.poly;
+    const std::vector<FieldId>& neighbours = scratch.neighbours;
+    scratch.poly.assign({{lo, lo, -1}, {hi, lo, -1}, {hi, hi, -1}, {lo, hi, -1}});
+    clip_cell(c, local, scratch);
     for (size_t i = 0; i < poly.size(); ++i) {
         const PolyVertex& p = poly[i];
         const PolyVertex& q = poly[(i + 1) % poly.size()];
@@ -170,7 +169,7 @@ void edge_crossings(const FieldMap& map, TileFields& cache, int64_t start, int64
     }
 }
 
-void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& g, TileFields& out) {
+void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& g, FieldsScratch& scratch, TileFields& out) {
     ScopedStageTimer timer(ctx, Stage::Fields);
     const int n = g.samples;
     const int64_t step = g.step;
@@ -208,14 +207,14 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
                          (static_cast<double>(s.iz - g.iz0) + s.fz) * inv_step);
     };
 
-    // Buffers per thread, reused from tile to tile (DESIGN.md §4).
-    thread_local std::vector<PolyVertex> poly;
-    thread_local std::vector<FieldId> neighbours;
+    // The caller's buffers, reused from tile to tile (DESIGN.md §4).
+    const std::vector<PolyVertex>& poly = scratch.poly;
+    const std::vector<FieldId>& neighbours = scratch.neighbours;
     for (int64_t cz = cz0; cz <= cz1; ++cz)
         for (int64_t cx = cx0; cx <= cx1; ++cx) {
             const FieldId c{cx, cz};
-            poly.assign({{0, 0, -1 - kBottom}, {lim, 0, -1 - kRight}, {lim, lim, -1 - kTop}, {0, lim, -1 - kLeft}});
-            clip_cell(c, local, poly, neighbours);
+            scratch.poly.assign({{0, 0, -1 - kBottom}, {lim, 0, -1 - kRight}, {lim, lim, -1 - kTop}, {0, lim, -1 - kLeft}});
+            clip_cell(c, local, scratch);
             if (poly.size() < 3) continue;
             for (size_t i = 0; i < poly.size(); ++i) {
                 const PolyVertex& p = poly[i];
@@ -257,7 +256,7 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
 
     // Rounding can make segments touch where the diagram's edges did not: drop such segments,
     // later ones first, and any that would lie along the border or pass through a vertex.
-    thread_local std::vector<glm::ivec2> points;
+    std::vector<glm::ivec2>& points = scratch.points;
     points.clear();
     for (int side = 0; side < 4; ++side)
         for (const FieldCrossing& x : out.crossings[side])
@@ -270,7 +269,7 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
         return (s.a.y == 0 && s.b.y == 0) || (s.a.x == n - 1 && s.b.x == n - 1) || (s.a.y == n - 1 && s.b.y == n - 1) ||
                (s.a.x == 0 && s.b.x == 0);
     };
-    thread_local std::vector<FieldSegment> kept;
+    std::vector<FieldSegment>& kept = scratch.kept;
     kept.clear();
     for (const FieldSegment& s : out.segments) {
         bool bad = along_border(s);
@@ -281,7 +280,8 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
     out.segments.swap(kept);
 }
 
-uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& g, TileFields& fields, TileMesh& mesh) {
+uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& g, TileFields& fields, FieldsScratch& scratch,
+                      TileMesh& mesh) {
     ScopedStageTimer timer(ctx, Stage::Shade);
     // Tile-local metres to global samples: local / level spacing gives this grid's samples,
     // times step the global ones.
@@ -293,7 +293,7 @@ uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& 
         const double fx = std::floor(xs), fz = std::floor(zs);
         return fields.field_at(map, {g.ix0 + static_cast<int64_t>(fx), g.iz0 + static_cast<int64_t>(fz), xs - fx, zs - fz});
     };
-    thread_local std::vector<FieldId> painted;  // per thread, reused
+    std::vector<FieldId>& painted = scratch.painted;
     painted.clear();
     for (size_t t = 0; t < mesh.triangle_count(); ++t) {
         const glm::vec3& a = mesh.positions[mesh.indices[3 * t]];

@@ -57,6 +57,22 @@ using FieldSegment = GridSegment;
 /// Tile sides in border-chain order.
 enum TileSide : int { kBottom = 0, kRight = 1, kTop = 2, kLeft = 3 };
 
+/// The fields stage's buffers (and the Voronoi cells' that scatter asks for), reused from one
+/// tile to the next by whoever owns the pipeline's scratch.
+struct FieldsScratch {
+    /// A vertex of a cell polygon being clipped; `label` names the edge from it to the next:
+    /// >= 0 an index into `neighbours`, < 0 a tile side (-1 - side).
+    struct PolyVertex {
+        double x, z;
+        int label;
+    };
+    std::vector<PolyVertex> poly, next;   ///< the polygon, and the clip's output
+    std::vector<FieldId> neighbours;      ///< the fields across the polygon's bisector edges
+    std::vector<glm::ivec2> points;       ///< build_tile_fields: the segments' ends and crossings
+    std::vector<GridSegment> kept;        ///< build_tile_fields: the segments that survive rounding
+    std::vector<FieldId> painted;         ///< paint_fields: every field painted, to count them
+};
+
 struct TileFields {
     /// Crossings per side, ascending along the side's own direction (+x for bottom and top,
     /// +z for left and right), i.e. in order of increasing global sample index.
@@ -89,7 +105,7 @@ struct VoronoiEdge {
 };
 
 /// The Voronoi cell of field `c`: its edges, counter-clockwise.
-void voronoi_cell(const FieldMap& map, TileFields& cache, FieldId c, std::vector<VoronoiEdge>& out);
+void voronoi_cell(const FieldMap& map, TileFields& cache, FieldId c, FieldsScratch& scratch, std::vector<VoronoiEdge>& out);
 
 /// Finds the crossings along one edge: n samples `step` global samples apart from global index
 /// `start` along x (along_x) or z, on the line at global index `line` of the other axis.
@@ -98,7 +114,7 @@ void edge_crossings(const FieldMap& map, TileFields& cache, int64_t start, int64
                     int64_t step, std::vector<FieldCrossing>& out);
 
 /// Computes the tile's crossings and constraint segments.
-void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& grid, TileFields& out);
+void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& grid, FieldsScratch& scratch, TileFields& out);
 
 /// Part of the shade stage: recolours each terrain triangle whose centroid lies in a farmland
 /// field (FieldMap::is_farmland: the rule is the field's, decided at its seed) and above the
@@ -107,6 +123,7 @@ void build_tile_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid&
 /// of the fields at four points of it (its centroid and the midpoints towards its corners;
 /// the triangle's own farmland test stands for theirs). Returns the number of distinct fields
 /// painted.
-uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& grid, TileFields& fields, TileMesh& mesh);
+uint32_t paint_fields(BuildContext& ctx, const FieldMap& map, const HeightGrid& grid, TileFields& fields, FieldsScratch& scratch,
+                      TileMesh& mesh);
 
 } // namespace patchwork

@@ -74,10 +74,12 @@ private:
     size_t size_ = 0;
 };
 
-// The mesher's buffers, kept per thread from one call to the next (DESIGN.md §4): grown from
+} // namespace
+
+// The mesher's buffers, kept by the caller from one call to the next (DESIGN.md §4): grown from
 // nothing for every tile they cost fresh memory and a few hundred allocations (the queue's
 // buckets alone).
-struct MesherBuffers {
+struct GreedyMeshScratch::Buffers {
     CandidateQueue::Buckets buckets;
     ScratchVector<glm::ivec2> vertices;
     ScratchVector<Vertex> handles;
@@ -85,6 +87,15 @@ struct MesherBuffers {
     ScratchVector<std::array<uint32_t, 3>> sorted;  // sort_by_first_index's output
     ScratchVector<uint32_t> starts;                 // where each first index's triangles begin in it
 };
+
+GreedyMeshScratch::GreedyMeshScratch() : buffers_(std::make_unique<Buffers>()) {}
+GreedyMeshScratch::~GreedyMeshScratch() = default;
+GreedyMeshScratch::GreedyMeshScratch(GreedyMeshScratch&&) noexcept = default;
+GreedyMeshScratch& GreedyMeshScratch::operator=(GreedyMeshScratch&&) noexcept = default;
+
+namespace {
+
+using MesherBuffers = GreedyMeshScratch::Buffers;
 
 class GreedyMesher {
 public:
@@ -297,21 +308,20 @@ void GreedyMesher::run(std::span<const glm::ivec2> border, std::span<const GridS
 } // namespace
 
 void greedy_mesh(const GridView& grid, std::span<const glm::ivec2> border, const GreedyMeshOptions& options,
-                 GreedyMeshResult& out, std::span<const GridSegment> constraints) {
-    thread_local MesherBuffers buffers;
-    GreedyMesher mesher(grid, options, buffers);
+                 GreedyMeshScratch& scratch, GreedyMeshResult& out, std::span<const GridSegment> constraints) {
+    GreedyMesher mesher(grid, options, scratch.buffers());
     mesher.run(border, constraints, out);
 }
 
-void greedy_edge_samples(std::span<const float> profile, double max_error, std::vector<int>& out) {
+void greedy_edge_samples(std::span<const float> profile, double max_error, EdgeSampleScratch& scratch, std::vector<int>& out) {
     const int n = static_cast<int>(profile.size());
     out.clear();
     out.push_back(0);
     if (n < 2) return;
     // Split recursively at the worst sample. Without a budget the order of splits does not
     // matter, so this is the 1-D greedy insertion; an explicit stack keeps it iterative.
-    thread_local std::vector<std::pair<int, int>> stack;  // per thread, reused: called per tile edge
-    thread_local std::vector<int> picks;
+    std::vector<std::pair<int, int>>& stack = scratch.stack;
+    std::vector<int>& picks = scratch.picks;
     stack.assign(1, {0, n - 1});
     picks.clear();
     while (!stack.empty()) {

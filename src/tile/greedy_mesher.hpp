@@ -22,7 +22,9 @@
 #include <glm/vec2.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace patchwork {
@@ -48,6 +50,31 @@ struct GreedyMeshResult {
     bool valid = false;           ///< CGAL's is_valid() passed (only when check_validity)
 };
 
+/// The buffers greedy_mesh reuses from one call to the next — the vertex and triangle arrays, the
+/// candidate queue's buckets — so that a warm call allocates nearly nothing (fresh memory is slow
+/// on the development VM). One per thread, owned by the caller (TerrainStages holds the tile
+/// pipeline's). Opaque: its contents hold CGAL's handles, and only greedy_mesher.cpp includes
+/// CGAL.
+class GreedyMeshScratch {
+public:
+    GreedyMeshScratch();
+    ~GreedyMeshScratch();
+    GreedyMeshScratch(GreedyMeshScratch&&) noexcept;
+    GreedyMeshScratch& operator=(GreedyMeshScratch&&) noexcept;
+
+    struct Buffers;  ///< greedy_mesher.cpp
+    Buffers& buffers() { return *buffers_; }
+
+private:
+    std::unique_ptr<Buffers> buffers_;
+};
+
+/// The buffers of greedy_edge_samples, reused from one edge to the next.
+struct EdgeSampleScratch {
+    std::vector<std::pair<int, int>> stack;  ///< segments still to split
+    std::vector<int> picks;                  ///< the split points, in the order found
+};
+
 /// Meshes `grid`. `border` is the closed chain of boundary samples, counter-clockwise in (i, j),
 /// starting anywhere, including the four corners; every sample on the grid's outer rows and
 /// columns not in the chain must be within max_error of the chain's linear interpolation.
@@ -55,13 +82,13 @@ struct GreedyMeshResult {
 /// chain points or interior samples, and they may meet only at their ends. Their interior ends
 /// become vertices right after the border.
 void greedy_mesh(const GridView& grid, std::span<const glm::ivec2> border, const GreedyMeshOptions& options,
-                 GreedyMeshResult& out, std::span<const GridSegment> constraints = {});
+                 GreedyMeshScratch& scratch, GreedyMeshResult& out, std::span<const GridSegment> constraints = {});
 
 /// The 1-D version along one edge: given `profile` (heights in order along the edge), returns
 /// ascending positions in [0, n-1], always 0 and n-1, such that linear interpolation between
 /// consecutive positions is within max_error of every sample. A segment whose worst sample is
 /// off by more is split there (the first such sample on ties); the result depends only on the
 /// profile and max_error, so both tiles that share an edge choose the same points.
-void greedy_edge_samples(std::span<const float> profile, double max_error, std::vector<int>& out);
+void greedy_edge_samples(std::span<const float> profile, double max_error, EdgeSampleScratch& scratch, std::vector<int>& out);
 
 } // namespace patchwork

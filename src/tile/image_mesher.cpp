@@ -2,6 +2,7 @@
 
 #include "tile/border_chain.hpp"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -28,10 +29,11 @@ std::vector<glm::ivec2> block_chain(const GridView& g, const Block& b, double ma
     const int w = b.c1 - b.c0, h = b.r1 - b.r0;
     std::vector<float> profile;
     std::vector<int> bottom, right, top, left;
+    EdgeSampleScratch scratch;
     const auto side = [&](int n, auto sample, std::vector<int>& picks) {
         profile.resize(static_cast<size_t>(n) + 1);
         for (int k = 0; k <= n; ++k) profile[k] = sample(k);
-        greedy_edge_samples(profile, max_error, picks);
+        greedy_edge_samples(profile, max_error, scratch, picks);
     };
     side(w, [&](int k) { return g.at(b.c0 + k, b.r0); }, bottom);
     side(h, [&](int k) { return g.at(b.c1, b.r0 + k); }, right);
@@ -73,6 +75,8 @@ ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles
     for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<uint32_t>(k);
     std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return chains[a].size() > chains[b].size(); });
     std::atomic<size_t> next{0};
+    // The mesher's buffers, one set per worker thread for this call, reused from block to block.
+    tbb::enumerable_thread_specific<GreedyMeshScratch> scratch;
     // One task per block; each meshes whichever block is next in that order.
     tbb::parallel_for(size_t{0}, blocks.size(), [&](size_t) {
         const size_t k = order[next.fetch_add(1, std::memory_order_relaxed)];
@@ -84,7 +88,7 @@ ImageMesh mesh_image(const GridView& g, double max_error, uint64_t max_triangles
         const double share = static_cast<double>(b.c1 - b.c0) * (b.r1 - b.r0) / total_cells;
         opt.max_triangles = max_triangles ? std::max<uint64_t>(2, static_cast<uint64_t>(static_cast<double>(max_triangles) * share)) : 0;
         const GridView sub{b.c1 - b.c0 + 1, b.r1 - b.r0 + 1, g.data + static_cast<size_t>(b.r0) * g.stride + b.c0, g.stride};
-        greedy_mesh(sub, chains[k], opt, b.mesh);
+        greedy_mesh(sub, chains[k], opt, scratch.local(), b.mesh);
     }, tbb::simple_partitioner());
 
     // Weld: vertices on block sides are shared; interior vertices belong to one block. The

@@ -2,6 +2,7 @@
 
 #include "core/det_math.hpp"
 #include "patchwork/hash.hpp"
+#include "tile/placement_rules.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -24,25 +25,11 @@ SamplePos at_offset(int64_t ox, int64_t oz, double dx, double dz) {
     return {ox + static_cast<int64_t>(fx), oz + static_cast<int64_t>(fz), dx - fx, dz - fz};
 }
 
-// The scatter stage's buffers, kept per thread from one tile to the next (DESIGN.md §4).
-struct ScatterBuffers {
-    std::vector<uint32_t> bucket_start;  // MeshSurface: bucket b's triangles are [start[b], start[b + 1])
-    std::vector<uint32_t> bucket_triangles;
-    std::vector<VoronoiEdge> edges;
-    std::vector<std::pair<double, double>> flock;
-    std::vector<CloudAnchor> clouds;
-    std::vector<Instance> placed;  // in placement order, before the sort by kind
-    // The forest mask, made again only when the world or the sample spacing changes.
-    Fbm forest;
-    uint64_t forest_seed = 0;
-    double forest_wavelength = -1.0;  // samples; -1: none made yet
-};
-
 // Height and face normal of the tile mesh at a point, through a 16×16 bucket grid of its
 // triangles (each bucket lists the triangles whose bounding box touches it).
 class MeshSurface {
 public:
-    MeshSurface(const TileMesh& m, double size, ScatterBuffers& buffers)
+    MeshSurface(const TileMesh& m, double size, ScatterScratch& buffers)
         : m_(m), inv_(kBuckets / size), start_(buffers.bucket_start), triangles_(buffers.bucket_triangles) {
         // Two passes over the triangles: count per bucket, then fill.
         start_.assign(kBuckets * kBuckets + 1, 0);
@@ -97,8 +84,8 @@ private:
 class Placer {
 public:
     Placer(const Terrain& terrain, const FieldMap& map, const HeightGrid& g, TileFields& fields, const TileMesh& surface,
-           ScatterBuffers& buffers)
-        : terrain_(terrain), map_(map), g_(g), fields_(fields), surface_(surface, g.size_m, buffers), b_(buffers),
+           FieldsScratch& cells, ScatterScratch& buffers)
+        : terrain_(terrain), map_(map), g_(g), fields_(fields), surface_(surface, g.size_m, buffers), cells_(cells), b_(buffers),
           out_(buffers.placed), p_(terrain.params()), seed_(static_cast<uint64_t>(p_.seed)) {
         out_.clear();
     }
@@ -147,13 +134,16 @@ private:
     const HeightGrid& g_;
     TileFields& fields_;
     MeshSurface surface_;
-    ScatterBuffers& b_;
+    FieldsScratch& cells_;
+    ScatterScratch& b_;
     std::vector<Instance>& out_;  // b_.placed
     const WorldParams& p_;
     uint64_t seed_;
 };
 
 void Placer::hedgerows() {
+    const PlacementRules::Hedgerow& rule = kPlacementRules.hedgerow;
+    using D = PlacementRules::Hedgerow;
     int64_t cx0, cz0, cx1, cz1;
     field_window(cx0, cz0, cx1, cz1);
     const double spacing = p_.objects.hedgerow_spacing_m / g_.spacing_m;  // in samples
@@ -161,7 +151,7 @@ void Placer::hedgerows() {
     for (int64_t cz = cz0; cz <= cz1; ++cz)
         for (int64_t cx = cx0; cx <= cx1; ++cx) {
             const FieldId c{cx, cz};
-            voronoi_cell(map_, fields_, c, b_.edges);
+            voronoi_cell(map_, fields_, c, cells_, b_.edges);
             for (const VoronoiEdge& e : b_.edges) {
                 if (!(c < e.other)) continue;  // each boundary once, from its smaller field
                 if (!fields_.is_farmland(map_, c) && !fields_.is_farmland(map_, e.other)) continue;
@@ -171,30 +161,33 @@ void Placer::hedgerows() {
                 const uint64_t edge_key = hash_coords(seed_, HashPurpose::Hedgerow, c.cx, c.cz,
                                                       static_cast<int64_t>(mix64(static_cast<uint64_t>(e.other.cx)) ^ static_cast<uint64_t>(e.other.cz)));
                 for (int64_t k = 0; k < count; ++k) {
-                    // A run of six trees is a gate now and then.
-                    if (hash_to_unit(mix64(edge_key ^ (0x8000000000000000ull | static_cast<uint64_t>(k / 6)))) < p_.objects.gate_chance)
-                        continue;
+                    // A run of trees is a gate now and then. The gates' stream has bit 63 set, the
+                    // trees' (edge_key + k) does not: the two never share a hash.
+                    const uint64_t run = static_cast<uint64_t>(k / rule.gate_run_trees);
+                    if (hash_to_unit(mix64(edge_key ^ (0x8000000000000000ull | run))) < p_.objects.gate_chance) continue;
                     const uint64_t h = mix64(edge_key + static_cast<uint64_t>(k));
-                    const double u = hash_to_unit(h), v = hash_to_unit(mix64(h)), w = hash_to_unit(mix64(h + 1));
-                    const double t = (static_cast<double>(k) + 0.5 + 0.5 * (u - 0.5)) / static_cast<double>(count);
-                    const double side = 0.25 * (v - 0.5) / len;  // up to ±1/8 sample off the line
+                    const double u = draw(h, D::kAlong), v = draw(h, D::kAcross), w = draw(h, D::kYaw);
+                    const double t = (static_cast<double>(k) + 0.5 + rule.jitter_along_slots * (u - 0.5)) / static_cast<double>(count);
+                    const double side = rule.jitter_across_samples * (v - 0.5) / len;
                     const SamplePos s = at_offset(cx * cs, cz * cs, e.x0 + t * dx - side * dz, e.z0 + t * dz + side * dx);
                     if (!owned(s)) continue;
                     // Only the height matters here: height_at is ground()'s centre, the same
                     // bits, at 4 lattice corners an octave against the stencil's 9.
                     if (above_water(terrain_.height_at(s)) < p_.fields.shore_m * p_.scale.y) continue;
                     out_.push_back({ModelKind::HedgerowTree, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * w),
-                                          static_cast<float>(0.8 + 0.4 * u)});
+                                    static_cast<float>(rule.scale_min + rule.scale_spread * u)});
                 }
             }
         }
 }
 
 void Placer::trees() {
+    const PlacementRules::Trees& rule = kPlacementRules.trees;
+    using D = PlacementRules::Trees;
     const int64_t tc = std::max<int64_t>(1, static_cast<int64_t>(std::floor(p_.objects.tree_cell_m / g_.spacing_m + 0.5)));
     const double wl = p_.objects.forest_wavelength_m / g_.spacing_m;
     if (b_.forest_seed != seed_ || b_.forest_wavelength != wl) {
-        b_.forest = Fbm(seed_, HashPurpose::ForestMask, 3, wl, wl, 2.0, 0.5);
+        b_.forest = Fbm(seed_, HashPurpose::ForestMask, rule.forest_octaves, wl, wl, rule.forest_lacunarity, rule.forest_gain);
         b_.forest_seed = seed_;
         b_.forest_wavelength = wl;
     }
@@ -206,10 +199,10 @@ void Placer::trees() {
     for (int64_t z = z0; z <= z1; ++z)
         for (int64_t x = x0; x <= x1; ++x) {
             const uint64_t h = hash_coords(seed_, HashPurpose::ScatteredTree, x, z);
-            const double u = hash_to_unit(h), v = hash_to_unit(mix64(h)), chance = hash_to_unit(mix64(h + 1));
+            const double u = draw(h, D::kX), v = draw(h, D::kZ), chance = draw(h, D::kChance);
             const SamplePos s = at_offset(x * tc, z * tc, u * static_cast<double>(tc), v * static_cast<double>(tc));
             if (!owned(s)) continue;
-            const double mask = smoothstep(-0.2, 0.3, forest.at(s));
+            const double mask = smoothstep(rule.mask_lo, rule.mask_hi, forest.at(s));
             if (!(chance < p_.objects.forest_density * mask)) continue;
             // Not in the fields (a farmland field is crop out to its boundary). Asked before the
             // ground, which costs ten times the field's look-up (five heights of both noise
@@ -218,16 +211,19 @@ void Placer::trees() {
             if (fields_.is_farmland(map_, fields_.field_at(map_, s))) continue;
             const auto [y, grad2] = ground(s);
             const double above = above_water(y);
-            if (above < p_.fields.shore_m * p_.scale.y || above > snow || grad2 > 0.8 * 0.8) continue;
+            if (above < p_.fields.shore_m * p_.scale.y || above > snow || grad2 > rule.max_slope * rule.max_slope) continue;
             // Fewer on the mountains.
-            if (above > 0.5 * snow && chance > 0.3 * p_.objects.forest_density * mask) continue;
-            const ModelKind kind = above > 0.3 * snow || hash_to_unit(mix64(h + 2)) < 0.2 ? ModelKind::Conifer : ModelKind::RoundTree;
-            out_.push_back({kind, on_surface(s), {0, 1, 0}, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
-                                  static_cast<float>(0.75 + 0.6 * hash_to_unit(mix64(h + 4)))});
+            if (above > rule.sparse_above_snow_line * snow && chance > rule.sparse_share * p_.objects.forest_density * mask) continue;
+            const bool conifer = above > rule.conifer_above_snow_line * snow || draw(h, D::kKind) < rule.conifer_share;
+            out_.push_back({conifer ? ModelKind::Conifer : ModelKind::RoundTree, on_surface(s), {0, 1, 0},
+                            static_cast<float>(kTwoPi * draw(h, D::kYaw)),
+                            static_cast<float>(rule.scale_min + rule.scale_spread * draw(h, D::kScale))});
         }
 }
 
 void Placer::sheep() {
+    const PlacementRules::Flock& rule = kPlacementRules.flock;
+    using D = PlacementRules::Flock;
     int64_t cx0, cz0, cx1, cz1;
     field_window(cx0, cz0, cx1, cz1);
     const double cs = static_cast<double>(map_.cell_samples());
@@ -245,11 +241,11 @@ void Placer::sheep() {
             flock.clear();
             // Offsets from the seed, in samples: the sum of two uniforms gives a loose flock
             // that thins out towards its edge.
-            for (int64_t k = 0; k < 4 * want && static_cast<int64_t>(flock.size()) < want; ++k) {
+            for (int64_t k = 0; k < rule.tries_per_sheep * want && static_cast<int64_t>(flock.size()) < want; ++k) {
                 const uint64_t h = hash_coords(seed_, HashPurpose::Flock, cx, cz, k + 1);
-                const double a = hash_to_unit(h) + hash_to_unit(mix64(h)) - 1.0;
-                const double b = hash_to_unit(mix64(h + 1)) + hash_to_unit(mix64(h + 2)) - 1.0;
-                const double ox = centre.fx + 0.35 * cs * a, oz = centre.fz + 0.35 * cs * b;
+                const double a = draw(h, D::kX0) + draw(h, D::kX1) - 1.0;
+                const double b = draw(h, D::kZ0) + draw(h, D::kZ1) - 1.0;
+                const double ox = centre.fx + rule.spread_cells * cs * a, oz = centre.fz + rule.spread_cells * cs * b;
                 bool ok = true;
                 for (const auto& [px, pz] : flock) ok = ok && (px - ox) * (px - ox) + (pz - oz) * (pz - oz) >= min2;
                 if (!ok) continue;
@@ -268,8 +264,8 @@ void Placer::sheep() {
                 if (!owned(s)) continue;
                 glm::vec3 up;
                 const glm::vec3 at = on_surface(s, &up);
-                out_.push_back({ModelKind::Sheep, at, up, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))),
-                                      static_cast<float>(0.9 + 0.2 * hash_to_unit(mix64(h + 4)))});
+                out_.push_back({ModelKind::Sheep, at, up, static_cast<float>(kTwoPi * draw(h, D::kYaw)),
+                                static_cast<float>(rule.scale_min + rule.scale_spread * draw(h, D::kScale))});
             }
         }
 }
@@ -287,25 +283,27 @@ void tile_clouds(const WorldParams& p, TileCoord c, std::vector<CloudAnchor>& ou
     const int64_t n1 = p.tile.samples - 1;
     const int64_t ix0 = c.x * n1, iz0 = c.z * n1;
     const double spacing = p.sample_spacing_m();
-    // Up to two candidates per tile, each kept with half the expected count's chance; the
-    // anchor is drawn inside the tile, so the tile owns it by construction.
-    for (int64_t k = 0; k < 2; ++k) {
+    // A few candidates per tile, each kept with its share of the expected count; the anchor is
+    // drawn inside the tile, so the tile owns it by construction.
+    const PlacementRules::Clouds& rule = kPlacementRules.clouds;
+    using D = PlacementRules::Clouds;
+    const double keep = 1.0 / static_cast<double>(rule.candidates_per_tile) * p.objects.clouds_per_tile;
+    for (int64_t k = 0; k < rule.candidates_per_tile; ++k) {
         const uint64_t h = hash_coords(seed, HashPurpose::Cloud, c.x, c.z, k);
-        if (!(hash_to_unit(h) < 0.5 * p.objects.clouds_per_tile)) continue;
-        const SamplePos s = at_offset(ix0, iz0, hash_to_unit(mix64(h)) * static_cast<double>(n1), hash_to_unit(mix64(h + 1)) * static_cast<double>(n1));
-        const double y = p.water.level_m + p.objects.cloud_height_m * (0.85 + 0.3 * hash_to_unit(mix64(h + 2)));
+        if (!(draw(h, D::kKeep) < keep)) continue;
+        const SamplePos s = at_offset(ix0, iz0, draw(h, D::kX) * static_cast<double>(n1), draw(h, D::kZ) * static_cast<double>(n1));
+        const double y = p.water.level_m + p.objects.cloud_height_m * (rule.height_min + rule.height_spread * draw(h, D::kHeight));
         const glm::vec3 at{static_cast<float>((static_cast<double>(s.ix - ix0) + s.fx) * spacing), static_cast<float>(y),
                            static_cast<float>((static_cast<double>(s.iz - iz0) + s.fz) * spacing)};
-        out.push_back({at, static_cast<float>(kTwoPi * hash_to_unit(mix64(h + 3))), static_cast<float>(0.8 + 0.5 * hash_to_unit(mix64(h + 4))),
-                       static_cast<uint32_t>(mix64(h + 5) >> 32) % kCloudShapes});
+        out.push_back({at, static_cast<float>(kTwoPi * draw(h, D::kYaw)), static_cast<float>(rule.scale_min + rule.scale_spread * draw(h, D::kScale)),
+                       static_cast<uint32_t>(draw_bits(h, D::kShape) >> 32) % kCloudShapes});
     }
 }
 
 void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid, TileFields& fields,
-             const TileMesh& surface, Instances& out) {
+             const TileMesh& surface, FieldsScratch& cells, ScatterScratch& buffers, Instances& out) {
     ScopedStageTimer timer(ctx, Stage::Scatter);
-    thread_local ScatterBuffers buffers;
-    Placer placer(terrain, map, grid, fields, surface, buffers);
+    Placer placer(terrain, map, grid, fields, surface, cells, buffers);
     placer.hedgerows();
     placer.trees();
     placer.sheep();

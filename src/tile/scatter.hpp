@@ -35,6 +35,21 @@ struct CloudAnchor {
     uint32_t variant;
 };
 
+/// The scatter stage's buffers, reused from one tile to the next by whoever owns the pipeline's
+/// scratch (DESIGN.md §4).
+struct ScatterScratch {
+    std::vector<uint32_t> bucket_start;      ///< the surface's buckets: b's triangles are [start[b], start[b + 1])
+    std::vector<uint32_t> bucket_triangles;
+    std::vector<VoronoiEdge> edges;          ///< one field's Voronoi cell
+    std::vector<std::pair<double, double>> flock;  ///< one pasture's sheep so far (samples from its seed)
+    std::vector<CloudAnchor> clouds;
+    std::vector<Instance> placed;            ///< in placement order, before the sort by kind
+    /// The forest mask, made again only when the world or the sample spacing changes.
+    Fbm forest;
+    uint64_t forest_seed = 0;
+    double forest_wavelength = -1.0;  ///< samples; -1: none made yet
+};
+
 /// The clouds owned by level-0 tile `c` (0 to 2). They do not depend on the terrain, so anyone
 /// can enumerate them without building the tile: the viewer draws them to the horizon this way.
 /// scatter() places exactly these.
@@ -44,6 +59,6 @@ void tile_clouds(const WorldParams& params, TileCoord c, std::vector<CloudAnchor
 /// is decided by the terrain; they stand on `surface` (the tile's terrain mesh, as drawn), and
 /// sheep take its face normal as their up axis.
 void scatter(BuildContext& ctx, const Terrain& terrain, const FieldMap& map, const HeightGrid& grid,
-             TileFields& fields, const TileMesh& surface, Instances& out);
+             TileFields& fields, const TileMesh& surface, FieldsScratch& cells, ScatterScratch& scratch, Instances& out);
 
 } // namespace patchwork

@@ -32,10 +32,12 @@ struct TerrainStages {
     bool budget_reached = false;     ///< adaptive: max_triangles stopped it before the bound
     TriangulationReport report;      ///< with check_validity
 
-    // Scratch.
+    // Scratch, the stages' own working buffers (DESIGN.md §1: passed in, never hidden).
     TerrainScratch terrain_scratch;
+    FieldsScratch fields_scratch;   ///< also the shade stage's (paint_fields) and scatter's Voronoi cells
     SamplingScratch sampling;
     BorderScratch border_scratch;
+    GreedyMeshScratch mesher;
     GreedyMeshResult greedy;
 
     /// Runs the stages for tile `key` of the world `terrain` describes (`map` is its field map).

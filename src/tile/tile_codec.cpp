@@ -43,7 +43,9 @@ std::vector<uint8_t> encode_tile(const Tile& tile) {
     const std::vector<uint8_t> raw = tile.compact_encoding();
     std::vector<uint8_t> out(kTileHeaderBytes + ZSTD_compressBound(raw.size()));
     // One compression context per thread, reused: ZSTD_compress sets one up and frees it on
-    // every call (its tables are fresh memory each time).
+    // every call (its tables are fresh memory each time). Thread-local because it is zstd's
+    // context, not a stage's state: it holds no input of one call for the next, so what a thread
+    // encoded before never changes a row's bytes.
     thread_local const std::unique_ptr<ZSTD_CCtx, size_t (*)(ZSTD_CCtx*)> cctx(ZSTD_createCCtx(), &ZSTD_freeCCtx);
     if (!cctx) throw Error("zstd cannot create a compression context (out of memory)");
     const size_t n = ZSTD_compressCCtx(cctx.get(), out.data() + kTileHeaderBytes, out.size() - kTileHeaderBytes, raw.data(), raw.size(), 1);

@@ -6,7 +6,7 @@
 
 namespace patchwork {
 
-void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid& g, TileMesh& out) {
+void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid& g, WaterScratch& scratch, TileMesh& out) {
     ScopedStageTimer timer(ctx, Stage::Water);
     out.clear();
     const float level = static_cast<float>(params.water.level_m);
@@ -21,7 +21,7 @@ void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid&
     };
     const int n = g.samples;
     const int cells = static_cast<int>(std::min<int64_t>(params.water.cells_per_tile, n - 1));
-    thread_local std::vector<int> edge;  // per thread and reused: no allocation a tile
+    std::vector<int>& edge = scratch.cell_edges;
     edge.resize(static_cast<size_t>(cells) + 1);
     for (int c = 0; c <= cells; ++c) edge[c] = static_cast<int>(static_cast<int64_t>(c) * (n - 1) / cells);
 

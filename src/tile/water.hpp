@@ -1,4 +1,4 @@
-// Stage 7 (for now: water), the paper's separate water plane, per tile.
+// The water stage: the paper's separate water plane, per tile.
 //
 // The tile is divided into water.cells_per_tile² cells on sample boundaries; a cell whose
 // lowest sample lies below the water level gets a flat quad at the water level. Cell corners
@@ -11,9 +11,16 @@
 #include "patchwork/tile_mesh.hpp"
 #include "patchwork/world_params.hpp"
 
+#include <vector>
+
 namespace patchwork {
 
+/// The water stage's buffer, reused from one tile to the next.
+struct WaterScratch {
+    std::vector<int> cell_edges;  ///< the cells' boundaries, in the grid's samples
+};
+
 /// Writes the tile's water surface to `out` (empty when the tile is dry).
-void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid& grid, TileMesh& out);
+void build_water(BuildContext& ctx, const WorldParams& params, const HeightGrid& grid, WaterScratch& scratch, TileMesh& out);
 
 } // namespace patchwork

@@ -1,10 +1,12 @@
-// Terrain::shape over strips, in GCC vector types (vector_size) of 2, 4 or 8 doubles, compiled
-// once per instruction set (simd_level.hpp). Each lane does the scalar path's operations in its
-// order, so the results are its bits; tests/test_noise.cpp compares the two on every level.
+// The height shaping in GCC vector types (vector_size) of W doubles: W = 1 for one sample (the
+// scalar path, Terrain::height_at), and 2, 4 or 8 for strips, compiled once per instruction set
+// (simd_level.hpp). Every width does the same operations on each lane in the same order, so every
+// width gives the same bits; tests/world/test_height_function.cpp compares the batch path with
+// the scalar path on every level the CPU has, and the golden table pins both.
 //
-// The scalar path computes the mountains' power only where the mountain weight is above 0; here
-// every lane of a group of vectors (kGroup, taken together: see pow_units) with such a sample
-// computes it and the weight selects it, which is the same value; a group without one skips it.
+// The mountains' power is computed only where some lane of a group of vectors (kGroup, taken
+// together: see pow_units) has a mountain weight above 0; the weight then selects it per lane, so
+// a lane without mountains gets the same value as if the power had been skipped for it.
 // det_pow(e, y) is spelled out for what reaches it: e is 0 or in [2^-54, 1] (0.5 plus a double,
 // clamped: by Sterbenz's lemma the sum is exact below 0.5, a multiple of 2^-54), y in [0.25, 8],
 // so |y log2 e| <= 432 and det_pow takes det_log2's normal path and det_exp2's moderate one. The
@@ -203,6 +205,14 @@ template <int W>
     for (size_t j = 0; k + j < n; ++j) out[k + j] = p[0][j];
 }
 
+double one_sample(const ShapeConstants& c, double detail, double biome) {
+    using D = typename Lanes<1>::d;
+    const D d[1] = {D{detail}}, b[1] = {D{biome}};
+    D h[1];
+    shape_lanes<1, 1>(c, d, b, h);
+    return h[0][0];
+}
+
 void strip_baseline(const ShapeConstants& c, size_t n, const double* detail, const double* biome, float* out) {
     strip<2>(c, n, detail, biome, out);
 }
@@ -222,6 +232,8 @@ PATCHWORK_TARGET_AVX512 void strip_avx512(const ShapeConstants& c, size_t n, con
 #endif
 
 } // namespace
+
+double shape_one(const ShapeConstants& c, double detail, double biome) { return one_sample(c, detail, biome); }
 
 void shape_strip(const ShapeConstants& c, size_t n, const double* detail, const double* biome, float* out) {
 #if defined(PATCHWORK_SIMD_X86)

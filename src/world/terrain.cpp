@@ -1,7 +1,6 @@
 #include "patchwork/terrain.hpp"
 #include "world/terrain_scratch.hpp"
 
-#include "core/det_math.hpp"
 #include "world/shape_kernel.hpp"
 
 #include <atomic>
@@ -9,14 +8,31 @@
 namespace patchwork {
 
 namespace {
+
 // fBm values cluster around 0 (a sum of independent octaves); these stretch the usual range
 // to about [-1, 1] before mapping to [0, 1], so the biome thresholds and the exponent act on a
 // well-spread value. Chosen by looking at histograms of the default world.
 constexpr double kDetailStretch = 1.5;
 constexpr double kBiomeStretch = 1.7;
+
+// The one place where the world's parameters become the shaping's constants (shape_kernel.hpp
+// is the one place where the constants and the two noise fields become a height).
+ShapeConstants shape_constants(const WorldParams& p) {
+    ShapeConstants c;
+    c.detail_scale = 0.5 * kDetailStretch;
+    c.biome_scale = 0.5 * kBiomeStretch;
+    c.hill_height_m = p.terrain.hill_height_m, c.mountain_height_m = p.terrain.mountain_height_m;
+    c.land_base_m = p.terrain.land_base_m, c.sea_depth_m = p.terrain.sea_depth_m;
+    c.mountain_lo = p.biome.mountain_threshold - p.biome.blend, c.mountain_hi = p.biome.mountain_threshold + p.biome.blend;
+    c.water_lo = p.biome.water_threshold - p.biome.blend, c.water_hi = p.biome.water_threshold + p.biome.blend;
+    c.redistribution = p.noise.redistribution;
+    c.water_level_m = p.water.level_m, c.scale_y = p.scale.y;
+    return c;
+}
+
 } // namespace
 
-Terrain::Terrain(const WorldParams& params) : params_(params) {
+Terrain::Terrain(const WorldParams& params) : params_(params), shape_(shape_constants(params)) {
     static std::atomic<uint64_t> next_id{1};
     instance_id_ = next_id.fetch_add(1, std::memory_order_relaxed);
     const double spacing = params.sample_spacing_m();
@@ -42,35 +58,16 @@ double Terrain::mesh_max_error_m(int level) const {
     return bound;
 }
 
-// The one place where the two noise fields become a height (the scalar path; the batch path's
-// shape_strip does the same operations on vectors and is tested against it bit for bit).
-double Terrain::shape(double detail, double biome) const {
-    const WorldParams::Terrain& t = params_.terrain;
-    const WorldParams::Biome& bp = params_.biome;
-    const double e = clamp01(0.5 + 0.5 * kDetailStretch * detail);
-    const double b = clamp01(0.5 + 0.5 * kBiomeStretch * biome);
-
-    const double hills = t.hill_height_m * e;
-    const double wm = smoothstep(bp.mountain_threshold - bp.blend, bp.mountain_threshold + bp.blend, b);
-    // Only mountain ground pays for the power.
-    const double mountains = wm > 0.0 ? t.mountain_height_m * det_pow(e, params_.noise.redistribution) : 0.0;
-    const double land = t.land_base_m + lerp(hills, mountains, wm);
-
-    const double ws = smoothstep(bp.water_threshold - bp.blend, bp.water_threshold + bp.blend, b);
-    const double seabed = -t.sea_depth_m * (0.4 + 0.6 * (1.0 - e));
-    return params_.water.level_m + params_.scale.y * lerp(seabed, land, ws);
-}
-
 double Terrain::height_at(const SamplePos& p, int level) const {
-    return shape(detail_.at(p, detail_octaves_[level]), biome_.at(p, biome_octaves_[level]));
+    return shape_one(shape_, detail_.at(p, detail_octaves_[level]), biome_.at(p, biome_octaves_[level]));
 }
 
 Terrain::Cross Terrain::height_cross(const SamplePos& p) const {
     double detail[5], biome[5];
     detail_.at_cross(p, detail_octaves_[0], detail);
     biome_.at_cross(p, biome_octaves_[0], biome);
-    return {shape(detail[0], biome[0]), shape(detail[1], biome[1]), shape(detail[2], biome[2]), shape(detail[3], biome[3]),
-            shape(detail[4], biome[4])};
+    return {shape_one(shape_, detail[0], biome[0]), shape_one(shape_, detail[1], biome[1]), shape_one(shape_, detail[2], biome[2]),
+            shape_one(shape_, detail[3], biome[3]), shape_one(shape_, detail[4], biome[4])};
 }
 
 namespace {
@@ -94,18 +91,6 @@ void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, f
     // on a VM where first touch of memory is slow. Every sample is computed by the same
     // arithmetic whatever the strip, so the heights are the same bits.
     const int strip = std::max(1, std::min(nz, kStripSamples / std::max(nx, 1)));
-    // Terrain::shape's constants, computed as it computes them, for the vectorised strips.
-    const WorldParams::Terrain& t = params_.terrain;
-    const WorldParams::Biome& bp = params_.biome;
-    ShapeConstants constants;
-    constants.detail_scale = 0.5 * kDetailStretch;
-    constants.biome_scale = 0.5 * kBiomeStretch;
-    constants.hill_height_m = t.hill_height_m, constants.mountain_height_m = t.mountain_height_m;
-    constants.land_base_m = t.land_base_m, constants.sea_depth_m = t.sea_depth_m;
-    constants.mountain_lo = bp.mountain_threshold - bp.blend, constants.mountain_hi = bp.mountain_threshold + bp.blend;
-    constants.water_lo = bp.water_threshold - bp.blend, constants.water_hi = bp.water_threshold + bp.blend;
-    constants.redistribution = params_.noise.redistribution;
-    constants.water_level_m = params_.water.level_m, constants.scale_y = params_.scale.y;
     s.detail.resize(static_cast<size_t>(nx) * static_cast<size_t>(strip));
     s.biome.resize(s.detail.size());
     for (int z = 0; z < nz; z += strip) {
@@ -113,7 +98,7 @@ void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, f
         const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(rows);
         detail_.grid(ix0, iz0 + z * step, nx, rows, step, detail_octaves_[level], s.detail.data(), s.detail_fbm);
         biome_.grid(ix0, iz0 + z * step, nx, rows, step, biome_octaves_[level], s.biome.data(), s.biome_fbm);
-        shape_strip(constants, count, s.detail.data(), s.biome.data(), out + static_cast<size_t>(z) * static_cast<size_t>(nx));
+        shape_strip(shape_, count, s.detail.data(), s.biome.data(), out + static_cast<size_t>(z) * static_cast<size_t>(nx));
     }
 }
 

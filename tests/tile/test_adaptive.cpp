@@ -121,7 +121,8 @@ TEST(AdaptiveMesher, EdgeSamplesMeetTheBoundAlongTheEdge) {
         profile[k] = static_cast<float>(10.0 * std::sin(k * 0.07) + 3.0 * std::sin(k * 0.31) + (k % 17 == 0 ? 2.0 : 0.0));
     for (double bound : {0.0, 0.05, 0.5, 3.0}) {
         std::vector<int> picks;
-        greedy_edge_samples(profile, bound, picks);
+        EdgeSampleScratch scratch;
+        greedy_edge_samples(profile, bound, scratch, picks);
         ASSERT_GE(picks.size(), 2u);
         EXPECT_EQ(picks.front(), 0);
         EXPECT_EQ(picks.back(), 199);
@@ -154,7 +155,8 @@ TEST(AdaptiveMesher, CocircularDiagonalsAreChosenByErrorNotByTheTriangulator) {
         GreedyMeshOptions opt;
         opt.max_error = 0.6;
         GreedyMeshResult r;
-        greedy_mesh(g, chain, opt, r);
+        GreedyMeshScratch scratch;
+        greedy_mesh(g, chain, opt, scratch, r);
         EXPECT_EQ(r.vertices.size(), 4u);
         std::vector<glm::vec3> pos;
         for (glm::ivec2 v : r.vertices) pos.emplace_back(v.x, rows_bottom_up[v.y * 3 + v.x], v.y);

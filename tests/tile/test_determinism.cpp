@@ -98,3 +98,29 @@ TEST(Determinism, ATileDoesNotDependOnTheTilesItsThreadBuiltBefore) {
     EXPECT_EQ(backward, ref);
     EXPECT_EQ(forward_other, ref_other);
 }
+
+// A caller's own TileScratch is the same contract: a tile built with a fresh scratch equals the
+// same tile built with one that has just built other tiles, of another world and other levels,
+// and a scratch moved to another owner keeps working.
+TEST(Determinism, ATileDoesNotDependOnWhatItsScratchBuiltBefore) {
+    WorldParams other;
+    other.seed = 11;
+    other.sampling.mode = SamplingMode::Paper;
+    const Terrain terrain{WorldParams{}}, terrain_other{other};
+    const std::vector<TileKey> keys = {{0, 0, 0}, {0, -6, -5}, {2, 1, -1}, {0, 3, 5}};
+    std::vector<uint64_t> fresh;
+    for (const TileKey& k : keys) {
+        TileScratch scratch;
+        BuildContext ctx;
+        fresh.push_back(build_tile(terrain, k, ctx, scratch).content_hash());
+    }
+    TileScratch used;
+    BuildContext ctx;
+    for (const TileKey& k : keys) build_tile(terrain_other, k, ctx, used);
+    for (size_t i = 0; i < keys.size(); ++i) {
+        EXPECT_EQ(build_tile(terrain, keys[i], ctx, used).content_hash(), fresh[i]) << describe(keys[i]);
+        build_tile(terrain_other, keys[(i + 1) % keys.size()], ctx, used);
+    }
+    TileScratch moved = std::move(used);
+    EXPECT_EQ(build_tile(terrain, keys[0], ctx, moved).content_hash(), fresh[0]);
+}

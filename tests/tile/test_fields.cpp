@@ -31,9 +31,10 @@ TEST(Fields, NeighboursFindTheSameCrossingsOnTheirSharedEdge) {
         sample_heights(ctx, terrain, TileKey{0, c.x + 1, c.z}, ts, b);
         sample_heights(ctx, terrain, TileKey{0, c.x, c.z + 1}, ts, up);
         TileFields fa, fb, fu;
-        build_tile_fields(ctx, map, a, fa);
-        build_tile_fields(ctx, map, b, fb);
-        build_tile_fields(ctx, map, up, fu);
+        FieldsScratch fs;
+        build_tile_fields(ctx, map, a, fs, fa);
+        build_tile_fields(ctx, map, b, fs, fb);
+        build_tile_fields(ctx, map, up, fs, fu);
         const auto same = [](const std::vector<FieldCrossing>& x, const std::vector<FieldCrossing>& y) {
             if (x.size() != y.size()) return false;
             for (size_t k = 0; k < x.size(); ++k)

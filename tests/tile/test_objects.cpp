@@ -102,7 +102,8 @@ TEST(Objects, HedgerowsRunAcrossTileEdgesWithoutAGap) {
     BuildContext ctx;
     sample_heights(ctx, terrain, TileKey{0, 0, 0}, ts, g);
     TileFields f;
-    build_tile_fields(ctx, map, g, f);
+    FieldsScratch fs;
+    build_tile_fields(ctx, map, g, fs, f);
     ASSERT_FALSE(f.crossings[kRight].empty());
     for (const FieldCrossing& c : f.crossings[kRight]) {
         const double cx = p.tile.size_m, cz = c.k * p.sample_spacing_m();
