@@ -47,11 +47,4 @@ struct BakeResult {
 /// stopping the workers; whatever was committed before stays.
 BakeResult bake(const std::string& path, const WorldParams& params, const BakeOptions& options);
 
-/// The tile `c` (any level): decoded from `row` (the cache's bytes for it, if it had any) when that is a
-/// good encoding of tile `c`, built otherwise. A corrupt row is reported through `on_corrupt` and
-/// rebuilt, never returned. The caller fetches the row, so it can hold a lock on a shared
-/// connection for the read alone.
-Tile load_or_build(const std::optional<std::vector<uint8_t>>& row, const Terrain& terrain, TileKey c,
-                   const std::function<void(const std::string&)>& on_corrupt = {}, bool* from_cache = nullptr);
-
 } // namespace patchwork

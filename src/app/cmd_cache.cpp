@@ -3,8 +3,8 @@
 #include "app/commands.hpp"
 
 #include "patchwork/build_tile.hpp"
+#include "patchwork/cached_tile.hpp"
 #include "patchwork/tile_cache.hpp"
-#include "patchwork/tile_codec.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -66,8 +66,10 @@ int verify(const std::string& file, bool regenerate) {
     for (const TileKey& k : keys) {
         const auto row = c.get(k);
         try {
-            const Tile t = decode_tile(*row);
-            if (!(t.key == k)) throw Error("the row holds " + describe(t.key));
+            std::string why;
+            const std::optional<Tile> cached = row ? decode_cached_tile(*row, k, &why) : std::nullopt;
+            if (!cached) throw Error(why);
+            const Tile& t = *cached;
             if (regenerate) {
                 BuildContext ctx;
                 if (build_tile(terrain, k, ctx).canonical_encoding() != t.canonical_encoding())
@@ -153,11 +155,9 @@ int merge(const std::vector<std::string>& files, bool require_complete) {
                 std::vector<std::pair<TileKey, std::vector<uint8_t>>> batch;
                 for (const TileKey& k : input_keys[i]) {
                     std::vector<uint8_t> row = *inputs[i].get(k);
-                    try {
-                        if (!(decode_tile(row).key == k)) throw Error("the row holds another tile");
-                    } catch (const Error& e) {
-                        throw Error("'" + inputs[i].path() + "': " + describe(k) + ": " + e.what() + "; nothing was merged");
-                    }
+                    std::string why;
+                    if (!decode_cached_tile(row, k, &why))
+                        throw Error("'" + inputs[i].path() + "': " + describe(k) + ": " + why + "; nothing was merged");
                     batch.emplace_back(k, std::move(row));
                     if (batch.size() >= 256) out.put(batch), copied += batch.size(), batch.clear();
                 }

@@ -118,23 +118,5 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     return r;
 }
 
-Tile load_or_build(const std::optional<std::vector<uint8_t>>& row, const Terrain& terrain, TileKey c,
-                   const std::function<void(const std::string&)>& on_corrupt, bool* from_cache) {
-    if (from_cache) *from_cache = false;
-    if (row) {
-        try {
-            Tile t = decode_tile(*row);
-            if (t.key == c) {
-                if (from_cache) *from_cache = true;
-                return t;
-            }
-            throw Error("corrupt tile: the row holds " + describe(t.key));
-        } catch (const Error& e) {
-            if (on_corrupt) on_corrupt(describe(c) + ": " + e.what() + "; regenerating it");
-        }
-    }
-    BuildContext ctx;
-    return build_tile(terrain, c, ctx);
-}
 
 } // namespace patchwork

@@ -1,6 +1,7 @@
 #include "serve/tile_source.hpp"
 
 #include "patchwork/build_tile.hpp"
+#include "patchwork/cached_tile.hpp"
 #include "patchwork/error.hpp"
 #include "patchwork/hash.hpp"
 #include "patchwork/tile_cache.hpp"
@@ -48,19 +49,18 @@ std::optional<ContentPtr> TileSource::get(TileKey key) {
             std::lock_guard lock(cache_mutex_);
             row = cache_->get(key);
         }
-        if (row) {
-            try {
-                const Tile tile = decode_tile(*row);
-                if (tile.key != key) throw Error("the row holds " + describe(tile.key));
-                ContentPtr c = content_of(tile);
-                remember(key, c);
-                ++from_cache_;
-                return c;
-            } catch (const Error& e) {
-                // A damaged row is rebuilt (and the rebuilt tile written over it), never served.
-                ++corrupt_;
-                std::fprintf(stderr, "serve: cache row for %s is corrupt (%s); rebuilding it\n", describe(key).c_str(), e.what());
-            }
+        // A damaged row is built again (and the new tile written over it), never served.
+        std::string why;
+        const std::optional<Tile> tile = row ? decode_cached_tile(*row, key, &why) : std::nullopt;
+        if (!tile && row) {
+            ++corrupt_;
+            std::fprintf(stderr, "serve: the cache row of %s is damaged (%s); building it again\n", describe(key).c_str(), why.c_str());
+        }
+        if (tile) {
+            ContentPtr c = content_of(*tile);
+            remember(key, c);
+            ++from_cache_;
+            return c;
         }
     }
     std::shared_future<ContentPtr> future;

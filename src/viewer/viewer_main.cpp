@@ -8,7 +8,8 @@
 
 #include "render/renderer.hpp"
 
-#include "patchwork/bake.hpp"
+#include "patchwork/cached_tile.hpp"
+#include "patchwork/tile_cache.hpp"
 #include "patchwork/build_tile.hpp"
 #include "patchwork/cloud_model.hpp"
 #include "patchwork/cloud_sky.hpp"

@@ -1,5 +1,6 @@
 // The tile cache: the stored form, refusals, resumable and sharded bakes, kill -9, corruption.
 #include "patchwork/bake.hpp"
+#include "patchwork/cached_tile.hpp"
 #include "patchwork/build_tile.hpp"
 #include "patchwork/error.hpp"
 #include "patchwork/tile_cache.hpp"
@@ -143,7 +144,7 @@ TEST(Bake, AFlippedByteIsReportedByVerifyAndRegeneratedOnLoad) {
     bool from_cache = true;
     const Tile t = load_or_build(c.get(TileKey{0, 1, 1}), terrain, TileKey{0, 1, 1}, [&](const std::string& m) { reported = m; }, &from_cache);
     EXPECT_FALSE(from_cache);
-    EXPECT_NE(reported.find("regenerating"), std::string::npos);
+    EXPECT_NE(reported.find("building it again"), std::string::npos) << reported;
     BuildContext ctx;
     EXPECT_EQ(t.canonical_encoding(), build_tile(terrain, TileCoord{1, 1}, ctx).canonical_encoding());
     load_or_build(c.get(TileKey{0, 0, 0}), terrain, TileKey{0, 0, 0}, {}, &from_cache);
