@@ -25,6 +25,7 @@
 #include "patchwork/tile_coord.hpp"
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace patchwork {
@@ -41,8 +42,23 @@ struct NoiseOctave {
     uint64_t seed = 0;
 };
 
-/// Scratch buffers for Fbm::grid (defined in the internal terrain_scratch.hpp).
-struct FbmScratch;
+/// The buffers Fbm::grid reuses from one call to the next (the columns' lattice data, kept while
+/// the columns stay the same; the rows'; the lattice gradients). One per thread at a time,
+/// owned by the caller; move-only. What it held never changes a value: Fbm::grid gives at()'s
+/// bits whatever it was used for before.
+class FbmScratch {
+public:
+    FbmScratch();
+    ~FbmScratch();
+    FbmScratch(FbmScratch&&) noexcept;
+    FbmScratch& operator=(FbmScratch&&) noexcept;
+
+    struct Buffers;  ///< world/terrain_scratch.hpp (internal)
+    Buffers& buffers() { return *buffers_; }
+
+private:
+    std::unique_ptr<Buffers> buffers_;
+};
 
 /// fBm of gradient noise. The result is roughly in [-1, 1] (|value| <= 1 is not guaranteed).
 class Fbm {

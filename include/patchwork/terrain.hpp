@@ -23,6 +23,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace patchwork {
@@ -33,8 +34,22 @@ struct HeightRange {
     double max_m = 0.0;
 };
 
-/// Scratch buffers for Terrain::height_grid (defined in the internal terrain_scratch.hpp).
-struct TerrainScratch;
+/// The buffers Terrain::height_grid reuses from one call to the next (a strip of both noise
+/// fields and their FbmScratch). One per thread at a time, owned by the caller; move-only. What
+/// it held never changes a height.
+class TerrainScratch {
+public:
+    TerrainScratch();
+    ~TerrainScratch();
+    TerrainScratch(TerrainScratch&&) noexcept;
+    TerrainScratch& operator=(TerrainScratch&&) noexcept;
+
+    struct Buffers;  ///< world/terrain_scratch.hpp (internal)
+    Buffers& buffers() { return *buffers_; }
+
+private:
+    std::unique_ptr<Buffers> buffers_;
+};
 
 /// The constants of the height shaping, derived once from the world parameters by the Terrain:
 /// what turns the two noise fields into a height, at one sample or over a strip of them. Plain
@@ -63,6 +78,26 @@ public:
         double centre, x_minus, x_plus, z_minus, z_plus;
     };
     Cross height_cross(const SamplePos& p) const;
+
+    /// The sample position of the world point (x_m, z_m) metres: floor(x_m / spacing) samples
+    /// plus the fraction, spacing = WorldParams::sample_spacing_m(). As precise as the doubles
+    /// given (1e-4 m at 5.5e11 m from the origin; for more, build a SamplePos from integers).
+    SamplePos sample_at_m(double x_m, double z_m) const;
+
+    /// h (level 0) at the world point (x_m, z_m), in metres: the ground, which lies below
+    /// water.level_m under the sea and lakes (the water surface is max of the two). The bits of
+    /// height_at(sample_at_m(x_m, z_m)). Thread-safe; about a microsecond.
+    double height_at_m(double x_m, double z_m) const;
+
+    /// How the height function blends its three biomes at a point: the weights it used there,
+    /// each in [0, 1], summing to 1 up to rounding.
+    struct BiomeWeights {
+        double water = 0.0;      ///< sea and lakes: the seabed's share
+        double hills = 0.0;      ///< rolling hills: the lowland's share
+        double mountains = 0.0;  ///< mountains
+    };
+    /// The biome weights at the world point (x_m, z_m) metres. Thread-safe.
+    BiomeWeights biome_at_m(double x_m, double z_m) const;
 
     /// h at a global sample index, in metres.
     double height_at_sample(int64_t ix, int64_t iz, int level = 0) const {

@@ -76,9 +76,7 @@ int export_view(const ViewExport& e, const WorldParams& params) {
     const Terrain terrain(params);
     // The camera must be above the ground it stands on.
     {
-        const double s = params.sample_spacing_m(), xs = view.camera.x / s, zs = view.camera.z / s;
-        const double fx = std::floor(xs), fz = std::floor(zs);
-        const double ground = terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), xs - fx, zs - fz});
+        const double ground = terrain.height_at_m(view.camera.x, view.camera.z);
         if (view.camera.y < ground)
             throw UsageError("--view: the camera is below the ground (" + std::to_string(ground) + " m there)");
     }

@@ -83,10 +83,7 @@ int run_render(const std::vector<std::string>& argv) {
                                                    static_cast<double>(region.z0) * params.tile.size_m);
     const auto ground = [&](const glm::dvec3& p) {
         if (!above_ground) return p;
-        const double sp = params.sample_spacing_m();
-        const double gx = (p.x + frame.x) / sp, gz = (p.z + frame.z) / sp;
-        const double fx = std::floor(gx), fz = std::floor(gz);
-        const double h = std::max(params.water.level_m, terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), gx - fx, gz - fz}));
+        const double h = std::max(params.water.level_m, terrain.height_at_m(p.x + frame.x, p.z + frame.z));
         return glm::dvec3(p.x, p.y + h, p.z);
     };
     std::vector<Tile> tiles;

@@ -272,9 +272,8 @@ std::string ImplicitTileset::tileset_json() const {
 
     // A starting view like the native viewer's: 80 m above the ground near the origin, looking
     // out over the land and slightly down.
-    const double sx = 128.0, sz = 128.0, spacing = p.sample_spacing_m();
-    const double fx = std::floor(sx / spacing), fz = std::floor(sz / spacing);
-    const double ground = terrain_.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), sx / spacing - fx, sz / spacing - fz});
+    const double sx = 128.0, sz = 128.0;
+    const double ground = terrain_.height_at_m(sx, sz);
     const double eye_y = std::max(ground, p.water.level_m) + 80.0;
     const glm::dvec3 eye(sx, eye_y, sz), forward(0.80, -0.25, 0.55);
     const glm::dvec3 look = eye + 300.0 * glm::normalize(forward);

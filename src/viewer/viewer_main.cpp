@@ -91,9 +91,7 @@ struct Camera {
 };
 
 double ground_at(const Terrain& terrain, const WorldParams& p, double x, double z) {
-    const double s = p.sample_spacing_m(), xs = x / s, zs = z / s;
-    const double fx = std::floor(xs), fz = std::floor(zs);
-    return std::max(terrain.height_at({static_cast<int64_t>(fx), static_cast<int64_t>(fz), xs - fx, zs - fz}), p.water.level_m);
+    return std::max(terrain.height_at_m(x, z), p.water.level_m);
 }
 
 // The baked cache the viewer reads (--cache), shared by the workers: one connection, guarded.

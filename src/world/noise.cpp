@@ -243,8 +243,14 @@ double Fbm::at(const SamplePos& p, int octaves) const {
     return sum * inv_norm_;
 }
 
+FbmScratch::FbmScratch() : buffers_(std::make_unique<Buffers>()) {}
+FbmScratch::~FbmScratch() = default;
+FbmScratch::FbmScratch(FbmScratch&&) noexcept = default;
+FbmScratch& FbmScratch::operator=(FbmScratch&&) noexcept = default;
+
 void Fbm::grid(int64_t ix0, int64_t iz0, int nx, int nz, int64_t step, int octaves, double* out,
-               FbmScratch& s) const {
+               FbmScratch& scratch) const {
+    FbmScratch::Buffers& s = scratch.buffers();
     assert(step >= 1 && "Fbm::grid: step must be at least one sample");
     const size_t count = static_cast<size_t>(nx) * static_cast<size_t>(nz);
     s.cell_z.resize(nz), s.frac_z.resize(nz), s.fade_z.resize(nz);

@@ -235,6 +235,12 @@ PATCHWORK_TARGET_AVX512 void strip_avx512(const ShapeConstants& c, size_t n, con
 
 double shape_one(const ShapeConstants& c, double detail, double biome) { return one_sample(c, detail, biome); }
 
+ShapeWeights shape_weights_one(const ShapeConstants& c, double biome) {
+    using D = typename Lanes<1>::d;
+    const D b = clamp01<1>(0.5 + c.biome_scale * D{biome});
+    return {smoothstep<1>(c.water_lo, c.water_hi, b)[0], smoothstep<1>(c.mountain_lo, c.mountain_hi, b)[0]};
+}
+
 void shape_strip(const ShapeConstants& c, size_t n, const double* detail, const double* biome, float* out) {
 #if defined(PATCHWORK_SIMD_X86)
     switch (simd_level()) {

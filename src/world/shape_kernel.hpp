@@ -13,6 +13,13 @@ namespace patchwork {
 /// at a width of one lane, so the scalar path and the strips are one formula.
 double shape_one(const ShapeConstants& c, double detail, double biome);
 
+/// The weights of land over water and of mountains over hills that shape_one gives a biome
+/// value (the same bits).
+struct ShapeWeights {
+    double land, mountains;
+};
+ShapeWeights shape_weights_one(const ShapeConstants& c, double biome);
+
 /// out[k] = float(shape_one(c, detail[k], biome[k])) for k < n, with the same bits, in vectors
 /// of the width simd_level() gives: every lane does the operations of the one-lane case in its
 /// order (the power function as det_pow computes it: see shape_kernel.cpp).

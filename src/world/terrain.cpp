@@ -4,6 +4,7 @@
 #include "world/shape_kernel.hpp"
 
 #include <atomic>
+#include <cmath>
 
 namespace patchwork {
 
@@ -62,6 +63,19 @@ double Terrain::height_at(const SamplePos& p, int level) const {
     return shape_one(shape_, detail_.at(p, detail_octaves_[level]), biome_.at(p, biome_octaves_[level]));
 }
 
+SamplePos Terrain::sample_at_m(double x_m, double z_m) const {
+    const double s = params_.sample_spacing_m(), xs = x_m / s, zs = z_m / s;
+    const double fx = std::floor(xs), fz = std::floor(zs);
+    return {static_cast<int64_t>(fx), static_cast<int64_t>(fz), xs - fx, zs - fz};
+}
+
+double Terrain::height_at_m(double x_m, double z_m) const { return height_at(sample_at_m(x_m, z_m)); }
+
+Terrain::BiomeWeights Terrain::biome_at_m(double x_m, double z_m) const {
+    const ShapeWeights w = shape_weights_one(shape_, biome_.at(sample_at_m(x_m, z_m), biome_octaves_[0]));
+    return {1.0 - w.land, w.land * (1.0 - w.mountains), w.land * w.mountains};
+}
+
 Terrain::Cross Terrain::height_cross(const SamplePos& p) const {
     double detail[5], biome[5];
     detail_.at_cross(p, detail_octaves_[0], detail);
@@ -82,8 +96,14 @@ namespace {
 constexpr int kStripSamples = 16384;
 } // namespace
 
+TerrainScratch::TerrainScratch() : buffers_(std::make_unique<Buffers>()) {}
+TerrainScratch::~TerrainScratch() = default;
+TerrainScratch::TerrainScratch(TerrainScratch&&) noexcept = default;
+TerrainScratch& TerrainScratch::operator=(TerrainScratch&&) noexcept = default;
+
 void Terrain::height_grid(int level, int64_t ix0, int64_t iz0, int nx, int nz, float* out,
-                          TerrainScratch& s) const {
+                          TerrainScratch& scratch) const {
+    TerrainScratch::Buffers& s = scratch.buffers();
     const int64_t step = int64_t{1} << level;
     // In strips of rows, kStripSamples samples at most: a strip's two noise fields (2 x 64 KiB
     // of doubles) stay in the L2 cache and are reused, so a tile touches only its output as

@@ -1,6 +1,6 @@
-// Scratch buffers of the height function's batch path (Fbm::grid, Terrain::height_grid),
-// reused from one call to the next. Internal: the public noise.hpp and terrain.hpp only
-// declare them.
+// What the height function's batch path (Fbm::grid, Terrain::height_grid) keeps in its scratch
+// from one call to the next. Internal: the public noise.hpp and terrain.hpp hold them behind
+// FbmScratch and TerrainScratch.
 #pragma once
 
 #include "patchwork/noise.hpp"
@@ -11,7 +11,7 @@
 
 namespace patchwork {
 
-struct FbmScratch {
+struct FbmScratch::Buffers {
     // The columns' lattice cells, offsets and fades, octave after octave (nx each). They depend
     // on the columns and the octaves' frequencies only, so they are kept for the next call over
     // the same columns: a tile's heights come in strips of rows that all share them
@@ -28,7 +28,7 @@ struct FbmScratch {
     ScratchVector<double> corners;  // a lattice row's corner gradients per column (Fbm::grid)
 };
 
-struct TerrainScratch {
+struct TerrainScratch::Buffers {
     FbmScratch detail_fbm, biome_fbm;  // one each, so each keeps its columns from strip to strip
     ScratchVector<double> detail, biome;
 };

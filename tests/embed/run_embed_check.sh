@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Embedding check (issue 13): installs the build's libraries and CMake package into a fresh
+# Embedding check: installs the build's libraries and CMake package into a fresh
 # prefix, builds examples/embed against the *installed* package with g++ and with clang, both
 # at -O0 -ffp-contract=fast (flags the library itself never uses), and with g++ at
 # -O2 -march=native -ffp-contract=fast (where FMA contraction really happens: at -O0 it does
@@ -53,10 +53,20 @@ for config in "${configs[@]}"; do
   cmake --build "$dir" -v >"$dir.build.log" 2>&1 || { cat "$dir.build.log" >&2; echo "embed: building with $cxx failed" >&2; exit 1; }
   # The flags really reached the consumer's compile line.
   grep -q -- "$flags" "$dir.build.log" || { echo "embed: $cxx did not compile with $flags" >&2; exit 1; }
-  "$dir/embed" >"$dir.hashes.txt"
+  "$dir/embed" >"$dir.out.txt"
+  grep -v '^height ' "$dir.out.txt" >"$dir.hashes.txt" || true
+  grep '^height ' "$dir.out.txt" >"$dir.heights.txt" || true
   if ! diff -u "$expected" "$dir.hashes.txt"; then
     echo "embed: tiles built by the consumer ($cxx $flags) differ from patchwork tile's" >&2
     exit 1
   fi
-  echo "embed: $cxx $flags: $(wc -l <"$dir.hashes.txt") tile hashes equal patchwork tile's"
+  # The heights at points in metres: the same bits from every consumer (the first is the reference).
+  [ -s "$dir.heights.txt" ] || { echo "embed: the consumer ($cxx $flags) printed no heights" >&2; exit 1; }
+  if [ $n -eq 1 ]; then
+    cp "$dir.heights.txt" "$work/heights.txt"
+  elif ! diff -u "$work/heights.txt" "$dir.heights.txt"; then
+    echo "embed: heights from the consumer ($cxx $flags) differ from the first consumer's" >&2
+    exit 1
+  fi
+  echo "embed: $cxx $flags: $(wc -l <"$dir.hashes.txt") tile hashes equal patchwork tile's, $(wc -l <"$dir.heights.txt") heights the first consumer's"
 done

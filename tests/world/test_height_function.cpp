@@ -168,3 +168,51 @@ TEST(HeightFunction, FractionalPositionsInterpolateBetweenSamples) {
     const double b = terrain.height_at({101, 200, 0.0, 0.0});
     EXPECT_LE(std::abs(mid - 0.5 * (a + b)), std::abs(b - a) + 0.05);
 }
+
+// The embedder's query: a height at a point in metres is the height function at that point's
+// sample position, on and between samples, near the origin and far from it.
+TEST(HeightFunction, AHeightInMetresIsTheHeightAtThatPointsSamplePosition) {
+    const WorldParams p;
+    const Terrain terrain(p);
+    const double s = p.sample_spacing_m();
+    for (int64_t i : {int64_t{0}, int64_t{-7}, int64_t{513}, int64_t{1} << 40})
+        for (int64_t j : {int64_t{0}, int64_t{3}, -(int64_t{1} << 38)}) {
+            const double x = static_cast<double>(i) * s, z = static_cast<double>(j) * s;
+            EXPECT_EQ(std::bit_cast<uint64_t>(terrain.height_at_m(x, z)), std::bit_cast<uint64_t>(terrain.height_at_sample(i, j)))
+                << "sample (" << i << ", " << j << ")";
+            const SamplePos at = terrain.sample_at_m(x + 0.25 * s, z + 0.5 * s);
+            EXPECT_EQ(at.ix, i);
+            EXPECT_EQ(at.iz, j);
+            EXPECT_NEAR(at.fx, 0.25, 1e-6);
+            EXPECT_NEAR(at.fz, 0.5, 1e-6);
+            EXPECT_EQ(terrain.height_at_m(x + 0.25 * s, z + 0.5 * s), terrain.height_at(at));
+        }
+    // A negative position rounds down, as the lattice does.
+    EXPECT_EQ(terrain.sample_at_m(-0.5 * s, 0.0).ix, -1);
+}
+
+// The biome weights are the blend the height used: in [0, 1], summing to 1; all water where
+// the ground is the seabed far below the water, and the three biomes all present in the world.
+TEST(HeightFunction, TheBiomeWeightsAreTheBlendTheHeightUsed) {
+    const WorldParams p;
+    const Terrain terrain(p);
+    double seen[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < 4000; ++k) {
+        const double x = (k % 63) * 613.0 - 20000.0, z = (k / 63) * 587.0 - 19000.0;
+        const Terrain::BiomeWeights w = terrain.biome_at_m(x, z);
+        for (double v : {w.water, w.hills, w.mountains}) {
+            EXPECT_GE(v, 0.0);
+            EXPECT_LE(v, 1.0);
+        }
+        EXPECT_NEAR(w.water + w.hills + w.mountains, 1.0, 1e-12);
+        seen[0] = std::max(seen[0], w.water), seen[1] = std::max(seen[1], w.hills), seen[2] = std::max(seen[2], w.mountains);
+        const double h = terrain.height_at_m(x, z);
+        // All water: the seabed, at least 0.4 of the sea depth below the water level.
+        if (w.water == 1.0) EXPECT_LE(h, p.water.level_m - 0.4 * p.terrain.sea_depth_m * p.scale.y + 1e-9) << x << ", " << z;
+        // No water at all: land, at least land_base above it.
+        if (w.water == 0.0) EXPECT_GE(h, p.water.level_m + p.terrain.land_base_m * p.scale.y - 1e-9) << x << ", " << z;
+    }
+    EXPECT_EQ(seen[0], 1.0) << "open water somewhere in 40 km";
+    EXPECT_EQ(seen[1], 1.0) << "pure hills somewhere";
+    EXPECT_GT(seen[2], 0.99) << "mountains somewhere";
+}
