@@ -1,5 +1,6 @@
 // Determinism (DESIGN.md §2): a tile depends on (params, version, coord) and nothing else.
 #include "patchwork/build_tile.hpp"
+#include "patchwork/error.hpp"
 #include "patchwork/region.hpp"
 
 #include "support/test_support.hpp"
@@ -7,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
+#include <type_traits>
 #include <thread>
 
 using namespace patchwork;
@@ -47,15 +50,62 @@ TEST(Determinism, TheSameTileTwiceInOneProcessIsIdentical) {
     EXPECT_NE(a.content_hash(), other.content_hash());
 }
 
-TEST(Determinism, TheSeedAndEveryTileParameterChangeTheTile) {
-    WorldParams p;
-    BuildContext ctx;
-    const uint64_t base = build_tile(p, TileCoord{0, 0}, ctx).content_hash();
-    p.seed = 2;
-    EXPECT_NE(build_tile(p, TileCoord{0, 0}, ctx).content_hash(), base);
-    WorldParams q;
-    q.sampling.max_error = 0.0005;
-    EXPECT_NE(build_tile(q, TileCoord{0, 0}, ctx).content_hash(), base);
+// Every parameter of the table (visit_params, the one list of them) is an input of tile content,
+// and every world it makes is deterministic. For each parameter, values are tried in turn — half
+// and twice its own, a twentieth of its range either way, its bounds — and the first that is
+// valid and changes a probe tile counts; the probes (a 3×3 block of farmland and hills with
+// clouds, a coast, a mountain, a level-2 tile, in the adaptive and the paper sampler's worlds)
+// hold every kind of content some parameter decides. A parameter added to the table is covered
+// here without a line of this test.
+TEST(Determinism, EveryParameterOfTheTableChangesSomeTileAndEachWorldIsDeterministic) {
+    std::vector<TileKey> probes = {{0, 3, 5}, {0, -6, -5}, {2, 0, 0}};
+    for (int64_t z = -1; z <= 1; ++z)
+        for (int64_t x = -1; x <= 1; ++x) probes.push_back({0, x, z});
+    WorldParams paper;
+    paper.sampling.mode = SamplingMode::Paper;
+    const auto probe_hashes = [&](const WorldParams& p, int threads) { return hashes(build_tiles(p, probes, threads)); };
+    const WorldParams worlds[2] = {WorldParams{}, paper};
+    const std::vector<uint64_t> base[2] = {probe_hashes(worlds[0], 2), probe_hashes(worlds[1], 2)};
+    ASSERT_NE(base[0], base[1]);
+
+    int parameters = 0;
+    std::vector<std::string> unchanged;
+    WorldParams table;
+    visit_params(table, [&](const ParamInfo& info, const auto& field) {
+        using T = std::decay_t<decltype(field)>;
+        ++parameters;
+        // The values to try, as --set would give them.
+        std::vector<std::string> values;
+        if constexpr (std::is_enum_v<T>) {
+            for (size_t k = 0; k < info.choices.size(); ++k) values.emplace_back(info.choices[k]);
+        } else {
+            const double v = static_cast<double>(field), step = (info.max - info.min) / 20.0;
+            for (double c : {v * 0.5, v * 2.0, v + step, v - step, info.min, info.max}) {
+                if (!(c >= info.min && c <= info.max) || c == v) continue;
+                if constexpr (std::is_same_v<T, int64_t>) values.push_back(std::to_string(static_cast<int64_t>(c)));
+                else values.push_back(std::to_string(c));
+            }
+        }
+        bool changed = false;
+        for (int w = 0; w < 2 && !changed; ++w)
+            for (const std::string& value : values) {
+                WorldParams p = worlds[w];
+                apply_override(p, std::string(info.key) + "=" + value);
+                try {
+                    p.validate();
+                } catch (const Error&) {
+                    continue;  // outside a rule between parameters (water below mountains)
+                }
+                const std::vector<uint64_t> h = probe_hashes(p, 2);
+                if (h == base[w]) continue;
+                EXPECT_EQ(probe_hashes(p, 1), h) << info.key << " = " << value << ": another thread count, other tiles";
+                changed = true;
+                break;
+            }
+        if (!changed) unchanged.emplace_back(info.key);
+    });
+    EXPECT_GE(parameters, 49) << "the table holds 49 parameters; were they all visited?";
+    EXPECT_TRUE(unchanged.empty()) << "parameters that change no probe tile: " << ::testing::PrintToString(unchanged);
 }
 
 // Tiles share the coarser edges along their sides (border.hpp keeps those a thread computed),
