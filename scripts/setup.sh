@@ -25,6 +25,7 @@ packages=(
   libcpp-httplib-dev                                  # patchwork serve (HTTP/1.1)
   chromium python3                                    # the browser test of the web viewer; a static web server
   wrk                                                 # bench/serve_bench.sh (HTTP load)
+  universal-ctags                                     # scripts/check-function-length.py (the tests)
   python3-jsonschema                                  # scene.json against docs/scene.schema.json (tests/scene)
 )
 

@@ -95,3 +95,8 @@ add_test(NAME Docs.EveryLinkResolvesInsideTheRepositoryAndNoPageIsADiary
          COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-docs.py)
 add_test(NAME Docs.ThePerformanceTablesAreTheResultsFiles
          COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/perf-table.py --check)
+
+# No function in src/ is longer than 150 lines (scripts/check-function-length.py, with
+# Universal Ctags).
+add_test(NAME Layout.NoFunctionInSrcIsLongerThan150Lines
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-function-length.py)

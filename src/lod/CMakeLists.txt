@@ -3,5 +3,5 @@
 # scheduling of restitches as the drawn set changes, the tile streamer and the stitched view of a
 # camera (export --view, render). No GL.
 patchwork_add_library(lod
-  SOURCES lod_selection.cpp lod_stitch.cpp stitched_view.cpp)
+  SOURCES lod_selection.cpp lod_stitch.cpp stitch_scheduler.cpp tile_streamer.cpp stitched_view.cpp)
 target_link_libraries(patchwork_lod PUBLIC patchwork_tile TBB::tbb)
