@@ -124,6 +124,132 @@ int export_view(const ViewExport& e, const WorldParams& params) {
     return 0;
 }
 
+// The options each format, and --view, take.
+void check_export_options(const CommandLine& cl, const std::string& format, bool per_tile) {
+    if (cl.given("instancing") && format != "gltf") throw UsageError("--instancing applies to --format gltf only");
+    if (cl.given("quantize") && format != "gltf") throw UsageError("--quantize applies to --format gltf only");
+    if (format == "3dtiles") {
+        for (const char* other : {"per-tile", "view"})
+            if (cl.given(other)) throw UsageError(std::string("--") + other + " does not apply to --format 3dtiles");
+    } else {
+        for (const char* tileset_only : {"levels", "root-level", "no-viewer"})
+            if (cl.given(tileset_only)) throw UsageError(std::string("--") + tileset_only + " applies to --format 3dtiles only");
+    }
+    if (cl.given("view")) {
+        if (cl.given("region")) throw UsageError("--view and --region exclude each other");
+        if (!per_tile) throw UsageError("--view writes one file per tile: add --per-tile");
+        if (format != "obj") throw UsageError("--view writes OBJ files only");
+        if (!cl.given("look-at")) throw UsageError("'export' needs --look-at");
+    } else {
+        for (const char* view_only : {"look-at", "fov", "size", "pixel-error", "view-distance"})
+            if (cl.given(view_only)) throw UsageError(std::string("--") + view_only + " applies to --view exports only");
+        if (!cl.given("region")) throw UsageError("'export' needs --region");
+    }
+}
+
+// Offsets of the tiles from the region's minimum corner, metres.
+glm::dvec3 offset_in(const TileRegion& region, const Tile& t) {
+    return glm::dvec3(static_cast<double>(t.key.x - region.x0) * t.size_m, 0.0, static_cast<double>(t.key.z - region.z0) * t.size_m);
+}
+
+void export_gltf(const std::vector<Tile>& tiles, const TileRegion& region, const std::filesystem::path& dir, GltfInstancing instancing,
+                 bool quantize, const WorldParams& params, size_t triangles, size_t objects) {
+    AtomicFile glb((dir / "scene.glb").string());
+    const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing, quantize,
+                                          [](uint32_t variant) { return make_cloud(variant); });
+    glb.commit();
+    std::printf("exported %" PRIu64 " tiles (%zu terrain triangles, %zu objects) of world %016" PRIx64 "\n",
+                region.tile_count(), triangles, objects, params_hash(params));
+    std::printf("  %s  (%zu meshes, %zu nodes, %zu instances, %zu triangles)\n", glb.path().c_str(), g.meshes, g.nodes,
+                g.instances, g.triangles);
+    std::printf("wrote 1 file to %s\n", std::filesystem::absolute(dir).string().c_str());
+}
+
+// The terrain and water as OBJ/MTL pairs: one for the region, or one per tile.
+std::vector<ObjPair> mesh_outputs(const std::vector<Tile>& tiles, const TileRegion& region, const std::filesystem::path& dir, bool per_tile) {
+    std::vector<ObjPair> outputs;
+    if (per_tile) {
+        for (const Tile& t : tiles) {
+            const std::string suffix = std::to_string(t.key.x) + "_" + std::to_string(t.key.z);
+            const PlacedMesh terrain{&t.terrain, offset_in(region, t)};
+            outputs.push_back(write_pair(dir, "tile_" + suffix, {&terrain, 1}, false));
+            if (!t.water.positions.empty()) {
+                const PlacedMesh water{&t.water, offset_in(region, t)};
+                outputs.push_back(write_pair(dir, "water_" + suffix, {&water, 1}, true));
+            }
+        }
+        return outputs;
+    }
+    std::vector<PlacedMesh> terrain, water;
+    for (const Tile& t : tiles) {
+        terrain.push_back({&t.terrain, offset_in(region, t)});
+        water.push_back({&t.water, offset_in(region, t)});
+    }
+    outputs.push_back(write_pair(dir, "heightfield", terrain, false));
+    outputs.push_back(write_pair(dir, "water", water, true));
+    return outputs;
+}
+
+// The placed objects: `scene` (the paper's SceneFile) gets every tree, sheep and cloud, and the
+// models it names are written under models/ (one per kind, one per cloud shape) into `outputs`.
+void scene_outputs(const std::vector<Tile>& tiles, const TileRegion& region, const std::filesystem::path& dir, SceneFile& scene,
+                   std::vector<ObjPair>& outputs) {
+    std::vector<TileMesh> model_meshes;
+    std::vector<std::pair<std::string, size_t>> model_files;  // file stem, index into model_meshes
+    for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) {
+        const ModelKind kind = static_cast<ModelKind>(k);
+        scene.add_model(model_name(kind), std::string("models/") + model_name(kind) + ".obj");
+        model_meshes.push_back(make_model(kind));
+        model_files.emplace_back(std::string("models/") + model_name(kind), model_meshes.size() - 1);
+    }
+    for (const Tile& t : tiles)
+        for (const Instance& i : t.objects.items) {
+            const glm::dvec3 p = offset_in(region, t) + glm::dvec3(i.position);
+            const glm::quat r = instance_rotation(i);
+            if (i.kind == ModelKind::Sheep) scene.add_sheep(p, r, i.scale);
+            else if (i.kind == ModelKind::Cloud) {
+                const std::string name = "cloud_" + std::to_string(i.variant);
+                scene.add_model(name, "models/" + name + ".obj");
+                model_meshes.push_back(make_cloud(i.variant));
+                model_files.emplace_back("models/" + name, model_meshes.size() - 1);
+                scene.add_cloud(name, p, r, i.scale);
+            } else scene.add_tree(model_name(i.kind), p, r, i.scale);
+        }
+    for (const auto& [stem, index] : model_files) {
+        const PlacedMesh pm{&model_meshes[index], glm::dvec3(0.0)};
+        ObjPair pair;
+        pair.obj = std::make_unique<AtomicFile>((dir / (stem + ".obj")).string());
+        pair.mtl = std::make_unique<AtomicFile>((dir / (stem + ".mtl")).string());
+        ObjWriteOptions opt;
+        opt.mtl_file_name = std::filesystem::path(stem).filename().string() + ".mtl";
+        pair.result = write_obj(pair.obj->stream(), pair.mtl->stream(), {&pm, 1}, opt);
+        outputs.push_back(std::move(pair));
+    }
+}
+
+// Everything is written to temporary names first and renamed only once all files are complete,
+// so a failure leaves no half-written file (and no mix of old and new files).
+void export_obj(const std::vector<Tile>& tiles, const TileRegion& region, const std::filesystem::path& dir, bool per_tile,
+                OutputDirectory& out_dir, const WorldParams& params) {
+    size_t vertices = 0, triangles = 0, objects = 0;
+    for (const Tile& t : tiles) vertices += t.stats.vertices, triangles += t.stats.triangles, objects += t.objects.items.size();
+    std::vector<ObjPair> outputs = mesh_outputs(tiles, region, dir, per_tile);
+    out_dir.sub("models");
+    SceneFile scene;
+    scene_outputs(tiles, region, dir, scene, outputs);
+    AtomicFile scene_json((dir / "scene.json").string());
+    scene.write(scene_json.stream());
+    commit_outputs(outputs, scene_json);
+    out_dir.keep();
+    std::printf("exported %" PRIu64 " tiles (%zu vertices, %zu triangles, %zu objects) of world %016" PRIx64 "\n",
+                region.tile_count(), vertices, triangles, objects, params_hash(params));
+    for (const ObjPair& p : outputs)
+        std::printf("  %s  (%zu vertices, %zu triangles, %zu materials)\n", p.obj->path().c_str(),
+                    p.result.vertices, p.result.triangles, p.result.materials);
+    std::printf("  %s  (%zu objects)\n", scene_json.path().c_str(), scene.entities().size());
+    std::printf("wrote %zu files to %s\n", outputs.size() * 2 + 1, std::filesystem::absolute(dir).string().c_str());
+}
+
 } // namespace
 
 int run_export(const std::vector<std::string>& argv) {
@@ -181,25 +307,7 @@ int run_export(const std::vector<std::string>& argv) {
     cl.add_world_options();
     if (!cl.parse(argv)) return 0;
 
-    if (cl.given("instancing") && format != "gltf") throw UsageError("--instancing applies to --format gltf only");
-    if (cl.given("quantize") && format != "gltf") throw UsageError("--quantize applies to --format gltf only");
-    if (format == "3dtiles") {
-        for (const char* other : {"per-tile", "view"})
-            if (cl.given(other)) throw UsageError(std::string("--") + other + " does not apply to --format 3dtiles");
-    } else {
-        for (const char* tileset_only : {"levels", "root-level", "no-viewer"})
-            if (cl.given(tileset_only)) throw UsageError(std::string("--") + tileset_only + " applies to --format 3dtiles only");
-    }
-    if (cl.given("view")) {
-        if (cl.given("region")) throw UsageError("--view and --region exclude each other");
-        if (!per_tile) throw UsageError("--view writes one file per tile: add --per-tile");
-        if (format != "obj") throw UsageError("--view writes OBJ files only");
-        if (!cl.given("look-at")) throw UsageError("'export' needs --look-at");
-    } else {
-        for (const char* view_only : {"look-at", "fov", "size", "pixel-error", "view-distance"})
-            if (cl.given(view_only)) throw UsageError(std::string("--") + view_only + " applies to --view exports only");
-        if (!cl.given("region")) throw UsageError("'export' needs --region");
-    }
+    check_export_options(cl, format, per_tile);
     if (!cl.given("out")) throw UsageError("'export' needs --out");
     const std::filesystem::path dir = dir_name;
     const WorldParams params = cl.world();
@@ -217,99 +325,15 @@ int run_export(const std::vector<std::string>& argv) {
                     std::to_string(kMaxExportTiles) + " at once");
 
     OutputDirectory out_dir(dir);
-    const std::vector<TileCoord> coords = region.coords();
-    const std::vector<Tile> tiles = build_tiles(params, coords, threads);
-
-    size_t vertices = 0, triangles = 0, objects = 0;
-    for (const Tile& t : tiles) vertices += t.stats.vertices, triangles += t.stats.triangles, objects += t.objects.items.size();
-
+    const std::vector<Tile> tiles = build_tiles(params, region.coords(), threads);
     if (format == "gltf") {
-        AtomicFile glb((dir / "scene.glb").string());
-        const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing, quantize,
-                                                  [](uint32_t variant) { return make_cloud(variant); });
-        glb.commit();
+        size_t triangles = 0, objects = 0;
+        for (const Tile& t : tiles) triangles += t.stats.triangles, objects += t.objects.items.size();
+        export_gltf(tiles, region, dir, instancing, quantize, params, triangles, objects);
         out_dir.keep();
-        std::printf("exported %" PRIu64 " tiles (%zu terrain triangles, %zu objects) of world %016" PRIx64 "\n",
-                    region.tile_count(), triangles, objects, params_hash(params));
-        std::printf("  %s  (%zu meshes, %zu nodes, %zu instances, %zu triangles)\n", glb.path().c_str(), g.meshes, g.nodes,
-                    g.instances, g.triangles);
-        std::printf("wrote 1 file to %s\n", std::filesystem::absolute(dir).string().c_str());
         return 0;
     }
-
-    // Everything is written to temporary names first and renamed only once all files are
-    // complete, so a failure leaves no half-written file (and no mix of old and new files).
-    std::vector<ObjPair> outputs;
-    const auto offset_of = [&](const Tile& t) {
-        return glm::dvec3(static_cast<double>(t.key.x - region.x0) * t.size_m, 0.0,
-                          static_cast<double>(t.key.z - region.z0) * t.size_m);
-    };
-    if (per_tile) {
-        for (const Tile& t : tiles) {
-            const std::string suffix = std::to_string(t.key.x) + "_" + std::to_string(t.key.z);
-            const PlacedMesh terrain{&t.terrain, offset_of(t)};
-            outputs.push_back(write_pair(dir, "tile_" + suffix, {&terrain, 1}, false));
-            if (!t.water.positions.empty()) {
-                const PlacedMesh water{&t.water, offset_of(t)};
-                outputs.push_back(write_pair(dir, "water_" + suffix, {&water, 1}, true));
-            }
-        }
-    } else {
-        std::vector<PlacedMesh> terrain, water;
-        for (const Tile& t : tiles) {
-            terrain.push_back({&t.terrain, offset_of(t)});
-            water.push_back({&t.water, offset_of(t)});
-        }
-        outputs.push_back(write_pair(dir, "heightfield", terrain, false));
-        outputs.push_back(write_pair(dir, "water", water, true));
-    }
-    // The placed objects: scene.json (the paper's SceneFile) and the models it names.
-    out_dir.sub("models");
-    SceneFile scene;
-    std::vector<TileMesh> model_meshes;
-    std::vector<std::pair<std::string, size_t>> model_files;  // file stem, index into model_meshes
-    for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) {
-        const ModelKind kind = static_cast<ModelKind>(k);
-        scene.add_model(model_name(kind), std::string("models/") + model_name(kind) + ".obj");
-        model_meshes.push_back(make_model(kind));
-        model_files.emplace_back(std::string("models/") + model_name(kind), model_meshes.size() - 1);
-    }
-    for (const Tile& t : tiles)
-        for (const Instance& i : t.objects.items) {
-            const glm::dvec3 p = offset_of(t) + glm::dvec3(i.position);
-            const glm::quat r = instance_rotation(i);
-            if (i.kind == ModelKind::Sheep) scene.add_sheep(p, r, i.scale);
-            else if (i.kind == ModelKind::Cloud) {
-                const std::string name = "cloud_" + std::to_string(i.variant);
-                scene.add_model(name, "models/" + name + ".obj");
-                model_meshes.push_back(make_cloud(i.variant));
-                model_files.emplace_back("models/" + name, model_meshes.size() - 1);
-                scene.add_cloud(name, p, r, i.scale);
-            } else scene.add_tree(model_name(i.kind), p, r, i.scale);
-        }
-    for (const auto& [stem, index] : model_files) {
-        const PlacedMesh pm{&model_meshes[index], glm::dvec3(0.0)};
-        ObjPair pair;
-        pair.obj = std::make_unique<AtomicFile>((dir / (stem + ".obj")).string());
-        pair.mtl = std::make_unique<AtomicFile>((dir / (stem + ".mtl")).string());
-        ObjWriteOptions opt;
-        opt.mtl_file_name = std::filesystem::path(stem).filename().string() + ".mtl";
-        pair.result = write_obj(pair.obj->stream(), pair.mtl->stream(), {&pm, 1}, opt);
-        outputs.push_back(std::move(pair));
-    }
-    AtomicFile scene_json((dir / "scene.json").string());
-    scene.write(scene_json.stream());
-
-    commit_outputs(outputs, scene_json);
-    out_dir.keep();
-
-    std::printf("exported %" PRIu64 " tiles (%zu vertices, %zu triangles, %zu objects) of world %016" PRIx64 "\n",
-                region.tile_count(), vertices, triangles, objects, params_hash(params));
-    for (const ObjPair& p : outputs)
-        std::printf("  %s  (%zu vertices, %zu triangles, %zu materials)\n", p.obj->path().c_str(),
-                    p.result.vertices, p.result.triangles, p.result.materials);
-    std::printf("  %s  (%zu objects)\n", scene_json.path().c_str(), scene.entities().size());
-    std::printf("wrote %zu files to %s\n", outputs.size() * 2 + 1, std::filesystem::absolute(dir).string().c_str());
+    export_obj(tiles, region, dir, per_tile, out_dir, params);
     return 0;
 }
 

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 
 namespace patchwork::render {
 
@@ -276,6 +277,17 @@ size_t Renderer::draw(const View& v, const std::vector<TileKey>* drawn) {
     }
     glBindVertexArray(0);
     return triangles;
+}
+
+std::vector<unsigned char> Renderer::read_pixels(int width, int height) const {
+    const size_t row = static_cast<size_t>(width) * 3;
+    std::vector<unsigned char> px(row * static_cast<size_t>(height)), flipped(px.size());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_BACK);
+    glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, px.data());
+    // GL's rows start at the bottom.
+    for (int y = 0; y < height; ++y) std::memcpy(&flipped[static_cast<size_t>(y) * row], &px[static_cast<size_t>(height - 1 - y) * row], row);
+    return flipped;
 }
 
 } // namespace patchwork::render

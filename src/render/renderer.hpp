@@ -68,6 +68,10 @@ public:
     /// the terrain triangles drawn.
     size_t draw(const View& view, const std::vector<TileKey>* drawn = nullptr);
 
+    /// The back buffer's `width` × `height` pixels as RGB bytes, rows from the top (as an image
+    /// file holds them): a screenshot of what was drawn, before the buffers are swapped.
+    std::vector<unsigned char> read_pixels(int width, int height) const;
+
 private:
     struct Mesh {
         GlVertexArray vao;

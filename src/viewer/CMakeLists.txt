@@ -13,8 +13,9 @@ target_compile_options(imgui_backends PRIVATE -w)
 # union; it is not our code to change.)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-patchwork_add_executable(patchwork-viewer viewer_main.cpp)
-target_link_libraries(patchwork-viewer PRIVATE patchwork_cli patchwork_render patchwork_cache patchwork_lod imgui_backends glfw
+patchwork_add_executable(patchwork-viewer viewer_main.cpp viewer_options.cpp window.cpp imgui_layer.cpp input.cpp camera.cpp
+                         viewer_world.cpp panel.cpp frame_stats.cpp screenshot.cpp)
+target_link_libraries(patchwork-viewer PRIVATE patchwork_cli patchwork_render patchwork_cache patchwork_lod patchwork_scene imgui_backends glfw
                                                PkgConfig::STB ${PATCHWORK_MALLOC_PROXY})
 target_compile_definitions(patchwork-viewer PRIVATE PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Shaders are found next to the binary (or in the source tree, or $PATCHWORK_SHADER_DIR).
