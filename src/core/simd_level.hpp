@@ -19,6 +19,9 @@
 #else
 #define PATCHWORK_TARGET_AVX512 [[gnu::target("avx512f,avx512dq,avx512vl,prefer-vector-width=512")]]
 #endif
+#define PATCHWORK_KERNELS(name) name##_baseline, name##_avx2, name##_avx512
+#else
+#define PATCHWORK_KERNELS(name) name##_baseline, name##_baseline, name##_baseline
 #endif
 
 namespace patchwork {
@@ -41,5 +44,21 @@ void set_simd_level(SimdLevel level);
 
 /// "baseline", "avx2" or "avx512".
 const char* simd_level_name(SimdLevel level);
+
+/// The one place a level picks its kernel: of the same kernel compiled once per level, the one
+/// for simd_level(). Call it as kernel_for_level(PATCHWORK_KERNELS(name)) for functions named
+/// name_baseline, name_avx2 and name_avx512 (the last two exist on x86-64 only; elsewhere the
+/// baseline stands for all three).
+template <class Fn>
+Fn kernel_for_level(Fn baseline, [[maybe_unused]] Fn avx2, [[maybe_unused]] Fn avx512) {
+#if defined(PATCHWORK_SIMD_X86)
+    switch (simd_level()) {
+    case SimdLevel::Avx512: return avx512;
+    case SimdLevel::Avx2: return avx2;
+    case SimdLevel::Baseline: break;
+    }
+#endif
+    return baseline;
+}
 
 } // namespace patchwork

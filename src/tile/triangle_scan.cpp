@@ -284,14 +284,7 @@ TriangleWorst worst_in_triangle_scalar(const GridView& g, glm::ivec2 p0, glm::iv
 
 WorstInTriangleFn worst_in_triangle_for(const GridView& g) {
     if (g.width < 8) return worst_in_triangle_scalar;  // vectors would read past the grid
-#if defined(PATCHWORK_SIMD_X86)
-    switch (simd_level()) {
-    case SimdLevel::Avx512: return worst_avx512;
-    case SimdLevel::Avx2: return worst_avx2;
-    case SimdLevel::Baseline: break;
-    }
-#endif
-    return worst_baseline;
+    return kernel_for_level<WorstInTriangleFn>(PATCHWORK_KERNELS(worst));
 }
 
 TriangleWorst worst_in_triangle(const GridView& g, glm::ivec2 p0, glm::ivec2 p1, glm::ivec2 p2) {

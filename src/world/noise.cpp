@@ -137,16 +137,7 @@ PATCHWORK_TARGET_AVX512 void row_avx512(int nx, const double* lower, const doubl
 }
 #endif
 
-RowKernel row_kernel() {
-#if defined(PATCHWORK_SIMD_X86)
-    switch (simd_level()) {
-    case SimdLevel::Avx512: return row_avx512;
-    case SimdLevel::Avx2: return row_avx2;
-    case SimdLevel::Baseline: break;
-    }
-#endif
-    return row_baseline;
-}
+RowKernel row_kernel() { return kernel_for_level<RowKernel>(PATCHWORK_KERNELS(row)); }
 
 } // namespace
 

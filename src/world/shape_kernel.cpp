@@ -242,25 +242,13 @@ ShapeWeights shape_weights_one(const ShapeConstants& c, double biome) {
 }
 
 void shape_strip(const ShapeConstants& c, size_t n, const double* detail, const double* biome, float* out) {
-#if defined(PATCHWORK_SIMD_X86)
-    switch (simd_level()) {
-    case SimdLevel::Avx512: return strip_avx512(c, n, detail, biome, out);
-    case SimdLevel::Avx2: return strip_avx2(c, n, detail, biome, out);
-    case SimdLevel::Baseline: break;
-    }
-#endif
-    strip_baseline(c, n, detail, biome, out);
+    using Strip = void (*)(const ShapeConstants&, size_t, const double*, const double*, float*);
+    kernel_for_level<Strip>(PATCHWORK_KERNELS(strip))(c, n, detail, biome, out);
 }
 
 void det_pow_strip(size_t n, const double* x, double y, double* out) {
-#if defined(PATCHWORK_SIMD_X86)
-    switch (simd_level()) {
-    case SimdLevel::Avx512: return pow_avx512(n, x, y, out);
-    case SimdLevel::Avx2: return pow_avx2(n, x, y, out);
-    case SimdLevel::Baseline: break;
-    }
-#endif
-    pow_baseline(n, x, y, out);
+    using Pow = void (*)(size_t, const double*, double, double*);
+    kernel_for_level<Pow>(PATCHWORK_KERNELS(pow))(n, x, y, out);
 }
 
 } // namespace patchwork
