@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Whole-process figures of the command-line tool (issue 13, section 2): what a user waits for.
+"""Whole-process figures of the command-line tool: what a user waits for.
 
 usage: bench/cli_startup.py [--patchwork build/patchwork] [--hmm PATH_TO_HMM] [--data data-files/heightmaps] [--runs N]
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# patchwork serve's figures (README, "Serving"): 64 concurrent connections against the real
+# patchwork serve's figures (docs/performance.md): 64 concurrent connections against the real
 # server process.
 #   1. warm: tiles baked into a cache first; then served from the cache file (SQLite read,
 #      decode, GLB) with the memory cache off, and from memory. Clients: wrk (Debian's; epoll,
