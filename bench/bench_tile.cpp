@@ -234,7 +234,7 @@ void BM_StageFinishError(benchmark::State& st) {
 }
 BENCHMARK(BM_StageFinishError)->Unit(benchmark::kMillisecond);
 
-// The whole tile, single thread: the figure the README's target refers to. Arg 0: adaptive
+// The whole tile, single thread: docs/performance.md's per-tile figure. Arg 0: adaptive
 // (default), 1: the paper sampler.
 void BM_WholeTile(benchmark::State& st) {
     const WorldParams params = st.range(0) ? paper_world() : WorldParams{};

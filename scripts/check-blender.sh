@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Opens what `patchwork export --format gltf` writes in Blender (Debian 12's 3.4) and checks
-# that it arrives as a user expects (issue 13): the sun lights the scene (neither black nor
+# that it arrives as a user expects: the sun lights the scene (neither black nor
 # clipped, in Blender's default Filmic view at exposure 0), with --instancing nodes every
 # tree and sheep arrives as an object (with the default gpu instancing Blender 3.4 drops them),
 # a --quantize file (KHR_mesh_quantization) renders as the float one does, and the OBJ export's

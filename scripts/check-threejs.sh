@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Opens what `patchwork export --format gltf` writes in three.js (web/'s r187, GLTFLoader) in
-# headless chromium and checks the README's advice about its sun (issue 13): at three.js's
+# headless chromium and checks docs/export.md's advice about its sun: at three.js's
 # defaults the 2,146 lx sun clips the terrain, with tone mapping and exposure 1/683 it neither
 # clips nor darkens it (tests/browser/sun_check.mjs). Not part of CI (like check-blender.sh, a
 # check of a client, not of our code); needs what scripts/setup.sh installs.

@@ -2,7 +2,7 @@
 # Builds the libFuzzer targets (fuzz/, clang 14 with ASan + UBSan) in build-fuzz/ and runs each:
 #   scripts/fuzz.sh                  30 s per target (what CI runs)
 #   scripts/fuzz.sh --seconds N      N seconds per target
-#   scripts/fuzz.sh --runs N         N executions per target (the README quotes a 10 M run)
+#   scripts/fuzz.sh --runs N         N executions per target (docs/testing.md: a 10 M run)
 # Each target starts from its seed corpus (fuzz/corpus/<target>) and grows a working corpus in
 # build-fuzz/corpus/. A crash, leak, timeout (10 s) or out-of-memory (2 GiB) fails the run and
 # leaves the input in build-fuzz/artifacts/; the summary gives executions and findings per target.

@@ -1,6 +1,6 @@
 // Low-poly clouds made with OpenVDB: a union of narrow-band level-set spheres whose count,
 // sizes and offsets come from the cloud's seed, meshed by adaptive volumeToMesh so that every
-// cloud is unique and faceted. OpenVDB is included by src/assets/cloud_model.cpp only.
+// cloud is unique and faceted. OpenVDB is included by src/clouds/cloud_model.cpp only.
 #pragma once
 
 #include "patchwork/instances.hpp"

@@ -1,5 +1,6 @@
-// Things placed in the world: instances of the procedural models (src/assets), each owned by
-// exactly one tile, the one whose half-open square holds its anchor point (DESIGN.md §2).
+// Things placed in the world: instances of the procedural models (src/scene/models.cpp; clouds:
+// src/clouds), each owned by exactly one tile, the one whose half-open square holds its anchor
+// point (DESIGN.md §2).
 #pragma once
 
 #include <glm/vec3.hpp>

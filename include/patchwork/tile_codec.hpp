@@ -10,7 +10,7 @@
 //   24      8     payload size (bytes, = everything after the header)
 //   32      8     XXH3-64 of the payload
 //   40      …     zstd frame of Tile::compact_encoding() (format 2) or of
-//                 Tile::canonical_encoding() (format 1, rows written before 2026-12-15: still read)
+//                 Tile::canonical_encoding() (format 1, the first caches' rows: still read)
 //
 // Decoding checks all of it and never reads past the buffer, whatever the bytes; an uncompressed
 // size above 256 MiB or 64 times the payload is refused before anything is allocated for it.

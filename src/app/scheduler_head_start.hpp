@@ -5,8 +5,8 @@
 // looks for a threading server along the library path, sets up its allocator and creates its
 // workers (1.0-1.5 ms on the development VMs); and a virtual CPU idle since the process started
 // runs slowly for its first milliseconds there. Begun here, both happen on the other core while
-// the caller decodes its image. `patchwork mesh-image` on ref-tile257 (bench/README, issue 14's
-// eighth pass): the whole process 0.8-5.8 ms shorter, its meshing call 1.3-6.6 ms.
+// the caller decodes its image: `patchwork mesh-image` on ref-tile257 measured 0.8-5.8 ms shorter
+// as a whole process, its meshing call 1.3-6.6 ms (the Zen 3 development VM).
 //
 //   SchedulerHeadStart head_start;               // the thread starts the arena
 //   const Image img = read_input();              // serial work, in parallel with it

@@ -7,8 +7,8 @@
 // malloc (tbbmalloc_proxy) in the whole process.
 //
 // Every block the scratch allocator hands out is counted per thread (scratch_allocations), so
-// the benchmarks can report how many allocations a warm tile makes (issue 14: none on the hot
-// path once a thread's buffers have grown).
+// the benchmarks can report how many allocations a warm tile makes (none on the hot path once a
+// scratch's buffers have grown).
 #pragma once
 
 #include <tbb/scalable_allocator.h>

@@ -4,7 +4,7 @@
 // vectorises the same source at 2 (baseline x86-64 SSE2, or arm64 NEON), 4 (AVX2) or 8 (AVX-512)
 // doubles. The arithmetic is IEEE addition and multiplication lane by lane, never contracted
 // (-ffp-contract=off) or reassociated (no fast-math), so every level gives the same bits as the
-// scalar path (Fbm::at); tests/test_simd.cpp checks each level this CPU supports.
+// scalar path (Fbm::at); tests/world/test_height_function.cpp checks each level this CPU supports.
 #pragma once
 
 #include <vector>

@@ -62,7 +62,7 @@ struct EdgeVertices {
     std::vector<float> heights;   ///< h_level at each position, metres
 };
 
-/// The coarser edges one thread computed last (DESIGN.md §8). A coarser edge is a function of
+/// The coarser edges one scratch computed last (DESIGN.md §8). A coarser edge is a function of
 /// the world and its name (level, start, line, direction) alone, and the 2^(L+1) level-0 tiles
 /// along both sides of its stretch each need the level-L edge, so neighbours built on the same
 /// thread (a region's rows, a streamer's ring) compute it once: without it a tile on the

@@ -2,7 +2,7 @@
 // corners. Vectorised per instruction set (simd_level.hpp): each sample's error is the plain
 // loop's operations (no contraction, no reassociation), the maximum of exact values is exact,
 // and ties go to the first sample in row order on every level, so every level returns the
-// plain loop's sample and error, bit for bit (tests/test_adaptive.cpp checks each level).
+// plain loop's sample and error, bit for bit (tests/tile/test_adaptive.cpp checks each level).
 #pragma once
 
 #include "tile/grid_view.hpp"

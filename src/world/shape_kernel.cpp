@@ -66,7 +66,7 @@ template <int W, int N, int K>
 // stream holds N independent chains. One vector's power is two series of dependent multiplies
 // and adds (~160 cycles of latency for ~180 instructions), and the core's reorder window holds
 // little more than one vector's worth of them, so one at a time it waited on its own chain:
-// four at once, a strip of mountain ground takes 45% less time (bench/README, eighth pass).
+// four at once, a strip of mountain ground takes 45% less time (measured on the Zen 3 VM, AVX2).
 template <int W, int N>
 [[gnu::always_inline]] inline void pow_units(const typename Lanes<W>::d (&e)[N], double y, typename Lanes<W>::d (&out)[N]) {
     using D = typename Lanes<W>::d;

@@ -183,7 +183,7 @@ TEST(Cli, EveryCommandsHelpListsTheOptionsItAccepts) {
 }
 
 // --help wins wherever it is an option, even after a bad value; as another option's value it is
-// that value (issue 13: it used to win as a --set value too).
+// that value (a --set value of --help is a value).
 TEST(Cli, HelpIsAnOptionOnlyWhereItIsNotAValue) {
     std::string out;
     EXPECT_EQ(test::run_patchwork("tile --x abc --help", out), 0) << out;

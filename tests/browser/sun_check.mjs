@@ -1,8 +1,8 @@
 // Renders scene.glb in three.js (tests/browser/sun.html) in headless chromium at three
 // settings and prints one JSON line each: three.js's defaults (no tone mapping), and AgX and
-// Linear tone mapping at the exposure the README recommends (1/683: three.js takes the glTF
+// Linear tone mapping at the exposure docs/export.md recommends (1/683: three.js takes the glTF
 // sun's lux without Blender's 683 lm/W). Exits 1 when the recommended settings clip or darken
-// the terrain, or when the defaults do not clip it (then the README's advice is stale).
+// the terrain, or when the defaults do not clip it (then the advice of docs/export.md is stale).
 //   node sun_check.mjs URL   (a directory served over HTTP holding sun.html, scene.glb and three/)
 import { chromium } from 'playwright-core';
 
@@ -28,6 +28,6 @@ for (const name of ['agx', 'linear']) {
     if (f.black_share > 0.02 || f.mean_display_value < 0.15) problems.push(`${name}: the terrain is dark (mean ${f.mean_display_value.toFixed(2)})`);
   }
 }
-if (!(figures.defaults.clipped_share > 0.5)) problems.push('at three.js defaults the terrain no longer clips: revisit the README');
+if (!(figures.defaults.clipped_share > 0.5)) problems.push('at three.js defaults the terrain no longer clips: revisit docs/export.md');
 for (const p of problems) console.error(`sun_check: ${p}`);
 process.exit(problems.length ? 1 : 0);
