@@ -11,7 +11,10 @@ folder (src/<folder>/x.hpp, included as "<folder>/x.hpp") and the public headers
 declares. So no lower layer can include a higher one, and an include line names its layer.
 
 Also checked: each folder of src/ holds at most one library; every .cpp under src/ is built by a
-target; every public header is declared by exactly one library; every quoted include resolves.
+target; every public header is declared by exactly one library; every quoted include resolves;
+each heavy dependency is linked by the one library that owns it (CGAL by tile, OpenVDB by clouds,
+SQLite by cache, Embree by pathtrace, GL by render, cpp-httplib by serve), and OpenVDB is out of
+reach of the generator, the cache, the scene writers, 3D Tiles and the server.
 Prints one line per problem and exits 1 if there is any; exits 0 silently otherwise.
 """
 import json
@@ -20,6 +23,20 @@ import re
 import sys
 
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+
+# The one library of ours that may link each heavy dependency directly.
+OWNERS = {
+    'CGAL::CGAL': 'patchwork_tile',
+    'OpenVDB::openvdb': 'patchwork_clouds',
+    'PkgConfig::SQLITE3': 'patchwork_cache',
+    'embree': 'patchwork_pathtrace',
+    'PkgConfig::EPOXY': 'patchwork_render',
+    'PkgConfig::HTTPLIB': 'patchwork_serve',
+}
+# Libraries that must not reach OpenVDB through anything they link (the tile GLB needs meshes,
+# not clouds).
+WITHOUT_OPENVDB = ['patchwork_core', 'patchwork_world', 'patchwork_tile', 'patchwork_lod', 'patchwork_cache',
+                   'patchwork_scene', 'patchwork_tiles3d', 'patchwork_serve']
 
 
 def main():
@@ -76,6 +93,23 @@ def main():
 
     def owner_dirs(names):
         return set().union(*(target_dirs[n] for n in names))
+
+    # Heavy dependencies: linked by their owners only, and OpenVDB out of the server's reach.
+    def reach_all(name, seen):
+        for dep in targets.get(name, {}).get('links', []):
+            if dep not in seen:
+                seen.add(dep)
+                reach_all(dep, seen)
+        return seen
+    for name, t in sorted(targets.items()):
+        if t['type'] != 'STATIC_LIBRARY':
+            continue
+        for dep in t['links']:
+            if dep in OWNERS and OWNERS[dep] != name:
+                problems.append(f'{name} links {dep}, which only {OWNERS[dep]} may link')
+    for name in WITHOUT_OPENVDB:
+        if name in targets and 'OpenVDB::openvdb' in reach_all(name, set()):
+            problems.append(f'{name} reaches OpenVDB (through what it links): it must build and link without it')
 
     built = set()
     for name, t in sorted(targets.items()):
