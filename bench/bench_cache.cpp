@@ -4,6 +4,7 @@
 #include "patchwork/bake.hpp"
 #include "patchwork/region.hpp"
 #include "patchwork/tile_codec.hpp"
+#include "patchwork/tile_glb.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -105,6 +106,17 @@ void BM_EncodeOneThread(benchmark::State& st) {
     st.counters["bytes/tile"] = static_cast<double>(encoded) / static_cast<double>(k);
 }
 BENCHMARK(BM_EncodeOneThread)->Unit(benchmark::kMillisecond);
+
+// What serve adds to each tile it builds on request: the tile's binary glTF (tile_glb), over the
+// same tiles. Compare with BM_GenerateOneThread and BM_EncodeOneThread.
+void BM_TileGlbOneThread(benchmark::State& st) {
+    const TileRegion region{0, 15, 0, 15};
+    const std::vector<Tile> tiles = build_tiles(WorldParams{}, region.coords(), 0, {false, false});
+    size_t k = 0, bytes = 0;
+    for (auto _ : st) bytes += tile_glb(tiles[k++ % tiles.size()], TileGlbOptions{}).size();
+    st.counters["bytes/tile"] = static_cast<double>(bytes) / static_cast<double>(k);
+}
+BENCHMARK(BM_TileGlbOneThread)->Unit(benchmark::kMillisecond);
 
 void BM_ReadDecodeOneThread(benchmark::State& st) {
     const std::string path = temp_path("read.db");

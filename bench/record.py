@@ -51,6 +51,7 @@ GOOGLE = {
     "BM_BakeAllThreads/16/real_time": ("bake, all threads, 16×16 tiles (BM_BakeAllThreads/16)", "ms"),
     "BM_BakeOneThread/16/real_time": ("bake, one worker, 16×16 tiles (BM_BakeOneThread/16)", "ms"),
     "BM_EncodeOneThread": ("encoding a tile for the cache, one thread (BM_EncodeOneThread)", "ms"),
+    "BM_TileGlbOneThread": ("a tile's binary glTF, as serve makes it, one thread (BM_TileGlbOneThread)", "ms"),
     "BM_ReadDecodeOneThread": ("read and decode from a warm cache, one thread (BM_ReadDecodeOneThread)", "ms"),
     "BM_FbmBatchOurs": ("our batch fBm, 8 octaves over 259×259 (BM_FbmBatchOurs)", "ms"),
     "BM_FbmGlmSimplex": ("glm::simplex fBm, the same octaves and grid (BM_FbmGlmSimplex)", "ms"),

@@ -23,8 +23,9 @@
 namespace patchwork {
 
 /// The version of the GLB encoding: the same tile and options give other bytes when it changes
-/// (1: unindexed; 2: indexed and welded), so `patchwork serve` puts it in its ETags.
-inline constexpr uint64_t kTileGlbEncoding = 2;
+/// (1: unindexed; 2: indexed and welded; 3: triangles in FIFO vertex-cache order), so
+/// `patchwork serve` puts it in its ETags.
+inline constexpr uint64_t kTileGlbEncoding = 3;
 
 struct TileGlbOptions {
     /// Skirts: along each border edge of the terrain, a wall hanging this far (metres) down

@@ -8,8 +8,12 @@
 #include <meshoptimizer.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <ostream>
+#include <streambuf>
 
 namespace patchwork::glb {
 
@@ -34,16 +38,34 @@ GlbBuilder::GlbBuilder(VertexFormat format) : format_(format) {
 }
 
 int GlbBuilder::view(const void* data, size_t bytes, int target) {
+    auto [index, out] = view_space(bytes, target);
+    if (bytes) std::memcpy(out, data, bytes);
+    return index;
+}
+
+std::pair<int, uint8_t*> GlbBuilder::view_space(size_t bytes, int target) {
     auto& buf = m_.buffers[0].data;
-    while (buf.size() % 4) buf.push_back(0);
+    const size_t start = (buf.size() + 3) & ~size_t{3};
+    buf.resize(start + bytes, 0);
     tinygltf::BufferView v;
     v.buffer = 0;
-    v.byteOffset = buf.size();
+    v.byteOffset = start;
     v.byteLength = bytes;
     v.target = target;
-    buf.insert(buf.end(), static_cast<const unsigned char*>(data), static_cast<const unsigned char*>(data) + bytes);
     m_.bufferViews.push_back(v);
-    return static_cast<int>(m_.bufferViews.size() - 1);
+    return {static_cast<int>(m_.bufferViews.size() - 1), buf.data() + start};
+}
+
+std::pair<int, uint8_t*> GlbBuilder::attribute_space(size_t count, int component_type, int type, size_t element_bytes, bool normalized) {
+    auto [view_index, out] = view_space(count * element_bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
+    tinygltf::Accessor a;
+    a.bufferView = view_index;
+    a.componentType = component_type;
+    a.normalized = normalized;
+    a.count = count;
+    a.type = type;
+    m_.accessors.push_back(a);
+    return {static_cast<int>(m_.accessors.size() - 1), out};
 }
 
 int GlbBuilder::accessor(const std::vector<float>& values, int type, int components, bool minmax, int target) {
@@ -74,14 +96,88 @@ int GlbBuilder::material(const std::string& name, double roughness) {
 
 namespace {
 
-// One corner of a flat-shaded triangle, as the key meshoptimizer welds identical corners by
-// (bytes compared: only corners with the same position and colour are shared).
+// The post-transform vertex cache the FIFO ordering assumes (meshoptimizer's suggested 16).
+constexpr unsigned kVertexCacheSize = 16;
+
+// A vertex of the flat-shaded mesh: a source vertex's position and the sRGB colour of the faces
+// that share it (the linear colour is looked up when written).
 struct Corner {
     float position[3];
-    float color[3];  // linear
+    uint8_t color[4];  // sRGB, and a pad byte: 16 bytes a vertex
 };
 
+// Welds the corners of the placed parts: corners at the same position (bit for bit, across
+// parts: a skirt's top is the terrain's edge) with the same colour become one vertex, numbered
+// in the order their first corner comes (triangle order). That is what
+// meshopt_generateVertexRemap gives for the list of every corner, but it hashes positions once
+// a source vertex (meshoptimizer again) instead of once a corner, and then finds a corner's
+// colour among the few vertices already made at its position. `indices` gets three per
+// triangle. Returns the vertices.
+std::vector<Corner> weld(std::span<const MeshPart> parts, size_t corner_count, std::vector<unsigned>& indices) {
+    constexpr uint32_t kNone = UINT32_MAX;
+    // Every part's positions, placed, and each one's position id (its first equal).
+    std::vector<glm::vec3> placed;
+    for (const auto& [tm, offset] : parts)
+        for (const glm::vec3& p : tm->positions)
+            placed.emplace_back(static_cast<float>(offset.x + p.x), static_cast<float>(offset.y + p.y), static_cast<float>(offset.z + p.z));
+    std::vector<unsigned> position_id(placed.size());
+    meshopt_generateVertexRemap(position_id.data(), nullptr, placed.size(), placed.data(), placed.size(), sizeof(glm::vec3));
+    // Per welded vertex, the next one at the same position and its colour packed, side by side:
+    // the search walks this array only.
+    struct Link {
+        uint32_t next;
+        uint32_t rgb;
+    };
+    std::vector<Corner> vertices;
+    std::vector<Link> links;
+    vertices.reserve(corner_count);
+    links.reserve(corner_count);
+    indices.reserve(corner_count);
+    std::vector<uint32_t> first(placed.size(), kNone);  // per position id: its most recent welded vertex
+    size_t base = 0;
+    for (const auto& [tm, offset] : parts) {
+        for (size_t t = 0; t < tm->triangle_count(); ++t) {
+            const glm::u8vec3 k = tm->face_colors[t];
+            const uint32_t rgb = uint32_t{k.r} | uint32_t{k.g} << 8 | uint32_t{k.b} << 16;
+            for (size_t c = 0; c < 3; ++c) {
+                const size_t source = base + tm->indices[3 * t + c];
+                const uint32_t at = position_id[source];
+                uint32_t v = first[at];
+                while (v != kNone && links[v].rgb != rgb) v = links[v].next;
+                if (v == kNone) {
+                    v = static_cast<uint32_t>(vertices.size());
+                    const glm::vec3& p = placed[source];
+                    vertices.push_back({{p.x, p.y, p.z}, {k.r, k.g, k.b, 0}});
+                    links.push_back({first[at], rgb});
+                    first[at] = v;
+                }
+                indices.push_back(v);
+            }
+        }
+        base += tm->positions.size();
+    }
+    return vertices;
+}
+
 uint16_t to_unorm16(float v) { return static_cast<uint16_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)); }
+
+// The linear value of each 8-bit sRGB channel, as a float and as a normalized unsigned short.
+const std::array<float, 256>& linear_table() {
+    static const std::array<float, 256> t = [] {
+        std::array<float, 256> out{};
+        for (int c = 0; c < 256; ++c) out[static_cast<size_t>(c)] = srgb8_to_linear(static_cast<uint8_t>(c));
+        return out;
+    }();
+    return t;
+}
+const std::array<uint16_t, 256>& unorm16_table() {
+    static const std::array<uint16_t, 256> t = [] {
+        std::array<uint16_t, 256> out{};
+        for (size_t c = 0; c < 256; ++c) out[c] = to_unorm16(linear_table()[c]);
+        return out;
+    }();
+    return t;
+}
 
 } // namespace
 
@@ -99,31 +195,20 @@ int GlbBuilder::attribute(const void* data, size_t count, int component_type, in
 }
 
 int GlbBuilder::build_mesh(const std::string& name, std::span<const MeshPart> parts, int material, Dequantization* dequantize) {
-    // Three corners per triangle, each with its face's colour.
-    std::vector<Corner> corners;
-    for (const auto& [tm, offset] : parts)
-        for (size_t t = 0; t < tm->triangle_count(); ++t) {
-            const glm::u8vec3 k = tm->face_colors[t];
-            for (int c = 0; c < 3; ++c) {
-                const glm::vec3& p = tm->positions[tm->indices[3 * t + c]];
-                corners.push_back({{static_cast<float>(offset.x + p.x), static_cast<float>(offset.y + p.y), static_cast<float>(offset.z + p.z)},
-                                   {srgb8_to_linear(k.r), srgb8_to_linear(k.g), srgb8_to_linear(k.b)}});  // glTF colours are linear
-            }
-        }
-    if (corners.empty()) return -1;
-    triangles_ += corners.size() / 3;
+    size_t corner_count = 0;
+    for (const auto& part : parts) corner_count += 3 * part.first->triangle_count();
+    if (corner_count == 0) return -1;
+    triangles_ += corner_count / 3;
 
-    // meshoptimizer: weld identical corners (every corner a same-coloured neighbour shares),
-    // then order the triangles for the post-transform vertex cache and the vertices for fetch
-    // locality. All deterministic: the same tile gives the same bytes.
-    const size_t index_count = corners.size();
-    std::vector<unsigned int> remap(index_count);
-    const size_t vertex_count = meshopt_generateVertexRemap(remap.data(), nullptr, index_count, corners.data(), index_count, sizeof(Corner));
-    std::vector<Corner> vertices(vertex_count);
-    meshopt_remapVertexBuffer(vertices.data(), corners.data(), index_count, sizeof(Corner), remap.data());
-    std::vector<unsigned int> indices(index_count);
-    meshopt_remapIndexBuffer(indices.data(), nullptr, index_count, remap.data());
-    meshopt_optimizeVertexCache(indices.data(), indices.data(), index_count, vertex_count);
+    // Same-coloured corners of a vertex welded (weld above), then meshoptimizer orders the
+    // triangles for the post-transform vertex cache and the vertices for fetch locality. All
+    // deterministic: the same tile gives the same bytes. The cache order is meshoptimizer's
+    // FIFO variant: a tile served on request is made in the request's time, and the full
+    // optimizer took two fifths of it, for low-poly meshes whose draw cost is small.
+    std::vector<unsigned> indices;
+    std::vector<Corner> vertices = weld(parts, corner_count, indices);
+    const size_t index_count = indices.size(), vertex_count = vertices.size();
+    meshopt_optimizeVertexCacheFifo(indices.data(), indices.data(), index_count, vertex_count, kVertexCacheSize);
     meshopt_optimizeVertexFetch(vertices.data(), indices.data(), index_count, vertices.data(), vertex_count, sizeof(Corner));
 
     tinygltf::Primitive prim;
@@ -151,30 +236,46 @@ int GlbBuilder::build_mesh(const std::string& name, std::span<const MeshPart> pa
         m_.accessors.back().minValues = qmin;
         m_.accessors.back().maxValues = qmax;
     } else {
-        std::vector<float> pos;
-        pos.reserve(3 * vertex_count);
-        for (const Corner& v : vertices) pos.insert(pos.end(), v.position, v.position + 3);
-        prim.attributes["POSITION"] = accessor(pos, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+        // Written straight into the buffer, the box on the way.
+        auto [index, out] = attribute_space(vertex_count, kFloat, TINYGLTF_TYPE_VEC3, 12, false);
+        std::vector<double> lo(3, 1e300), hi(3, -1e300);
+        for (size_t v = 0; v < vertex_count; ++v)
+            for (int c = 0; c < 3; ++c) {
+                const float x = vertices[v].position[c];
+                lo[c] = std::min(lo[c], double(x)), hi[c] = std::max(hi[c], double(x));
+            }
+        for (size_t v = 0; v < vertex_count; ++v) std::memcpy(out + 12 * v, vertices[v].position, 12);
+        m_.accessors[static_cast<size_t>(index)].minValues = lo;
+        m_.accessors[static_cast<size_t>(index)].maxValues = hi;
+        prim.attributes["POSITION"] = index;
     }
+    const std::array<float, 256>& linear = linear_table();
     if (format_.unorm16_colors || format_.quantize) {
-        std::vector<uint16_t> col(4 * vertex_count);
+        const std::array<uint16_t, 256>& unorm = unorm16_table();
+        auto [index, out] = attribute_space(vertex_count, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, 8, true);
         for (size_t v = 0; v < vertex_count; ++v) {
-            for (int c = 0; c < 3; ++c) col[4 * v + c] = to_unorm16(vertices[v].color[c]);
-            col[4 * v + 3] = 65535;
+            const uint16_t rgba[4] = {unorm[vertices[v].color[0]], unorm[vertices[v].color[1]], unorm[vertices[v].color[2]], 65535};
+            std::memcpy(out + 8 * v, rgba, 8);
         }
-        prim.attributes["COLOR_0"] = attribute(col.data(), vertex_count, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, 8, 8, true);
+        prim.attributes["COLOR_0"] = index;
     } else {
-        std::vector<float> col;
-        col.reserve(3 * vertex_count);
-        for (const Corner& v : vertices) col.insert(col.end(), v.color, v.color + 3);
-        prim.attributes["COLOR_0"] = accessor(col, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+        auto [index, out] = attribute_space(vertex_count, kFloat, TINYGLTF_TYPE_VEC3, 12, false);
+        for (size_t v = 0; v < vertex_count; ++v) {
+            const float rgb[3] = {linear[vertices[v].color[0]], linear[vertices[v].color[1]], linear[vertices[v].color[2]]};
+            std::memcpy(out + 12 * v, rgb, 12);
+        }
+        prim.attributes["COLOR_0"] = index;
     }
 
     // Indices: unsigned shorts while the vertices fit.
     tinygltf::Accessor ia;
     if (vertex_count <= 65535) {
-        const std::vector<uint16_t> small(indices.begin(), indices.end());
-        ia.bufferView = view(small.data(), small.size() * sizeof(uint16_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+        auto [view_index, out] = view_space(index_count * sizeof(uint16_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+        for (size_t k = 0; k < index_count; ++k) {
+            const uint16_t i = static_cast<uint16_t>(indices[k]);
+            std::memcpy(out + 2 * k, &i, 2);
+        }
+        ia.bufferView = view_index;
         ia.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
     } else {
         ia.bufferView = view(indices.data(), indices.size() * sizeof(unsigned int), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
@@ -247,6 +348,38 @@ std::vector<int> GlbBuilder::instance_nodes(ModelKind kind, const InstanceArrays
         n.scale = {s[0], s[1], s[2]};
         out.push_back(node(std::move(n)));
     }
+    return out;
+}
+
+namespace {
+
+// An output stream buffer that appends to a byte vector.
+class ByteSink : public std::streambuf {
+public:
+    explicit ByteSink(std::vector<uint8_t>& out) : out_(out) {}
+
+protected:
+    int_type overflow(int_type c) override {
+        if (c != traits_type::eof()) out_.push_back(static_cast<uint8_t>(c));
+        return traits_type::not_eof(c);
+    }
+    std::streamsize xsputn(const char* s, std::streamsize n) override {
+        out_.insert(out_.end(), reinterpret_cast<const uint8_t*>(s), reinterpret_cast<const uint8_t*>(s) + n);
+        return n;
+    }
+
+private:
+    std::vector<uint8_t>& out_;
+};
+
+} // namespace
+
+std::vector<uint8_t> GlbBuilder::bytes() {
+    std::vector<uint8_t> out;
+    out.reserve(m_.buffers[0].data.size() + 4096);  // the binary chunk, the JSON and the headers
+    ByteSink sink(out);
+    std::ostream stream(&sink);
+    write(stream);
     return out;
 }
 

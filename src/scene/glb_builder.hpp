@@ -64,8 +64,8 @@ public:
     int accessor(const std::vector<float>& values, int type, int components, bool minmax, int target);
     int material(const std::string& name, double roughness);
     /// A flat-shaded, indexed mesh from placed TileMeshes: each corner carries its face's linear
-    /// colour (see VertexFormat); identical corners are welded and the triangles and
-    /// vertices ordered for the GPU's caches (meshoptimizer). Positions stay floats. Returns -1
+    /// colour (see VertexFormat); the same-coloured corners of a vertex are one vertex, and the
+    /// triangles and vertices are ordered for the GPU's caches (meshoptimizer). Positions stay floats. Returns -1
     /// when there is no triangle.
     int mesh(const std::string& name, std::span<const MeshPart> parts, int material);
     /// mesh() and the one node that draws it; with VertexFormat::quantize its positions are
@@ -84,9 +84,17 @@ public:
     size_t triangles() const { return triangles_; }
     /// Writes the model as GLB; throws patchwork::Error if tinygltf fails.
     void write(std::ostream& out);
+    /// The model as GLB bytes, written straight into the vector (no string in between).
+    std::vector<uint8_t> bytes();
 
 private:
     int build_mesh(const std::string& name, std::span<const MeshPart> parts, int material, Dequantization* dequantize);
+    /// A 4-byte aligned block of `bytes` (zeros) and a bufferView over it: the view's index and
+    /// where to write the block, valid until the buffer next grows.
+    std::pair<int, uint8_t*> view_space(size_t bytes, int target);
+    /// An accessor over `count` tightly packed elements in a block of its own (view_space): its
+    /// index and where to write the elements.
+    std::pair<int, uint8_t*> attribute_space(size_t count, int component_type, int type, size_t element_bytes, bool normalized);
     /// An accessor over `count` elements of `element_bytes` each, `stride` bytes apart, in a
     /// bufferView of its own for `target` (0: none, as instance transforms have).
     int attribute(const void* data, size_t count, int component_type, int type, size_t element_bytes, size_t stride,

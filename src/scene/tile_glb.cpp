@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 namespace patchwork {
 
@@ -19,16 +18,20 @@ TileMesh skirt(const TileMesh& terrain, double size_m, double depth, double floo
     TileMesh s;
     const float eps = static_cast<float>(size_m * 1e-6);
     const float edge = static_cast<float>(size_m);
-    const auto side = [&](const glm::vec3& p) {
-        // A bit per side the vertex lies on: x = 0, x = size, z = 0, z = size.
-        return (std::abs(p.x) <= eps ? 1 : 0) | (std::abs(p.x - edge) <= eps ? 2 : 0) | (std::abs(p.z) <= eps ? 4 : 0) |
-               (std::abs(p.z - edge) <= eps ? 8 : 0);
-    };
+    // A bit per side each vertex lies on: x = 0, x = size, z = 0, z = size; once a vertex, not
+    // twice an edge.
+    std::vector<uint8_t> sides(terrain.positions.size(), 0);
+    for (size_t v = 0; v < sides.size(); ++v) {
+        const glm::vec3& p = terrain.positions[v];
+        sides[v] = static_cast<uint8_t>((std::abs(p.x) <= eps ? 1 : 0) | (std::abs(p.x - edge) <= eps ? 2 : 0) |
+                                        (std::abs(p.z) <= eps ? 4 : 0) | (std::abs(p.z - edge) <= eps ? 8 : 0));
+    }
     for (size_t t = 0; t < terrain.triangle_count(); ++t)
         for (int k = 0; k < 3; ++k) {
-            const glm::vec3 a = terrain.positions[terrain.indices[3 * t + k]];
-            const glm::vec3 b = terrain.positions[terrain.indices[3 * t + (k + 1) % 3]];
-            if ((side(a) & side(b)) == 0) continue;
+            const uint32_t ia = terrain.indices[3 * t + k], ib = terrain.indices[3 * t + (k + 1) % 3];
+            if ((sides[ia] & sides[ib]) == 0) continue;
+            const glm::vec3 a = terrain.positions[ia];
+            const glm::vec3 b = terrain.positions[ib];
             // Seen from above the triangle lies left of a->b (counter-clockwise), so the
             // outward wall is (a, b', b) and (a, a', b') with ' the lowered copy.
             const glm::vec3 ad(a.x, static_cast<float>(std::max(static_cast<double>(a.y) - depth, floor)), a.z);
@@ -92,11 +95,8 @@ std::vector<uint8_t> tile_glb(const Tile& tile, const TileGlbOptions& options, T
     m.defaultScene = 0;
     if (instanced) m.extensionsUsed = {"EXT_mesh_gpu_instancing"};
     m.buffers[0].name = "tile";
-    std::ostringstream out;
-    b.write(out);
-    const std::string bytes = std::move(out).str();
     if (summary) *summary = {b.triangles(), instances};
-    return {bytes.begin(), bytes.end()};
+    return b.bytes();
 }
 
 } // namespace patchwork
