@@ -129,6 +129,11 @@ if(PATCHWORK_BUILD_SCENE)
 endif()
 if(PATCHWORK_BUILD_APPS)
   find_package(TBB REQUIRED COMPONENTS tbbmalloc_proxy)
+  # serve's event loop and HTTP parser: Boost.Asio and Boost.Beast, header-only.
+  find_package(Boost 1.74 REQUIRED)
+  find_package(Threads REQUIRED)
+  # The HTTP client of serve's tests and its load generator: an implementation that is not the
+  # server's own.
   pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
   find_package(CLI11 2.1 CONFIG REQUIRED)  # Debian libcli11-dev: every command's options and --help
   if(PATCHWORK_BUILD_RENDERER)

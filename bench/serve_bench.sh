@@ -7,7 +7,9 @@
 #      the machine, and bench/serve_load (64 blocking client threads that also check every
 #      status), which takes about two thirds of it on two cores;
 #   2. uncached: every request a tile nobody has built (serve_load, each tile once), against
-#      `bake` of as many tiles on the same number of threads.
+#      `bake` of as many tiles on the same number of threads;
+#   3. held connections: a normal client while 10,000 slow and idle ones are open
+#      (bench/serve_connections.py).
 # Usage: bench/serve_bench.sh [BUILD_DIR] [THREADS]   (default build, 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -60,11 +62,25 @@ echo "warm, from memory, serve_load, 64 clients x 1024 tiles:"
 "$load" --port "$port" --clients 64 --paths "$tmp/warm.txt" --rounds 1
 stop
 
-# 2. Uncached: another 1024 tiles, each asked for once.
+# 2. Uncached: another 1024 tiles, each asked for once, against bake of the same tiles, twice
+#    each and alternated (bake itself varies between runs). The server as it runs by default,
+#    keeping what it built in memory, and with the memory cache off: on this VM the first touch
+#    of each fresh page the cache fills costs 4-9 us.
 paths -48 -17 -16 15 "$tmp/cold.txt"
-start --queue 256
-echo "uncached, 64 clients, 1024 distinct tiles (each generated on request):"
-"$load" --port "$port" --clients 64 --paths "$tmp/cold.txt" --split
-stop
-echo "bake of the same 1024 tiles on $threads threads:"
-"$patchwork" bake --region -48:-17,-16:15 --cache "$tmp/cold.sqlite" --threads "$threads" --quiet
+for round in 1 2; do
+  for memory in 256 0; do
+    # Every client is 127.0.0.1: the per-client cap must allow all 64 clients' builds.
+    start --queue 256 --builds-per-client 1024 --memory-mb "$memory"
+    echo "uncached, memory cache ${memory} MiB, 64 clients, 1024 distinct tiles (each built on request):"
+    "$load" --port "$port" --clients 64 --paths "$tmp/cold.txt" --split
+    stop
+  done
+  echo "bake of the same 1024 tiles on $threads threads:"
+  rm -f "$tmp/cold.sqlite"
+  "$patchwork" bake --region -48:-17,-16:15 --cache "$tmp/cold.sqlite" --threads "$threads" --quiet
+done
+
+# 3. Held connections: 5000 half-open and 5000 idle keep-alive ones, and a normal client's
+#    requests from memory with and without them.
+echo "held connections (bench/serve_connections.py):"
+python3 bench/serve_connections.py --build "$build"

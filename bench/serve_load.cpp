@@ -1,7 +1,7 @@
 // serve_load: many concurrent HTTP clients against a running `patchwork serve`, for
 // bench/serve_bench.sh. Each client keeps one keep-alive connection and asks for tile paths
-// (one per line of --paths), retrying a 503 after a short pause as a client honouring
-// Retry-After would; it times every answered request.
+// (one per line of --paths), retrying a 503 or 429 after a short pause as a client
+// honouring Retry-After would; it times every answered request.
 //
 //   serve_load --port N --paths FILE [--clients 64] [--rounds R] [--split]
 //
@@ -82,11 +82,11 @@ int main(int argc, char** argv) {
                 for (;;) {
                     const auto t0 = Clock::now();
                     auto res = c.Get(p);
-                    if (!res || (res->status != 200 && res->status != 503)) {
+                    if (!res || (res->status != 200 && res->status != 503 && res->status != 429)) {
                         ++errors;
                         break;
                     }
-                    if (res->status == 503) {
+                    if (res->status == 503 || res->status == 429) {
                         ++busy;
                         std::this_thread::sleep_for(std::chrono::milliseconds(5));
                         continue;
@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
     getrusage(RUSAGE_SELF, &usage);
     const double cpu_s = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                          1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-    std::printf("{\"clients\": %d, \"requests\": %ld, \"ok\": %ld, \"busy_503\": %ld, \"errors\": %ld, \"seconds\": %.3f, "
+    std::printf("{\"clients\": %d, \"requests\": %ld, \"ok\": %ld, \"retried_503_429\": %ld, \"errors\": %ld, \"seconds\": %.3f, "
                 "\"tiles_per_s\": %.1f, \"p50_ms\": %.3f, \"p99_ms\": %.3f, \"max_ms\": %.3f, \"client_cpu_s\": %.2f}\n",
                 clients, ok.load() + busy.load() + errors.load(), ok.load(), busy.load(), errors.load(), seconds,
                 static_cast<double>(ok.load()) / seconds, pct(0.50), pct(0.99), latencies_ms.empty() ? 0.0 : latencies_ms.back(), cpu_s);

@@ -13,7 +13,7 @@ declares. So no lower layer can include a higher one, and an include line names 
 Also checked: each folder of src/ holds at most one library; every .cpp under src/ is built by a
 target; every public header is declared by exactly one library; every quoted include resolves;
 each heavy dependency is linked by the one library that owns it (CGAL by tile, OpenVDB by clouds,
-SQLite by cache, Embree by pathtrace, GL by render, cpp-httplib by serve), and OpenVDB is out of
+SQLite by cache, Embree by pathtrace, GL by render, Boost's Asio and Beast by serve), and OpenVDB is out of
 reach of the generator, the cache, the scene writers, 3D Tiles and the server.
 Prints one line per problem and exits 1 if there is any; exits 0 silently otherwise.
 """
@@ -31,7 +31,8 @@ OWNERS = {
     'PkgConfig::SQLITE3': 'patchwork_cache',
     'embree': 'patchwork_pathtrace',
     'PkgConfig::EPOXY': 'patchwork_render',
-    'PkgConfig::HTTPLIB': 'patchwork_serve',
+    'Boost::headers': 'patchwork_serve',
+    'PkgConfig::HTTPLIB': None,  # the tests' and the load generator's HTTP client, no library's
 }
 # Libraries that must not reach OpenVDB through anything they link (the tile GLB needs meshes,
 # not clouds).
@@ -106,7 +107,8 @@ def main():
             continue
         for dep in t['links']:
             if dep in OWNERS and OWNERS[dep] != name:
-                problems.append(f'{name} links {dep}, which only {OWNERS[dep]} may link')
+                owner = f'only {OWNERS[dep]}' if OWNERS[dep] else 'no library of ours'
+                problems.append(f'{name} links {dep}, which {owner} may link')
     for name in WITHOUT_OPENVDB:
         if name in targets and 'OpenVDB::openvdb' in reach_all(name, set()):
             problems.append(f'{name} reaches OpenVDB (through what it links): it must build and link without it')

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build ccache pkg-config
-  libcgal-dev libgmp-dev libmpfr-dev libboost-dev   # constrained Delaunay triangulation
+  libcgal-dev libgmp-dev libmpfr-dev libboost-dev   # constrained Delaunay triangulation; serve's Asio and Beast
   libglm-dev                                          # vector math
   libtbb-dev                                          # threads
   libgtest-dev libgmock-dev libbenchmark-dev          # tests and benchmarks
@@ -22,7 +22,8 @@ packages=(
   libembree-dev                                       # patchwork render (ray casting, path tracing)
   clang-14 libclang-rt-14-dev                         # the libFuzzer targets; the clang consumer of the installed package
   slurm-wlm munge sqlite3                             # the one-node Slurm test (tests/slurm)
-  libcpp-httplib-dev                                  # patchwork serve (HTTP/1.1)
+  libcpp-httplib-dev                                  # the HTTP client of serve's tests and load generator
+  nginx openssl curl                                  # the TLS and HTTP/2 front of docs/nginx-serve.conf (tests/serve)
   chromium python3                                    # the browser test of the web viewer; a static web server
   wrk                                                 # bench/serve_bench.sh (HTTP load)
   universal-ctags                                     # scripts/check-function-length.py (the tests)

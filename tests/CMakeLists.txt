@@ -71,6 +71,12 @@ add_test(NAME Tiles3d.AStaticExportPassesTheSpecChecks
 set_tests_properties(Tiles3d.TheServerPassesTheSpecAbuseAndLoadChecks Tiles3d.AStaticExportPassesTheSpecChecks
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
 
+# docs/nginx-serve.conf in front of patchwork serve on loopback: TLS, HTTP/2, the proxy cache,
+# gzip, the client's address passed on (tests/serve).
+add_test(NAME Serve.TheDocumentedNginxFrontServesTilesOverHttpsAndHttp2
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve/nginx_front.sh $<TARGET_FILE:patchwork>)
+set_tests_properties(Serve.TheDocumentedNginxFrontServesTilesOverHttpsAndHttp2 PROPERTIES TIMEOUT 120)
+
 # The installed CMake package, consumed by examples/embed built with g++ and clang at
 # -O0 -ffp-contract=fast: its tile hashes must equal patchwork tile's (tests/embed).
 add_test(NAME Embed.AConsumerOfTheInstalledPackageBuildsTheSameTilesWithGccAndClang

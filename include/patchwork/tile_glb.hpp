@@ -22,11 +22,6 @@
 
 namespace patchwork {
 
-/// The version of the GLB encoding: the same tile and options give other bytes when it changes
-/// (1: unindexed; 2: indexed and welded; 3: triangles in FIFO vertex-cache order), so
-/// `patchwork serve` puts it in its ETags.
-inline constexpr uint64_t kTileGlbEncoding = 3;
-
 struct TileGlbOptions {
     /// Skirts: along each border edge of the terrain, a wall hanging this far (metres) down
     /// from it, so that where a client draws neighbours of different levels side by side (3D

@@ -2,7 +2,7 @@
 # libraries it calls (the dynamic loader's work was most of a short command's time):
 #   patchwork        tile, heightfield, mesh-image, bake, cache, bench (the generator, the cache, files)
 #   patchwork-scene  export, models, render (OpenVDB, Embree, tinygltf)
-#   patchwork-serve  serve (cpp-httplib and OpenSSL)
+#   patchwork-serve  serve (the HTTP server: Boost.Asio and Beast, its own threads)
 # `patchwork` is the one entry point: it runs the helper that holds a command in its place
 # (commands.hpp). They land in the top of the build tree (build/patchwork), where the scripts,
 # the tests and the README look for them.
@@ -18,7 +18,8 @@ patchwork_add_executable(patchwork
 target_link_libraries(patchwork PRIVATE patchwork_cli patchwork_cache patchwork_scene PkgConfig::STB TBB::tbbmalloc)
 
 patchwork_add_executable(patchwork-serve main.cpp runners_serve.cpp cmd_serve.cpp)
-target_link_libraries(patchwork-serve PRIVATE patchwork_cli patchwork_serve ${PATCHWORK_MALLOC_PROXY})
+# No tbbmalloc_proxy: with glibc's malloc the server used 3% less CPU for uncached tiles.
+target_link_libraries(patchwork-serve PRIVATE patchwork_cli patchwork_serve)
 target_compile_definitions(patchwork-serve PRIVATE PATCHWORK_WEB_DIR="${PATCHWORK_WEB_DIR}")
 
 patchwork_add_executable(patchwork-scene main.cpp runners_scene.cpp cmd_export.cpp cmd_models.cpp export_3dtiles.cpp)

@@ -4,7 +4,7 @@
 // They are split over three executables so that a command loads only the shared libraries it
 // needs (the dynamic loader's work is most of a short command's time): `patchwork` itself,
 // patchwork-scene for the commands that need OpenVDB or Embree, and patchwork-serve for the HTTP
-// server (cpp-httplib brings OpenSSL). `patchwork` runs the helper in its place with the same
+// server (its event loop, reader and worker threads). `patchwork` runs the helper in its place with the same
 // arguments. main.cpp (the table of commands) is compiled into each; runners_*.cpp give each
 // executable its name and its own commands.
 #pragma once

@@ -1,4 +1,4 @@
-// The command patchwork-serve holds: the HTTP server (cpp-httplib, which brings OpenSSL).
+// The command patchwork-serve holds: the HTTP server.
 // `patchwork serve` runs this executable in its place (commands.hpp).
 #include "app/commands.hpp"
 

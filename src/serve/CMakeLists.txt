@@ -1,6 +1,8 @@
 # patchwork_serve: `patchwork serve` — the router (a pure function, fuzzed), the tile source
-# (memory cache, tile cache, bounded generation queue, one write-back thread) and the HTTP server
-# (cpp-httplib: Debian's compiled library, whose pkg-config flags must match its build).
+# (memory cache, tile cache readers, bounded generation queue with a per-client cap, one
+# write-back thread), the HTTP/1.1 connection as a state machine without a socket, the
+# event-driven listener (Boost.Asio, with Boost.Beast's parser: header-only, from Debian's
+# libboost-dev) and the server that joins them, with its access log and metrics.
 patchwork_add_library(serve
-  SOURCES request_path.cpp tile_source.cpp tile_server.cpp)
-target_link_libraries(patchwork_serve PUBLIC patchwork_tiles3d patchwork_cache PRIVATE PkgConfig::HTTPLIB)
+  SOURCES request_path.cpp http_message.cpp http_connection.cpp http_listener.cpp access_log.cpp tile_source.cpp tile_server.cpp)
+target_link_libraries(patchwork_serve PUBLIC patchwork_tiles3d patchwork_cache PRIVATE Boost::headers Threads::Threads)

@@ -83,7 +83,30 @@ Route implicit(const std::vector<std::string_view>& seg, std::string_view ext, R
     return r;
 }
 
+int hex_digit(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
 } // namespace
+
+std::string percent_decoded(std::string_view target) {
+    std::string out;
+    out.reserve(target.size());
+    for (size_t i = 0; i < target.size(); ++i) {
+        const int hi = target[i] == '%' && i + 2 < target.size() ? hex_digit(target[i + 1]) : -1;
+        const int lo = hi >= 0 ? hex_digit(target[i + 2]) : -1;
+        if (lo >= 0) {
+            out.push_back(static_cast<char>(hi * 16 + lo));
+            i += 2;
+        } else {
+            out.push_back(target[i]);
+        }
+    }
+    return out;
+}
 
 Route route_request(std::string_view target, std::string_view path, const ImplicitTileset& tileset) {
     if (!target.empty() && target[0] != '/') return refuse(400, "only origin-form request targets ('/...') are served");

@@ -32,6 +32,11 @@ struct Route {
     std::string reason;  ///< Refused: one line
 };
 
+/// `target` with each %XX (two hex digits) replaced by its byte; a '%' not followed by two hex
+/// digits is kept as it is (and then refused by route_request). '+' is left alone: it means a
+/// space only in a query string, which the router never sees.
+std::string percent_decoded(std::string_view target);
+
 /// Routes `target` (the request target as sent, without the query string) and `path` (its
 /// percent-decoded form) against `tileset`.
 Route route_request(std::string_view target, std::string_view path, const ImplicitTileset& tileset);

@@ -3,18 +3,12 @@
 #include "serve/request_path.hpp"
 
 #include "patchwork/error.hpp"
-#include "patchwork/hash.hpp"
 
-#include <httplib.h>
-
-#include <sys/socket.h>
-
-#include <atomic>
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <thread>
 
 namespace patchwork::serve {
 
@@ -24,8 +18,8 @@ namespace {
 // directory, say) is refused rather than read into memory.
 constexpr uint64_t kMaxWebBytes = 64u << 20;
 constexpr size_t kMaxWebFiles = 4096;
-// Connections waiting to be accepted, at most (the kernel caps it at net.core.somaxconn).
-constexpr int kListenBacklog = 1024;
+constexpr const char* kImmutable = "public, max-age=31536000, immutable";
+constexpr const char* kAllow = "GET, HEAD, OPTIONS";
 
 const char* content_type(const std::filesystem::path& p) {
     const std::string ext = p.extension().string();
@@ -40,18 +34,10 @@ const char* content_type(const std::filesystem::path& p) {
     return "application/octet-stream";
 }
 
-std::string etag_of(const void* data, size_t size) { return "\"" + hash_hex(hash_bytes(data, size)) + "\""; }
-
-void refuse(httplib::Response& res, int status, const std::string& reason) {
-    res.status = status;
-    res.set_content(reason + "\n", "text/plain; charset=utf-8");
-}
-
 // If-None-Match naming `etag` (or *): the client's copy is current.
-bool not_modified(const httplib::Request& req, const std::string& etag) {
-    if (!req.has_header("If-None-Match")) return false;
-    const std::string v = req.get_header_value("If-None-Match");
-    return v == "*" || v.find(etag) != std::string::npos;
+bool not_modified(const HttpRequest& req, const std::string& etag) {
+    const std::string_view v = req.header("If-None-Match");
+    return !v.empty() && (v == "*" || v.find(etag) != std::string_view::npos);
 }
 
 TileSourceOptions with_content_options(TileSourceOptions o, const ImplicitTileset& tileset) {
@@ -59,144 +45,234 @@ TileSourceOptions with_content_options(TileSourceOptions o, const ImplicitTilese
     return o;
 }
 
+// An answer whose body is shared bytes.
+HttpResponse shared_body(std::shared_ptr<const void> owner, const void* data, size_t size, const char* type) {
+    HttpResponse r;
+    r.body_owner = std::move(owner);
+    r.body_data = static_cast<const uint8_t*>(data);
+    r.body_size = size;
+    r.set("Content-Type", type);
+    return r;
+}
+
+HttpResponse retry_later(int status, std::string reason) {
+    HttpResponse r = HttpResponse::plain(status, std::move(reason));
+    r.set("Retry-After", "1");
+    return r;
+}
+
 } // namespace
 
 struct TileServer::Counters {
-    std::atomic<uint64_t> requests{0}, tiles{0}, subtrees{0}, not_modified{0}, refused{0}, busy{0}, failed{0};
+    std::atomic<uint64_t> requests{0}, tiles{0}, subtrees{0}, not_modified{0}, refused{0}, busy{0}, too_many{0}, missing{0}, failed{0};
+    std::array<std::atomic<uint64_t>, 600> by_status{};  // answers by status code
 };
 
 TileServer::TileServer(const ImplicitTileset& tileset, const Terrain& terrain, const ServerOptions& options)
     : tileset_(tileset), options_(options), source_(terrain, with_content_options(options.source, tileset)),
-      http_(std::make_unique<httplib::Server>()),
+      listener_(
+          options.network, [this](const HttpRequest& r, const std::string& peer, Respond respond) { handle(r, peer, std::move(respond)); },
+          [this](const std::string& peer, int status) { count_refusal(peer, status); }),
       counters_(std::make_unique<Counters>()) {
     if (!options_.web_root.empty()) load_web_root(options_.web_root);
-    tileset_json_ = tileset_.tileset_json();
-    tileset_etag_ = etag_of(tileset_json_.data(), tileset_json_.size());
-
-    httplib::Server& s = *http_;
-    const int threads = std::max(1, options_.connections);
-    s.new_task_queue = [threads] { return new httplib::ThreadPool(static_cast<size_t>(threads)); };
-    s.set_keep_alive_max_count(1000);
-    // An answer goes out as two writes (headers, then body); with Nagle's algorithm on, the
-    // second waits for the client's delayed ACK: 40 ms added to every request on Linux.
-    s.set_tcp_nodelay(true);
-    // cpp-httplib's default sets SO_REUSEPORT, which lets a second server bind a port that one is
-    // already serving (and the kernel split the traffic between them): SO_REUSEADDR only, so a
-    // busy port is an error and a restart still binds at once. The socket is kept to widen its
-    // listen backlog after bind (bind()).
-    s.set_socket_options([this](socket_t sock) {
-        const int yes = 1;
-        ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
-        listen_socket_ = sock;
-    });
-    s.set_payload_max_length(64 * 1024);  // requests carry no body worth having
-    s.set_error_handler([](const httplib::Request&, httplib::Response& res) {
-        if (res.body.empty()) res.set_content("HTTP " + std::to_string(res.status) + "\n", "text/plain");
-    });
-
-    // One handler for every method and path, so no route is left to a default.
-    s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-        ++counters_->requests;
-        res.set_header("Access-Control-Allow-Origin", "*");
-        if (req.method == "OPTIONS") {
-            res.status = 204;
-            res.set_header("Access-Control-Allow-Methods", "GET, HEAD, OPTIONS");
-            res.set_header("Access-Control-Allow-Headers", "If-None-Match, Range");
-            return httplib::Server::HandlerResponse::Handled;
-        }
-        // A request whose framing is ambiguous is refused and its connection closed (RFC 9112
-        // §6.3): behind a proxy that reads the length another way it could smuggle a request.
-        if (req.has_header("Content-Length")) {
-            const std::string v = req.get_header_value("Content-Length");
-            const bool plain = req.get_header_value_count("Content-Length") == 1 && !v.empty() && v.size() <= 18 &&
-                               v.find_first_not_of("0123456789") == std::string::npos;
-            if (!plain) {
-                ++counters_->refused;
-                res.set_header("Connection", "close");
-                refuse(res, 400, "malformed Content-Length");
-                return httplib::Server::HandlerResponse::Handled;
-            }
-        }
-        if (req.method != "GET" && req.method != "HEAD") {
-            ++counters_->refused;
-            res.set_header("Allow", "GET, HEAD, OPTIONS");
-            refuse(res, 405, req.method + " is not served: this server only answers GET and HEAD");
-            return httplib::Server::HandlerResponse::Handled;
-        }
-        std::string_view target = req.target;
-        if (const size_t q = target.find('?'); q != std::string_view::npos) target = target.substr(0, q);
-        const Route route = route_request(target, req.path, tileset_);
-        switch (route.kind) {
-        case RouteKind::Refused:
-            ++counters_->refused;
-            refuse(res, route.status, route.reason);
-            break;
-        case RouteKind::Tileset:
-            res.set_header("Cache-Control", "no-cache");
-            res.set_header("ETag", tileset_etag_);
-            if (not_modified(req, tileset_etag_)) res.status = 304;
-            else res.set_content(tileset_json_, "application/json");
-            break;
-        case RouteKind::Subtree: {
-            ++counters_->subtrees;
-            const std::vector<uint8_t> bytes = tileset_.subtree_file(route.tile);
-            const std::string etag = etag_of(bytes.data(), bytes.size());
-            res.set_header("Cache-Control", "public, max-age=31536000, immutable");
-            res.set_header("ETag", etag);
-            if (not_modified(req, etag)) res.status = 304;
-            else res.set_content(reinterpret_cast<const char*>(bytes.data()), bytes.size(), "application/octet-stream");
-            break;
-        }
-        case RouteKind::Tile: {
-            ++counters_->tiles;
-            try {
-                const std::optional<ContentPtr> c = source_.get(tileset_.world_key(route.tile));
-                if (!c) {
-                    ++counters_->busy;
-                    res.set_header("Retry-After", "1");
-                    refuse(res, 503, "the generation queue is full (" + std::to_string(options_.source.queue_capacity) +
-                                         " tiles waiting); retry shortly");
-                    break;
-                }
-                const TileContent& t = **c;
-                res.set_header("Cache-Control", "public, max-age=31536000, immutable");
-                res.set_header("ETag", t.etag);
-                if (not_modified(req, t.etag)) {
-                    ++counters_->not_modified;
-                    res.status = 304;
-                } else {
-                    // Sent straight from the shared content: no copy per request.
-                    const ContentPtr keep = *c;
-                    res.set_content_provider(t.glb.size(), "model/gltf-binary",
-                                             [keep](size_t offset, size_t length, httplib::DataSink& sink) {
-                                                 return sink.write(reinterpret_cast<const char*>(keep->glb.data()) + offset, length);
-                                             });
-                }
-            } catch (const std::exception& e) {
-                ++counters_->failed;
-                refuse(res, 500, std::string("could not build ") + describe(tileset_, route.tile) + ": " + e.what());
-            }
-            break;
-        }
-        case RouteKind::WebFile: {
-            const auto it = web_.find(route.file);
-            if (it == web_.end()) {
-                ++counters_->refused;
-                refuse(res, 404, web_.empty() ? "no such file (this server has no web viewer: see --web-root)" : "no such file");
-                break;
-            }
-            res.set_header("Cache-Control", "no-cache");
-            res.set_header("ETag", it->second.etag);
-            if (not_modified(req, it->second.etag)) res.status = 304;
-            else res.set_content(it->second.bytes, it->second.type.c_str());
-            break;
-        }
-        }
-        return httplib::Server::HandlerResponse::Handled;
-    });
+    if (!options_.access_log.empty()) log_ = std::make_unique<AccessLog>(options_.access_log);
+    tileset_json_ = std::make_shared<const std::string>(tileset_.tileset_json());
+    tileset_etag_ = entity_tag(tileset_json_->data(), tileset_json_->size());
 }
 
 TileServer::~TileServer() = default;
+
+std::string TileServer::client_of(const HttpRequest& req, const std::string& peer) const {
+    if (std::find(options_.trusted_proxies.begin(), options_.trusted_proxies.end(), peer) == options_.trusted_proxies.end()) return peer;
+    // The proxy appends the address it saw to X-Forwarded-For: the last entry is the one it vouches for.
+    std::string_view xff = req.header("X-Forwarded-For");
+    if (const size_t comma = xff.rfind(','); comma != std::string_view::npos) xff.remove_prefix(comma + 1);
+    while (!xff.empty() && xff.front() == ' ') xff.remove_prefix(1);
+    while (!xff.empty() && xff.back() == ' ') xff.remove_suffix(1);
+    const bool address = !xff.empty() && xff.size() <= 45 && xff.find_first_not_of("0123456789abcdefABCDEF:.") == std::string_view::npos;
+    return address ? std::string(xff) : peer;
+}
+
+void TileServer::handle(const HttpRequest& req, const std::string& peer, Respond respond) {
+    ++counters_->requests;
+    const auto start = std::chrono::steady_clock::now();
+    const std::string client = client_of(req, peer);
+    // Every answer: CORS, counted by status, logged.
+    Respond finish = [this, start, client, method = req.method, target = req.target, respond = std::move(respond)](HttpResponse r) {
+        r.set("Access-Control-Allow-Origin", "*");
+        if (r.status >= 0 && r.status < static_cast<int>(counters_->by_status.size())) ++counters_->by_status[static_cast<size_t>(r.status)];
+        if (log_) {
+            const bool body = method != "HEAD" && r.status != 204 && r.status != 304;
+            const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+            log_->write(client, method, target, r.status, body ? r.size() : 0, ms);
+        }
+        respond(std::move(r));
+    };
+    if (req.method == "OPTIONS") {
+        HttpResponse r;
+        r.status = 204;
+        r.set("Access-Control-Allow-Methods", kAllow);
+        r.set("Access-Control-Allow-Headers", "If-None-Match, Range");
+        return finish(std::move(r));
+    }
+    if (req.method != "GET" && req.method != "HEAD") {
+        ++counters_->refused;
+        HttpResponse r = HttpResponse::plain(405, req.method + " is not served: this server only answers GET and HEAD");
+        r.set("Allow", kAllow);
+        return finish(std::move(r));
+    }
+    std::string_view path = req.target;
+    if (const size_t q = path.find('?'); q != std::string_view::npos) path = path.substr(0, q);
+    bool tile = false;
+    ImplicitTile which;
+    HttpResponse r = answer_static(req, path, tile, which);
+    if (!tile) return finish(std::move(r));
+    answer_tile(req, which, client, std::move(finish));
+}
+
+// A request the connection refused before it had a head (framing, limits, deadline): counted by
+// status and logged with "-" for its method and path, which are unknown or not to be trusted.
+void TileServer::count_refusal(const std::string& peer, int status) {
+    ++counters_->requests;
+    ++counters_->refused;
+    if (status >= 0 && status < static_cast<int>(counters_->by_status.size())) ++counters_->by_status[static_cast<size_t>(status)];
+    if (log_) log_->write(peer, "-", "-", status, 0, 0.0);
+}
+
+// Everything but a tile's content: answered at once, on the event loop.
+HttpResponse TileServer::answer_static(const HttpRequest& req, std::string_view path, bool& tile, ImplicitTile& which) {
+    if (path == "/healthz") return HttpResponse::plain(200, "ok");
+    if (path == "/metrics") {
+        HttpResponse r;
+        r.text = metrics_text();
+        r.set("Content-Type", "text/plain; version=0.0.4; charset=utf-8");
+        r.set("Cache-Control", "no-store");
+        return r;
+    }
+    const std::string decoded = percent_decoded(path);
+    const Route route = route_request(path, decoded, tileset_);
+    switch (route.kind) {
+    case RouteKind::Refused:
+        ++counters_->refused;
+        return HttpResponse::plain(route.status, route.reason);
+    case RouteKind::Tileset: {
+        HttpResponse r = not_modified(req, tileset_etag_) ? HttpResponse{} : shared_body(tileset_json_, tileset_json_->data(), tileset_json_->size(),
+                                                                                        "application/json");
+        if (not_modified(req, tileset_etag_)) r.status = 304;
+        r.set("Cache-Control", "no-cache");
+        r.set("ETag", tileset_etag_);
+        return r;
+    }
+    case RouteKind::Subtree: {
+        ++counters_->subtrees;
+        auto bytes = std::make_shared<const std::vector<uint8_t>>(tileset_.subtree_file(route.tile));
+        const std::string etag = entity_tag(bytes->data(), bytes->size());
+        HttpResponse r;
+        if (not_modified(req, etag)) r.status = 304;
+        else r = shared_body(bytes, bytes->data(), bytes->size(), "application/octet-stream");
+        r.set("Cache-Control", kImmutable);
+        r.set("ETag", etag);
+        return r;
+    }
+    case RouteKind::Tile:
+        tile = true;
+        which = route.tile;
+        return {};
+    case RouteKind::WebFile: {
+        const auto it = web_.find(route.file);
+        if (it == web_.end()) {
+            ++counters_->refused;
+            return HttpResponse::plain(404, web_.empty() ? "no such file (this server has no web viewer: see --web-root)" : "no such file");
+        }
+        const WebFile& f = *it->second;
+        HttpResponse r;
+        if (not_modified(req, f.etag)) r.status = 304;
+        else r = shared_body(it->second, f.bytes.data(), f.bytes.size(), f.type.c_str());
+        r.set("Cache-Control", "no-cache");
+        r.set("ETag", f.etag);
+        return r;
+    }
+    }
+    return HttpResponse::plain(500, "unrouted request");
+}
+
+void TileServer::answer_tile(const HttpRequest& req, ImplicitTile t, const std::string& client, Respond respond) {
+    ++counters_->tiles;
+    const std::string if_none_match(req.header("If-None-Match"));
+    const std::string what = describe(tileset_, t);
+    const size_t queue = options_.source.queue_capacity, per_client = options_.source.builds_per_client;
+    source_.get(tileset_.world_key(t), client, [this, if_none_match, what, queue, per_client, respond = std::move(respond)](TileResult res) {
+        switch (res.outcome) {
+        case TileOutcome::Busy:
+            ++counters_->busy;
+            return respond(retry_later(503, "the generation queue is full (" + std::to_string(queue) + " tiles waiting); retry shortly"));
+        case TileOutcome::TooMany:
+            ++counters_->too_many;
+            return respond(retry_later(429, "this client has " + std::to_string(per_client) + " tiles being built; retry shortly"));
+        case TileOutcome::Missing:
+            ++counters_->missing;
+            return respond(HttpResponse::plain(404, what + " is not in the cache, and this server serves only what the cache holds"));
+        case TileOutcome::Failed:
+            ++counters_->failed;
+            return respond(HttpResponse::plain(500, "could not build " + what + ": " + res.error));
+        case TileOutcome::Ready: break;
+        }
+        const TileContent& c = *res.content;
+        const bool current = !if_none_match.empty() && (if_none_match == "*" || if_none_match.find(c.etag) != std::string::npos);
+        HttpResponse r;
+        if (current) {
+            ++counters_->not_modified;
+            r.status = 304;
+        } else {
+            // Sent straight from the shared content: no copy per request.
+            r = shared_body(res.content, c.glb.data(), c.glb.size(), "model/gltf-binary");
+        }
+        r.set("Cache-Control", kImmutable);
+        r.set("ETag", c.etag);
+        respond(std::move(r));
+    });
+}
+
+std::string TileServer::metrics_text() const {
+    std::ostringstream m;
+    const auto metric = [&](const char* name, const char* type, const char* help) {
+        m << "# HELP " << name << ' ' << help << "\n# TYPE " << name << ' ' << type << '\n';
+    };
+    metric("patchwork_http_requests_total", "counter", "Requests answered, by status.");
+    for (size_t s = 0; s < counters_->by_status.size(); ++s)
+        if (const uint64_t n = counters_->by_status[s].load()) m << "patchwork_http_requests_total{status=\"" << s << "\"} " << n << '\n';
+    const TileSourceStats t = source_.stats();
+    metric("patchwork_tiles_served_total", "counter", "Tile contents answered, by where they came from.");
+    m << "patchwork_tiles_served_total{source=\"memory\"} " << t.from_memory << '\n'
+      << "patchwork_tiles_served_total{source=\"cache\"} " << t.from_cache << '\n'
+      << "patchwork_tiles_served_total{source=\"built\"} " << t.generated << '\n';
+    metric("patchwork_tiles_built_total", "counter", "Tiles built on request.");
+    m << "patchwork_tiles_built_total " << t.generated << '\n';
+    metric("patchwork_tile_requests_refused_total", "counter", "Tile requests not answered with content, by reason.");
+    m << "patchwork_tile_requests_refused_total{reason=\"queue_full\"} " << t.busy << '\n'
+      << "patchwork_tile_requests_refused_total{reason=\"client_limit\"} " << t.too_many << '\n'
+      << "patchwork_tile_requests_refused_total{reason=\"not_in_cache\"} " << t.missing << '\n'
+      << "patchwork_tile_requests_refused_total{reason=\"failed\"} " << t.failed << '\n';
+    metric("patchwork_tiles_written_back_total", "counter", "Built tiles written to the cache file.");
+    m << "patchwork_tiles_written_back_total " << t.written_back << '\n';
+    metric("patchwork_generation_queue_depth", "gauge", "Tiles waiting to be read from the cache or built.");
+    m << "patchwork_generation_queue_depth " << t.queued << '\n';
+    metric("patchwork_open_connections", "gauge", "Connections open now.");
+    m << "patchwork_open_connections " << listener_.open_connections() << '\n';
+    metric("patchwork_connections_accepted_total", "counter", "Connections accepted since the start.");
+    m << "patchwork_connections_accepted_total " << listener_.accepted() << '\n';
+    metric("patchwork_tile_build_seconds", "histogram", "Time to build a tile and make its GLB.");
+    uint64_t cumulative = 0;
+    for (size_t b = 0; b < kBuildSecondsBuckets.size(); ++b) {
+        cumulative += t.build_buckets[b];
+        m << "patchwork_tile_build_seconds_bucket{le=\"" << kBuildSecondsBuckets[b] << "\"} " << cumulative << '\n';
+    }
+    cumulative += t.build_buckets.back();
+    m << "patchwork_tile_build_seconds_bucket{le=\"+Inf\"} " << cumulative << '\n'
+      << "patchwork_tile_build_seconds_sum " << t.build_seconds << '\n'
+      << "patchwork_tile_build_seconds_count " << cumulative << '\n';
+    return m.str();
+}
 
 void TileServer::load_web_root(const std::string& dir) {
     namespace fs = std::filesystem;
@@ -217,52 +293,37 @@ void TileServer::load_web_root(const std::string& dir) {
         std::ostringstream bytes;
         bytes << in.rdbuf();
         if (!in) throw Error("cannot read '" + it->path().string() + "'");
-        WebFile f;
-        f.bytes = std::move(bytes).str();
-        f.type = content_type(it->path());
-        f.etag = etag_of(f.bytes.data(), f.bytes.size());
+        auto f = std::make_shared<WebFile>();
+        f->bytes = std::move(bytes).str();
+        f->type = content_type(it->path());
+        f->etag = entity_tag(f->bytes.data(), f->bytes.size());
         web_.emplace(name, std::move(f));
     }
     if (ec) throw Error("cannot list --web-root '" + dir + "': " + ec.message());
 }
 
 int TileServer::bind() {
-    const int port = options_.port == 0 ? http_->bind_to_any_port(options_.bind.c_str())
-                                        : (http_->bind_to_port(options_.bind.c_str(), options_.port) ? options_.port : -1);
-    if (port <= 0)
-        throw Error("cannot listen on " + options_.bind + ":" + std::to_string(options_.port) +
-                    " (address in use, not this machine's, or a privileged port)");
-    // cpp-httplib listens with a backlog of 5: 64 clients connecting at once overflow it, and
-    // the kernel drops their SYNs, which are resent a second later. listen() again on the
-    // listening socket sets a larger backlog (Linux and the BSDs allow it).
-    if (listen_socket_ >= 0) ::listen(listen_socket_, kListenBacklog);
-    port_ = port;
-    return port;
+    port_ = listener_.bind();
+    return port_;
 }
 
 std::string TileServer::url() const {
-    const std::string host = options_.bind.find(':') != std::string::npos ? "[" + options_.bind + "]" : options_.bind;
+    const std::string& b = options_.network.bind;
+    const std::string host = b.find(':') != std::string::npos ? "[" + b + "]" : b;
     return "http://" + host + ":" + std::to_string(port_) + "/";
 }
 
 void TileServer::run() {
-    run_entered_ = true;
-    if (!stop_requested_) http_->listen_after_bind();
-    run_finished_ = true;
+    listener_.run();
     source_.stop();
 }
 
-void TileServer::stop() {
-    stop_requested_ = true;
-    // run() may be between its check of stop_requested_ and the start of httplib's listen loop:
-    // wait until that loop runs (then httplib's stop() ends it) or run() has returned.
-    while (run_entered_ && !run_finished_ && !http_->is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    http_->stop();
-}
+void TileServer::stop() { listener_.stop(); }
 
 ServerStats TileServer::stats() const {
     const Counters& c = *counters_;
-    return {c.requests.load(), c.tiles.load(), c.subtrees.load(), c.not_modified.load(), c.refused.load(), c.busy.load(), c.failed.load()};
+    return {c.requests.load(), c.tiles.load(), c.subtrees.load(), c.not_modified.load(), c.refused.load(), c.busy.load(),
+            c.too_many.load(), c.missing.load(), c.failed.load()};
 }
 
 } // namespace patchwork::serve

@@ -1,45 +1,47 @@
-// TileServer: `patchwork serve` over HTTP/1.1 (cpp-httplib). Routes (request_path.hpp):
-//   GET /tileset.json, /subtrees/{level}/{x}/{y}.subtree, /tiles/{level}/{x}/{y}.glb,
-//   and the web viewer's files (/ is index.html).
-// Connections are handled by a pool of `connections` threads (keep-alive; a connection holds
-// its thread while open); tile builds run on the TileSource's workers, behind its bounded
-// queue: past it the answer is 503 with Retry-After. Tiles and subtrees never change for a
-// world, so they carry an ETag and a year-long immutable Cache-Control; tileset.json is
-// revalidated (no-cache), since the same address may serve another world tomorrow. Every
-// answer allows any origin (CORS), so a viewer on another site can stream the world.
+// TileServer: `patchwork serve`. Routes (request_path.hpp):
+//   GET /tileset.json, /subtrees/{level}/{x}/{y}.subtree, /tiles/{level}/{x}/{y}.glb, the web
+//   viewer's files (/ is index.html), and for operators /healthz and /metrics (Prometheus).
+// Connections are events, not threads (http_listener.hpp): deadlines and a cap keep slow, idle or
+// hostile clients from holding the server. Tile builds run on the TileSource's workers behind its
+// bounded queue (503 with Retry-After past it) and a per-client cap (429 with Retry-After). Tiles
+// and subtrees never change for a world, so they carry an ETag and a year-long immutable
+// Cache-Control; tileset.json is revalidated (no-cache), since the same address may serve another
+// world tomorrow. Every answer allows any origin (CORS), so a viewer on another site can stream
+// the world.
 #pragma once
 
-#include "tiles3d/implicit_tileset.hpp"
+#include "serve/access_log.hpp"
+#include "serve/http_listener.hpp"
+#include "serve/http_message.hpp"
 #include "serve/tile_source.hpp"
+#include "tiles3d/implicit_tileset.hpp"
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
-
-namespace httplib {
-class Server;
-}
+#include <vector>
 
 namespace patchwork::serve {
 
 struct ServerOptions {
-    std::string bind = "127.0.0.1";
-    int port = 8080;             ///< 0: any free port
-    int connections = 128;       ///< connection threads
-    std::string web_root;        ///< the web viewer's files, loaded at start; empty: none
+    ListenerOptions network;            ///< address, port, connection cap, deadlines, limits
+    std::string web_root;               ///< the web viewer's files, loaded at start; empty: none
+    std::string access_log;             ///< one line a request: "-" stdout, a file path, empty none
+    std::vector<std::string> trusted_proxies;  ///< peers whose X-Forwarded-For names the client
     TileSourceOptions source;
 };
 
 struct ServerStats {
-    uint64_t requests = 0, tiles = 0, subtrees = 0, not_modified = 0, refused = 0, busy = 0, failed = 0;
+    uint64_t requests = 0, tiles = 0, subtrees = 0, not_modified = 0, refused = 0, busy = 0, too_many = 0, missing = 0, failed = 0;
 };
 
 class TileServer {
 public:
-    /// Loads the web root (throws patchwork::Error naming a file it cannot read) and opens the
-    /// tile source (the cache, if any). `tileset` must outlive the server.
+    /// Loads the web root (throws patchwork::Error naming a file it cannot read), opens the access
+    /// log and the tile source (the cache, if any). `tileset` and `terrain` must outlive the server.
     TileServer(const ImplicitTileset& tileset, const Terrain& terrain, const ServerOptions& options);
     ~TileServer();
 
@@ -48,33 +50,42 @@ public:
     int bind();
     /// "http://ADDR:PORT/" once bound.
     std::string url() const;
+    /// The open connections it holds at most (the cap, or the open-files limit's room).
+    size_t capacity() const { return listener_.capacity(); }
     /// Serves until stop(); then finishes the tile source (builds in progress, write-back).
     void run();
-    /// Makes run() return. Safe from any thread.
+    /// Drains (answers in progress go out) and makes run() return. Safe from any thread.
     void stop();
+
+    /// Answers one request as the network would: the handler the listener calls (tests, the fuzz
+    /// target). `respond` is called once, on this thread or a worker's.
+    void handle(const HttpRequest& request, const std::string& peer, Respond respond);
 
     ServerStats stats() const;
     TileSourceStats source_stats() const { return source_.stats(); }
     size_t web_files() const { return web_.size(); }
+    /// The /metrics page: Prometheus text exposition format 0.0.4.
+    std::string metrics_text() const;
 
 private:
     struct WebFile {
         std::string bytes, type, etag;
     };
     void load_web_root(const std::string& dir);
+    std::string client_of(const HttpRequest& request, const std::string& peer) const;
+    void count_refusal(const std::string& peer, int status);
+    HttpResponse answer_static(const HttpRequest& request, std::string_view path, bool& tile, ImplicitTile& which);
+    void answer_tile(const HttpRequest& request, ImplicitTile t, const std::string& client, Respond respond);
 
     const ImplicitTileset& tileset_;
     ServerOptions options_;
     TileSource source_;
-    std::unique_ptr<httplib::Server> http_;
-    std::map<std::string, WebFile> web_;
-    std::string tileset_json_, tileset_etag_;
+    std::unique_ptr<AccessLog> log_;
+    std::map<std::string, std::shared_ptr<const WebFile>> web_;
+    std::shared_ptr<const std::string> tileset_json_;
+    std::string tileset_etag_;
     int port_ = 0;
-    int listen_socket_ = -1;
-    // cpp-httplib's stop() does nothing until its listen loop has started, so a stop() that
-    // comes right after run() was called (a short test, an early SIGTERM) would be lost and
-    // run() would block in accept() for ever. run() and stop() meet through these instead.
-    std::atomic<bool> stop_requested_{false}, run_entered_{false}, run_finished_{false};
+    HttpListener listener_;
     struct Counters;
     std::unique_ptr<Counters> counters_;
 };

@@ -1,27 +1,32 @@
-// TileSource: where `patchwork serve` gets a tile's GLB. In order: a memory cache of recent
-// answers (bounded in bytes, least recently used out first), the tile cache file (when one is
-// given), and the generation queue: a bounded FIFO served by worker threads, each with its own
-// scratch buffers. Concurrent requests for one tile share one build. Tiles built here are written
-// back to the cache file by one writer thread in batches (one transaction each), the cache's
-// single writer, so a killed server loses at most the last batch and never leaves a torn row.
+// TileSource: where `patchwork serve` gets a tile's GLB, without making a connection wait on a
+// thread. In order: a memory cache of recent answers (bounded in bytes, least recently used out
+// first), the tile cache file (when one is given; read by reader threads, never by the event
+// loop), and the generation queue: a bounded FIFO served by worker threads. Concurrent requests
+// for one tile share one build. Tiles built here are written back to the cache file by one
+// writer thread in batches (one transaction each), the cache's single writer, so a killed server
+// loses at most the last batch and never leaves a torn row.
+//
+// Fairness: a client (an address) may have at most builds_per_client builds queued or running
+// on its behalf; past it its request is answered TooMany (429), so one client cannot fill the
+// queue the others share. With cache_only no tile is built: a tile the cache does not hold is
+// Missing (404).
 #pragma once
 
 #include "patchwork/terrain.hpp"
-#include "patchwork/tile_glb.hpp"
 #include "patchwork/tile.hpp"
 #include "patchwork/tile_coord.hpp"
+#include "patchwork/tile_glb.hpp"
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
-#include <future>
 #include <list>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -32,7 +37,7 @@ class TileCache;
 
 namespace patchwork::serve {
 
-/// A tile's answer: the GLB bytes and their ETag (the tile's content hash, quoted).
+/// A tile's answer: the GLB bytes and their ETag.
 struct TileContent {
     std::vector<uint8_t> glb;
     std::string etag;
@@ -41,49 +46,82 @@ using ContentPtr = std::shared_ptr<const TileContent>;
 
 struct TileSourceOptions {
     int threads = 1;                  ///< generation workers, >= 1
-    size_t queue_capacity = 128;      ///< tiles waiting to be built, at most; then get() says busy
+    int readers = 2;                  ///< cache readers (with a cache), >= 1
+    size_t queue_capacity = 128;      ///< tiles waiting to be built (or read), at most; then Busy
+    size_t builds_per_client = 16;    ///< builds queued or running for one client, at most; then TooMany
     size_t memory_bytes = 256u << 20; ///< the memory cache's budget (0: none)
     std::string cache_path;           ///< the tile cache file; empty for none
+    bool cache_only = false;          ///< never build: what the cache lacks is Missing (needs cache_path)
     /// How a tile of a level becomes GLB (ImplicitTileset::content_options); default options
     /// when empty.
     std::function<TileGlbOptions(int level)> content_options;
 };
 
+/// How a get() ended.
+enum class TileOutcome {
+    Ready,    ///< `content` holds the answer
+    Busy,     ///< the queue is full: retry shortly (503)
+    TooMany,  ///< this client has builds_per_client builds in progress: retry shortly (429)
+    Missing,  ///< cache_only and the cache does not hold it (404)
+    Failed,   ///< the build threw, or the server is stopping: `error` says why (500)
+};
+
+struct TileResult {
+    TileOutcome outcome = TileOutcome::Failed;
+    ContentPtr content;
+    std::string error;
+};
+using TileDone = std::function<void(TileResult)>;
+
+/// Upper bounds of the build-time histogram's buckets, seconds (the last bucket is +Inf).
+inline constexpr std::array<double, 11> kBuildSecondsBuckets = {0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0};
+
 struct TileSourceStats {
-    uint64_t from_memory = 0, from_cache = 0, generated = 0, busy = 0, failed = 0, corrupt_rows = 0;
+    uint64_t from_memory = 0, from_cache = 0, generated = 0, busy = 0, too_many = 0, missing = 0, failed = 0, corrupt_rows = 0;
     uint64_t written_back = 0;
+    size_t queued = 0;  ///< tiles waiting to be read or built now
+    std::array<uint64_t, kBuildSecondsBuckets.size() + 1> build_buckets{};  ///< builds per bucket (not cumulative)
+    double build_seconds = 0.0;                                              ///< the builds' total
 };
 
 class TileSource {
 public:
-    /// Opens the cache (ReadWrite, created if missing: a cache for another world or generator
-    /// version is refused with patchwork::Error) and starts the workers.
+    /// Opens the cache (ReadWrite, created if missing; a cache for another world or generator
+    /// version is refused with patchwork::Error) and starts the threads.
     TileSource(const Terrain& terrain, const TileSourceOptions& options);
     /// stop(), then joins everything.
     ~TileSource();
     TileSource(const TileSource&) = delete;
     TileSource& operator=(const TileSource&) = delete;
 
-    /// The tile's content, waiting for its build if need be; nullopt when the generation queue is
-    /// full (the caller answers 503). Throws patchwork::Error when the build failed.
-    std::optional<ContentPtr> get(TileKey key);
+    /// The tile's content for `client`: `done` is called exactly once, on this thread when the
+    /// answer is at hand (memory, Busy, TooMany) or later on a reader or worker thread.
+    void get(TileKey key, const std::string& client, TileDone done);
 
-    /// Stops taking work: tiles still waiting are refused (their callers get Error), builds in
-    /// progress finish, and everything built is written back before the cache is closed.
+    /// Stops taking work: tiles still waiting are answered Failed, builds in progress finish, and
+    /// everything built is written back before the cache is closed.
     void stop();
 
     TileSourceStats stats() const;
 
 private:
     struct Job {
-        std::promise<ContentPtr> promise;
-        std::shared_future<ContentPtr> future = promise.get_future().share();
+        std::string client;          // whose builds_per_client it counts against
+        std::vector<TileDone> waiters;
+    };
+    struct Read {
+        TileKey key;
+        std::string client;
+        TileDone done;
     };
 
     ContentPtr content_of(const Tile& tile) const;
     ContentPtr from_memory(TileKey key);
     void remember(TileKey key, const ContentPtr& content);
+    void build_later(TileKey key, const std::string& client, TileDone done);
+    void read();
     void work();
+    void build(TileKey key);
     void write_back();
 
     const Terrain& terrain_;
@@ -97,11 +135,13 @@ private:
     size_t memory_used_ = 0;
 
     mutable std::mutex queue_mutex_;
-    std::condition_variable queue_ready_;
-    std::deque<TileKey> waiting_;
+    std::condition_variable queue_ready_, reads_ready_;
+    std::deque<TileKey> waiting_;                   // to build, in order
     std::map<TileKey, std::shared_ptr<Job>> jobs_;  // waiting or being built
+    std::map<std::string, size_t> client_builds_;   // jobs counted against each client
+    std::deque<Read> reads_;                        // to read from the cache, in order
     bool stopping_ = false;
-    std::vector<std::thread> workers_;
+    std::vector<std::thread> workers_, readers_;
 
     std::mutex writes_mutex_;
     std::condition_variable writes_ready_;
@@ -109,7 +149,12 @@ private:
     bool writer_stopping_ = false;
     std::thread writer_;
 
-    std::atomic<uint64_t> from_memory_{0}, from_cache_{0}, generated_{0}, busy_{0}, failed_{0}, corrupt_{0}, written_{0};
+    mutable std::mutex histogram_mutex_;
+    std::array<uint64_t, kBuildSecondsBuckets.size() + 1> build_buckets_{};
+    double build_seconds_ = 0.0;
+
+    std::atomic<uint64_t> from_memory_{0}, from_cache_{0}, generated_{0}, busy_{0}, too_many_{0}, missing_{0}, failed_{0}, corrupt_{0},
+        written_{0};
 };
 
 } // namespace patchwork::serve

@@ -137,8 +137,8 @@ ImplicitTileset::ImplicitTileset(const Terrain& terrain, int root_level, const T
     coverage_ = coverage;
 }
 
-TileRegion ImplicitTileset::root_region() const {
-    const int64_t half = int64_t{1} << (root_level_ - 1);
+TileRegion ImplicitTileset::root_region_of(int root_level) {
+    const int64_t half = int64_t{1} << (root_level - 1);
     return {-half, half - 1, -half, half - 1};
 }
 

@@ -76,7 +76,9 @@ public:
     int available_levels() const { return root_level_ + 1; }
     const TilesetCoverage& coverage() const { return coverage_; }
     /// The level-0 tiles under the root: [−2^(K−1), 2^(K−1) − 1] along each axis.
-    TileRegion root_region() const;
+    TileRegion root_region() const { return root_region_of(root_level_); }
+    /// The same for root level `root_level` (in [kMinRootLevel, kMaxRootLevel]), without a tileset.
+    static TileRegion root_region_of(int root_level);
 
     /// Whether (depth, x, y) names a tile under the root at all.
     bool in_tree(ImplicitTile t) const;

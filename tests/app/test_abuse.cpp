@@ -356,7 +356,7 @@ TEST_F(Abuse, VectorsSizesLevelsAndShards) {
 
 TEST_F(Abuse, ServeAndTheTilesetExport) {
     std::vector<Case> cases;
-    for (const char* option : {"port", "threads", "queue", "connections", "memory-mb", "root-level"})
+    for (const char* option : {"port", "threads", "io-threads", "queue", "builds-per-client", "connections", "memory-mb", "root-level"})
         malformed(cases, "serve", option, kBadIntegers);
     cases.push_back({"serve --port 65536", 2, "--port 65536: out of range"});
     cases.push_back({"serve --port -1", 2, "--port"});
@@ -364,6 +364,28 @@ TEST_F(Abuse, ServeAndTheTilesetExport) {
     cases.push_back({"serve --root-level 14", 2, "--root-level 14: out of range"});
     cases.push_back({"serve --threads 0", 2, "--threads 0: out of range"});
     cases.push_back({"serve --queue 0", 2, "--queue 0: out of range"});
+    cases.push_back({"serve --connections 0", 2, "--connections 0: out of range"});
+    cases.push_back({"serve --builds-per-client 0", 2, "--builds-per-client 0: out of range"});
+    cases.push_back({"serve --builds-per-client -3", 2, "--builds-per-client"});
+    cases.push_back({"serve --io-threads 0", 2, "--io-threads 0: out of range"});
+    for (const char* t : {"head-timeout", "idle-timeout"}) {
+        cases.push_back({"serve --" + std::string(t) + " 0", 2, "--" + std::string(t) + " 0"});
+        cases.push_back({"serve --" + std::string(t) + " -1", 2, "--" + std::string(t)});
+        cases.push_back({"serve --" + std::string(t) + " nan", 2, "--" + std::string(t)});
+    }
+    for (const char* r : {"''", "1:0,0:0", "a:b,0:0", "0:0", "0:0,0:0,0:0"})
+        cases.push_back({"serve --region " + std::string(r), 2, "--region"});
+    cases.push_back({"serve --region 0:256,0:0", 2, "--region 0:256,0:0 leaves the tileset's root -256:255,-256:255"});
+    for (const char* l : {"''", "3:2", "-1:2", "a:b", "0:13"})
+        cases.push_back({"serve --levels " + std::string(l), 2, "--levels"});
+    cases.push_back({"serve --levels 0:9", 2, "--levels 0:9 go beyond level 8"});
+    cases.push_back({"serve --levels 0:4 --root-level 4", 2, "--levels 0:4 go beyond level 3"});
+    cases.push_back({"serve --cache-only", 2, "--cache-only needs --cache"});
+    cases.push_back({"serve --cache-only --cache no-such.db", 2, "--cache no-such.db: no such file"});
+    cases.push_back({"serve --access-log no-such-dir/log.txt", 2, "--access-log"});
+    cases.push_back({"serve --access-log .", 2, "--access-log"});
+    for (const char* a : {"''", "localhost", "1.2.3", "1.2.3.4,", "::1,x", "10.0.0.1/8"})
+        cases.push_back({"serve --trusted-proxy " + std::string(a), 2, "--trusted-proxy"});
     cases.push_back({"serve --frob", 2, "unknown option '--frob'"});
     cases.push_back({"serve --web-root no-such-dir", 1, "--web-root 'no-such-dir' is not a directory"});
     cases.push_back({"serve --web-root good.db", 1, "is not a directory"});

@@ -153,7 +153,9 @@ TEST(Cli, EveryCommandsHelpListsTheOptionsItAccepts) {
         {"bench", {"--quick", "--sizes", "--tiles", "--level", "--csv", "--plot"}},
         {"render", {"--out", "--mode", "--size", "--camera", "--look-at", "--above-ground", "--fov", "--region", "--spp", "--bounces",
                     "--view-distance", "--pixel-error"}},
-        {"serve", {"--cache", "--bind", "--port", "--threads", "--root-level", "--queue", "--connections", "--memory-mb", "--web-root"}},
+        {"serve", {"--cache", "--cache-only", "--bind", "--port", "--threads", "--io-threads", "--root-level", "--region", "--levels",
+                   "--queue", "--builds-per-client", "--connections", "--head-timeout", "--idle-timeout", "--memory-mb", "--web-root",
+                   "--access-log", "--trusted-proxy"}},
         {"cache verify", {"--regenerate"}},
         {"cache merge", {"--require-complete"}},
     };

@@ -1,7 +1,10 @@
 // patchwork serve: the request router (serve/request_path.hpp), a pure function of the target
-// and the tileset, and the server in-process (serve/tile_server.hpp) on a loopback port. The
-// spec-level, abuse and load checks of a running server are in tests/tiles3d (Node).
+// and the tileset, and the server in-process (serve/tile_server.hpp) on a loopback port: its
+// answers, concurrent clients, the write-back. The network's deadlines and caps, the limits and
+// the operators' endpoints have files of their own here; the spec-level, abuse and load checks
+// of a running server are in tests/tiles3d (Node).
 #include "support/test_support.hpp"
+#include "serve/running_server.hpp"
 
 #include "serve/request_path.hpp"
 #include "serve/tile_server.hpp"
@@ -23,33 +26,11 @@
 
 using namespace patchwork;
 
+using test::RunningServer;
+
 namespace {
 
-// A server on a free port, run on a thread for the test's life.
-struct RunningServer {
-    Terrain terrain;
-    ImplicitTileset tileset;
-    serve::TileServer server;
-    std::thread thread;
-    int port = 0;
-    RunningServer(const WorldParams& p, const serve::ServerOptions& o)
-        : terrain(p), tileset(terrain, 6), server(tileset, terrain, o) {
-        port = server.bind();
-        thread = std::thread([this] { server.run(); });
-    }
-    ~RunningServer() {
-        server.stop();
-        thread.join();
-    }
-};
-
-serve::ServerOptions test_options() {
-    serve::ServerOptions o;
-    o.port = 0;
-    o.connections = 80;
-    o.source.threads = 2;
-    return o;
-}
+serve::ServerOptions test_options() { return test::server_options(); }
 
 } // namespace
 
@@ -127,12 +108,8 @@ TEST(Serve, AnswersTilesetTilesAndSubtreesWithStableETagsAndRefusesTheRest) {
     EXPECT_EQ(r->get_header_value("Content-Type"), "model/gltf-binary");
     const std::vector<uint8_t> want = tile_glb(tile, s.tileset.content_options(key.level));
     EXPECT_EQ(r->body, std::string(want.begin(), want.end())) << "the same bytes as tile_glb of a fresh build";
-    // The ETag names these bytes: the tile's content hash with the options the GLB was written
-    // with and the version of the GLB encoding.
-    const TileGlbOptions o = s.tileset.content_options(key.level);
-    const uint64_t named[4] = {tile.content_hash(), std::bit_cast<uint64_t>(o.skirt_depth_m), std::bit_cast<uint64_t>(o.skirt_floor_m),
-                               kTileGlbEncoding};
-    const std::string etag = "\"" + hash_hex(hash_bytes(named, sizeof named)) + "\"";
+    // The ETag names these bytes: their hash.
+    const std::string etag = "\"" + hash_hex(hash_bytes(want.data(), want.size())) + "\"";
     EXPECT_EQ(r->get_header_value("ETag"), etag);
     EXPECT_NE(r->get_header_value("Cache-Control").find("immutable"), std::string::npos);
     auto again = c.Get("/tiles/6/33/31.glb", {{"If-None-Match", etag}});
@@ -251,14 +228,13 @@ TEST(Serve, ACacheOfAnotherWorldIsRefusedAtStart) {
 }
 
 TEST(Serve, APortAlreadyServedIsRefusedNotShared) {
-    // cpp-httplib's default socket options (SO_REUSEPORT) would let a second server bind the
-    // port and take half of its connections.
+    // With SO_REUSEPORT a second server could bind the port and take half of its connections.
     const WorldParams p = test::small_world();
     RunningServer first(p, test_options());
     const Terrain terrain(p);
     const ImplicitTileset ts(terrain, 6);
     serve::ServerOptions o = test_options();
-    o.port = first.port;
+    o.network.port = first.port;
     serve::TileServer second(ts, terrain, o);
     EXPECT_THROW(second.bind(), patchwork::Error);
 }

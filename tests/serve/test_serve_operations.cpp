@@ -1,0 +1,117 @@
+// What an operator runs the server with: the access log (one line a request), /healthz and
+// /metrics in the Prometheus text format.
+#include "support/test_support.hpp"
+#include "serve/running_server.hpp"
+
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace patchwork;
+using test::RunningServer;
+
+namespace {
+
+// The value of the sample `name` (labels included, as written) in a Prometheus page.
+std::optional<double> sample(const std::string& page, const std::string& name) {
+    std::istringstream lines(page);
+    for (std::string line; std::getline(lines, line);)
+        if (line.rfind(name + " ", 0) == 0) return std::stod(line.substr(name.size() + 1));
+    return std::nullopt;
+}
+
+} // namespace
+
+TEST(ServeOperations, TheAccessLogHasOneLineARequestWithTimeClientMethodPathStatusBytesAndMilliseconds) {
+    test::TempDir dir;
+    serve::ServerOptions o = test::server_options();
+    o.access_log = (dir.path() / "access.log").string();
+    size_t tile_bytes = 0;
+    {
+        RunningServer s(test::small_world(), o);
+        httplib::Client c("127.0.0.1", s.port);
+        ASSERT_TRUE(c.Get("/healthz"));
+        const auto t = c.Get("/tiles/6/33/31.glb", {{"X-Forwarded-For", "203.0.113.5"}});  // not a trusted proxy: ignored
+        ASSERT_TRUE(t);
+        tile_bytes = t->body.size();
+        ASSERT_TRUE(c.Get("/no such file"));
+        ASSERT_TRUE(c.Head("/tileset.json"));
+        test::RawConnection raw(s.port);  // refused by the connection itself: no method or path to trust
+        raw.send("NOT HTTP\r\n\r\n");
+        ASSERT_EQ(test::status_of(raw.read_response(5)), 400);
+    }  // stopped: the log is flushed and closed
+    std::ifstream in(o.access_log);
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    ASSERT_EQ(lines.size(), 5u);
+    const std::regex format(R"(^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z 127\.0\.0\.1 (GET|HEAD|-) (\S+) (\d{3}) (\d+) \d+\.\d{3}$)");
+    const std::vector<std::tuple<std::string, std::string, std::string>> want = {
+        {"/healthz", "200", "3"}, {"/tiles/6/33/31.glb", "200", std::to_string(tile_bytes)}, {"/no%20such%20file", "400", ""}, {"/tileset.json", "200", "0"},
+        {"-", "400", ""}};
+    for (size_t k = 0; k < lines.size(); ++k) {
+        std::smatch m;
+        ASSERT_TRUE(std::regex_match(lines[k], m, format)) << lines[k];
+        EXPECT_EQ(m[2], std::get<0>(want[k])) << lines[k];
+        EXPECT_EQ(m[3], std::get<1>(want[k])) << lines[k];
+        if (!std::get<2>(want[k]).empty()) {
+            EXPECT_EQ(m[4], std::get<2>(want[k])) << lines[k] << " (a HEAD sends no body)";
+        }
+    }
+}
+
+TEST(ServeOperations, HealthzAnswersOkAndMetricsCountRequestsTilesAndBuilds) {
+    RunningServer s(test::small_world(), test::server_options());
+    httplib::Client c("127.0.0.1", s.port);
+    const auto h = c.Get("/healthz");
+    ASSERT_TRUE(h);
+    EXPECT_EQ(h->status, 200);
+    EXPECT_EQ(h->body, "ok\n");
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(c.Get("/tiles/6/33/31.glb")->status, 200);
+    ASSERT_EQ(c.Get("/tiles/6/99/0.glb")->status, 404);
+    const auto m = c.Get("/metrics");
+    ASSERT_TRUE(m);
+    EXPECT_EQ(m->status, 200);
+    EXPECT_EQ(m->get_header_value("Content-Type"), "text/plain; version=0.0.4; charset=utf-8");
+    const std::string& page = m->body;
+    EXPECT_EQ(sample(page, "patchwork_http_requests_total{status=\"200\"}"), 4.0) << page;
+    EXPECT_EQ(sample(page, "patchwork_http_requests_total{status=\"404\"}"), 1.0);
+    EXPECT_EQ(sample(page, "patchwork_tiles_served_total{source=\"built\"}"), 1.0);
+    EXPECT_EQ(sample(page, "patchwork_tiles_served_total{source=\"memory\"}"), 2.0);
+    EXPECT_EQ(sample(page, "patchwork_tiles_built_total"), 1.0);
+    EXPECT_EQ(sample(page, "patchwork_generation_queue_depth"), 0.0);
+    EXPECT_EQ(sample(page, "patchwork_tile_build_seconds_count"), 1.0);
+    EXPECT_EQ(sample(page, "patchwork_tile_build_seconds_bucket{le=\"+Inf\"}"), 1.0);
+    EXPECT_GT(sample(page, "patchwork_tile_build_seconds_sum").value_or(0), 0.0);
+    EXPECT_GE(sample(page, "patchwork_open_connections").value_or(0), 1.0);
+    // The exposition format: every sample's metric has its HELP and TYPE before it, buckets
+    // are cumulative, and each line is a comment or `name{labels} value`.
+    std::map<std::string, int> declared;
+    double last_bucket = -1;
+    std::istringstream lines(page);
+    const std::regex line_format(R"(^[a-z_]+(\{[a-z_]+="[^"]*"\})? [0-9.e+-]+$)");
+    for (std::string line; std::getline(lines, line);) {
+        if (line.rfind("# HELP ", 0) == 0 || line.rfind("# TYPE ", 0) == 0) {
+            ++declared[line.substr(7, line.find(' ', 7) - 7)];
+            continue;
+        }
+        EXPECT_TRUE(std::regex_match(line, line_format)) << line;
+        std::string name = line.substr(0, line.find_first_of("{ "));
+        for (const char* suffix : {"_bucket", "_sum", "_count"})
+            if (declared.count(name) == 0 && name.size() > std::strlen(suffix) && name.compare(name.size() - std::strlen(suffix), std::string::npos, suffix) == 0)
+                name.resize(name.size() - std::strlen(suffix));
+        EXPECT_EQ(declared[name], 2) << line;
+        if (line.rfind("patchwork_tile_build_seconds_bucket", 0) == 0) {
+            const double v = std::stod(line.substr(line.rfind(' ') + 1));
+            EXPECT_GE(v, last_bucket) << line;
+            last_bucket = v;
+        }
+    }
+}
