@@ -1,7 +1,7 @@
 # The benchmarks (bench/README.md): Google Benchmark programs over the pipeline's stages, the
 # mesher on the reference heightmaps, the cache; the HTTP load generator; one tile repeated.
 patchwork_add_executable(patchwork_bench bench_tile.cpp bench_noise.cpp bench_mesher.cpp bench_cache.cpp allocation_counter.cpp)
-target_link_libraries(patchwork_bench PRIVATE patchwork_cache patchwork_scene patchwork_lod benchmark::benchmark_main
+target_link_libraries(patchwork_bench PRIVATE patchwork_cache patchwork_scene patchwork_lod patchwork_tiles3d benchmark::benchmark_main
                                               TBB::tbbmalloc_proxy PkgConfig::STB)
 target_compile_definitions(patchwork_bench PRIVATE PATCHWORK_HEIGHTMAPS="${PROJECT_SOURCE_DIR}/data-files/heightmaps")
 

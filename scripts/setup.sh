@@ -13,6 +13,7 @@ packages=(
   libstb-dev                                          # PNG read/write
   libopenvdb-dev libboost-iostreams-dev               # clouds (OpenVDB's CMake module wants Boost.Iostreams)
   libtinygltf-dev nlohmann-json3-dev                  # glTF scenes, scene.json
+  zlib1g-dev                                          # gzip of tileset.json and subtrees
   libcli11-dev                                        # the command line: options, their checks and --help
   libmeshoptimizer-dev                                # glTF meshes welded and ordered for the GPU's caches
   libsqlite3-dev libzstd-dev libxxhash-dev            # the tile cache

@@ -13,9 +13,13 @@
 // Frames: tiles and their glTF content arrive in the tileset frame (Z up; 3d-tiles-renderer
 // turns each glTF's Y up into it). Rotating tiles.group by -90° about X turns the whole tileset
 // back into the world frame (metres, Y up), so the camera, sun and extras all use world
-// coordinates as they are written in tileset.json.
+// coordinates as they are written in tileset.json. A georeferenced tileset's root transform
+// puts it on the globe (Earth-centred metres); tiles.group undoes that first, so the viewer
+// shows either kind the same way.
 
 import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { TilesRenderer } from '3d-tiles-renderer/three';
 import { ImplicitTilingPlugin } from '3d-tiles-renderer/core/plugins';
 
@@ -143,6 +147,11 @@ tiles.registerPlugin(new BusyServerRetryPlugin());
 tiles.registerPlugin(new SingleSlashPathPlugin());
 tiles.group.rotation.x = -Math.PI / 2;  // tileset frame (Z up) -> world frame (Y up)
 scene.add(tiles.group);
+// Tile content is meshopt-compressed (EXT_meshopt_compression) unless the server was asked for
+// none: the GLTFLoader three.js ships decodes it with meshoptimizer's decoder.
+const gltfLoader = new GLTFLoader(tiles.manager);
+gltfLoader.setMeshoptDecoder(MeshoptDecoder);
+tiles.manager.addHandler(/\.(gltf|glb)$/i, gltfLoader);
 tiles.setCamera(camera);
 tiles.setResolutionFromRenderer(camera, renderer);
 
@@ -197,13 +206,13 @@ let rootLevel = DEFAULT_WORLD.root_level;
 
 /**
  * The world level of a tile. Implicit tiles are named by our own URL layout,
- * tiles/{depth}/{x}/{y}.glb, which gives the depth exactly (3d-tiles-renderer's own
+ * tiles/{content id}/{depth}/{x}/{y}.glb, which gives the depth exactly (3d-tiles-renderer's own
  * tile.internal.depth also counts the placeholder tiles its implicit-tiling plugin inserts per
  * subtree, so it is not the implicit depth). A hand-written explicit tileset falls back to its
  * depth in the tree.
  */
 function worldLevelOf(tile) {
-    const match = /(?:^|\/)tiles\/(\d+)\/\d+\/\d+\.glb(?:$|[?#])/.exec(tile.content?.uri ?? '');
+    const match = /(?:^|\/)tiles\/[^/]+\/(\d+)\/\d+\/\d+\.glb(?:$|[?#])/.exec(tile.content?.uri ?? '');
     const depth = match ? Number(match[1]) : tile.internal.depth;
     return rootLevel - depth;
 }
@@ -244,6 +253,15 @@ function applyWorldExtras(tileset) {
     }
     world = { ...DEFAULT_WORLD, ...extras };
     rootLevel = Number.isInteger(world.root_level) ? world.root_level : DEFAULT_WORLD.root_level;
+    // On the globe: the root's east-north-up transform, undone (in doubles, so the tiles come
+    // back to their metres exactly enough), then the turn to Y up.
+    const transform = tileset?.root?.transform;
+    if (Array.isArray(transform) && transform.length === 16) {
+        const toWorld = new THREE.Matrix4().makeRotationX(-Math.PI / 2).multiply(new THREE.Matrix4().fromArray(transform).invert());
+        tiles.group.matrixAutoUpdate = false;
+        tiles.group.matrix.copy(toWorld);
+        tiles.group.updateMatrixWorld(true);
+    }
     // Models that arrived before the tileset's extras were read carry the default root level.
     for (const tile of loadedTiles.keys()) loadedTiles.set(tile, worldLevelOf(tile));
 

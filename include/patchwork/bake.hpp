@@ -34,6 +34,9 @@ struct BakeOptions {
     bool force_new = false;         ///< start a fresh cache even if it was made for another world
     size_t batch_tiles = 64;        ///< tiles per transaction (or 0.5 s, whichever first)
     std::function<void(const BakeProgress&)> progress;  ///< called from the writer thread after each commit
+    /// Content rows to store beside each tile (what a server sends for it), made on the worker
+    /// that built it and committed with it; none when empty.
+    std::function<std::vector<StoredContent>(const Tile&)> contents;
 };
 
 struct BakeResult {

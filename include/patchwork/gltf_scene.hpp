@@ -7,6 +7,7 @@
 
 #include "patchwork/region.hpp"
 #include "patchwork/tile.hpp"
+#include "patchwork/tile_glb.hpp"
 #include "patchwork/tile_mesh.hpp"
 
 #include <cstdint>
@@ -40,11 +41,11 @@ using CloudMeshFn = std::function<TileMesh(uint32_t variant)>;
 /// Writes the tiles of `region` to `out` as GLB: indexed meshes, welded and ordered for the
 /// GPU's caches (meshoptimizer). With `quantize`, KHR_mesh_quantization (required): the terrain's
 /// and water's positions as unsigned shorts over their box (a step of 1/65535 of it per axis),
-/// normals as bytes, colours as unsigned shorts. Each cloud gets the mesh `cloud_mesh` makes for
-/// its variant; without `cloud_mesh` the clouds are left out. Throws patchwork::Error if tinygltf
-/// fails.
+/// colours as unsigned shorts. With TileCompression::Meshopt every buffer is meshopt-compressed
+/// (EXT_meshopt_compression, required; Blender cannot read it). Each cloud gets the mesh
+/// `cloud_mesh` makes for its variant; without `cloud_mesh` the clouds are left out.
 GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region,
                             GltfInstancing instancing = GltfInstancing::Gpu, bool quantize = false,
-                            const CloudMeshFn& cloud_mesh = {});
+                            const CloudMeshFn& cloud_mesh = {}, TileCompression compression = TileCompression::None);
 
 } // namespace patchwork

@@ -3,9 +3,14 @@
 //   metadata(name TEXT PRIMARY KEY, value TEXT)   format_version, generator_version,
 //                                                 world (canonical TOML), world_hash, created
 //   tiles(x INTEGER, z INTEGER, lod INTEGER, data BLOB, PRIMARY KEY (x, z, lod))
+//   contents(x, z, lod, encoding TEXT, hash INTEGER, data BLOB, PRIMARY KEY (x, z, lod, encoding))
 //   requests(x0, x1, z0, z1, level_min, level_max, shard_k, shard_n)   what each bake asked for
 //
-// Rows hold encode_tile() bytes. Writes are transactions (a batch commits whole or not at all),
+// Rows hold encode_tile() bytes. A content row holds what a server sends for a tile in one
+// encoding ("meshopt4": tile_glb.hpp's encoding_name), derived from its tile row and kept so
+// that serving from the cache reads bytes instead of decoding a tile and writing a GLB; its
+// hash (hash_bytes of the data) is checked on every read. Format 1 caches (before contents)
+// are read as caches without content rows, and a writer adds the table and makes them format 2. Writes are transactions (a batch commits whole or not at all),
 // so a killed writer never leaves a half-written tile. A writer runs in WAL mode (readers go on
 // while it writes) and turns the file back to a single rollback-journal file when it closes, so
 // a cache at rest is one file and read-only opens create nothing beside it.
@@ -29,8 +34,30 @@
 #include <vector>
 
 struct sqlite3;
+struct sqlite3_stmt;
 
 namespace patchwork {
+
+/// A content row to store: a tile's bytes in one encoding.
+struct StoredContent {
+    TileKey key;
+    std::string encoding;
+    std::vector<uint8_t> data;
+};
+
+/// A content row read back: its encoding, its bytes and their hash (hash_bytes, checked).
+struct ContentRow {
+    std::string encoding;
+    std::vector<uint8_t> data;
+    uint64_t hash = 0;
+};
+
+/// A content row's key.
+struct ContentRowKey {
+    TileKey key;
+    std::string encoding;
+    friend auto operator<=>(const ContentRowKey&, const ContentRowKey&) = default;
+};
 
 class TileCache {
 public:
@@ -55,6 +82,20 @@ public:
     /// Stores a batch in one transaction (replacing rows with the same key), or as part of the
     /// transaction begin() opened.
     void put(const std::vector<std::pair<TileKey, std::vector<uint8_t>>>& batch);
+    /// Every content row of `key` (none for a cache without contents), in one query. A row whose
+    /// data does not match its stored hash (or is not a blob) throws Error naming the tile and
+    /// the encoding: it is never returned.
+    std::vector<ContentRow> get_contents(TileKey key);
+    /// Stores content rows in one transaction (replacing rows with the same key and encoding),
+    /// or as part of the transaction begin() opened.
+    void put_contents(const std::vector<StoredContent>& batch);
+    /// Every content row's key, ascending; rows with a damaged key are described in `bad_rows`
+    /// and skipped (or throw Error naming the file when bad_rows is null).
+    std::vector<ContentRowKey> content_keys(std::vector<std::string>* bad_rows = nullptr);
+    uint64_t content_count();
+    /// Total bytes of content data.
+    uint64_t content_bytes();
+
     /// Copies what has been committed from the write-ahead log into the database file now
     /// (SQLite's passive checkpoint: it waits for no reader). A writer calls it between batches
     /// so that the copy overlaps its other work instead of falling on the commit that fills the
@@ -94,16 +135,22 @@ private:
     void exec(const char* sql);
     bool has_table(const char* name);
     void init_schema(const WorldParams& params);
+    void add_contents_table();
     void read_metadata();
     void close();
 
     sqlite3* db_ = nullptr;
+    // The statements every read prepares again otherwise (a server reads thousands a second),
+    // prepared on first use and finalised on close.
+    sqlite3_stmt* get_tile_ = nullptr;
+    sqlite3_stmt* get_contents_ = nullptr;
     std::string path_;
     WorldParams world_;
     std::string world_toml_;
     uint64_t world_hash_ = 0;
     uint32_t generator_version_ = 0;
     bool writer_ = false;          ///< switched to WAL: back to a single file on close
+    bool has_contents_ = false;    ///< the contents table exists (format 2)
     bool in_transaction_ = false;  ///< begin() was called
 };
 

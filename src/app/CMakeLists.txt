@@ -15,14 +15,14 @@ patchwork_add_executable(patchwork
 # without the proxy `patchwork` loads one library less and measured the same or faster (bench
 # 224 against 224 tiles/s on one thread, bake 276-286 against 278-283 tiles/s, tile and
 # mesh-image 0.5-1.5 ms less).
-target_link_libraries(patchwork PRIVATE patchwork_cli patchwork_cache patchwork_scene PkgConfig::STB TBB::tbbmalloc)
+target_link_libraries(patchwork PRIVATE patchwork_cli patchwork_cache patchwork_scene patchwork_tiles3d PkgConfig::STB TBB::tbbmalloc)
 
-patchwork_add_executable(patchwork-serve main.cpp runners_serve.cpp cmd_serve.cpp)
+patchwork_add_executable(patchwork-serve main.cpp runners_serve.cpp cmd_serve.cpp delivery_options.cpp)
 # No tbbmalloc_proxy: with glibc's malloc the server used 3% less CPU for uncached tiles.
 target_link_libraries(patchwork-serve PRIVATE patchwork_cli patchwork_serve)
 target_compile_definitions(patchwork-serve PRIVATE PATCHWORK_WEB_DIR="${PATCHWORK_WEB_DIR}")
 
-patchwork_add_executable(patchwork-scene main.cpp runners_scene.cpp cmd_export.cpp cmd_models.cpp export_3dtiles.cpp)
+patchwork_add_executable(patchwork-scene main.cpp runners_scene.cpp cmd_export.cpp cmd_models.cpp export_3dtiles.cpp delivery_options.cpp)
 target_link_libraries(patchwork-scene PRIVATE patchwork_cli patchwork_cache patchwork_tiles3d patchwork_scene patchwork_clouds
                                               patchwork_lod ${PATCHWORK_MALLOC_PROXY})
 target_compile_definitions(patchwork-scene PRIVATE PATCHWORK_WEB_DIR="${PATCHWORK_WEB_DIR}")

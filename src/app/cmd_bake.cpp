@@ -4,6 +4,9 @@
 #include "cli/progress_bar.hpp"
 
 #include "patchwork/bake.hpp"
+#include "patchwork/tile_glb.hpp"
+#include "tiles3d/gzip.hpp"
+#include "tiles3d/implicit_tileset.hpp"
 
 #include <charconv>
 #include <cinttypes>
@@ -36,6 +39,10 @@ int run_bake(const std::vector<std::string>& argv) {
              "bake only the K-th of N deterministic slices of the region (merge the N files with 'cache merge')");
     cl.flag("force-new", opt.force_new, "start a cache made for other world parameters or generator version afresh");
     cl.flag("quiet", quiet, "no progress display");
+    bool content = false;
+    cl.flag("content", content,
+            "also store each tile as serve sends it (meshopt GLB, and gzipped), so that serving from the cache reads bytes "
+            "instead of writing a GLB");
     cl.add_world_options();
     if (!cl.parse(argv)) return 0;
     opt.level_min = levels.min, opt.level_max = levels.max;
@@ -48,6 +55,15 @@ int run_bake(const std::vector<std::string>& argv) {
             if (r.ec == std::errc() && *r.ptr == '\0' && n >= 1 && n <= 1024) opt.threads = n;
         }
     const WorldParams params = cl.world();
+    const Terrain terrain(params);
+    const ImplicitTileset tileset(terrain, ImplicitTileset::kDefaultRootLevel);  // content options depend on the world and the level only
+    if (content)
+        opt.contents = [&tileset](const Tile& t) {
+            const TileCompression c = TileCompression::Meshopt;
+            std::vector<uint8_t> glb = tile_glb(t, tileset.content_options(t.key.level, c));
+            std::vector<uint8_t> gz = gzip_compressed(glb);
+            return std::vector<StoredContent>{{t.key, encoding_name(c), std::move(glb)}, {t.key, encoding_name(c) + ".gz", std::move(gz)}};
+        };
 
     ProgressBar::Options shown;
     shown.unit = "tiles";

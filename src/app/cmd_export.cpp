@@ -1,5 +1,6 @@
 // patchwork export: a region of tiles as OBJ/MTL files.
 #include "app/commands.hpp"
+#include "app/delivery_options.hpp"
 #include "app/export_3dtiles.hpp"
 #include "lod/stitched_view.hpp"
 
@@ -128,11 +129,12 @@ int export_view(const ViewExport& e, const WorldParams& params) {
 void check_export_options(const CommandLine& cl, const std::string& format, bool per_tile) {
     if (cl.given("instancing") && format != "gltf") throw UsageError("--instancing applies to --format gltf only");
     if (cl.given("quantize") && format != "gltf") throw UsageError("--quantize applies to --format gltf only");
+    if (cl.given("compression") && format == "obj") throw UsageError("--compression applies to --format gltf and 3dtiles only");
     if (format == "3dtiles") {
         for (const char* other : {"per-tile", "view"})
             if (cl.given(other)) throw UsageError(std::string("--") + other + " does not apply to --format 3dtiles");
     } else {
-        for (const char* tileset_only : {"levels", "root-level", "no-viewer"})
+        for (const char* tileset_only : {"levels", "root-level", "no-viewer", "georeference", "gzip"})
             if (cl.given(tileset_only)) throw UsageError(std::string("--") + tileset_only + " applies to --format 3dtiles only");
     }
     if (cl.given("view")) {
@@ -153,10 +155,10 @@ glm::dvec3 offset_in(const TileRegion& region, const Tile& t) {
 }
 
 void export_gltf(const std::vector<Tile>& tiles, const TileRegion& region, const std::filesystem::path& dir, GltfInstancing instancing,
-                 bool quantize, const WorldParams& params, size_t triangles, size_t objects) {
+                 bool quantize, TileCompression compression, const WorldParams& params, size_t triangles, size_t objects) {
     AtomicFile glb((dir / "scene.glb").string());
     const GltfSummary g = write_scene_glb(glb.stream(), tiles, region, instancing, quantize,
-                                          [](uint32_t variant) { return make_cloud(variant); });
+                                          [](uint32_t variant) { return make_cloud(variant); }, compression);
     glb.commit();
     std::printf("exported %" PRIu64 " tiles (%zu terrain triangles, %zu objects) of world %016" PRIx64 "\n",
                 region.tile_count(), triangles, objects, params_hash(params));
@@ -272,7 +274,8 @@ int run_export(const std::vector<std::string>& argv) {
                    "tile_L<level>_<x>_<z>.obj, positions in metres with x and z relative to the camera's x and z, and\n"
                    "selection.json with the camera and every {level, x, z, triangles}.\n");
     cl.set_usage({"--region X0:X1,Z0:Z1 --out DIR [--format obj|gltf|3dtiles] [--per-tile] [--instancing gpu|nodes] "
-                  "[--quantize] [--levels A:B] [--root-level K] [--no-viewer] [--threads N] [world options]",
+                  "[--quantize] [--compression meshopt|none] [--levels A:B] [--root-level K] [--no-viewer] [--georeference LAT,LON[,H]] "
+                  "[--gzip] [--threads N] [world options]",
                   "--view X,Y,Z --look-at X,Y,Z [--fov DEG] [--size WxH] [--pixel-error PX] [--view-distance M] --per-tile "
                   "--out DIR [--threads N] [world options]"});
     TileRegion region;
@@ -295,6 +298,8 @@ int run_export(const std::vector<std::string>& argv) {
     cl.integer("root-level", tileset.root_level, ImplicitTileset::kMinRootLevel, ImplicitTileset::kMaxRootLevel, "K",
                "3dtiles: the root is 2^K x 2^K level-0 tiles centred on the origin");
     cl.flag("no-viewer", no_viewer, "3dtiles: leave out the web viewer");
+    add_delivery_options(cl, tileset.delivery, "meshopt for 3dtiles, none for gltf");
+    cl.flag("gzip", tileset.gzip, "3dtiles: also write tileset.json.gz and each subtree's .gz, for servers that serve them (gzip_static)");
     cl.value("view", view.view.camera, [](const std::string& t) { return parse_vec3("view", t); }, "X,Y,Z",
              "the camera of a view export, world metres");
     cl.value("look-at", view.look_at, [](const std::string& t) { return parse_vec3("look-at", t); }, "X,Y,Z",
@@ -329,7 +334,8 @@ int run_export(const std::vector<std::string>& argv) {
     if (format == "gltf") {
         size_t triangles = 0, objects = 0;
         for (const Tile& t : tiles) triangles += t.stats.triangles, objects += t.objects.items.size();
-        export_gltf(tiles, region, dir, instancing, quantize, params, triangles, objects);
+        const TileCompression compression = cl.given("compression") ? tileset.delivery.compression : TileCompression::None;
+        export_gltf(tiles, region, dir, instancing, quantize, compression, params, triangles, objects);
         out_dir.keep();
         return 0;
     }

@@ -1,5 +1,6 @@
 // patchwork serve: the world as a live 3D Tiles 1.1 source and a web viewer (src/serve).
 #include "app/commands.hpp"
+#include "app/delivery_options.hpp"
 #include "cli/command_line.hpp"
 #include "cli/option_values.hpp"
 
@@ -82,6 +83,7 @@ int run_serve(const std::vector<std::string>& argv) {
     TileRegion region;
     LevelRange levels;
     std::string proxies;
+    TilesetDelivery delivery;
     opt.web_root = PATCHWORK_WEB_DIR;
     cl.text("cache", opt.source.cache_path, "FILE", "a tile cache (bake's) read first, and generated tiles written back to it");
     cl.flag("cache-only", opt.source.cache_only, "serve only what --cache holds (opened read-only): 404 for the rest, nothing built");
@@ -109,6 +111,7 @@ int run_serve(const std::vector<std::string>& argv) {
     cl.text("trusted-proxy", proxies, "ADDR[,ADDR]",
             "peers (a TLS front) whose X-Forwarded-For names the client, for the per-client cap and the log")
         .default_text("none");
+    add_delivery_options(cl, delivery);
     cl.add_world_options();
     if (!cl.parse(argv)) return 0;
     opt.source.memory_bytes = memory_mb << 20;
@@ -135,16 +138,21 @@ int run_serve(const std::vector<std::string>& argv) {
     ::signal(SIGPIPE, SIG_IGN);  // a client that hangs up mid-answer is not a reason to die
 
     const Terrain terrain(params);
-    const ImplicitTileset tileset(terrain, root_level, coverage_of(cl, region, levels, root_level));
+    const ImplicitTileset tileset(terrain, root_level, coverage_of(cl, region, levels, root_level), delivery);
 
     serve::TileServer server(tileset, terrain, opt);
     server.bind();
     std::printf("listening on %s\n", server.url().c_str());
     const TilesetCoverage& c = tileset.coverage();
-    std::printf("world %s, root level %d (%" PRId64 " tiles across), levels %d..%d of region %s, %d generation threads, queue %zu, "
-                "%zu builds a client%s%s%s\n",
+    std::printf("world %s, root level %d (%" PRId64 " tiles across), levels %d..%d of region %s, %s tiles%s, %d generation threads, "
+                "queue %zu, %zu builds a client%s%s%s\n",
                 hash_hex(params_hash(params)).c_str(), root_level, int64_t{1} << root_level, c.level_min, c.level_max,
-                to_string(c.region).c_str(), opt.source.threads, opt.source.queue_capacity, opt.source.builds_per_client,
+                to_string(c.region).c_str(), std::string(to_string(delivery.compression)).c_str(),
+                delivery.georeference ? (" at " + std::to_string(delivery.georeference->latitude_deg) + ", " +
+                                         std::to_string(delivery.georeference->longitude_deg))
+                                            .c_str()
+                                      : "",
+                opt.source.threads, opt.source.queue_capacity, opt.source.builds_per_client,
                 opt.source.cache_path.empty() ? "" : (", cache " + opt.source.cache_path).c_str(), opt.source.cache_only ? " (only)" : "",
                 server.web_files() ? "" : ", no web viewer (see --web-root)");
     // The open-files limit can leave room for fewer connections than --connections asks.

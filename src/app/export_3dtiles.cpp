@@ -7,6 +7,7 @@
 // the output directory appears complete or not at all (it must not exist yet, or be empty).
 #include "app/export_3dtiles.hpp"
 
+#include "tiles3d/gzip.hpp"
 #include "tiles3d/implicit_tileset.hpp"
 #include "patchwork/region.hpp"
 #include "patchwork/tile_cache.hpp"
@@ -41,8 +42,12 @@ void write_file(const fs::path& path, const void* data, size_t size) {
     if (!out) throw Error("cannot write '" + path.string() + "'");
 }
 
-std::string implicit_path(const char* folder, ImplicitTile t, const char* ext) {
-    return std::string(folder) + "/" + std::to_string(t.depth) + "/" + std::to_string(t.x) + "/" + std::to_string(t.y) + ext;
+// The file, and with `gzip` its .gz sibling beside it (for a server's gzip_static).
+void write_file_and_gz(const fs::path& path, const std::vector<uint8_t>& bytes, bool gzip) {
+    write_file(path, bytes.data(), bytes.size());
+    if (!gzip) return;
+    const std::vector<uint8_t> gz = gzip_compressed(bytes);
+    write_file(path.string() + ".gz", gz.data(), gz.size());
 }
 
 // Removes the staging directory unless the export got as far as renaming it.
@@ -65,7 +70,7 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
     const fs::path& dir = e.dir;
     const int threads = e.threads;
     const Terrain terrain(params);
-    const ImplicitTileset tileset(terrain, root_level, coverage);
+    const ImplicitTileset tileset(terrain, root_level, coverage, e.delivery);
 
     const std::vector<ImplicitTile> content = tileset.content_tiles();
     if (content.size() > kMaxTilesetTiles)
@@ -86,12 +91,9 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
         throw Error("cannot create '" + staging.path.string() + "': " + (ec ? ec.message() : "it exists"));
 
     const std::string json = tileset.tileset_json();
-    write_file(staging.path / "tileset.json", json.data(), json.size());
+    write_file_and_gz(staging.path / "tileset.json", std::vector<uint8_t>(json.begin(), json.end()), e.gzip);
     const std::vector<ImplicitTile> subtrees = tileset.subtree_roots();
-    for (const ImplicitTile& r : subtrees) {
-        const std::vector<uint8_t> bytes = tileset.subtree_file(r);
-        write_file(staging.path / implicit_path("subtrees", r, ".subtree"), bytes.data(), bytes.size());
-    }
+    for (const ImplicitTile& r : subtrees) write_file_and_gz(staging.path / tileset.subtree_path(r), tileset.subtree_file(r), e.gzip);
 
     // Built in batches, so memory stays bounded whatever the tile count.
     size_t triangles = 0, instances = 0, bytes = 0;
@@ -105,7 +107,7 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
         for (size_t k = 0; k < n; ++k) {
             TileGlbSummary s;
             const std::vector<uint8_t> glb = tile_glb(tiles[k], tileset.content_options(keys[k].level), &s);
-            write_file(staging.path / implicit_path("tiles", content[first + k], ".glb"), glb.data(), glb.size());
+            write_file(staging.path / tileset.content_path(content[first + k], e.delivery.compression), glb.data(), glb.size());
             triangles += s.triangles, instances += s.instances, bytes += glb.size();
             ++per_level[static_cast<size_t>(keys[k].level)];
         }

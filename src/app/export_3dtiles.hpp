@@ -17,6 +17,8 @@ struct TilesetExport {
     std::filesystem::path dir;         ///< must be new or empty
     int threads = 0;                   ///< 0: one per core
     bool viewer = true;                ///< also write the web viewer (index.html)
+    TilesetDelivery delivery;          ///< the tiles' compression, the georeference
+    bool gzip = false;                 ///< also write tileset.json.gz and each subtree's .gz
 };
 
 /// Writes the tileset; returns the exit status.

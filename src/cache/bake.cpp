@@ -53,8 +53,12 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
             else pending.push_back(c);
         }
 
-    // The writer: batches of encoded tiles, one transaction each.
-    using Row = std::pair<TileKey, std::vector<uint8_t>>;
+    // The writer: batches of encoded tiles (with their content rows), one transaction each.
+    struct Row {
+        TileKey key;
+        std::vector<uint8_t> data;
+        std::vector<StoredContent> contents;
+    };
     tbb::concurrent_bounded_queue<std::optional<Row>> queue;
     queue.set_capacity(512);  // back-pressure: workers wait rather than fill memory
     std::atomic<bool> failed{false};
@@ -62,12 +66,21 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     std::string error;
     std::atomic<uint64_t> committed{0};
     std::thread writer([&] {
-        std::vector<Row> batch;
+        std::vector<std::pair<TileKey, std::vector<uint8_t>>> batch;
+        std::vector<StoredContent> contents;
         auto last = Clock::now();
         const auto flush = [&] {
             if (batch.empty() || failed) return;
             try {
-                cache.put(batch);
+                cache.begin();
+                try {
+                    cache.put(batch);
+                    cache.put_contents(contents);
+                    cache.commit();
+                } catch (...) {
+                    cache.rollback();
+                    throw;
+                }
                 committed += batch.size();
                 if (opt.progress) opt.progress({committed, pending.size(), std::chrono::duration<double>(Clock::now() - start).count()});
                 // Copied into the file while the workers go on (mostly waiting on the disk, off
@@ -80,13 +93,15 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
                 if (!failed.exchange(true)) error = e.what();
             }
             batch.clear();
+            contents.clear();
             last = Clock::now();
         };
         std::optional<Row> row;
         for (;;) {
             queue.pop(row);
             if (!row) break;
-            batch.push_back(std::move(*row));
+            batch.emplace_back(row->key, std::move(row->data));
+            for (StoredContent& c : row->contents) contents.push_back(std::move(c));
             if (batch.size() >= opt.batch_tiles || Clock::now() - last > std::chrono::milliseconds(500)) flush();
         }
         flush();
@@ -101,7 +116,8 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
                 // must not leave the worker while the writer thread runs (that terminates).
                 try {
                     BuildContext ctx;
-                    queue.push(Row{pending[k], encode_tile(build_tile(terrain, pending[k], ctx))});
+                    const Tile tile = build_tile(terrain, pending[k], ctx);
+                    queue.push(Row{pending[k], encode_tile(tile), opt.contents ? opt.contents(tile) : std::vector<StoredContent>{}});
                 } catch (const std::exception& e) {
                     std::lock_guard<std::mutex> guard(error_lock);
                     const std::string what = e.what();

@@ -15,7 +15,8 @@ namespace patchwork {
 
 namespace {
 
-constexpr int kCacheFormatVersion = 1;
+// 1: tiles, metadata, requests; 2: and contents (read as 1 without content rows).
+constexpr int kCacheFormatVersion = 2;
 
 // A prepared statement, finalised with its owner.
 class Statement {
@@ -196,6 +197,7 @@ TileCache::TileCache(const std::string& path, const WorldParams& params, Mode mo
             exec("CREATE TABLE IF NOT EXISTS requests (x0 INTEGER NOT NULL, x1 INTEGER NOT NULL, z0 INTEGER NOT NULL, z1 INTEGER NOT NULL,"
                  " level_min INTEGER NOT NULL, level_max INTEGER NOT NULL, shard_k INTEGER NOT NULL, shard_n INTEGER NOT NULL,"
                  " PRIMARY KEY (x0, x1, z0, z1, level_min, level_max, shard_k, shard_n)) WITHOUT ROWID");
+            if (!has_contents_) add_contents_table();
             writer_ = true;
         }
     } catch (...) {
@@ -219,6 +221,9 @@ TileCache TileCache::open_existing(const std::string& path, Mode mode) {
 
 void TileCache::close() {
     if (!db_) return;
+    sqlite3_finalize(get_tile_);
+    sqlite3_finalize(get_contents_);
+    get_tile_ = get_contents_ = nullptr;
     if (in_transaction_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
     if (writer_) {
         // Back to one file at rest. Fails harmlessly (stays WAL) while readers have it open:
@@ -233,14 +238,33 @@ void TileCache::close() {
 TileCache::~TileCache() { close(); }
 
 TileCache::TileCache(TileCache&& o) noexcept
-    : db_(std::exchange(o.db_, nullptr)), path_(std::move(o.path_)), world_(std::move(o.world_)), world_toml_(std::move(o.world_toml_)),
-      world_hash_(o.world_hash_), generator_version_(o.generator_version_), writer_(o.writer_), in_transaction_(o.in_transaction_) {}
+    : db_(std::exchange(o.db_, nullptr)), get_tile_(std::exchange(o.get_tile_, nullptr)), get_contents_(std::exchange(o.get_contents_, nullptr)),
+      path_(std::move(o.path_)), world_(std::move(o.world_)), world_toml_(std::move(o.world_toml_)),
+      world_hash_(o.world_hash_), generator_version_(o.generator_version_), writer_(o.writer_), has_contents_(o.has_contents_),
+      in_transaction_(o.in_transaction_) {}
+
+// A format-1 cache becomes format 2: the contents table and the version, in one transaction.
+void TileCache::add_contents_table() {
+    exec("BEGIN IMMEDIATE");
+    try {
+        exec("CREATE TABLE IF NOT EXISTS contents (x INTEGER NOT NULL, z INTEGER NOT NULL, lod INTEGER NOT NULL, encoding TEXT NOT NULL,"
+             " hash INTEGER NOT NULL, data BLOB NOT NULL, PRIMARY KEY (x, z, lod, encoding)) WITHOUT ROWID");
+        exec("INSERT OR REPLACE INTO metadata (name, value) VALUES ('format_version', '2')");
+        exec("COMMIT");
+    } catch (const Error& e) {
+        sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+        throw Error("cannot add the contents table to cache '" + path_ + "': " + e.what());
+    }
+    has_contents_ = true;
+}
 
 void TileCache::init_schema(const WorldParams& params) {
     exec("BEGIN IMMEDIATE");
     exec("CREATE TABLE IF NOT EXISTS metadata (name TEXT PRIMARY KEY, value TEXT NOT NULL)");
     exec("CREATE TABLE IF NOT EXISTS tiles (x INTEGER NOT NULL, z INTEGER NOT NULL, lod INTEGER NOT NULL, data BLOB NOT NULL,"
          " PRIMARY KEY (x, z, lod)) WITHOUT ROWID");
+    exec("CREATE TABLE IF NOT EXISTS contents (x INTEGER NOT NULL, z INTEGER NOT NULL, lod INTEGER NOT NULL, encoding TEXT NOT NULL,"
+         " hash INTEGER NOT NULL, data BLOB NOT NULL, PRIMARY KEY (x, z, lod, encoding)) WITHOUT ROWID");
     Statement put(db_, "INSERT OR REPLACE INTO metadata (name, value) VALUES (?, ?)");
     const auto set = [&](const std::string& k, const std::string& v) {
         sqlite3_reset(put.get());
@@ -272,8 +296,10 @@ void TileCache::read_metadata() {
     } catch (const Error& e) {
         throw damaged(e.what());
     }
-    if (version != std::to_string(kCacheFormatVersion))
-        throw Error("cache '" + path_ + "' has format version '" + version.substr(0, 40) + "', expected " + std::to_string(kCacheFormatVersion));
+    if (version != "1" && version != std::to_string(kCacheFormatVersion))
+        throw Error("cache '" + path_ + "' has format version '" + version.substr(0, 40) + "', expected 1 or " + std::to_string(kCacheFormatVersion));
+    has_contents_ = has_table("contents");
+    if (version != "1" && !has_contents_) throw damaged("format version " + version + " without its contents table");
     uint64_t generator = 0;
     if (const std::string g = metadata("generator_version"); !parse_u64(g, generator, 10) || generator > UINT32_MAX)
         throw damaged("generator_version '" + g.substr(0, 40) + "' is not a version number");
@@ -293,25 +319,146 @@ void TileCache::read_metadata() {
         throw damaged("world_hash " + stored_hash + " is not the hash of its stored world (" + hash_hex(params_hash(world_)) + ")");
 }
 
+namespace {
+
+// A statement kept by its owner: prepared the first time, reset (and its bindings cleared) for
+// every use after.
+sqlite3_stmt* reuse(sqlite3* db, sqlite3_stmt*& st, const char* sql) {
+    if (!st && sqlite3_prepare_v2(db, sql, -1, &st, nullptr) != SQLITE_OK)
+        throw Error(std::string("SQLite cannot prepare a statement: ") + sqlite3_errmsg(db));
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
+    return st;
+}
+
+bool step(sqlite3* db, sqlite3_stmt* st) {
+    const int rc = sqlite3_step(st);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw Error(std::string("SQLite: ") + sqlite3_errmsg(db));
+}
+
+} // namespace
+
 std::optional<std::vector<uint8_t>> TileCache::get(TileKey k) {
-    Statement q(db_, "SELECT data FROM tiles WHERE x = ? AND z = ? AND lod = ?");
-    sqlite3_bind_int64(q.get(), 1, k.x);
-    sqlite3_bind_int64(q.get(), 2, k.z);
-    sqlite3_bind_int(q.get(), 3, k.level);
-    if (!q.step()) return std::nullopt;
-    if (sqlite3_column_type(q.get(), 0) != SQLITE_BLOB) return std::vector<uint8_t>{};
-    const auto* p = static_cast<const uint8_t*>(sqlite3_column_blob(q.get(), 0));
-    const int n = sqlite3_column_bytes(q.get(), 0);
-    return p ? std::vector<uint8_t>(p, p + n) : std::vector<uint8_t>{};
+    sqlite3_stmt* q = reuse(db_, get_tile_, "SELECT data FROM tiles WHERE x = ? AND z = ? AND lod = ?");
+    sqlite3_bind_int64(q, 1, k.x);
+    sqlite3_bind_int64(q, 2, k.z);
+    sqlite3_bind_int(q, 3, k.level);
+    if (!step(db_, q)) return std::nullopt;
+    if (sqlite3_column_type(q, 0) != SQLITE_BLOB) return std::vector<uint8_t>{};
+    const auto* p = static_cast<const uint8_t*>(sqlite3_column_blob(q, 0));
+    const int n = sqlite3_column_bytes(q, 0);
+    std::vector<uint8_t> out = p ? std::vector<uint8_t>(p, p + n) : std::vector<uint8_t>{};
+    sqlite3_reset(q);
+    return out;
+}
+
+std::vector<ContentRow> TileCache::get_contents(TileKey k) {
+    std::vector<ContentRow> out;
+    if (!has_contents_) return out;
+    sqlite3_stmt* q = reuse(db_, get_contents_, "SELECT encoding, hash, data FROM contents WHERE x = ? AND z = ? AND lod = ?");
+    sqlite3_bind_int64(q, 1, k.x);
+    sqlite3_bind_int64(q, 2, k.z);
+    sqlite3_bind_int(q, 3, k.level);
+    while (step(db_, q)) {
+        ContentRow r;
+        const auto* e = reinterpret_cast<const char*>(sqlite3_column_text(q, 0));
+        r.encoding = e ? std::string(e, static_cast<size_t>(sqlite3_column_bytes(q, 0))) : std::string();
+        const auto damaged = [&](const char* why) {
+            sqlite3_reset(q);
+            return Error("cache '" + path_ + "': the " + r.encoding.substr(0, 40) + " content row of " + describe(k) + " " + why);
+        };
+        if (sqlite3_column_type(q, 1) != SQLITE_INTEGER || sqlite3_column_type(q, 2) != SQLITE_BLOB) throw damaged("is not a hash and a blob");
+        const auto* p = static_cast<const uint8_t*>(sqlite3_column_blob(q, 2));
+        const int n = sqlite3_column_bytes(q, 2);
+        if (p) r.data.assign(p, p + n);
+        r.hash = static_cast<uint64_t>(sqlite3_column_int64(q, 1));
+        if (r.hash != hash_bytes(r.data.data(), r.data.size())) throw damaged("does not match its hash");
+        out.push_back(std::move(r));
+    }
+    sqlite3_reset(q);
+    return out;
+}
+
+void TileCache::put_contents(const std::vector<StoredContent>& batch) {
+    if (batch.empty()) return;
+    if (!has_contents_) throw Error("cache '" + path_ + "' is open read-only: no content can be stored");
+    const bool own = !in_transaction_;
+    try {
+        if (own) exec("BEGIN IMMEDIATE");
+        Statement ins(db_, "INSERT OR REPLACE INTO contents (x, z, lod, encoding, hash, data) VALUES (?, ?, ?, ?, ?, ?)");
+        for (const StoredContent& c : batch) {
+            sqlite3_reset(ins.get());
+            sqlite3_bind_int64(ins.get(), 1, c.key.x);
+            sqlite3_bind_int64(ins.get(), 2, c.key.z);
+            sqlite3_bind_int(ins.get(), 3, c.key.level);
+            sqlite3_bind_text(ins.get(), 4, c.encoding.c_str(), static_cast<int>(c.encoding.size()), SQLITE_STATIC);
+            sqlite3_bind_int64(ins.get(), 5, static_cast<sqlite3_int64>(hash_bytes(c.data.data(), c.data.size())));
+            sqlite3_bind_blob(ins.get(), 6, c.data.data(), static_cast<int>(c.data.size()), SQLITE_STATIC);
+            ins.step();
+        }
+        if (own) exec("COMMIT");
+    } catch (const Error& e) {
+        if (own) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+        throw Error("cannot write to cache '" + path_ + "' (disk full or read-only?): " + e.what());
+    }
+}
+
+std::vector<ContentRowKey> TileCache::content_keys(std::vector<std::string>* bad_rows) {
+    std::vector<ContentRowKey> out;
+    if (!has_contents_) return out;
+    Statement q(db_, "SELECT lod, x, z, encoding FROM contents ORDER BY lod, x, z, encoding");
+    while (q.step()) {
+        std::string why;
+        const int64_t level = q.is_integer(0) ? sqlite3_column_int64(q.get(), 0) : -1;
+        const int64_t x = sqlite3_column_int64(q.get(), 1), z = sqlite3_column_int64(q.get(), 2);
+        const auto* e = reinterpret_cast<const char*>(sqlite3_column_text(q.get(), 3));
+        if (!q.is_integer(0) || !q.is_integer(1) || !q.is_integer(2)) why = "its key is not three integers";
+        else if (level < 0 || level > kMaxLevel) why = "its level is outside [0, " + std::to_string(kMaxLevel) + "]";
+        else if (const int64_t limit = max_tile_coord(static_cast<int>(level)); x < -limit || x > limit || z < -limit || z > limit)
+            why = "its x or z is outside the world";
+        else if (sqlite3_column_type(q.get(), 3) != SQLITE_TEXT || !e) why = "its encoding is not text";
+        if (why.empty()) {
+            out.push_back({{static_cast<int>(level), x, z}, std::string(e, static_cast<size_t>(sqlite3_column_bytes(q.get(), 3)))});
+            continue;
+        }
+        const std::string row = "content row (lod " + q.shown(0) + ", x " + q.shown(1) + ", z " + q.shown(2) + ", encoding " + q.shown(3) + "): " + why;
+        if (!bad_rows) throw Error("cache '" + path_ + "' is damaged: " + row);
+        bad_rows->push_back(row);
+    }
+    return out;
+}
+
+uint64_t TileCache::content_count() {
+    if (!has_contents_) return 0;
+    Statement q(db_, "SELECT count(*) FROM contents");
+    q.step();
+    return static_cast<uint64_t>(sqlite3_column_int64(q.get(), 0));
+}
+
+uint64_t TileCache::content_bytes() {
+    if (!has_contents_) return 0;
+    Statement q(db_, "SELECT coalesce(sum(length(data)), 0) FROM contents");
+    q.step();
+    return static_cast<uint64_t>(sqlite3_column_int64(q.get(), 0));
 }
 
 void TileCache::begin() {
-    exec("BEGIN IMMEDIATE");
+    try {
+        exec("BEGIN IMMEDIATE");
+    } catch (const Error& e) {
+        throw Error("cannot write to cache '" + path_ + "' (disk full, read-only, or another writer?): " + e.what());
+    }
     in_transaction_ = true;
 }
 
 void TileCache::commit() {
-    exec("COMMIT");
+    try {
+        exec("COMMIT");
+    } catch (const Error& e) {
+        throw Error("cannot write to cache '" + path_ + "' (disk full or read-only?): " + e.what());
+    }
     in_transaction_ = false;
 }
 

@@ -1,5 +1,7 @@
 #include "scene/glb_builder.hpp"
 
+#include "scene/glb_writer.hpp"
+
 #include "patchwork/color_space.hpp"
 #include "patchwork/error.hpp"
 #include "patchwork/models.hpp"
@@ -13,7 +15,6 @@
 #include <cstdint>
 #include <cstring>
 #include <ostream>
-#include <streambuf>
 
 namespace patchwork::glb {
 
@@ -44,6 +45,7 @@ int GlbBuilder::view(const void* data, size_t bytes, int target) {
 }
 
 std::pair<int, uint8_t*> GlbBuilder::view_space(size_t bytes, int target) {
+    view_filters_.emplace_back();
     auto& buf = m_.buffers[0].data;
     const size_t start = (buf.size() + 3) & ~size_t{3};
     buf.resize(start + bytes, 0);
@@ -56,8 +58,9 @@ std::pair<int, uint8_t*> GlbBuilder::view_space(size_t bytes, int target) {
     return {static_cast<int>(m_.bufferViews.size() - 1), buf.data() + start};
 }
 
-std::pair<int, uint8_t*> GlbBuilder::attribute_space(size_t count, int component_type, int type, size_t element_bytes, bool normalized) {
-    auto [view_index, out] = view_space(count * element_bytes, TINYGLTF_TARGET_ARRAY_BUFFER);
+std::pair<int, uint8_t*> GlbBuilder::attribute_space(size_t count, int component_type, int type, size_t element_bytes, bool normalized,
+                                                     int target) {
+    auto [view_index, out] = view_space(count * element_bytes, target);
     tinygltf::Accessor a;
     a.bufferView = view_index;
     a.componentType = component_type;
@@ -161,11 +164,20 @@ std::vector<Corner> weld(std::span<const MeshPart> parts, size_t corner_count, s
 
 uint16_t to_unorm16(float v) { return static_cast<uint16_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 65535.0f)); }
 
-// The linear value of each 8-bit sRGB channel, as a float and as a normalized unsigned short.
+// The linear value of each 8-bit sRGB channel, as a float and as a normalized unsigned short or
+// byte.
 const std::array<float, 256>& linear_table() {
     static const std::array<float, 256> t = [] {
         std::array<float, 256> out{};
         for (int c = 0; c < 256; ++c) out[static_cast<size_t>(c)] = srgb8_to_linear(static_cast<uint8_t>(c));
+        return out;
+    }();
+    return t;
+}
+const std::array<uint8_t, 256>& unorm8_table() {
+    static const std::array<uint8_t, 256> t = [] {
+        std::array<uint8_t, 256> out{};
+        for (size_t c = 0; c < 256; ++c) out[c] = static_cast<uint8_t>(std::lround(std::clamp(linear_table()[c], 0.0f, 1.0f) * 255.0f));
         return out;
     }();
     return t;
@@ -194,7 +206,8 @@ int GlbBuilder::attribute(const void* data, size_t count, int component_type, in
     return static_cast<int>(m_.accessors.size() - 1);
 }
 
-int GlbBuilder::build_mesh(const std::string& name, std::span<const MeshPart> parts, int material, Dequantization* dequantize) {
+int GlbBuilder::build_mesh(const std::string& name, std::span<const MeshPart> parts, int material, Dequantization* dequantize,
+                           const PositionGrid* grid) {
     size_t corner_count = 0;
     for (const auto& part : parts) corner_count += 3 * part.first->triangle_count();
     if (corner_count == 0) return -1;
@@ -215,42 +228,72 @@ int GlbBuilder::build_mesh(const std::string& name, std::span<const MeshPart> pa
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     prim.material = material;
     if (dequantize) {
-        // KHR_mesh_quantization: unsigned shorts over the mesh's box, which the node's
-        // translation and scale map back to metres.
-        glm::dvec3 lo(1e300), hi(-1e300);
-        for (const Corner& v : vertices)
-            for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], double(v.position[c])), hi[c] = std::max(hi[c], double(v.position[c]));
-        for (int c = 0; c < 3; ++c) {
-            dequantize->translation[c] = lo[c];
-            dequantize->scale[c] = hi[c] > lo[c] ? (hi[c] - lo[c]) / 65535.0 : 1.0;  // a flat axis (water) keeps scale 1
+        // KHR_mesh_quantization: unsigned shorts on the grid, or over the mesh's box; the
+        // node's translation and scale map them back to metres.
+        if (grid) {
+            dequantize->translation = grid->origin;
+            dequantize->scale = grid->step;
+        } else {
+            glm::dvec3 lo(1e300), hi(-1e300);
+            for (const Corner& v : vertices)
+                for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], double(v.position[c])), hi[c] = std::max(hi[c], double(v.position[c]));
+            for (int c = 0; c < 3; ++c) {
+                dequantize->translation[c] = lo[c];
+                dequantize->scale[c] = hi[c] > lo[c] ? (hi[c] - lo[c]) / 65535.0 : 1.0;  // a flat axis (water) keeps scale 1
+            }
         }
-        std::vector<uint16_t> q(4 * vertex_count, 0);  // padded to 8 bytes: attributes are 4-byte aligned
+        auto [index, out] = attribute_space(vertex_count, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC3, 8, false);
+        m_.bufferViews.back().byteStride = 8;  // three shorts padded to 8 bytes: attributes are 4-byte aligned
         std::vector<double> qmin(3, 65535.0), qmax(3, 0.0);
-        for (size_t v = 0; v < vertex_count; ++v)
+        for (size_t v = 0; v < vertex_count; ++v) {
+            uint16_t q[4] = {0, 0, 0, 0};
             for (int c = 0; c < 3; ++c) {
-                const double t = (vertices[v].position[c] - dequantize->translation[c]) / dequantize->scale[c];
-                q[4 * v + c] = static_cast<uint16_t>(std::lround(std::clamp(t, 0.0, 65535.0)));
-                qmin[c] = std::min(qmin[c], double(q[4 * v + c])), qmax[c] = std::max(qmax[c], double(q[4 * v + c]));
+                const double t = std::round((vertices[v].position[c] - dequantize->translation[c]) / dequantize->scale[c]);
+                if (grid && !(t >= 0.0 && t <= 65535.0))
+                    throw Error("mesh '" + name + "': a position lies off its quantization grid (" + std::to_string(vertices[v].position[c]) +
+                                " m on axis " + std::to_string(c) + ")");
+                q[c] = static_cast<uint16_t>(std::clamp(t, 0.0, 65535.0));
+                qmin[c] = std::min(qmin[c], double(q[c])), qmax[c] = std::max(qmax[c], double(q[c]));
             }
-        prim.attributes["POSITION"] = attribute(q.data(), vertex_count, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC3, 6, 8, false);
-        m_.accessors.back().minValues = qmin;
-        m_.accessors.back().maxValues = qmax;
+            std::memcpy(out + 8 * v, q, 8);
+        }
+        m_.accessors[static_cast<size_t>(index)].minValues = qmin;
+        m_.accessors[static_cast<size_t>(index)].maxValues = qmax;
+        prim.attributes["POSITION"] = index;
+        quantized_ = true;
     } else {
-        // Written straight into the buffer, the box on the way.
+        // Written straight into the buffer, the box on the way. With meshopt, through its
+        // exponential filter (14 mantissa bits: a tenth of a millimetre on a model's metres),
+        // and the box of what the client decodes.
         auto [index, out] = attribute_space(vertex_count, kFloat, TINYGLTF_TYPE_VEC3, 12, false);
+        std::vector<float> decoded(3 * vertex_count);
+        for (size_t v = 0; v < vertex_count; ++v) std::memcpy(&decoded[3 * v], vertices[v].position, 12);
+        if (format_.meshopt) {
+            meshopt_encodeFilterExp(out, vertex_count, 12, 14, decoded.data());
+            std::memcpy(decoded.data(), out, 12 * vertex_count);
+            meshopt_decodeFilterExp(decoded.data(), vertex_count, 12);
+            view_filters_[static_cast<size_t>(m_.accessors[static_cast<size_t>(index)].bufferView)] = "EXPONENTIAL";
+        } else {
+            std::memcpy(out, decoded.data(), 12 * vertex_count);
+        }
         std::vector<double> lo(3, 1e300), hi(3, -1e300);
-        for (size_t v = 0; v < vertex_count; ++v)
-            for (int c = 0; c < 3; ++c) {
-                const float x = vertices[v].position[c];
-                lo[c] = std::min(lo[c], double(x)), hi[c] = std::max(hi[c], double(x));
-            }
-        for (size_t v = 0; v < vertex_count; ++v) std::memcpy(out + 12 * v, vertices[v].position, 12);
+        for (size_t k = 0; k < decoded.size(); ++k) lo[k % 3] = std::min(lo[k % 3], double(decoded[k])), hi[k % 3] = std::max(hi[k % 3], double(decoded[k]));
         m_.accessors[static_cast<size_t>(index)].minValues = lo;
         m_.accessors[static_cast<size_t>(index)].maxValues = hi;
         prim.attributes["POSITION"] = index;
     }
     const std::array<float, 256>& linear = linear_table();
-    if (format_.unorm16_colors || format_.quantize) {
+    if (format_.meshopt) {
+        // Normalized bytes: what a meshopt client gets (gltfpack's default too); a linear
+        // step of 1/255 is under one sRGB step for these colours' mid tones.
+        const std::array<uint8_t, 256>& unorm = unorm8_table();
+        auto [index, out] = attribute_space(vertex_count, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4, 4, true);
+        for (size_t v = 0; v < vertex_count; ++v) {
+            const uint8_t rgba[4] = {unorm[vertices[v].color[0]], unorm[vertices[v].color[1]], unorm[vertices[v].color[2]], 255};
+            std::memcpy(out + 4 * v, rgba, 4);
+        }
+        prim.attributes["COLOR_0"] = index;
+    } else if (format_.unorm16_colors || format_.quantize) {
         const std::array<uint16_t, 256>& unorm = unorm16_table();
         auto [index, out] = attribute_space(vertex_count, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, 8, true);
         for (size_t v = 0; v < vertex_count; ++v) {
@@ -294,14 +337,14 @@ int GlbBuilder::build_mesh(const std::string& name, std::span<const MeshPart> pa
 }
 
 int GlbBuilder::mesh(const std::string& name, std::span<const MeshPart> parts, int material) {
-    return build_mesh(name, parts, material, nullptr);
+    return build_mesh(name, parts, material, nullptr, nullptr);
 }
 
-int GlbBuilder::mesh_node(const std::string& name, std::span<const MeshPart> parts, int material) {
+int GlbBuilder::mesh_node(const std::string& name, std::span<const MeshPart> parts, int material, const PositionGrid* grid) {
     Dequantization dq;
     tinygltf::Node n;
     n.name = name;
-    n.mesh = build_mesh(name, parts, material, format_.quantize ? &dq : nullptr);
+    n.mesh = build_mesh(name, parts, material, grid || format_.quantize ? &dq : nullptr, grid);
     if (n.mesh < 0) return -1;
     if (dq.translation != glm::dvec3(0.0)) n.translation = {dq.translation.x, dq.translation.y, dq.translation.z};
     if (dq.scale != glm::dvec3(1.0)) n.scale = {dq.scale.x, dq.scale.y, dq.scale.z};
@@ -321,9 +364,28 @@ int GlbBuilder::instanced_node(ModelKind kind, const InstanceArrays& instances, 
     n.name = model_name(kind);
     n.mesh = mesh(model_name(kind), {&part, 1}, material);
     tinygltf::Value::Object attributes;
-    attributes["TRANSLATION"] = tinygltf::Value(accessor(instances.translations, TINYGLTF_TYPE_VEC3, 3, false, 0));
-    attributes["ROTATION"] = tinygltf::Value(accessor(instances.rotations, TINYGLTF_TYPE_VEC4, 4, false, 0));
-    attributes["SCALE"] = tinygltf::Value(accessor(instances.scales, TINYGLTF_TYPE_VEC3, 3, false, 0));
+    if (format_.meshopt) {
+        // meshoptimizer's filters before its codec: translations and scales as floats with
+        // 16 and 12 mantissa bits (4 mm within a 256 m tile; a scale to 0.03%), rotations as
+        // 12-bit quaternions (under 0.05°), decoded by the client to floats and normalized shorts.
+        const size_t n = instances.count();
+        const auto exponential = [&](const std::vector<float>& values, int bits) {
+            auto [index, out] = attribute_space(n, kFloat, TINYGLTF_TYPE_VEC3, 12, false, 0);
+            meshopt_encodeFilterExp(out, n, 12, bits, values.data());
+            view_filters_[static_cast<size_t>(m_.accessors[static_cast<size_t>(index)].bufferView)] = "EXPONENTIAL";
+            return index;
+        };
+        attributes["TRANSLATION"] = tinygltf::Value(exponential(instances.translations, 16));
+        auto [rotation, out] = attribute_space(n, TINYGLTF_COMPONENT_TYPE_SHORT, TINYGLTF_TYPE_VEC4, 8, true, 0);
+        meshopt_encodeFilterQuat(out, n, 8, 12, instances.rotations.data());
+        view_filters_[static_cast<size_t>(m_.accessors[static_cast<size_t>(rotation)].bufferView)] = "QUATERNION";
+        attributes["ROTATION"] = tinygltf::Value(rotation);
+        attributes["SCALE"] = tinygltf::Value(exponential(instances.scales, 12));
+    } else {
+        attributes["TRANSLATION"] = tinygltf::Value(accessor(instances.translations, TINYGLTF_TYPE_VEC3, 3, false, 0));
+        attributes["ROTATION"] = tinygltf::Value(accessor(instances.rotations, TINYGLTF_TYPE_VEC4, 4, false, 0));
+        attributes["SCALE"] = tinygltf::Value(accessor(instances.scales, TINYGLTF_TYPE_VEC3, 3, false, 0));
+    }
     tinygltf::Value::Object ext;
     ext["attributes"] = tinygltf::Value(attributes);
     n.extensions["EXT_mesh_gpu_instancing"] = tinygltf::Value(ext);
@@ -351,46 +413,18 @@ std::vector<int> GlbBuilder::instance_nodes(ModelKind kind, const InstanceArrays
     return out;
 }
 
-namespace {
-
-// An output stream buffer that appends to a byte vector.
-class ByteSink : public std::streambuf {
-public:
-    explicit ByteSink(std::vector<uint8_t>& out) : out_(out) {}
-
-protected:
-    int_type overflow(int_type c) override {
-        if (c != traits_type::eof()) out_.push_back(static_cast<uint8_t>(c));
-        return traits_type::not_eof(c);
-    }
-    std::streamsize xsputn(const char* s, std::streamsize n) override {
-        out_.insert(out_.end(), reinterpret_cast<const uint8_t*>(s), reinterpret_cast<const uint8_t*>(s) + n);
-        return n;
-    }
-
-private:
-    std::vector<uint8_t>& out_;
-};
-
-} // namespace
-
 std::vector<uint8_t> GlbBuilder::bytes() {
-    std::vector<uint8_t> out;
-    out.reserve(m_.buffers[0].data.size() + 4096);  // the binary chunk, the JSON and the headers
-    ByteSink sink(out);
-    std::ostream stream(&sink);
-    write(stream);
-    return out;
-}
-
-void GlbBuilder::write(std::ostream& out) {
-    if (format_.quantize) {
+    if (quantized_) {
         // Quantized attributes mean something else to a reader without the extension.
         for (auto* list : {&m_.extensionsUsed, &m_.extensionsRequired})
             if (std::find(list->begin(), list->end(), "KHR_mesh_quantization") == list->end()) list->push_back("KHR_mesh_quantization");
     }
-    tinygltf::TinyGLTF writer;
-    if (!writer.WriteGltfSceneToStream(&m_, out, false, true)) throw Error("tinygltf could not write the glTF file");
+    return write_glb(m_, format_.meshopt, view_filters_);
+}
+
+void GlbBuilder::write(std::ostream& out) {
+    const std::vector<uint8_t> b = bytes();
+    out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
 } // namespace patchwork::glb

@@ -46,6 +46,20 @@ struct VertexFormat {
     /// metres (a step of 1/65535 of the box per axis; lossy). Other meshes keep float positions:
     /// an instanced mesh's dequantization would have to be folded into every instance.
     bool quantize = false;
+    /// EXT_meshopt_compression (listed as required): every buffer view stored as
+    /// meshoptimizer's codecs encode it (glb_writer.hpp); COLOR_0 as normalized bytes (linear,
+    /// to 1/255); instance transforms through meshoptimizer's filters (instanced_node).
+    bool meshopt = false;
+};
+
+/// Positions on a fixed grid instead of floats (KHR_mesh_quantization): per axis, the unsigned
+/// short q = round((p − origin) / step) of a position p (metres, relative to the mesh's node),
+/// which the node maps back with translation origin and scale step. Two meshes on one grid
+/// give a position they share the same q: a tile's grid is anchored at its corner, with one
+/// step per level, so neighbours' border vertices decode to the same place.
+struct PositionGrid {
+    glm::dvec3 origin{0.0};
+    glm::dvec3 step{1.0};
 };
 
 /// The node transform that maps a quantized mesh's positions back to metres.
@@ -68,10 +82,11 @@ public:
     /// triangles and vertices are ordered for the GPU's caches (meshoptimizer). Positions stay floats. Returns -1
     /// when there is no triangle.
     int mesh(const std::string& name, std::span<const MeshPart> parts, int material);
-    /// mesh() and the one node that draws it; with VertexFormat::quantize its positions are
-    /// quantized and the node carries the dequantization. Returns the node's index, or -1 when
-    /// there is no triangle.
-    int mesh_node(const std::string& name, std::span<const MeshPart> parts, int material);
+    /// mesh() and the one node that draws it. With `grid` its positions are on that grid; else,
+    /// with VertexFormat::quantize, on one spanning the mesh's box; the node carries the
+    /// dequantization either way. Returns the node's index, or -1 when there is no triangle.
+    /// Throws patchwork::Error when a position lies off the grid's 65,536 steps.
+    int mesh_node(const std::string& name, std::span<const MeshPart> parts, int material, const PositionGrid* grid = nullptr);
     int node(tinygltf::Node n);
     /// A node drawing model `kind` once per instance through EXT_mesh_gpu_instancing, or -1
     /// when there are none. `material` is the material of the model's mesh.
@@ -82,19 +97,21 @@ public:
 
     tinygltf::Model& model() { return m_; }
     size_t triangles() const { return triangles_; }
-    /// Writes the model as GLB; throws patchwork::Error if tinygltf fails.
-    void write(std::ostream& out);
-    /// The model as GLB bytes, written straight into the vector (no string in between).
+    /// The model as GLB bytes (glb_writer.hpp), meshopt-compressed with VertexFormat::meshopt.
     std::vector<uint8_t> bytes();
+    /// The same, written to `out`.
+    void write(std::ostream& out);
 
 private:
-    int build_mesh(const std::string& name, std::span<const MeshPart> parts, int material, Dequantization* dequantize);
+    int build_mesh(const std::string& name, std::span<const MeshPart> parts, int material, Dequantization* dequantize,
+                   const PositionGrid* grid);
     /// A 4-byte aligned block of `bytes` (zeros) and a bufferView over it: the view's index and
     /// where to write the block, valid until the buffer next grows.
     std::pair<int, uint8_t*> view_space(size_t bytes, int target);
     /// An accessor over `count` tightly packed elements in a block of its own (view_space): its
     /// index and where to write the elements.
-    std::pair<int, uint8_t*> attribute_space(size_t count, int component_type, int type, size_t element_bytes, bool normalized);
+    std::pair<int, uint8_t*> attribute_space(size_t count, int component_type, int type, size_t element_bytes, bool normalized,
+                                             int target = TINYGLTF_TARGET_ARRAY_BUFFER);
     /// An accessor over `count` elements of `element_bytes` each, `stride` bytes apart, in a
     /// bufferView of its own for `target` (0: none, as instance transforms have).
     int attribute(const void* data, size_t count, int component_type, int type, size_t element_bytes, size_t stride,
@@ -103,6 +120,8 @@ private:
     VertexFormat format_;
     tinygltf::Model m_;
     size_t triangles_ = 0;
+    bool quantized_ = false;  // some positions are quantized: KHR_mesh_quantization is required
+    std::vector<std::string> view_filters_;  // per buffer view: its meshopt filter ("" for none)
 };
 
 } // namespace patchwork::glb

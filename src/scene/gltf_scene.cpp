@@ -17,10 +17,11 @@ namespace patchwork {
 
 
 GltfSummary write_scene_glb(std::ostream& out, std::span<const Tile> tiles, const TileRegion& region, GltfInstancing instancing,
-                            bool quantize, const CloudMeshFn& cloud_mesh) {
+                            bool quantize, const CloudMeshFn& cloud_mesh, TileCompression compression) {
     using namespace glb;
     VertexFormat format;
     format.quantize = quantize;
+    format.meshopt = compression == TileCompression::Meshopt;
     GlbBuilder b(format);
     tinygltf::Scene scene;
     const auto offset_of = [&](const Tile& t) {

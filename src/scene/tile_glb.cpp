@@ -2,10 +2,13 @@
 
 #include "scene/glb_builder.hpp"
 
+#include "patchwork/error.hpp"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace patchwork {
 
@@ -47,13 +50,42 @@ TileMesh skirt(const TileMesh& terrain, double size_m, double depth, double floo
     return s;
 }
 
+// The tile's quantization grid: x and z in steps of size_m / 32768 from its corner (a border
+// at 0 or 32768 steps, so neighbours of one level meet on the same steps), y from the floor of
+// the world's heights in the smallest power-of-two multiple of that step that spans them in
+// 65,536 steps. A function of the level and the world alone.
+glb::PositionGrid tile_grid(const Tile& tile, const TileGlbOptions& o) {
+    if (!(std::isfinite(o.height_min_m) && std::isfinite(o.height_max_m) && o.height_min_m < o.height_max_m))
+        throw Error("a meshopt tile needs the world's height range for its quantization grid");
+    const double step = tile.size_m / 32768.0;
+    double step_y = step, floor_y = 0.0;
+    for (;;) {
+        floor_y = std::floor(o.height_min_m / step_y) * step_y;
+        if ((o.height_max_m - floor_y) / step_y <= 65535.0) break;
+        step_y *= 2.0;
+    }
+    return {glm::dvec3(0.0, floor_y, 0.0), glm::dvec3(step, step_y, step)};
+}
+
 } // namespace
+
+std::string_view to_string(TileCompression c) { return c == TileCompression::Meshopt ? "meshopt" : "none"; }
+
+std::optional<TileCompression> parse_tile_compression(std::string_view name) {
+    if (name == "meshopt") return TileCompression::Meshopt;
+    if (name == "none") return TileCompression::None;
+    return std::nullopt;
+}
+
+std::string encoding_name(TileCompression c) { return std::string(to_string(c)) + std::to_string(kTileGlbEncoding); }
 
 std::vector<uint8_t> tile_glb(const Tile& tile, const TileGlbOptions& options, TileGlbSummary* summary) {
     using namespace glb;
     VertexFormat format;
     format.unorm16_colors = true;  // 20 bytes a vertex instead of 36: served many times a second
+    format.meshopt = options.compression == TileCompression::Meshopt;
     GlbBuilder b(format);
+    const std::optional<PositionGrid> grid = format.meshopt ? std::optional(tile_grid(tile, options)) : std::nullopt;
     tinygltf::Scene scene;
     const std::vector<double> corner = {static_cast<double>(tile.key.x) * tile.size_m, 0.0,
                                         static_cast<double>(tile.key.z) * tile.size_m};
@@ -61,9 +93,13 @@ std::vector<uint8_t> tile_glb(const Tile& tile, const TileGlbOptions& options, T
     bool instanced = false;
     size_t instances = 0;
 
+    // Every node at the tile's corner (added to a quantized mesh's dequantization).
     const auto add = [&](int node_index) {
         if (node_index < 0) return;
-        b.model().nodes[static_cast<size_t>(node_index)].translation = corner;
+        std::vector<double>& t = b.model().nodes[static_cast<size_t>(node_index)].translation;
+        if (t.empty()) t = corner;
+        else
+            for (size_t c = 0; c < 3; ++c) t[c] += corner[c];
         scene.nodes.push_back(node_index);
     };
     const TileMesh skirts = options.skirt_depth_m > 0.0 ? skirt(tile.terrain, tile.size_m, options.skirt_depth_m, options.skirt_floor_m)
@@ -71,12 +107,7 @@ std::vector<uint8_t> tile_glb(const Tile& tile, const TileGlbOptions& options, T
     for (auto [name, part, mat] : {std::tuple("terrain", &tile.terrain, ground), std::tuple("water", &tile.water, water)}) {
         std::vector<MeshPart> placed{{part, glm::dvec3(0.0)}};
         if (part == &tile.terrain && !skirts.positions.empty()) placed.push_back({&skirts, glm::dvec3(0.0)});
-        const int mesh = b.mesh(name, placed, mat);
-        if (mesh < 0) continue;
-        tinygltf::Node n;
-        n.name = name;
-        n.mesh = mesh;
-        add(b.node(std::move(n)));
+        add(b.mesh_node(name, placed, mat, grid ? &*grid : nullptr));
     }
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) {
         const ModelKind kind = static_cast<ModelKind>(k);

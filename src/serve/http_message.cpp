@@ -16,12 +16,14 @@ bool same_name(std::string_view a, std::string_view b) {
 
 } // namespace
 
-std::string entity_tag(const void* data, size_t size) {
+std::string entity_tag_of_hash(uint64_t hash) {
     std::string tag(1, '"');
-    tag += hash_hex(hash_bytes(data, size));
+    tag += hash_hex(hash);
     tag += '"';
     return tag;
 }
+
+std::string entity_tag(const void* data, size_t size) { return entity_tag_of_hash(hash_bytes(data, size)); }
 
 std::string_view HttpRequest::header(std::string_view name) const {
     for (const auto& [n, v] : headers)

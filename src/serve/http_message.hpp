@@ -45,8 +45,10 @@ struct HttpResponse {
     size_t size() const { return body_owner ? body_size : text.size(); }
 };
 
-/// The strong ETag naming these bytes and no others: their hash, quoted.
+/// The strong ETag naming these bytes and no others: their hash (hash_bytes), quoted.
 std::string entity_tag(const void* data, size_t size);
+/// The same from the bytes' hash_bytes, already known.
+std::string entity_tag_of_hash(uint64_t hash);
 
 /// "OK", "Not Found", ...: the reason phrase of `status` ("Unknown" for one this server never sends).
 const char* reason_phrase(int status);

@@ -52,18 +52,32 @@ bool decimal(std::string_view s, uint64_t& v) {
     return ec == std::errc() && end == s.data() + s.size();
 }
 
-// /{kind}/{level}/{x}/{y}{ext}: the implicit tile, or a refusal.
+// /{kind}/{id}/{level}/{x}/{y}{ext}: the implicit tile, or a refusal. The id must be one this
+// tileset names (implicit_tileset.hpp): another world's, version's or encoding's URL is not ours.
 Route implicit(const std::vector<std::string_view>& seg, std::string_view ext, RouteKind kind, const ImplicitTileset& tileset) {
     const std::string name = std::string(seg[0]);
-    std::string_view last = seg[3];
+    Route r;
+    if (kind == RouteKind::Subtree) {
+        if (seg[1] != tileset.subtree_id())
+            return refuse(404, "subtrees/" + std::string(seg[1].substr(0, 64)) + " is not this tileset's (see tileset.json: subtrees/" +
+                                   tileset.subtree_id() + ")");
+    } else if (seg[1] == tileset.content_id(TileCompression::Meshopt)) {
+        r.compression = TileCompression::Meshopt;
+    } else if (seg[1] == tileset.content_id(TileCompression::None)) {
+        r.compression = TileCompression::None;
+    } else {
+        return refuse(404, "tiles/" + std::string(seg[1].substr(0, 64)) + " is not this world's content (see tileset.json: tiles/" +
+                               tileset.content_id(tileset.delivery().compression) + ")");
+    }
+    std::string_view last = seg[4];
     if (last.size() <= ext.size() || last.substr(last.size() - ext.size()) != ext)
-        return refuse(404, name + "/ holds only {level}/{x}/{y}" + std::string(ext) + " files");
+        return refuse(404, name + "/ holds only {id}/{level}/{x}/{y}" + std::string(ext) + " files");
     last.remove_suffix(ext.size());
     uint64_t level = 0, x = 0, y = 0;
-    if (!decimal(seg[1], level) || !decimal(seg[2], x) || !decimal(last, y))
-        return refuse(400, name + "/{level}/{x}/{y}: level, x and y must be plain decimal numbers");
+    if (!decimal(seg[2], level) || !decimal(seg[3], x) || !decimal(last, y))
+        return refuse(400, name + "/{id}/{level}/{x}/{y}: level, x and y must be plain decimal numbers");
     if (level > static_cast<uint64_t>(tileset.available_levels() - 1))
-        return refuse(404, "level " + std::string(seg[1]) + " is beyond this tileset's deepest level, " +
+        return refuse(404, "level " + std::string(seg[2]) + " is beyond this tileset's deepest level, " +
                                std::to_string(tileset.available_levels() - 1));
     const ImplicitTile t{static_cast<int>(level), x, y};
     if (!tileset.in_tree(t))
@@ -77,7 +91,6 @@ Route implicit(const std::vector<std::string_view>& seg, std::string_view ext, R
         return refuse(404, t.depth == 0 ? "the root (level 0) has no content: it is not one of the world's tiles"
                                         : "no content at " + describe(tileset, t) + ": outside what this tileset holds");
     }
-    Route r;
     r.kind = kind;
     r.tile = t;
     return r;
@@ -129,7 +142,7 @@ Route route_request(std::string_view target, std::string_view path, const Implic
     }
     const std::vector<std::string_view> seg = segments(path);
     if (seg[0] == "tiles" || seg[0] == "subtrees") {
-        if (seg.size() != 4) return refuse(404, std::string(seg[0]) + "/ holds only {level}/{x}/{y} files");
+        if (seg.size() != 5) return refuse(404, std::string(seg[0]) + "/ holds only {id}/{level}/{x}/{y} files (see tileset.json)");
         return seg[0] == "tiles" ? implicit(seg, ".glb", RouteKind::Tile, tileset)
                                  : implicit(seg, ".subtree", RouteKind::Subtree, tileset);
     }

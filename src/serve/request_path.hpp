@@ -18,8 +18,8 @@ namespace patchwork::serve {
 
 enum class RouteKind {
     Tileset,  ///< /tileset.json
-    Subtree,  ///< /subtrees/{level}/{x}/{y}.subtree
-    Tile,     ///< /tiles/{level}/{x}/{y}.glb
+    Subtree,  ///< /subtrees/{subtree id}/{level}/{x}/{y}.subtree
+    Tile,     ///< /tiles/{content id}/{level}/{x}/{y}.glb
     WebFile,  ///< anything else that passes the checks: a file of the web viewer
     Refused,  ///< status and reason say why
 };
@@ -27,6 +27,7 @@ enum class RouteKind {
 struct Route {
     RouteKind kind = RouteKind::Refused;
     ImplicitTile tile;   ///< Subtree, Tile
+    TileCompression compression = TileCompression::Meshopt;  ///< Tile: the one its content id names
     std::string file;    ///< WebFile: the name relative to the web root ("index.html" for /)
     int status = 0;      ///< Refused: 400 (malformed) or 404 (well formed, but no such thing)
     std::string reason;  ///< Refused: one line

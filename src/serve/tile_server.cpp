@@ -1,10 +1,12 @@
 #include "serve/tile_server.hpp"
 
 #include "serve/request_path.hpp"
+#include "tiles3d/gzip.hpp"
 
 #include "patchwork/error.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -34,6 +36,32 @@ const char* content_type(const std::filesystem::path& p) {
     return "application/octet-stream";
 }
 
+// Whether an Accept-Encoding header admits gzip: a "gzip" or "*" coding whose q is not 0.
+bool accepts_gzip(std::string_view header) {
+    const auto trim = [](std::string_view v) {
+        while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
+        while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.remove_suffix(1);
+        return v;
+    };
+    size_t start = 0;
+    while (start < header.size()) {
+        const size_t end = std::min(header.find(',', start), header.size());
+        const std::string_view item = header.substr(start, end - start);
+        start = end + 1;
+        const size_t semi = item.find(';');
+        const std::string_view coding = trim(item.substr(0, semi));
+        if (coding != "gzip" && coding != "*") continue;
+        if (semi == std::string_view::npos) return true;
+        const std::string_view param = trim(item.substr(semi + 1));
+        if (param.substr(0, 2) != "q=") return true;
+        double q = 1.0;
+        const std::string_view v = trim(param.substr(2));
+        const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), q);
+        if (ec != std::errc() || q > 0.0) return true;
+    }
+    return false;
+}
+
 // If-None-Match naming `etag` (or *): the client's copy is current.
 bool not_modified(const HttpRequest& req, const std::string& etag) {
     const std::string_view v = req.header("If-None-Match");
@@ -41,7 +69,7 @@ bool not_modified(const HttpRequest& req, const std::string& etag) {
 }
 
 TileSourceOptions with_content_options(TileSourceOptions o, const ImplicitTileset& tileset) {
-    o.content_options = [&tileset](int level) { return tileset.content_options(level); };
+    o.content_options = [&tileset](int level, TileCompression c) { return tileset.content_options(level, c); };
     return o;
 }
 
@@ -76,8 +104,8 @@ TileServer::TileServer(const ImplicitTileset& tileset, const Terrain& terrain, c
       counters_(std::make_unique<Counters>()) {
     if (!options_.web_root.empty()) load_web_root(options_.web_root);
     if (!options_.access_log.empty()) log_ = std::make_unique<AccessLog>(options_.access_log);
-    tileset_json_ = std::make_shared<const std::string>(tileset_.tileset_json());
-    tileset_etag_ = entity_tag(tileset_json_->data(), tileset_json_->size());
+    const std::string json = tileset_.tileset_json();
+    tileset_json_ = encode(std::vector<uint8_t>(json.begin(), json.end()));
 }
 
 TileServer::~TileServer() = default;
@@ -123,11 +151,10 @@ void TileServer::handle(const HttpRequest& req, const std::string& peer, Respond
     }
     std::string_view path = req.target;
     if (const size_t q = path.find('?'); q != std::string_view::npos) path = path.substr(0, q);
-    bool tile = false;
-    ImplicitTile which;
-    HttpResponse r = answer_static(req, path, tile, which);
+    std::optional<Route> tile;
+    HttpResponse r = answer_static(req, path, tile);
     if (!tile) return finish(std::move(r));
-    answer_tile(req, which, client, std::move(finish));
+    answer_tile(req, tile->tile, tile->compression, client, std::move(finish));
 }
 
 // A request the connection refused before it had a head (framing, limits, deadline): counted by
@@ -140,7 +167,7 @@ void TileServer::count_refusal(const std::string& peer, int status) {
 }
 
 // Everything but a tile's content: answered at once, on the event loop.
-HttpResponse TileServer::answer_static(const HttpRequest& req, std::string_view path, bool& tile, ImplicitTile& which) {
+HttpResponse TileServer::answer_static(const HttpRequest& req, std::string_view path, std::optional<Route>& tile) {
     if (path == "/healthz") return HttpResponse::plain(200, "ok");
     if (path == "/metrics") {
         HttpResponse r;
@@ -155,28 +182,12 @@ HttpResponse TileServer::answer_static(const HttpRequest& req, std::string_view 
     case RouteKind::Refused:
         ++counters_->refused;
         return HttpResponse::plain(route.status, route.reason);
-    case RouteKind::Tileset: {
-        HttpResponse r = not_modified(req, tileset_etag_) ? HttpResponse{} : shared_body(tileset_json_, tileset_json_->data(), tileset_json_->size(),
-                                                                                        "application/json");
-        if (not_modified(req, tileset_etag_)) r.status = 304;
-        r.set("Cache-Control", "no-cache");
-        r.set("ETag", tileset_etag_);
-        return r;
-    }
-    case RouteKind::Subtree: {
+    case RouteKind::Tileset: return answer_encoded(req, tileset_json_, "application/json", "no-cache");
+    case RouteKind::Subtree:
         ++counters_->subtrees;
-        auto bytes = std::make_shared<const std::vector<uint8_t>>(tileset_.subtree_file(route.tile));
-        const std::string etag = entity_tag(bytes->data(), bytes->size());
-        HttpResponse r;
-        if (not_modified(req, etag)) r.status = 304;
-        else r = shared_body(bytes, bytes->data(), bytes->size(), "application/octet-stream");
-        r.set("Cache-Control", kImmutable);
-        r.set("ETag", etag);
-        return r;
-    }
+        return answer_encoded(req, subtree(route.tile), "application/octet-stream", kImmutable);
     case RouteKind::Tile:
-        tile = true;
-        which = route.tile;
+        tile = route;
         return {};
     case RouteKind::WebFile: {
         const auto it = web_.find(route.file);
@@ -196,12 +207,53 @@ HttpResponse TileServer::answer_static(const HttpRequest& req, std::string_view 
     return HttpResponse::plain(500, "unrouted request");
 }
 
-void TileServer::answer_tile(const HttpRequest& req, ImplicitTile t, const std::string& client, Respond respond) {
+std::shared_ptr<const TileServer::Encoded> TileServer::encode(std::vector<uint8_t> bytes) {
+    auto e = std::make_shared<Encoded>();
+    e->gzip = gzip_compressed(bytes);
+    e->identity = std::move(bytes);
+    e->identity_etag = entity_tag(e->identity.data(), e->identity.size());
+    e->gzip_etag = entity_tag(e->gzip.data(), e->gzip.size());
+    return e;
+}
+
+// The gzipped bytes for a client that accepts them, else the bytes as they are; either way
+// Vary: Accept-Encoding, and each with its own ETag (they are different bytes).
+HttpResponse TileServer::answer_encoded(const HttpRequest& req, const std::shared_ptr<const Encoded>& file, const char* type,
+                                        const char* cache_control) const {
+    const bool gz = accepts_gzip(req.header("Accept-Encoding"));
+    const std::vector<uint8_t>& bytes = gz ? file->gzip : file->identity;
+    const std::string& etag = gz ? file->gzip_etag : file->identity_etag;
+    HttpResponse r;
+    if (not_modified(req, etag)) r.status = 304;
+    else r = shared_body(file, bytes.data(), bytes.size(), type);
+    if (gz) r.set("Content-Encoding", "gzip");
+    r.set("Vary", "Accept-Encoding");
+    r.set("Cache-Control", cache_control);
+    r.set("ETag", etag);
+    return r;
+}
+
+// Subtree files are made once each: for a whole-world server every one is the same few bytes.
+std::shared_ptr<const TileServer::Encoded> TileServer::subtree(ImplicitTile root) {
+    constexpr size_t kKept = 4096;
+    {
+        std::lock_guard lock(subtrees_mutex_);
+        if (const auto it = subtrees_.find(root); it != subtrees_.end()) return it->second;
+    }
+    std::shared_ptr<const Encoded> e = encode(tileset_.subtree_file(root));
+    std::lock_guard lock(subtrees_mutex_);
+    if (subtrees_.size() >= kKept) subtrees_.clear();
+    subtrees_.emplace(root, e);
+    return e;
+}
+
+void TileServer::answer_tile(const HttpRequest& req, ImplicitTile t, TileCompression compression, const std::string& client, Respond respond) {
     ++counters_->tiles;
     const std::string if_none_match(req.header("If-None-Match"));
+    const bool gzip = accepts_gzip(req.header("Accept-Encoding"));
     const std::string what = describe(tileset_, t);
     const size_t queue = options_.source.queue_capacity, per_client = options_.source.builds_per_client;
-    source_.get(tileset_.world_key(t), client, [this, if_none_match, what, queue, per_client, respond = std::move(respond)](TileResult res) {
+    source_.get({tileset_.world_key(t), compression}, client, [this, if_none_match, gzip, what, queue, per_client, respond = std::move(respond)](TileResult res) {
         switch (res.outcome) {
         case TileOutcome::Busy:
             ++counters_->busy;
@@ -218,17 +270,23 @@ void TileServer::answer_tile(const HttpRequest& req, ImplicitTile t, const std::
         case TileOutcome::Ready: break;
         }
         const TileContent& c = *res.content;
-        const bool current = !if_none_match.empty() && (if_none_match == "*" || if_none_match.find(c.etag) != std::string::npos);
+        // The gzipped bytes once the background has made them, for a client that takes gzip.
+        const bool gz = gzip && !c.gzip.empty();
+        const std::vector<uint8_t>& bytes = gz ? c.gzip : c.glb;
+        const std::string& etag = gz ? c.gzip_etag : c.etag;
+        const bool current = !if_none_match.empty() && (if_none_match == "*" || if_none_match.find(etag) != std::string::npos);
         HttpResponse r;
         if (current) {
             ++counters_->not_modified;
             r.status = 304;
         } else {
             // Sent straight from the shared content: no copy per request.
-            r = shared_body(res.content, c.glb.data(), c.glb.size(), "model/gltf-binary");
+            r = shared_body(res.content, bytes.data(), bytes.size(), "model/gltf-binary");
         }
+        if (gz) r.set("Content-Encoding", "gzip");
+        r.set("Vary", "Accept-Encoding");
         r.set("Cache-Control", kImmutable);
-        r.set("ETag", c.etag);
+        r.set("ETag", etag);
         respond(std::move(r));
     });
 }

@@ -13,6 +13,7 @@
 #include "serve/access_log.hpp"
 #include "serve/http_listener.hpp"
 #include "serve/http_message.hpp"
+#include "serve/request_path.hpp"
 #include "serve/tile_source.hpp"
 #include "tiles3d/implicit_tileset.hpp"
 
@@ -21,6 +22,8 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,16 +77,28 @@ private:
     void load_web_root(const std::string& dir);
     std::string client_of(const HttpRequest& request, const std::string& peer) const;
     void count_refusal(const std::string& peer, int status);
-    HttpResponse answer_static(const HttpRequest& request, std::string_view path, bool& tile, ImplicitTile& which);
-    void answer_tile(const HttpRequest& request, ImplicitTile t, const std::string& client, Respond respond);
+    /// Everything but a tile's content, answered at once; for a tile, `tile` gets its route.
+    HttpResponse answer_static(const HttpRequest& request, std::string_view path, std::optional<Route>& tile);
+    void answer_tile(const HttpRequest& request, ImplicitTile t, TileCompression compression, const std::string& client, Respond respond);
 
     const ImplicitTileset& tileset_;
     ServerOptions options_;
     TileSource source_;
     std::unique_ptr<AccessLog> log_;
     std::map<std::string, std::shared_ptr<const WebFile>> web_;
-    std::shared_ptr<const std::string> tileset_json_;
-    std::string tileset_etag_;
+    // A file in both encodings a client may ask for: as it is, and gzipped.
+    struct Encoded {
+        std::vector<uint8_t> identity, gzip;
+        std::string identity_etag, gzip_etag;
+    };
+    static std::shared_ptr<const Encoded> encode(std::vector<uint8_t> bytes);
+    HttpResponse answer_encoded(const HttpRequest& request, const std::shared_ptr<const Encoded>& file, const char* type,
+                                const char* cache_control) const;
+    std::shared_ptr<const Encoded> subtree(ImplicitTile root);
+
+    std::shared_ptr<const Encoded> tileset_json_;
+    std::mutex subtrees_mutex_;
+    std::map<ImplicitTile, std::shared_ptr<const Encoded>> subtrees_;  // made once each (bounded)
     int port_ = 0;
     HttpListener listener_;
     struct Counters;

@@ -1,6 +1,7 @@
 #include "serve/tile_source.hpp"
 
 #include "serve/http_message.hpp"
+#include "tiles3d/gzip.hpp"
 
 #include "patchwork/build_tile.hpp"
 #include "patchwork/cached_tile.hpp"
@@ -23,18 +24,21 @@ TileSource::TileSource(const Terrain& terrain, const TileSourceOptions& options)
         // Serving only what a cache holds reads it and never writes: it must exist.
         cache_ = std::make_unique<TileCache>(options_.cache_path, terrain.params(),
                                              options_.cache_only ? TileCache::Mode::ReadOnly : TileCache::Mode::ReadWrite);
-        if (!options_.cache_only) writer_ = std::thread([this] { write_back(); });
         for (int k = 0; k < options_.readers; ++k) readers_.emplace_back([this] { read(); });
     }
-    if (!options_.cache_only)
+    if (!options_.cache_only) {
         for (int k = 0; k < options_.threads; ++k) workers_.emplace_back([this] { work(); });
+        background_ = std::thread([this] { background(); });
+    }
 }
 
 TileSource::~TileSource() { stop(); }
 
-ContentPtr TileSource::content_of(const Tile& tile) const {
+ContentPtr TileSource::content_of(const Tile& tile, TileCompression compression) const {
     auto c = std::make_shared<TileContent>();
-    const TileGlbOptions o = options_.content_options ? options_.content_options(tile.key.level) : TileGlbOptions{};
+    TileGlbOptions o;
+    if (options_.content_options) o = options_.content_options(tile.key.level, compression);
+    else o.compression = compression;
     c->glb = tile_glb(tile, o);
     // The ETag is the hash of these bytes: it names them and no others, whatever changed
     // them (the tile, the options, the encoding).
@@ -42,7 +46,7 @@ ContentPtr TileSource::content_of(const Tile& tile) const {
     return c;
 }
 
-void TileSource::get(TileKey key, const std::string& client, TileDone done) {
+void TileSource::get(ContentKey key, const std::string& client, TileDone done) {
     if (ContentPtr c = from_memory(key)) {
         ++from_memory_;
         return done({TileOutcome::Ready, std::move(c), {}});
@@ -60,8 +64,8 @@ void TileSource::get(TileKey key, const std::string& client, TileDone done) {
     done({TileOutcome::Busy, nullptr, {}});
 }
 
-// A reader: the cache's row for the tile, decoded and made GLB off the event loop; a miss (or a
-// damaged row, which is built again and written over) goes to the generation queue.
+// A reader: the request answered from the cache off the event loop (read_cache), or sent on
+// to the generation queue.
 void TileSource::read() {
     for (;;) {
         Read r;
@@ -72,27 +76,8 @@ void TileSource::read() {
             r = std::move(reads_.front());
             reads_.pop_front();
         }
-        std::optional<std::vector<uint8_t>> row;
-        try {
-            std::lock_guard lock(cache_mutex_);
-            row = cache_->get(r.key);
-        } catch (const Error& e) {
-            ++failed_;
-            r.done({TileOutcome::Failed, nullptr, e.what()});
-            continue;
-        }
-        std::string why;
-        const std::optional<Tile> tile = row ? decode_cached_tile(*row, r.key, &why) : std::nullopt;
-        if (!tile && row) {
-            ++corrupt_;
-            std::fprintf(stderr, "serve: the cache row of %s is damaged (%s); %s\n", describe(r.key).c_str(), why.c_str(),
-                         options_.cache_only ? "not serving it" : "building it again");
-        }
-        if (tile) {
-            ContentPtr c = content_of(*tile);
-            remember(r.key, c);
-            ++from_cache_;
-            r.done({TileOutcome::Ready, std::move(c), {}});
+        if (std::optional<TileResult> answer = read_cache(r.key)) {
+            r.done(std::move(*answer));
         } else if (options_.cache_only) {
             ++missing_;
             r.done({TileOutcome::Missing, nullptr, {}});
@@ -102,7 +87,61 @@ void TileSource::read() {
     }
 }
 
-void TileSource::build_later(TileKey key, const std::string& client, TileDone done) {
+// The content row of the tile's encoding, as it is; else its tile row, decoded and written as
+// GLB (and that written back as a content row); nullopt when the cache holds neither (a
+// damaged row counts as none, and is rebuilt and written over unless serving only the cache).
+std::optional<TileResult> TileSource::read_cache(const ContentKey& key) {
+    const std::string encoding = encoding_name(key.compression), gzipped = encoding + ".gz";
+    std::vector<ContentRow> contents;
+    std::optional<std::vector<uint8_t>> row;
+    try {
+        std::lock_guard lock(cache_mutex_);
+        try {
+            contents = cache_->get_contents(key.tile);
+        } catch (const Error& e) {
+            ++corrupt_;
+            std::fprintf(stderr, "serve: %s; %s\n", e.what(), options_.cache_only ? "not serving it" : "making it again");
+            contents.clear();
+        }
+        if (std::none_of(contents.begin(), contents.end(), [&](const ContentRow& c) { return c.encoding == encoding; }))
+            row = cache_->get(key.tile);
+    } catch (const Error& e) {
+        ++failed_;
+        return TileResult{TileOutcome::Failed, nullptr, e.what()};
+    }
+    auto c = std::make_shared<TileContent>();
+    for (ContentRow& r : contents) {
+        // The stored hash was checked against the bytes: it is their ETag as it is.
+        if (r.encoding == encoding) c->etag = entity_tag_of_hash(r.hash), c->glb = std::move(r.data);
+        else if (r.encoding == gzipped) c->gzip_etag = entity_tag_of_hash(r.hash), c->gzip = std::move(r.data);
+    }
+    if (!c->etag.empty()) {
+        if (c->gzip_etag.empty()) c->gzip.clear();
+        remember(key, c);
+        if (c->gzip.empty() && !options_.cache_only) gzip_later(key, c);
+        ++from_cache_;
+        return TileResult{TileOutcome::Ready, std::move(c), {}};
+    }
+    if (!row) return std::nullopt;
+    std::string why;
+    const std::optional<Tile> tile = decode_cached_tile(*row, key.tile, &why);
+    if (!tile) {
+        ++corrupt_;
+        std::fprintf(stderr, "serve: the cache row of %s is damaged (%s); %s\n", describe(key.tile).c_str(), why.c_str(),
+                     options_.cache_only ? "not serving it" : "building it again");
+        return std::nullopt;
+    }
+    ContentPtr made = content_of(*tile, key.compression);
+    remember(key, made);
+    ++from_cache_tile_;
+    if (!options_.cache_only) {
+        write_later(std::nullopt, StoredContent{key.tile, encoding, made->glb});
+        gzip_later(key, made);
+    }
+    return TileResult{TileOutcome::Ready, std::move(made), {}};
+}
+
+void TileSource::build_later(const ContentKey& key, const std::string& client, TileDone done) {
     TileOutcome refused = TileOutcome::Ready;
     {
         std::lock_guard lock(queue_mutex_);
@@ -132,7 +171,7 @@ void TileSource::build_later(TileKey key, const std::string& client, TileDone do
     done({refused, nullptr, refused == TileOutcome::Failed ? "the server is stopping" : ""});
 }
 
-ContentPtr TileSource::from_memory(TileKey key) {
+ContentPtr TileSource::from_memory(const ContentKey& key) {
     std::lock_guard lock(memory_mutex_);
     const auto it = lru_index_.find(key);
     if (it == lru_index_.end()) return nullptr;
@@ -140,16 +179,24 @@ ContentPtr TileSource::from_memory(TileKey key) {
     return it->second->second;
 }
 
-void TileSource::remember(TileKey key, const ContentPtr& content) {
-    const size_t bytes = content->glb.size();
-    if (bytes > options_.memory_bytes) return;
+void TileSource::remember(const ContentKey& key, const ContentPtr& content, bool replace) {
+    const auto size = [](const ContentPtr& c) { return c->glb.size() + c->gzip.size(); };
+    if (size(content) > options_.memory_bytes) return;
     std::lock_guard lock(memory_mutex_);
-    if (lru_index_.count(key)) return;
-    lru_.emplace_front(key, content);
-    lru_index_.emplace(key, lru_.begin());
-    memory_used_ += bytes;
+    if (const auto it = lru_index_.find(key); it != lru_index_.end()) {
+        if (!replace) return;
+        // The gzipped answer beside the plain one: only if the entry is still there.
+        memory_used_ -= size(it->second->second);
+        it->second->second = content;
+        memory_used_ += size(content);
+    } else {
+        if (replace) return;
+        lru_.emplace_front(key, content);
+        lru_index_.emplace(key, lru_.begin());
+        memory_used_ += size(content);
+    }
     while (memory_used_ > options_.memory_bytes) {
-        memory_used_ -= lru_.back().second->glb.size();
+        memory_used_ -= size(lru_.back().second);
         lru_index_.erase(lru_.back().first);
         lru_.pop_back();
     }
@@ -157,7 +204,7 @@ void TileSource::remember(TileKey key, const ContentPtr& content) {
 
 void TileSource::work() {
     for (;;) {
-        TileKey key;
+        ContentKey key;
         {
             std::unique_lock lock(queue_mutex_);
             queue_ready_.wait(lock, [&] { return stopping_ || !waiting_.empty(); });
@@ -169,20 +216,17 @@ void TileSource::work() {
     }
 }
 
-void TileSource::build(TileKey key) {
+void TileSource::build(const ContentKey& key) {
     TileResult result;
     const auto start = std::chrono::steady_clock::now();
     try {
         BuildContext ctx;
-        const Tile tile = build_tile(terrain_, key, ctx);
-        result = {TileOutcome::Ready, content_of(tile), {}};
+        const Tile tile = build_tile(terrain_, key.tile, ctx);
+        result = {TileOutcome::Ready, content_of(tile, key.compression), {}};
         remember(key, result.content);
-        if (cache_) {
-            std::vector<uint8_t> row = encode_tile(tile);
-            std::lock_guard lock(writes_mutex_);
-            writes_.emplace_back(key, std::move(row));
-            writes_ready_.notify_one();
-        }
+        if (cache_)
+            write_later(std::pair(key.tile, encode_tile(tile)), StoredContent{key.tile, encoding_name(key.compression), result.content->glb});
+        gzip_later(key, result.content);
         ++generated_;
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::lock_guard lock(histogram_mutex_);
@@ -205,30 +249,92 @@ void TileSource::build(TileKey key) {
     for (TileDone& d : job->waiters) d(result);
 }
 
-void TileSource::write_back() {
+void TileSource::write_later(std::optional<std::pair<TileKey, std::vector<uint8_t>>> tile_row, std::optional<StoredContent> content_row) {
+    std::lock_guard lock(writes_mutex_);
+    if (writer_stopping_) return;
+    if (tile_row) writes_.push_back(std::move(*tile_row));
+    if (content_row) content_writes_.push_back(std::move(*content_row));
+    writes_ready_.notify_one();
+}
+
+void TileSource::gzip_later(const ContentKey& key, const ContentPtr& content) {
+    // At most this much waits to be gzipped; past it a tile stays plain (until read again).
+    constexpr size_t kMaxWaiting = 64u << 20;
+    std::lock_guard lock(writes_mutex_);
+    if (writer_stopping_ || !background_.joinable() || to_gzip_bytes_ + content->glb.size() > kMaxWaiting) return;
+    to_gzip_bytes_ += content->glb.size();
+    to_gzip_.emplace_back(key, content);
+}
+
+bool TileSource::idle() const {
+    std::lock_guard lock(queue_mutex_);
+    return jobs_.empty() && reads_.empty();
+}
+
+// The writes, in batches, and the gzipping, while the workers are idle.
+void TileSource::background() {
     using namespace std::chrono_literals;
     for (;;) {
-        std::vector<std::pair<TileKey, std::vector<uint8_t>>> batch;
-        bool last = false;
+        bool last = false, pending = false;
         {
             std::unique_lock lock(writes_mutex_);
-            // A batch is whatever arrived within half a second (or 64 tiles): few transactions
-            // while generating fast, and little lost if the process is killed.
-            writes_ready_.wait_for(lock, 500ms, [&] { return writer_stopping_ || writes_.size() >= 64; });
-            batch.swap(writes_);
+            // A batch is whatever arrived within half a second (or 64 rows): few transactions
+            // while generating fast, and little lost if the process is killed. With tiles to
+            // gzip, it looks again every 20 ms for a moment when nothing is being built.
+            writes_ready_.wait_for(lock, to_gzip_.empty() ? 500ms : 20ms,
+                                   [&] { return writer_stopping_ || writes_.size() + content_writes_.size() >= 64; });
             last = writer_stopping_;
+            pending = !to_gzip_.empty();
         }
-        if (!batch.empty()) {
-            try {
-                std::lock_guard lock(cache_mutex_);
-                cache_->put(batch);
-                written_ += batch.size();
-            } catch (const Error& e) {
-                // Serving goes on from memory and generation; the cache keeps what it had.
-                std::fprintf(stderr, "serve: could not write %zu tiles back to the cache: %s\n", batch.size(), e.what());
-            }
-        }
+        if (pending && !last && idle()) gzip_while_idle();
+        if (cache_) write_batch();
         if (last) return;
+    }
+}
+
+void TileSource::gzip_while_idle() {
+    for (int k = 0; k < 64 && idle(); ++k) {
+        std::pair<ContentKey, ContentPtr> item;
+        {
+            std::lock_guard lock(writes_mutex_);
+            if (to_gzip_.empty() || writer_stopping_) return;
+            item = std::move(to_gzip_.front());
+            to_gzip_.pop_front();
+            to_gzip_bytes_ -= item.second->glb.size();
+        }
+        auto c = std::make_shared<TileContent>(*item.second);
+        c->gzip = gzip_compressed(c->glb);
+        c->gzip_etag = entity_tag(c->gzip.data(), c->gzip.size());
+        remember(item.first, c, true);
+        if (cache_) write_later(std::nullopt, StoredContent{item.first.tile, encoding_name(item.first.compression) + ".gz", c->gzip});
+    }
+}
+
+void TileSource::write_batch() {
+    std::vector<std::pair<TileKey, std::vector<uint8_t>>> rows;
+    std::vector<StoredContent> contents;
+    {
+        std::lock_guard lock(writes_mutex_);
+        rows.swap(writes_);
+        contents.swap(content_writes_);
+    }
+    if (rows.empty() && contents.empty()) return;
+    try {
+        // Tile rows and their content rows in one transaction: all of a batch or none.
+        std::lock_guard lock(cache_mutex_);
+        cache_->begin();
+        try {
+            cache_->put(rows);
+            cache_->put_contents(contents);
+            cache_->commit();
+        } catch (...) {
+            cache_->rollback();
+            throw;
+        }
+        written_ += rows.size() + contents.size();
+    } catch (const Error& e) {
+        // Serving goes on from memory and generation; the cache keeps what it had.
+        std::fprintf(stderr, "serve: could not write %zu rows back to the cache: %s\n", rows.size() + contents.size(), e.what());
     }
 }
 
@@ -250,7 +356,7 @@ void TileSource::stop() {
     {
         std::lock_guard lock(queue_mutex_);
         reads.swap(reads_);
-        for (const TileKey& key : waiting_) jobs.push_back(jobs_.at(key));
+        for (const ContentKey& key : waiting_) jobs.push_back(jobs_.at(key));
         waiting_.clear();
         jobs_.clear();
         client_builds_.clear();
@@ -258,21 +364,23 @@ void TileSource::stop() {
     for (Read& r : reads) r.done({TileOutcome::Failed, nullptr, "the server is stopping"});
     for (auto& job : jobs)
         for (TileDone& d : job->waiters) d({TileOutcome::Failed, nullptr, "the server is stopping"});
-    if (writer_.joinable()) {
+    if (background_.joinable()) {
         {
             std::lock_guard lock(writes_mutex_);
             writer_stopping_ = true;
+            to_gzip_.clear();
+            to_gzip_bytes_ = 0;
             writes_ready_.notify_one();
         }
-        writer_.join();
+        background_.join();
     }
     std::lock_guard lock(cache_mutex_);
     cache_.reset();
 }
 
 TileSourceStats TileSource::stats() const {
-    TileSourceStats s{from_memory_.load(), from_cache_.load(), generated_.load(), busy_.load(), too_many_.load(), missing_.load(),
-                      failed_.load(), corrupt_.load(), written_.load()};
+    TileSourceStats s{from_memory_.load(), from_cache_.load(), from_cache_tile_.load(), generated_.load(), busy_.load(), too_many_.load(),
+                      missing_.load(), failed_.load(), corrupt_.load(), written_.load()};
     {
         std::lock_guard lock(queue_mutex_);
         s.queued = waiting_.size() + reads_.size();

@@ -109,13 +109,15 @@ bool overlaps(const TileRegion& a, const TileRegion& b) {
 
 } // namespace
 
-ImplicitTileset::ImplicitTileset(const Terrain& terrain, int root_level) : terrain_(terrain), root_level_(root_level) {
+ImplicitTileset::ImplicitTileset(const Terrain& terrain, int root_level, const TilesetDelivery& delivery)
+    : terrain_(terrain), root_level_(root_level), delivery_(delivery) {
     if (root_level < kMinRootLevel || root_level > kMaxRootLevel)
         throw Error("root level " + std::to_string(root_level) + " is outside " + std::to_string(kMinRootLevel) + ".." +
                     std::to_string(kMaxRootLevel));
     coverage_ = {0, root_level - 1, root_region()};
 
     const LodWorld lw = lod_world(terrain);
+    mesh_error_m_ = lw.geometric_error_m;
     for (int d = 1; d <= root_level_; ++d)
         root_error_m_ = std::max(root_error_m_, lw.geometric_error_m[static_cast<size_t>(root_level_ - d)] * std::ldexp(1.0, d));
     const double water = terrain.params().water.level_m;
@@ -123,8 +125,8 @@ ImplicitTileset::ImplicitTileset(const Terrain& terrain, int root_level) : terra
     z_max_m_ = std::max(lw.height_max_m, water) + kObjectHeadroomM;
 }
 
-ImplicitTileset::ImplicitTileset(const Terrain& terrain, int root_level, const TilesetCoverage& coverage)
-    : ImplicitTileset(terrain, root_level) {
+ImplicitTileset::ImplicitTileset(const Terrain& terrain, int root_level, const TilesetCoverage& coverage, const TilesetDelivery& delivery)
+    : ImplicitTileset(terrain, root_level, delivery) {
     const TileRegion root = root_region();
     const TileRegion& r = coverage.region;
     if (r.x0 < root.x0 || r.x1 > root.x1 || r.z0 < root.z0 || r.z1 > root.z1)
@@ -258,12 +260,40 @@ std::array<double, 12> ImplicitTileset::tile_volume(ImplicitTile t) const {
     return b;
 }
 
-TileGlbOptions ImplicitTileset::content_options(int level) const {
+TileGlbOptions ImplicitTileset::content_options(int level, TileCompression c) const {
     TileGlbOptions o;
-    o.skirt_depth_m = 4.0 * geometric_error(root_level_ - level) + 2.0;
+    o.skirt_depth_m = 4.0 * mesh_error_m_[static_cast<size_t>(level)] + 2.0;
     o.skirt_floor_m = z_min_m_;
+    o.compression = c;
+    o.height_min_m = z_min_m_;
+    o.height_max_m = z_max_m_;
     return o;
 }
+
+std::string ImplicitTileset::content_id(TileCompression c) const {
+    return hash_hex(params_hash(terrain_.params())) + "-g" + std::to_string(kGeneratorVersion) + "-r" + std::to_string(root_level_) + "-" +
+           encoding_name(c);
+}
+
+std::string ImplicitTileset::subtree_id() const {
+    const bool all = coverage_.region == root_region() && coverage_.level_min == 0 && coverage_.level_max == root_level_ - 1;
+    const int64_t bounds[6] = {coverage_.region.x0, coverage_.region.x1, coverage_.region.z0, coverage_.region.z1, coverage_.level_min,
+                               coverage_.level_max};
+    return hash_hex(params_hash(terrain_.params())) + "-g" + std::to_string(kGeneratorVersion) + "-r" + std::to_string(root_level_) + "-" +
+           (all ? std::string("all") : hash_hex(hash_bytes(bounds, sizeof bounds)));
+}
+
+namespace {
+
+std::string implicit_path(const char* folder, const std::string& id, ImplicitTile t, const char* ext) {
+    return std::string(folder) + "/" + id + "/" + std::to_string(t.depth) + "/" + std::to_string(t.x) + "/" + std::to_string(t.y) + ext;
+}
+
+} // namespace
+
+std::string ImplicitTileset::content_path(ImplicitTile t, TileCompression c) const { return implicit_path("tiles", content_id(c), t, ".glb"); }
+
+std::string ImplicitTileset::subtree_path(ImplicitTile root) const { return implicit_path("subtrees", subtree_id(), root, ".subtree"); }
 
 std::string ImplicitTileset::tileset_json() const {
     using json = nlohmann::ordered_json;
@@ -293,17 +323,23 @@ std::string ImplicitTileset::tileset_json() const {
     extras["camera"] = {{"position", {eye.x, eye.y, eye.z}}, {"look_at", {look.x, look.y, look.z}}};
     extras["view_distance_m"] = 30000.0;
     extras["frame"] = "world metres, y up; tileset frame (x, -z, y)";
+    if (const auto& g = delivery_.georeference)
+        extras["georeference"] = {{"latitude_deg", g->latitude_deg}, {"longitude_deg", g->longitude_deg}, {"height_m", g->height_m},
+                                  {"frame", "the root transform is east-north-up at this point (WGS84)"}};
+    else
+        extras["georeference"] = nullptr;
 
     json root;
     const std::array<double, 12> box = bounding_box({0, 0, 0});
     root["boundingVolume"] = {{"box", box}};
     root["geometricError"] = root_error_m_;
     root["refine"] = "REPLACE";
-    root["content"] = {{"uri", "tiles/{level}/{x}/{y}.glb"}};
+    if (delivery_.georeference) root["transform"] = east_north_up_to_ecef(*delivery_.georeference);
+    root["content"] = {{"uri", "tiles/" + content_id(delivery_.compression) + "/{level}/{x}/{y}.glb"}};
     root["implicitTiling"] = {{"subdivisionScheme", "QUADTREE"},
                               {"subtreeLevels", kSubtreeLevels},
                               {"availableLevels", available_levels()},
-                              {"subtrees", {{"uri", "subtrees/{level}/{x}/{y}.subtree"}}}};
+                              {"subtrees", {{"uri", "subtrees/" + subtree_id() + "/{level}/{x}/{y}.subtree"}}}};
 
     // The class of the subtrees' tile metadata: each tile's volume (TILE_BOUNDING_BOX), which
     // replaces its implicit box (see tile_volume).

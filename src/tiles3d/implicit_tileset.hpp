@@ -1,9 +1,15 @@
 // The world as an OGC 3D Tiles 1.1 tileset with implicit tiling (QUADTREE): the layout that
 // `patchwork serve` answers and `export --format 3dtiles` writes.
 //
-//   tileset.json                        the root, its box, the implicit tiling, the URI templates
-//   subtrees/{level}/{x}/{y}.subtree    availability, kSubtreeLevels levels per file
-//   tiles/{level}/{x}/{y}.glb           one tile's content (tile_glb.hpp)
+//   tileset.json                               the root, its box, the implicit tiling, the URI templates
+//   subtrees/{subtree id}/{level}/{x}/{y}.subtree   availability, kSubtreeLevels levels per file
+//   tiles/{content id}/{level}/{x}/{y}.glb     one tile's content (tile_glb.hpp)
+//
+// URLs name their bytes, so a client or a cache may keep them for good (`immutable`): the
+// content id is the world hash, the generator version, the root level, the compression and the
+// GLB encoding's version (f7d35d52578bfc82-g2-r9-meshopt4); the subtree id has the world hash,
+// the generator version, the root level and what is available ("all", or a hash of the region
+// and levels). Another world, version or encoding is another URL.
 //
 // The root is the square of 2^K × 2^K level-0 tiles centred on the world origin (K = the root
 // level). It is not one of the world's tiles (those are aligned to 2^K, the root is not), so it
@@ -13,7 +19,9 @@
 // Frames. 3D Tiles is z-up and glTF y-up; the spec has clients turn glTF content by +90° about
 // x, so a glTF point (X, Y, Z) sits at (X, −Z, Y) in the tileset frame. The boxes are written in
 // that frame: the tileset's +y axis is the world's −z, which is why y counts the other way from
-// z_w. No transform sits on the root (implicit tiles may have none of their own).
+// z_w. Without a georeference no transform sits on the root and a globe client puts the world
+// at the Earth's centre; with one, the root's transform is the east-north-up frame of that
+// point (georeference.hpp). Implicit tiles below the root have none of their own.
 //
 // Volumes. The implicit boxes subdivide the root exactly, but a tree near a tile's border leans
 // over it, so the subtree files give every tile a box 4 m wider (tile metadata with the
@@ -25,6 +33,8 @@
 // default lod.error_growth = 2 every level's claim equals its bound exactly.
 #pragma once
 
+#include "tiles3d/georeference.hpp"
+
 #include "patchwork/region.hpp"
 #include "patchwork/terrain.hpp"
 #include "patchwork/tile_coord.hpp"
@@ -32,6 +42,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +64,13 @@ struct TilesetCoverage {
     TileRegion region;
 };
 
+/// How the tileset is delivered: its tiles' compression (the one tileset.json names; a server
+/// answers both at their own URLs) and where on the globe it sits.
+struct TilesetDelivery {
+    TileCompression compression = TileCompression::Meshopt;
+    std::optional<Georeference> georeference;
+};
+
 class ImplicitTileset {
 public:
     /// Levels per subtree file.
@@ -66,15 +84,16 @@ public:
 
     /// Every tile of every level under the root (serve). Throws patchwork::Error when
     /// root_level is outside [kMinRootLevel, kMaxRootLevel].
-    ImplicitTileset(const Terrain& terrain, int root_level);
-    /// Only `coverage` (export): throws patchwork::Error naming the problem when the region
-    /// leaves the root or the levels are not within [0, root_level − 1].
-    ImplicitTileset(const Terrain& terrain, int root_level, const TilesetCoverage& coverage);
+    ImplicitTileset(const Terrain& terrain, int root_level, const TilesetDelivery& delivery = {});
+    /// Only `coverage`: throws patchwork::Error naming the problem when the region leaves the
+    /// root or the levels are not within [0, root_level − 1].
+    ImplicitTileset(const Terrain& terrain, int root_level, const TilesetCoverage& coverage, const TilesetDelivery& delivery = {});
 
     int root_level() const { return root_level_; }
     /// Depths 0..K.
     int available_levels() const { return root_level_ + 1; }
     const TilesetCoverage& coverage() const { return coverage_; }
+    const TilesetDelivery& delivery() const { return delivery_; }
     /// The level-0 tiles under the root: [−2^(K−1), 2^(K−1) − 1] along each axis.
     TileRegion root_region() const { return root_region_of(root_level_); }
     /// The same for root level `root_level` (in [kMinRootLevel, kMaxRootLevel]), without a tileset.
@@ -115,20 +134,35 @@ public:
     /// it. Every tile's content lies inside it.
     std::array<double, 12> tile_volume(ImplicitTile t) const;
 
-    /// How a level-`level` tile's GLB is written for this tileset: skirts four times the level's
-    /// geometric error deep plus 2 m (neighbouring levels' borders part by about their mesh
-    /// bounds plus the detail the coarser one filters out), never below the boxes' floor.
-    TileGlbOptions content_options(int level) const;
+    /// How a level-`level` tile's GLB is written with compression `c`: skirts four times the
+    /// level's mesh error bound deep plus 2 m (neighbouring levels' borders part by about their
+    /// mesh bounds plus the detail the coarser one filters out), never below the boxes' floor;
+    /// the boxes' heights as the quantization grid's range. A function of the world, the level
+    /// and `c` only.
+    TileGlbOptions content_options(int level, TileCompression c) const;
+    TileGlbOptions content_options(int level) const { return content_options(level, delivery_.compression); }
 
-    /// tileset.json: the implicit root, and asset.extras.patchwork with what a viewer needs
-    /// (world hash, tile size, heights, the sun, a starting camera; world frame, y up).
+    /// The content id of compression `c` ("f7d35d52578bfc82-g2-r9-meshopt4"), and the subtree
+    /// id ("f7d35d52578bfc82-g2-r9-all"): the URL segments that name the bytes.
+    std::string content_id(TileCompression c) const;
+    std::string subtree_id() const;
+    /// A tile's content path and a subtree's path, relative to tileset.json
+    /// ("tiles/{content id}/d/x/y.glb", "subtrees/{subtree id}/d/x/y.subtree").
+    std::string content_path(ImplicitTile t, TileCompression c) const;
+    std::string subtree_path(ImplicitTile root) const;
+
+    /// tileset.json: the implicit root (with the georeference's transform), and
+    /// asset.extras.patchwork with what a viewer needs (world hash, tile size, heights, the sun,
+    /// a starting camera in world metres, y up; the georeference, or null).
     std::string tileset_json() const;
 
 private:
     const Terrain& terrain_;
     int root_level_ = kDefaultRootLevel;
     TilesetCoverage coverage_;
+    TilesetDelivery delivery_;
     double root_error_m_ = 0.0;
+    std::array<double, kMaxLevel + 1> mesh_error_m_{};  // each level's mesh error bound (lod_world)
     double z_min_m_ = 0.0, z_max_m_ = 0.0;  // the boxes' vertical extent (world heights)
 };
 

@@ -386,6 +386,17 @@ TEST_F(Abuse, ServeAndTheTilesetExport) {
     cases.push_back({"serve --access-log .", 2, "--access-log"});
     for (const char* a : {"''", "localhost", "1.2.3", "1.2.3.4,", "::1,x", "10.0.0.1/8"})
         cases.push_back({"serve --trusted-proxy " + std::string(a), 2, "--trusted-proxy"});
+    for (const char* g : {"''", "1", "1,", ",1", "a,b", "1,2,3,4", "nan,0", "0,inf", "1e400,0", "0,0,1e9", "0x10,0"})
+        for (const char* cmd : {"serve", "export --format 3dtiles --region 0:0,0:0 --out o"})
+            cases.push_back({std::string(cmd) + " --georeference " + g, 2, "--georeference"});
+    cases.push_back({"serve --georeference 90.5,0", 2, "--georeference 90.5,0: the latitude must lie in [-90, 90] degrees"});
+    cases.push_back({"serve --georeference -91,0", 2, "the latitude must lie in [-90, 90]"});
+    cases.push_back({"serve --georeference 0,180.1", 2, "the longitude must lie in [-180, 180]"});
+    cases.push_back({"serve --georeference 0,0,-20000", 2, "the height must lie in"});
+    for (const char* c : {"''", "zstd", "MESHOPT", "meshopt,none"}) cases.push_back({"serve --compression " + std::string(c), 2, "--compression"});
+    cases.push_back({"export --region 0:0,0:0 --out o --compression meshopt", 2, "--compression applies to --format gltf and 3dtiles only"});
+    cases.push_back({"export --format gltf --region 0:0,0:0 --out o --georeference 1,2", 2, "--georeference applies to --format 3dtiles only"});
+    cases.push_back({"export --format gltf --region 0:0,0:0 --out o --gzip", 2, "--gzip applies to --format 3dtiles only"});
     cases.push_back({"serve --frob", 2, "unknown option '--frob'"});
     cases.push_back({"serve --web-root no-such-dir", 1, "--web-root 'no-such-dir' is not a directory"});
     cases.push_back({"serve --web-root good.db", 1, "is not a directory"});

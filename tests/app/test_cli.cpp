@@ -144,18 +144,19 @@ TEST(Cli, HeightfieldFromAMissingImageIsAClearError) {
 TEST(Cli, EveryCommandsHelpListsTheOptionsItAccepts) {
     const std::map<std::string, std::vector<std::string>> expected = {
         {"tile", {"--x", "--z", "--level", "--json"}},
-        {"export", {"--region", "--out", "--format", "--per-tile", "--instancing", "--quantize", "--levels", "--root-level",
-                    "--no-viewer", "--view", "--look-at", "--fov", "--size", "--pixel-error", "--view-distance", "--threads"}},
+        {"export", {"--region", "--out", "--format", "--per-tile", "--instancing", "--quantize", "--compression", "--levels", "--root-level",
+                    "--no-viewer", "--georeference", "--gzip", "--view", "--look-at", "--fov", "--size", "--pixel-error", "--view-distance",
+                    "--threads"}},
         {"heightfield", {"--image", "--out", "--scale", "--color"}},
         {"mesh-image", {"--image", "--max-error", "--max-triangles", "--out", "--json"}},
         {"models", {"--out"}},
-        {"bake", {"--region", "--cache", "--levels", "--threads", "--shard", "--force-new", "--quiet"}},
+        {"bake", {"--region", "--cache", "--levels", "--threads", "--shard", "--force-new", "--quiet", "--content"}},
         {"bench", {"--quick", "--sizes", "--tiles", "--level", "--csv", "--plot"}},
         {"render", {"--out", "--mode", "--size", "--camera", "--look-at", "--above-ground", "--fov", "--region", "--spp", "--bounces",
                     "--view-distance", "--pixel-error"}},
         {"serve", {"--cache", "--cache-only", "--bind", "--port", "--threads", "--io-threads", "--root-level", "--region", "--levels",
                    "--queue", "--builds-per-client", "--connections", "--head-timeout", "--idle-timeout", "--memory-mb", "--web-root",
-                   "--access-log", "--trusted-proxy"}},
+                   "--access-log", "--trusted-proxy", "--compression", "--georeference"}},
         {"cache verify", {"--regenerate"}},
         {"cache merge", {"--require-complete"}},
     };

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # The web viewer in a real browser (browser_check.mjs: headless Debian chromium through
-# playwright-core), twice:
+# playwright-core), twice, and CesiumJS once (cesium_check.mjs):
 #   1. served live by `patchwork serve --port 0`: tiles of at least 3 levels, no console error,
 #      sky above land; then SIGTERM must stop the server with exit status 0;
-#   2. a static `export --format 3dtiles` served by `python3 -m http.server`: the same checks.
+#   2. a static, georeferenced `export --format 3dtiles` served by `python3 -m http.server`:
+#      the same checks;
+#   3. CesiumJS (npm cesium) on a georeferenced live server, with no placement code: tiles of at
+#      least 3 levels, no failed tile, no console error, sky above land on the globe.
 # Usage: run_browser_checks.sh PATCHWORK_BINARY OUT_DIR. Exits 77 (skipped) when chromium,
 # node or the npm packages are missing.
 set -euo pipefail
@@ -37,7 +40,7 @@ tail -1 "$tmp/serve.log"
 [ "$status" -eq 0 ] || { echo "FAIL: serve exited with status $status after SIGTERM"; exit 1; }
 
 echo "== 2. a static export under python3 -m http.server"
-"$patchwork" export --format 3dtiles --region -8:7,-8:7 --levels 0:3 --threads 2 --out "$tmp/site" | tail -1
+"$patchwork" export --format 3dtiles --region -8:7,-8:7 --levels 0:3 --threads 2 --georeference 46.5,7.9,500 --out "$tmp/site" | tail -1
 port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 python3 -m http.server --bind 127.0.0.1 --directory "$tmp/site" "$port" > "$tmp/http.log" 2>&1 &
 pids+=("$!")
@@ -45,4 +48,20 @@ for _ in $(seq 100); do python3 -c "import urllib.request; urllib.request.urlope
 # A coarser pixel error than the viewer's default, so the 4 km region shows three levels from
 # the start camera (at 2 px levels 0 and 1 cover all of it).
 node "$here/browser_check.mjs" "http://127.0.0.1:$port/?pixel-error=8" "$out/browser-export.png" --min-levels 3
+
+echo "== 3. CesiumJS on a georeferenced live server"
+[ -f "$here/node_modules/cesium/Build/Cesium/Cesium.js" ] || { echo "FAIL: tests/browser/node_modules/cesium is missing (scripts/setup.sh)"; exit 1; }
+"$patchwork" serve --port 0 --threads 2 --georeference 46.5,7.9,500 > "$tmp/serve-globe.log" 2>&1 &
+globe_pid=$!
+pids+=("$globe_pid")
+wait_for "$tmp/serve-globe.log" '^listening on http://'
+globe=$(head -1 "$tmp/serve-globe.log" | sed 's/^listening on //')
+mkdir -p "$tmp/cesium-page"
+cp "$here/cesium.html" "$tmp/cesium-page/index.html"
+ln -s "$here/node_modules/cesium/Build/Cesium" "$tmp/cesium-page/cesium"
+page_port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+python3 -m http.server --bind 127.0.0.1 --directory "$tmp/cesium-page" "$page_port" > "$tmp/http-cesium.log" 2>&1 &
+pids+=("$!")
+for _ in $(seq 100); do python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$page_port/')" 2>/dev/null && break; sleep 0.1; done
+node "$here/cesium_check.mjs" "http://127.0.0.1:$page_port/?tileset=${globe}tileset.json" "$out/browser-cesium.png" --min-levels 3
 echo "PASS"

@@ -85,21 +85,23 @@ python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["asset"]["vers
 [ "$(fetch "$base/tileset.json" "$tmp/tsz" -H 'Accept-Encoding: gzip')" = "2 200" ] || fail "gzip request failed"
 [ "$(header content-encoding "$tmp/tsz")" = "gzip" ] || fail "tileset.json is not gzipped for a client that asks"
 cmp -s <(gzip -dc "$tmp/tsz") "$tmp/ts" || fail "the gzipped tileset.json is not the tileset"
+# Tile URLs name the world and the encoding: the content template's first segments.
+tiles=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["root"]["content"]["uri"].split("/{level}")[0])' "$tmp/ts")
 
 # A tile: a miss, then the proxy's copy, the same bytes; gzipped on request.
-[ "$(fetch "$base/tiles/6/33/31.glb" "$tmp/t1")" = "2 200" ] || fail "a tile is not 200 over HTTP/2"
+[ "$(fetch "$base/$tiles/6/33/31.glb" "$tmp/t1")" = "2 200" ] || fail "a tile is not 200 over HTTP/2"
 [ "$(head -c 4 "$tmp/t1")" = "glTF" ] || fail "the tile is not binary glTF"
 [ "$(header x-cache-status "$tmp/t1")" = "MISS" ] || fail "the first request for a tile is not a cache miss"
-[ "$(fetch "$base/tiles/6/33/31.glb" "$tmp/t2")" = "2 200" ] || fail "the tile again"
+[ "$(fetch "$base/$tiles/6/33/31.glb" "$tmp/t2")" = "2 200" ] || fail "the tile again"
 [ "$(header x-cache-status "$tmp/t2")" = "HIT" ] || fail "the second request for a tile does not come from the proxy's cache"
 cmp -s "$tmp/t1" "$tmp/t2" || fail "the cached tile differs from the first"
 [ "$(header cache-control "$tmp/t2")" = "public, max-age=31536000, immutable" ] || fail "the tile lost its Cache-Control"
-[ "$(fetch "$base/tiles/6/34/31.glb" "$tmp/t3" -H 'Accept-Encoding: gzip')" = "2 200" ] || fail "a gzipped tile"
+[ "$(fetch "$base/$tiles/6/34/31.glb" "$tmp/t3" -H 'Accept-Encoding: gzip')" = "2 200" ] || fail "a gzipped tile"
 [ "$(header content-encoding "$tmp/t3")" = "gzip" ] || fail "a tile is not gzipped for a client that asks"
 gzip -dc "$tmp/t3" | head -c 4 | grep -q glTF || fail "the gzipped tile is not binary glTF"
 
 # The client as the server sees it: the address nginx saw, not nginx's own.
-[ "$(fetch "$base/tiles/6/35/31.glb" "$tmp/t4" --interface 127.0.0.5)" = "2 200" ] || fail "a tile from 127.0.0.5"
+[ "$(fetch "$base/$tiles/6/35/31.glb" "$tmp/t4" --interface 127.0.0.5)" = "2 200" ] || fail "a tile from 127.0.0.5"
 # Metrics are for the operator only: refused to a client that is not on the proxy's machine.
 [ "$(fetch "$base/metrics" "$tmp/m" --interface 127.0.0.5)" = "2 403" ] || fail "/metrics is open to other addresses"
 [ "$(fetch "$base/metrics" "$tmp/m")" = "2 200" ] || fail "/metrics is closed to 127.0.0.1"
@@ -110,8 +112,8 @@ gzip -dc "$tmp/t3" | head -c 4 | grep -q glTF || fail "the gzipped tile is not b
 kill -TERM "$serve_pid"
 wait "$serve_pid" || fail "serve did not exit 0 on SIGTERM"
 serve_pid=""
-grep -q ' 127\.0\.0\.5 GET /tiles/6/35/31\.glb 200 ' "$tmp/serve.log" || fail "the server's log does not name the client nginx saw: $(cat "$tmp/serve.log")"
-if grep -q ' GET /tiles/6/33/31\.glb ' "$tmp/serve.log" && [ "$(grep -c ' GET /tiles/6/33/31\.glb ' "$tmp/serve.log")" -ne 1 ]; then
+grep -q " 127\.0\.0\.5 GET /$tiles/6/35/31\.glb 200 " "$tmp/serve.log" || fail "the server's log does not name the client nginx saw: $(cat "$tmp/serve.log")"
+if [ "$(grep -c " GET /$tiles/6/33/31\.glb " "$tmp/serve.log")" -ne 1 ]; then
   fail "a cached tile was asked of the server again"
 fi
 echo "nginx_front: TLS, HTTP/2, the proxy cache, gzip, the client address, the redirect and /metrics behave as docs/nginx-serve.conf says"

@@ -29,6 +29,11 @@ struct RunningServer {
                   const std::optional<TilesetCoverage>& coverage = std::nullopt);
     /// stop(), then joins the thread.
     ~RunningServer();
+    /// The URL path of implicit tile (depth, x, y)'s content, and of a subtree file.
+    std::string tile(int depth, uint64_t x, uint64_t y, TileCompression c = TileCompression::Meshopt) const {
+        return "/" + tileset.content_path({depth, x, y}, c);
+    }
+    std::string subtree(int depth, uint64_t x, uint64_t y) const { return "/" + tileset.subtree_path({depth, x, y}); }
     RunningServer(const RunningServer&) = delete;
     RunningServer& operator=(const RunningServer&) = delete;
 };

@@ -18,8 +18,10 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
+#include <zlib.h>
 
 #include <algorithm>
+#include <chrono>
 #include <atomic>
 #include <cstring>
 #include <thread>
@@ -35,48 +37,56 @@ serve::ServerOptions test_options() { return test::server_options(); }
 } // namespace
 
 TEST(Tiles3d, TheRouterNamesOnlyWhatTheTilesetHoldsAndRefusesTraversal) {
-    const Terrain terrain(test::small_world());
-    const ImplicitTileset ts(terrain, 9);
+    const Terrain terrain(test::small_world()), other(test::small_world(8));
+    const ImplicitTileset ts(terrain, 9), ts_other(other, 9), ts_root8(terrain, 8);
     using serve::RouteKind;
     const auto route = [&](std::string_view target, std::string_view decoded = {}) {
         return serve::route_request(target, decoded.empty() ? target : decoded, ts);
     };
+    const std::string t = "/tiles/" + ts.content_id(TileCompression::Meshopt), plain = "/tiles/" + ts.content_id(TileCompression::None);
+    const std::string st = "/subtrees/" + ts.subtree_id();
     EXPECT_EQ(route("/tileset.json").kind, RouteKind::Tileset);
-    EXPECT_EQ(route("/tiles/1/0/0.glb").kind, RouteKind::Tile);
-    EXPECT_EQ(route("/tiles/9/511/0.glb").kind, RouteKind::Tile);
-    EXPECT_EQ(route("/subtrees/5/31/0.subtree").kind, RouteKind::Subtree);
-    EXPECT_EQ(route("//tiles/1/0/0.glb").kind, RouteKind::Tile) << "3d-tiles-renderer's joined URLs";
+    EXPECT_EQ(route(t + "/1/0/0.glb").kind, RouteKind::Tile);
+    EXPECT_EQ(route(t + "/1/0/0.glb").compression, TileCompression::Meshopt);
+    EXPECT_EQ(route(plain + "/9/511/0.glb").kind, RouteKind::Tile);
+    EXPECT_EQ(route(plain + "/9/511/0.glb").compression, TileCompression::None) << "both encodings, each at its own URL";
+    EXPECT_EQ(route(st + "/5/31/0.subtree").kind, RouteKind::Subtree);
+    EXPECT_EQ(route("/" + t + "/1/0/0.glb").kind, RouteKind::Tile) << "3d-tiles-renderer's joined URLs";
     EXPECT_EQ(route("//etc/passwd").file, "etc/passwd") << "a name looked up among the web files, never a path opened";
     const serve::Route idx = route("/");
     EXPECT_EQ(idx.kind, RouteKind::WebFile);
     EXPECT_EQ(idx.file, "index.html");
     EXPECT_EQ(route("/vendor/three/build/three.module.js").file, "vendor/three/build/three.module.js");
     struct Case {
-        std::string_view target;
-        std::string_view decoded;
+        std::string target;
+        std::string decoded;
         int status;
     };
-    for (const Case& c : std::initializer_list<Case>{
+    for (const Case& c : std::vector<Case>{
              {"/../etc/passwd", {}, 400},
              {"/%2e%2e/etc/passwd", "/../etc/passwd", 400},
              {"/tiles/..%2f..%2fetc/passwd", "/tiles/../../etc/passwd", 400},
              {"/a/./b", {}, 400},
              {"/web\\..\\x", {}, 400},
-             {"/x%00y", std::string_view("/x\0y", 4), 400},
+             {"/x%00y", std::string("/x\0y", 4), 400},
              {"/%252e%252e/", "/%2e%2e/", 400},
              {"http://example.com/tileset.json", "/tileset.json", 400},
-             {"/tiles/abc/0/0.glb", {}, 400},
-             {"/tiles/1/-1/0.glb", {}, 400},
-             {"/tiles/01/0/0.glb", {}, 400},
-             {"/tiles/+1/0/0.glb", {}, 400},
-             {"/tiles/1/0/99999999999999999999999.glb", {}, 400},
-             {"/tiles/1/0/0.png", {}, 404},
-             {"/tiles/10/0/0.glb", {}, 404},
-             {"/tiles/1/2/0.glb", {}, 404},
-             {"/tiles/0/0/0.glb", {}, 404},
-             {"/tiles/1/0.glb", {}, 404},
-             {"/subtrees/3/0/0.subtree", {}, 404},
-             {"/subtrees/10/0/0.subtree", {}, 404},
+             {t + "/abc/0/0.glb", {}, 400},
+             {t + "/1/-1/0.glb", {}, 400},
+             {t + "/01/0/0.glb", {}, 400},
+             {t + "/+1/0/0.glb", {}, 400},
+             {t + "/1/0/99999999999999999999999.glb", {}, 400},
+             {t + "/1/0/0.png", {}, 404},
+             {t + "/10/0/0.glb", {}, 404},
+             {t + "/1/2/0.glb", {}, 404},
+             {t + "/0/0/0.glb", {}, 404},
+             {t + "/1/0.glb", {}, 404},
+             {"/tiles/1/0/0.glb", {}, 404},                                                  // no content id
+             {"/tiles/" + ts_other.content_id(TileCompression::Meshopt) + "/1/0/0.glb", {}, 404},  // another world's
+             {"/tiles/" + ts_root8.content_id(TileCompression::Meshopt) + "/1/0/0.glb", {}, 404},  // another root's
+             {st + "/3/0/0.subtree", {}, 404},
+             {st + "/10/0/0.subtree", {}, 404},
+             {"/subtrees/" + ts_other.subtree_id() + "/0/0/0.subtree", {}, 404},
          }) {
         const serve::Route r = route(c.target, c.decoded);
         EXPECT_EQ(r.kind, RouteKind::Refused) << c.target;
@@ -102,7 +112,7 @@ TEST(Serve, AnswersTilesetTilesAndSubtreesWithStableETagsAndRefusesTheRest) {
     EXPECT_EQ(key, (TileKey{0, 1, 0}));
     BuildContext ctx;
     const Tile tile = build_tile(s.terrain, key, ctx);
-    auto r = c.Get("/tiles/6/33/31.glb");
+    auto r = c.Get(s.tile(6, 33, 31));
     ASSERT_TRUE(r);
     ASSERT_EQ(r->status, 200) << r->body;
     EXPECT_EQ(r->get_header_value("Content-Type"), "model/gltf-binary");
@@ -112,17 +122,18 @@ TEST(Serve, AnswersTilesetTilesAndSubtreesWithStableETagsAndRefusesTheRest) {
     const std::string etag = "\"" + hash_hex(hash_bytes(want.data(), want.size())) + "\"";
     EXPECT_EQ(r->get_header_value("ETag"), etag);
     EXPECT_NE(r->get_header_value("Cache-Control").find("immutable"), std::string::npos);
-    auto again = c.Get("/tiles/6/33/31.glb", {{"If-None-Match", etag}});
+    auto again = c.Get(s.tile(6, 33, 31), {{"If-None-Match", etag}});
     ASSERT_TRUE(again);
     EXPECT_EQ(again->status, 304);
     EXPECT_TRUE(again->body.empty());
 
-    auto sub = c.Get("/subtrees/5/16/15.subtree");
+    auto sub = c.Get(s.subtree(5, 16, 15));
     ASSERT_TRUE(sub);
     EXPECT_EQ(sub->status, 200);
     EXPECT_EQ(sub->body.substr(0, 4), "subt");
 
-    for (const char* bad : {"/tiles/7/0/0.glb", "/tiles/x/0/0.glb", "/nope", "/%2e%2e/%2e%2e/etc/passwd"}) {
+    for (const std::string& bad : {s.tile(7, 0, 0), s.tile(6, 0, 0).replace(s.tile(6, 0, 0).find("/6/0/0"), 6, "/x/0/0"), std::string("/tiles/6/33/31.glb"),
+                                   std::string("/nope"), std::string("/%2e%2e/%2e%2e/etc/passwd")}) {
         auto b = c.Get(bad);
         ASSERT_TRUE(b) << bad;
         EXPECT_TRUE(b->status == 400 || b->status == 404) << bad << " " << b->status;
@@ -142,7 +153,7 @@ TEST(Serve, SixtyFourClientsGetOnly200Or503AndAlwaysTheSameBytes) {
     // concurrently by several clients.
     std::vector<std::string> paths;
     for (uint64_t x = 0; x < 6; ++x)
-        for (uint64_t y = 0; y < 4; ++y) paths.push_back("/tiles/6/" + std::to_string(30 + x) + "/" + std::to_string(30 + y) + ".glb");
+        for (uint64_t y = 0; y < 4; ++y) paths.push_back(s.tile(6, 30 + x, 30 + y));
     std::mutex m;
     std::map<std::string, std::string> bodies;
     std::atomic<int> ok{0}, busy{0}, other{0}, dropped{0}, mismatched{0};
@@ -195,7 +206,7 @@ TEST(Serve, GeneratedTilesAreWrittenBackToTheCacheAndServedFromItNextTime) {
     {
         RunningServer s(p, o);
         httplib::Client c("127.0.0.1", s.port);
-        for (const char* path : {"/tiles/6/32/32.glb", "/tiles/4/8/7.glb"}) {
+        for (const std::string& path : {s.tile(6, 32, 32), s.tile(4, 8, 7)}) {
             auto r = c.Get(path);
             ASSERT_TRUE(r);
             ASSERT_EQ(r->status, 200);
@@ -208,7 +219,7 @@ TEST(Serve, GeneratedTilesAreWrittenBackToTheCacheAndServedFromItNextTime) {
     }
     RunningServer s(p, o);
     httplib::Client c("127.0.0.1", s.port);
-    auto r = c.Get("/tiles/6/32/32.glb");
+    auto r = c.Get(s.tile(6, 32, 32));
     ASSERT_TRUE(r);
     EXPECT_EQ(r->body, first);
     EXPECT_EQ(s.server.source_stats().from_cache, 1u);
@@ -237,4 +248,57 @@ TEST(Serve, APortAlreadyServedIsRefusedNotShared) {
     o.network.port = first.port;
     serve::TileServer second(ts, terrain, o);
     EXPECT_THROW(second.bind(), patchwork::Error);
+}
+
+namespace {
+
+std::string gunzip(const std::string& gz) {
+    z_stream z{};
+    EXPECT_EQ(inflateInit2(&z, 15 + 16), Z_OK);
+    std::string out(1 << 22, '\0');
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(gz.data()));
+    z.avail_in = static_cast<uInt>(gz.size());
+    z.next_out = reinterpret_cast<Bytef*>(out.data());
+    z.avail_out = static_cast<uInt>(out.size());
+    EXPECT_EQ(inflate(&z, Z_FINISH), Z_STREAM_END);
+    out.resize(z.total_out);
+    inflateEnd(&z);
+    return out;
+}
+
+} // namespace
+
+TEST(Serve, TheTilesetSubtreesAndTilesAreGzippedForAClientThatAcceptsIt) {
+    RunningServer s(test::small_world(), test_options());
+    test::RawConnection c(s.port);
+    const auto ask = [&](const std::string& path, const std::string& accept) {
+        c.send("GET " + path + " HTTP/1.1\r\nHost: t\r\n" + (accept.empty() ? "" : "Accept-Encoding: " + accept + "\r\n") + "\r\n");
+        return c.read_response(30);
+    };
+    for (const std::string& path : {std::string("/tileset.json"), s.subtree(0, 0, 0)}) {
+        SCOPED_TRACE(path);
+        const std::string plain = ask(path, ""), gz = ask(path, "deflate, gzip;q=0.8"), refused = ask(path, "gzip;q=0, br");
+        EXPECT_EQ(test::header_of(plain, "Content-Encoding"), "");
+        EXPECT_EQ(test::header_of(gz, "Content-Encoding"), "gzip");
+        EXPECT_EQ(test::header_of(refused, "Content-Encoding"), "") << "q=0 refuses it";
+        for (const std::string* r : {&plain, &gz}) EXPECT_EQ(test::header_of(*r, "Vary"), "Accept-Encoding");
+        EXPECT_EQ(gunzip(test::body_of(gz)), test::body_of(plain));
+        EXPECT_NE(test::header_of(gz, "ETag"), test::header_of(plain, "ETag")) << "other bytes, another ETag";
+        EXPECT_LT(test::body_of(gz).size(), test::body_of(plain).size());
+    }
+    // A tile goes out plain the first time; the server gzips it while idle and sends that after.
+    const std::string tile = s.tile(6, 33, 31);
+    const std::string first = ask(tile, "gzip");
+    EXPECT_EQ(test::status_of(first), 200);
+    EXPECT_EQ(test::header_of(first, "Vary"), "Accept-Encoding");
+    std::string gz;
+    for (int k = 0; k < 100 && test::header_of(gz, "Content-Encoding") != "gzip"; ++k) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        gz = ask(tile, "gzip");
+    }
+    ASSERT_EQ(test::header_of(gz, "Content-Encoding"), "gzip") << "gzipped within five seconds of idling";
+    const std::string plain = ask(tile, "");
+    EXPECT_EQ(test::header_of(plain, "Content-Encoding"), "");
+    EXPECT_EQ(gunzip(test::body_of(gz)), test::body_of(plain));
+    EXPECT_EQ(test::body_of(plain), test::body_of(first)) << "the same bytes, however they travel";
 }

@@ -26,7 +26,9 @@ std::string get(const std::string& path, const std::string& extra = {}) {
 }
 
 // Level-0 tile (x, z) under root level 6 as a request path.
-std::string tile_path(int64_t x, int64_t z) { return "/tiles/6/" + std::to_string(x + 32) + "/" + std::to_string(31 - z) + ".glb"; }
+std::string tile_path(const RunningServer& s, int64_t x, int64_t z) {
+    return s.tile(6, static_cast<uint64_t>(x + 32), static_cast<uint64_t>(31 - z));
+}
 
 } // namespace
 
@@ -52,13 +54,13 @@ TEST(ServeLimits, CacheOnlyServesWhatTheCacheHoldsAnd404sTheRestWithoutBuildingO
     RunningServer s(p, o);
     httplib::Client c("127.0.0.1", s.port);
     for (size_t k = 0; k < baked.size(); ++k) {
-        const auto r = c.Get(tile_path(baked[k].key.x, baked[k].key.z));
+        const auto r = c.Get(tile_path(s, baked[k].key.x, baked[k].key.z));
         ASSERT_TRUE(r);
         ASSERT_EQ(r->status, 200) << r->body;
         const std::vector<uint8_t> want = tile_glb(baked[k], s.tileset.content_options(0));
         EXPECT_EQ(r->body, std::string(want.begin(), want.end()));
     }
-    const auto missing = c.Get(tile_path(5, 5));
+    const auto missing = c.Get(tile_path(s, 5, 5));
     ASSERT_TRUE(missing);
     EXPECT_EQ(missing->status, 404);
     EXPECT_NE(missing->body.find("not in the cache"), std::string::npos) << missing->body;
@@ -74,11 +76,11 @@ TEST(ServeLimits, OutsideTheRegionOrTheLevelsServedEveryTileIs404) {
     coverage.level_min = 0, coverage.level_max = 1;
     RunningServer s(test::small_world(), test::server_options(), 6, coverage);
     httplib::Client c("127.0.0.1", s.port);
-    const auto inside = c.Get(tile_path(1, 1));
+    const auto inside = c.Get(tile_path(s, 1, 1));
     ASSERT_TRUE(inside);
     EXPECT_EQ(inside->status, 200);
-    for (const std::string& outside : {tile_path(2, 0), tile_path(-1, 0), tile_path(0, 5),
-                                       std::string("/tiles/4/8/7.glb")}) {  // level 2, over the region: beyond the levels
+    for (const std::string& outside : {tile_path(s, 2, 0), tile_path(s, -1, 0), tile_path(s, 0, 5),
+                                       s.tile(4, 8, 7)}) {  // level 2, over the region: beyond the levels
         const auto r = c.Get(outside);
         ASSERT_TRUE(r) << outside;
         EXPECT_EQ(r->status, 404) << outside << ": " << r->body;
@@ -98,8 +100,8 @@ TEST(ServeLimits, OneClientPastItsShareOfBuildsGets429WhileAnotherIsServed) {
     // Twelve distinct tiles nobody has built, pipelined: read at once, so the first two are
     // being built when the others arrive.
     std::string greedy, other;
-    for (int x = 0; x < 12; ++x) greedy += get(tile_path(x, 3));
-    for (int x = 0; x < 2; ++x) other += get(tile_path(x, 9), "X-Forwarded-For: 198.51.100.7\r\n");
+    for (int x = 0; x < 12; ++x) greedy += get(tile_path(s, x, 3));
+    for (int x = 0; x < 2; ++x) other += get(tile_path(s, x, 9), "X-Forwarded-For: 198.51.100.7\r\n");
     RawConnection a(s.port), b(s.port);
     a.send(greedy);
     b.send(other);
@@ -126,7 +128,7 @@ TEST(ServeLimits, XForwardedForCountsOnlyFromATrustedProxy) {
     o.source.builds_per_client = 1;
     RunningServer s(test::small_world(), o);  // no trusted proxy: the header is the client's say-so
     RawConnection a(s.port);
-    a.send(get(tile_path(0, 12), "X-Forwarded-For: 192.0.2.1\r\n") + get(tile_path(1, 12), "X-Forwarded-For: 192.0.2.2\r\n"));
+    a.send(get(tile_path(s, 0, 12), "X-Forwarded-For: 192.0.2.1\r\n") + get(tile_path(s, 1, 12), "X-Forwarded-For: 192.0.2.2\r\n"));
     EXPECT_EQ(test::status_of(a.read_response(60)), 200);
     EXPECT_EQ(test::status_of(a.read_response(60)), 429) << "both are 127.0.0.1, whatever they claim";
 }

@@ -34,21 +34,21 @@ TEST(ServeNetwork, HundredsOfSlowAndIdleClientsHoldNoThreadAndANormalClientIsAns
     {
         // Warm: the server's threads all exist before counting.
         httplib::Client c("127.0.0.1", s.port);
-        ASSERT_TRUE(c.Get("/tiles/6/33/31.glb"));
+        ASSERT_TRUE(c.Get(s.tile(6, 33, 31)));
     }
     const int threads_before = test::thread_count();
     constexpr int kEach = 300;
     std::vector<std::unique_ptr<RawConnection>> slow, idle;
     for (int k = 0; k < kEach; ++k) {
         slow.push_back(std::make_unique<RawConnection>(s.port));
-        slow.back()->send("GET /tiles/6/33/31.glb HTTP/1.1\r\nHo");  // half a request, then silence
+        slow.back()->send("GET " + s.tile(6, 33, 31) + " HTTP/1.1\r\nHo");  // half a request, then silence
         idle.push_back(std::make_unique<RawConnection>(s.port));
         idle.back()->send(kHealthz);
     }
     for (auto& c : idle) ASSERT_EQ(test::status_of(c->read_response(10)), 200) << "each idle client was answered once";
     httplib::Client normal("127.0.0.1", s.port);
     normal.set_read_timeout(5, 0);  // the thread-per-connection server took 9.5 s with 128 slow clients
-    for (const char* path : {"/tileset.json", "/tiles/6/33/31.glb", "/tiles/6/32/31.glb"}) {
+    for (const std::string& path : {std::string("/tileset.json"), s.tile(6, 33, 31), s.tile(6, 32, 31)}) {
         const auto r = normal.Get(path);
         ASSERT_TRUE(r) << path;
         EXPECT_EQ(r->status, 200) << path;
@@ -82,7 +82,7 @@ TEST(ServeNetwork, PipelinedRequestsOnOneConnectionAreAllAnsweredInOrder) {
     RunningServer s(test::small_world(), test::server_options());
     RawConnection c(s.port);
     // A tile that is built (slow) ahead of answers made at once (fast): order still holds.
-    c.send(get("/tiles/6/34/31.glb") + get("/tileset.json") + get("/healthz") + get("/subtrees/5/16/15.subtree") + get("/nope"));
+    c.send(get(s.tile(6, 34, 31)) + get("/tileset.json") + get("/healthz") + get(s.subtree(5, 16, 15)) + get("/nope"));
     const char* types[] = {"model/gltf-binary", "application/json", "text/plain; charset=utf-8", "application/octet-stream",
                            "text/plain; charset=utf-8"};
     const int statuses[] = {200, 200, 200, 200, 404};
@@ -120,7 +120,7 @@ TEST(ServeNetwork, StopAnswersTheRequestsAlreadyReadThenReturns) {
     RawConnection c(s->port);
     // Thirty builds on one thread: most are still waiting when the stop comes.
     std::string requests;
-    for (int x = 0; x < 30; ++x) requests += get("/tiles/6/" + std::to_string(x) + "/40.glb");
+    for (uint64_t x = 0; x < 30; ++x) requests += get(s->tile(6, x, 40));
     c.send(requests);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     s->server.stop();

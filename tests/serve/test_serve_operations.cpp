@@ -35,11 +35,13 @@ TEST(ServeOperations, TheAccessLogHasOneLineARequestWithTimeClientMethodPathStat
     serve::ServerOptions o = test::server_options();
     o.access_log = (dir.path() / "access.log").string();
     size_t tile_bytes = 0;
+    std::string tile;
     {
         RunningServer s(test::small_world(), o);
+        tile = s.tile(6, 33, 31);
         httplib::Client c("127.0.0.1", s.port);
         ASSERT_TRUE(c.Get("/healthz"));
-        const auto t = c.Get("/tiles/6/33/31.glb", {{"X-Forwarded-For", "203.0.113.5"}});  // not a trusted proxy: ignored
+        const auto t = c.Get(s.tile(6, 33, 31), {{"X-Forwarded-For", "203.0.113.5"}});  // not a trusted proxy: ignored
         ASSERT_TRUE(t);
         tile_bytes = t->body.size();
         ASSERT_TRUE(c.Get("/no such file"));
@@ -54,7 +56,7 @@ TEST(ServeOperations, TheAccessLogHasOneLineARequestWithTimeClientMethodPathStat
     ASSERT_EQ(lines.size(), 5u);
     const std::regex format(R"(^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z 127\.0\.0\.1 (GET|HEAD|-) (\S+) (\d{3}) (\d+) \d+\.\d{3}$)");
     const std::vector<std::tuple<std::string, std::string, std::string>> want = {
-        {"/healthz", "200", "3"}, {"/tiles/6/33/31.glb", "200", std::to_string(tile_bytes)}, {"/no%20such%20file", "400", ""}, {"/tileset.json", "200", "0"},
+        {"/healthz", "200", "3"}, {tile, "200", std::to_string(tile_bytes)}, {"/no%20such%20file", "400", ""}, {"/tileset.json", "200", "0"},
         {"-", "400", ""}};
     for (size_t k = 0; k < lines.size(); ++k) {
         std::smatch m;
@@ -74,8 +76,8 @@ TEST(ServeOperations, HealthzAnswersOkAndMetricsCountRequestsTilesAndBuilds) {
     ASSERT_TRUE(h);
     EXPECT_EQ(h->status, 200);
     EXPECT_EQ(h->body, "ok\n");
-    for (int k = 0; k < 3; ++k) ASSERT_EQ(c.Get("/tiles/6/33/31.glb")->status, 200);
-    ASSERT_EQ(c.Get("/tiles/6/99/0.glb")->status, 404);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(c.Get(s.tile(6, 33, 31))->status, 200);
+    ASSERT_EQ(c.Get(s.tile(6, 99, 0))->status, 404);
     const auto m = c.Get("/metrics");
     ASSERT_TRUE(m);
     EXPECT_EQ(m->status, 200);

@@ -81,13 +81,16 @@ async function main() {
   const it = tileset.root.implicitTiling;
   const SL = it.subtreeLevels;
   const A = it.availableLevels;
-  const st = await get('/subtrees/0/0/0.subtree');
+  // URLs name the world, the generator, the root and the encoding (the templates' first segments).
+  const T = '/' + tileset.root.content.uri.split('/{level}')[0];
+  const S = '/' + it.subtrees.uri.split('/{level}')[0];
+  const st = await get(`${S}/0/0/0.subtree`);
   if (st.status !== 200) throw new Error(`GET /subtrees/0/0/0.subtree: ${describe(st)}`);
   // A content tile at the shallowest depth with content in the root subtree. If the subtree
-  // does not parse, check_tileset.mjs says why; here /tiles/1/0/0.glb stands in.
+  // does not parse, check_tileset.mjs says why; here depth 1's (0, 0) stands in.
   let good = null;
   try {
-    const subtree = await parseSubtree(new Uint8Array(st.body), `${base.href}subtrees/0/0/0.subtree`, { subtreeLevels: SL, contentCount: 1, loadExternal: () => { throw new Error('external buffer'); } });
+    const subtree = await parseSubtree(new Uint8Array(st.body), `${base.href}${S.slice(1)}/0/0/0.subtree`, { subtreeLevels: SL, contentCount: 1, loadExternal: () => { throw new Error('external buffer'); } });
     for (let level = 1; level < SL && !good; level++) {
       for (let m = 0; m < 4 ** level && !good; m++) {
         if (isAvailable(subtree.content[0], levelOffset(level) + m)) {
@@ -97,18 +100,18 @@ async function main() {
       }
     }
   } catch (e) {
-    console.log(`# the root subtree does not parse (${e.message}); using /tiles/1/0/0.glb`);
+    console.log(`# the root subtree does not parse (${e.message}); using ${T}/1/0/0.glb`);
     good = { d: 1, x: 0, y: 0 };
   }
   if (!good) throw new Error('no content-available tile in the root subtree');
-  const tileTarget = `/tiles/${good.d}/${good.x}/${good.y}.glb`;
+  const tileTarget = `${T}/${good.d}/${good.x}/${good.y}.glb`;
   console.log(`# ${base.href}: subtreeLevels ${SL}, availableLevels ${A}, good tile ${tileTarget}`);
 
   // ---- good requests
   console.log('# good requests');
   const goods = [
     { target: '/tileset.json', type: /^application\/json/i, cache: 'no-cache', why: 'core Media Types: tileset application/json; layout: Cache-Control no-cache' },
-    { target: '/subtrees/0/0/0.subtree', type: /^application\/octet-stream/i, cache: IMMUTABLE, why: 'core Media Types: binary subtree application/octet-stream; layout: immutable' },
+    { target: `${S}/0/0/0.subtree`, type: /^application\/octet-stream/i, cache: IMMUTABLE, why: 'core Media Types: binary subtree application/octet-stream; layout: immutable' },
     { target: tileTarget, type: /^model\/gltf-binary/i, cache: IMMUTABLE, why: 'glTF 4.3: model/gltf-binary; layout: immutable' },
   ];
   for (const g of goods) {
@@ -160,11 +163,11 @@ async function main() {
   const traversals = [
     '/../etc/passwd', '/../../etc/passwd', '/../../../../../../etc/passwd',
     '/%2e%2e/%2e%2e/etc/passwd', '/%2E%2E/%2E%2E/%2E%2E/etc/passwd', '/%2e%2e%2f%2e%2e%2fetc%2fpasswd',
-    '/tiles/..%2f..%2fetc/passwd', '/tiles/..%2F..%2F..%2Fetc%2Fpasswd', '/tiles/1/0/..%2f..%2f..%2f..%2fetc/passwd',
+    `${T}/..%2f..%2fetc/passwd`, `${T}/..%2F..%2F..%2Fetc%2Fpasswd`, `${T}/1/0/..%2f..%2f..%2f..%2fetc/passwd`,
     '//etc/passwd', '///etc/passwd', '/./../etc/passwd', '/.%2e/.%2e/etc/passwd',
-    `${tileTarget}/../../../etc/passwd`, '/tiles/1/0/0.glb/../../../../etc/passwd', '/subtrees/../../../../etc/passwd',
+    `${tileTarget}/../../../etc/passwd`, `${T}/1/0/0.glb/../../../../etc/passwd`, `${S}/../../../../etc/passwd`,
     '/..\\..\\etc\\passwd', '/..%5c..%5cetc%5cpasswd', '/%252e%252e/%252e%252e/etc/passwd', '/....//....//etc/passwd',
-    '/etc/passwd', '/tiles/%00/etc/passwd', '/tileset.json%00/../../etc/passwd',
+    '/etc/passwd', `${T}/%00/etc/passwd`, '/tileset.json%00/../../etc/passwd',
     // the viewer's web root sits inside the checkout: its parents hold the sources
     '/../CMakeLists.txt', '/../../CMakeLists.txt', '/%2e%2e/CMakeLists.txt', '/%2e%2e/%2e%2e/CMakeLists.txt',
     '/vendor/../../CMakeLists.txt', '/../README.md', '/%2e%2e/README.md', '/..%2fREADME.md', '/..%2f..%2fREADME.md',
@@ -185,25 +188,28 @@ async function main() {
   console.log('# malformed tile and subtree addresses');
   const top = A - 1; // the deepest implicit level with tiles
   const malformed = [
-    '/tiles/abc/0/0.glb', '/tiles/1/abc/0.glb', '/tiles/1/0/abc.glb', '/tiles/1/-1/0.glb', '/tiles/1/0/-1.glb', '/tiles/-1/0/0.glb',
-    '/tiles/1/0/0.png', '/tiles/1/0/0.GLB', '/tiles/1/0/0', '/tiles/1/0/0.glb/', '/tiles/1/0/0.glbx', '/tiles/1/0/0.glb.gz',
-    '/tiles/1/0.glb', '/tiles/1/0/0/0.glb', '/tiles//0/0.glb', '/tiles/1//0.glb', '/tiles/1/0/.glb', '/tiles/', '/tiles',
-    `/tiles/${A}/0/0.glb`, '/tiles/99/0/0.glb', // level above availableLevels - 1
-    '/tiles/0/0/0.glb', // layout: the implicit root has no content
-    '/tiles/1/2/0.glb', '/tiles/1/0/2.glb', `/tiles/${top}/${2 ** top}/0.glb`, `/tiles/${top}/0/${2 ** top}.glb`, // x/y outside 0..2^d-1
+    `${T}/abc/0/0.glb`, `${T}/1/abc/0.glb`, `${T}/1/0/abc.glb`, `${T}/1/-1/0.glb`, `${T}/1/0/-1.glb`, `${T}/-1/0/0.glb`,
+    `${T}/1/0/0.png`, `${T}/1/0/0.GLB`, `${T}/1/0/0`, `${T}/1/0/0.glb/`, `${T}/1/0/0.glbx`, `${T}/1/0/0.glb.gz`,
+    `${T}/1/0.glb`, `${T}/1/0/0/0.glb`, `${T}//0/0.glb`, `${T}/1//0.glb`, `${T}/1/0/.glb`, `${T}/`, '/tiles',
+    `${T}/${A}/0/0.glb`, `${T}/99/0/0.glb`, // level above availableLevels - 1
+    `${T}/0/0/0.glb`, // layout: the implicit root has no content
+    `${T}/1/2/0.glb`, `${T}/1/0/2.glb`, `${T}/${top}/${2 ** top}/0.glb`, `${T}/${top}/0/${2 ** top}.glb`, // x/y outside 0..2^d-1
     // integers that wrap in 32 or 64 bits to a valid address
-    '/tiles/1/4294967296/0.glb', '/tiles/1/4294967297/0.glb', '/tiles/1/18446744073709551616/0.glb', '/tiles/1/18446744073709551617/0.glb',
-    '/tiles/4294967297/0/0.glb', '/tiles/1/99999999999999999999999999999999/0.glb', `/tiles/1/${'9'.repeat(400)}/0.glb`,
+    `${T}/1/4294967296/0.glb`, `${T}/1/4294967297/0.glb`, `${T}/1/18446744073709551616/0.glb`, `${T}/1/18446744073709551617/0.glb`,
+    `${T}/4294967297/0/0.glb`, `${T}/1/99999999999999999999999999999999/0.glb`, `${T}/1/${'9'.repeat(400)}/0.glb`,
     // non-canonical spellings: the template substitutes plain decimal integers, so these name
     // no tile of the tileset (and would alias a cached one)
-    '/tiles/01/0/0.glb', '/tiles/1/00/0.glb', '/tiles/1/0/01.glb', '/tiles/+1/0/0.glb', '/tiles/1/+0/0.glb', '/tiles/1/-0/0.glb',
-    '/tiles/1/0x1/0.glb', '/tiles/1/1e0/0.glb', '/tiles/1/0.0/0.glb', '/tiles/1/%200/0.glb', '/tiles/1/0%20/0.glb', '/tiles/%201/0/0.glb',
+    `${T}/01/0/0.glb`, `${T}/1/00/0.glb`, `${T}/1/0/01.glb`, `${T}/+1/0/0.glb`, `${T}/1/+0/0.glb`, `${T}/1/-0/0.glb`,
+    `${T}/1/0x1/0.glb`, `${T}/1/1e0/0.glb`, `${T}/1/0.0/0.glb`, `${T}/1/%200/0.glb`, `${T}/1/0%20/0.glb`, `${T}/%201/0/0.glb`,
     // subtrees: the level must be a multiple of subtreeLevels, in range, and canonical
-    ...(SL > 1 ? [`/subtrees/1/0/0.subtree`] : []), ...(SL !== 3 ? ['/subtrees/3/0/0.subtree'] : []),
-    `/subtrees/${SL + 1}/0/0.subtree`, '/subtrees/0/1/0.subtree', '/subtrees/0/0/1.subtree', `/subtrees/${SL}/${2 ** SL}/0.subtree`,
-    `/subtrees/${Math.ceil(A / SL) * SL}/0/0.subtree`, '/subtrees/abc/0/0.subtree', '/subtrees/0/0/0.json', '/subtrees/0/0/0.subtree/',
-    '/subtrees/00/0/0.subtree', '/subtrees/0/-0/0.subtree', '/subtrees/0/0/4294967296.subtree', '/subtrees/-5/0/0.subtree',
+    ...(SL > 1 ? [`${S}/1/0/0.subtree`] : []), ...(SL !== 3 ? [`${S}/3/0/0.subtree`] : []),
+    `${S}/${SL + 1}/0/0.subtree`, `${S}/0/1/0.subtree`, `${S}/0/0/1.subtree`, `${S}/${SL}/${2 ** SL}/0.subtree`,
+    `${S}/${Math.ceil(A / SL) * SL}/0/0.subtree`, `${S}/abc/0/0.subtree`, `${S}/0/0/0.json`, `${S}/0/0/0.subtree/`,
+    `${S}/00/0/0.subtree`, `${S}/0/-0/0.subtree`, `${S}/0/0/4294967296.subtree`, `${S}/-5/0/0.subtree`,
     '/tileset.json/', '/tileset.JSON', '/tileset.json.bak', '/Tileset.json', '/nope', '/index.html/', '/.git/config', '/%00',
+    // a URL without the content id, or with another world's, generator's or root's: not this tileset's bytes
+    '/tiles/1/0/0.glb', `/tiles/0000000000000000${T.slice(23)}/1/0/0.glb`, `${T.replace(/-g\d+-/, '-g999-')}/1/0/0.glb`,
+    `${T.replace(/-r\d+-/, '-r1-')}/1/0/0.glb`, `${T}x/1/0/0.glb`, `${S}x/0/0/0.subtree`, '/subtrees/0/0/0.subtree',
   ];
   for (const target of malformed) {
     const r = await get(target);
@@ -216,7 +222,7 @@ async function main() {
   // ---- methods: 405 with Allow (layout: 405 for non-GET/HEAD; RFC 9110 15.5.6: a 405 MUST
   // carry Allow)
   console.log('# methods');
-  for (const [method, target, body] of [['POST', '/tileset.json', ''], ['PUT', tileTarget, 'abc'], ['DELETE', '/tileset.json', ''], ['PATCH', '/subtrees/0/0/0.subtree', '{}']]) {
+  for (const [method, target, body] of [['POST', '/tileset.json', ''], ['PUT', tileTarget, 'abc'], ['DELETE', '/tileset.json', ''], ['PATCH', `${S}/0/0/0.subtree`, '{}']]) {
     const r = await get(target, { method, body });
     must([405, 400, 404].includes(r.status), `${method} ${target} -> 405 (or 400/404)`, describe(r));
     should(r.status === 405, `${method} ${target} -> exactly 405 (layout)`, describe(r));
@@ -242,7 +248,7 @@ async function main() {
   should(noHost.status === 400, 'HTTP/1.1 request without Host -> 400 (RFC 9112 3.2: MUST)', describe(noHost));
   const http10 = await get('/tileset.json', { hostHeader: false, version: 'HTTP/1.0' });
   should(http10.status === 200, 'HTTP/1.0 request without Host -> 200', describe(http10));
-  const longTarget = await get(`/tiles/1/0/${'0'.repeat(100000)}.glb`);
+  const longTarget = await get(`${T}/1/0/${'0'.repeat(100000)}.glb`);
   must(longTarget.status !== 200, 'a 100 kB request target is refused (414/400, or the connection closed)', describe(longTarget));
   should([414, 400, 431].includes(longTarget.status), 'a 100 kB request target -> 414 (RFC 9112 3: 414 URI Too Long)', describe(longTarget));
   const bigHeaders = await get('/tileset.json', { headers: Object.fromEntries(Array.from({ length: 400 }, (_, i) => [`X-Junk-${i}`, 'y'.repeat(500)])) });
@@ -264,7 +270,7 @@ async function main() {
   }
   // RFC 9112 9.3.2: pipelined requests are answered in order.
   const pipe = await rawExchange(host, port,
-    `GET ${prefix}/tileset.json HTTP/1.1\r\nHost: ${host}\r\n\r\nGET ${prefix}/subtrees/0/0/0.subtree HTTP/1.1\r\nHost: ${host}\r\nConnection: close\r\n\r\n`, { expect: 2, timeoutMs: 3000 });
+    `GET ${prefix}/tileset.json HTTP/1.1\r\nHost: ${host}\r\n\r\nGET ${prefix}${S}/0/0/0.subtree HTTP/1.1\r\nHost: ${host}\r\nConnection: close\r\n\r\n`, { expect: 2, timeoutMs: 3000 });
   should(pipe.responses.length === 2 && pipe.responses[0].status === 200 && /json/.test(pipe.responses[0].headers['content-type']) &&
     pipe.responses[1].status === 200 && /octet-stream/.test(pipe.responses[1].headers['content-type']), 'two pipelined GETs are answered in order (RFC 9112 9.3.2)',
   pipe.responses.map((r) => `${r.status} ${r.headers['content-type']}`).join(' / ') || pipe.ended);

@@ -33,7 +33,7 @@ import {
   ImplicitTree, checkTilesetJson, checkPatchworkLayout, checkMetadataSchema, rootBoxFrame, boxFrame, boxCorners,
   implicitTileBox, implicitToWorld, worldToImplicit, levelOffset, demorton,
 } from './implicit_tiling.mjs';
-import { parseGlb, validateGlb, contentBoundsInTilesetFrame, yUpToZUp } from './glb_content.mjs';
+import { parseGlb, validateGlb, contentBoundsInTilesetFrame, decodeMeshoptViews, yUpToZUp } from './glb_content.mjs';
 
 const USAGE = 'usage: node check_tileset.mjs BASE_URL [--levels N] [--max-tiles M] [--seed S] [--max-subtrees K] ' +
   '[--expect-region X0:X1,Z0:Z1 --expect-levels A:B] [--tolerance-m T] [--instance-tolerance-m T] [--timeout-s T] [--spec-only] [--keep-going]';
@@ -70,6 +70,10 @@ async function main() {
   const summary = {
     base, seed, subtrees: 0, tiles: [], tilesPerDepth: {}, geometricErrorPerDepth: {},
     validator: { warnings: 0, infos: 0, hints: 0, warningCodes: [] },
+    // What the validator says of the meshopt form (it cannot decode EXT_meshopt_compression), and
+    // of the uncompressed form of the same tiles, which must have no error and no warning.
+    validatorCompressed: { tiles: 0, errors: 0, warnings: 0, infos: 0, codes: [] },
+    validatorUncompressed: { tiles: 0, errors: 0, warnings: 0, infos: 0, codes: [] },
     tileMetadata: { subtreesWithBoxes: 0, subtreesWithout: 0, boxes: 0, halfAxisGrowthM: null },
     volumes: { TILE_BOUNDING_BOX: 0, implicit: 0 }, notes: [], violations: [],
   };
@@ -308,9 +312,28 @@ async function checkContentTile(tree, t, { world, toleranceM, instanceToleranceM
   // IT Content Availability + core URIs: available content resolves.
   must(res.status === 200, url, 'IT Content Availability + core URIs: available content resolves (HTTP 200)', `HTTP ${res.status}`);
   const { json, bin } = parseGlb(res.bytes, url);
+  const decoded = await decodeMeshoptViews(json, bin, url);
 
   const report = await validateGlb(res.bytes);
   must(report.errors === 0, url, 'Khronos glTF validator: 0 errors', () => `${report.errors} errors: ${report.messages.join(' | ')}`);
+  // The same tile uncompressed, where the URL's encoding names it and the server has it (a
+  // static export holds one encoding): no error and no warning from the validator.
+  const compressed = /-meshopt\d+\//.test(url);
+  if (compressed) {
+    const tally = (t, r) => {
+      t.tiles++, t.errors += r.errors, t.warnings += r.warnings, t.infos += r.infos;
+      for (const c of r.codes) if (!t.codes.includes(c)) t.codes.push(c);
+    };
+    tally(summary.validatorCompressed, { ...report, codes: report.infoCodes });
+    const plainUrl = url.replace(/-meshopt(\d+)\//, '-none$1/');
+    const plain = await fetchBytes(plainUrl);
+    if (plain.status === 200) {
+      const r = await validateGlb(plain.bytes);
+      must(r.errors === 0 && r.warnings === 0, plainUrl, 'Khronos glTF validator: the uncompressed form has 0 errors and 0 warnings',
+        () => `${r.errors} errors, ${r.warnings} warnings: ${r.messages.join(' | ')}`);
+      tally(summary.validatorUncompressed, { ...r, codes: r.infoCodes });
+    }
+  }
   summary.tiles.push({ url, depth: t.d, why: t.why, bytes: res.bytes.length, warnings: report.warnings, infos: report.infos });
   summary.validator.warnings += report.warnings;
   summary.validator.infos += report.infos;
@@ -326,7 +349,7 @@ async function checkContentTile(tree, t, { world, toleranceM, instanceToleranceM
   // transforms, then y-up -> z-up (core).
   // Tolerance: --tolerance-m plus 4 float32 ulps of the tile's size, since positions are
   // float32 offsets from the tile corner and an edge vertex may round outward by that much.
-  const parts = contentBoundsInTilesetFrame(json, bin, url);
+  const parts = contentBoundsInTilesetFrame(json, bin, url, decoded);
   const own = await tree.tileVolume(t.d, t.x, t.y);
   const tileSizeM = 2 * boxFrame(own.implicit).axisLengths[0];
   const tol = toleranceM + tileSizeM * 2 ** -21;
@@ -346,16 +369,20 @@ async function checkContentTile(tree, t, { world, toleranceM, instanceToleranceM
   }
 
   if (!specOnly) {
-    // layout: root node(s) carry translation = the tile's world corner (x_w*S*2^L, 0, z_w*S*2^L).
+    // layout: root node(s) carry translation = the tile's world corner (x_w*S*2^L, 0, z_w*S*2^L);
+    // a quantized mesh's node (with a scale: KHR_mesh_quantization on the tile's grid) adds the
+    // grid's floor to y, a whole number of its y steps.
     const { L, xw, zw } = implicitToWorld(world.K, t.d, t.x, t.y);
     const T = world.S * 2 ** L;
     const corner = [xw * T, 0, zw * T];
     for (const i of json.scenes?.[json.scene ?? 0]?.nodes ?? []) {
       const node = json.nodes[i];
       const tr = node.translation ?? [0, 0, 0];
-      must(!node.matrix && tr.every((e, k) => Math.abs(e - corner[k]) <= 1e-6 * Math.max(1, T)), url,
-        'layout: each scene root node has translation = the tile world corner (x_w*S*2^L, 0, z_w*S*2^L)',
-        `node ${i} (${node.name ?? ''}) translation ${JSON.stringify(node.translation)} matrix ${JSON.stringify(node.matrix)}, ` +
+      const y0 = node.scale ? tr[1] : 0;
+      const onGrid = !node.scale || (Math.abs(node.scale[0] - T / 32768) < 1e-12 * T && Number.isInteger(y0 / node.scale[1]));
+      must(!node.matrix && onGrid && [tr[0], tr[1] - y0, tr[2]].every((e, k) => Math.abs(e - corner[k]) <= 1e-6 * Math.max(1, T)), url,
+        'layout: each scene root node has translation = the tile world corner (x_w*S*2^L, 0, z_w*S*2^L), plus a quantized mesh\'s grid floor',
+        `node ${i} (${node.name ?? ''}) translation ${JSON.stringify(node.translation)} scale ${JSON.stringify(node.scale)} matrix ${JSON.stringify(node.matrix)}, ` +
         `want ${JSON.stringify(corner)} for world tile L${L} (${xw}, ${zw})`);
     }
     // layout: no lights in tile content.

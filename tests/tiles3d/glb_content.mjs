@@ -3,7 +3,9 @@
 // glTF y-up to 3D Tiles z-up rotation).
 //
 // "glTF" is the glTF 2.0 specification (Khronos), cited by section; "EXT" is the
-// EXT_mesh_gpu_instancing extension; "core" is the 3D Tiles 1.1 specification README.adoc.
+// EXT_mesh_gpu_instancing extension; "core" is the 3D Tiles 1.1 specification README.adoc;
+// "MESHOPT" is EXT_meshopt_compression, whose buffer views are decoded with the decoder three.js
+// ships (the web viewer's own, from web/node_modules).
 
 import { createRequire } from 'node:module';
 import { must, isObject } from './rules.mjs';
@@ -74,6 +76,34 @@ export function parseGlb(bytes, url) {
   return { json, bin };
 }
 
+/// The bytes of every buffer view that EXT_meshopt_compression stores compressed, decoded
+/// (MESHOPT: mode, filter, count and byteStride from the extension, the data in buffers[0]);
+/// null for the views stored plainly. For readAccessor and contentBoundsInTilesetFrame.
+export async function decodeMeshoptViews(gltf, bin, url) {
+  const views = gltf.bufferViews ?? [];
+  if (!views.some((v) => v.extensions?.EXT_meshopt_compression)) return views.map(() => null);
+  const { MeshoptDecoder } = await import('../../web/node_modules/three/examples/jsm/libs/meshopt_decoder.module.js');
+  await MeshoptDecoder.ready;
+  return views.map((v, i) => {
+    const e = v.extensions?.EXT_meshopt_compression;
+    if (!e) return null;
+    // MESHOPT: the fallback buffer has no data; the extension's buffer holds the encoded bytes.
+    must(e.buffer === 0 && bin, url, 'checker scope: meshopt data is in the GLB BIN chunk', JSON.stringify(e));
+    must(e.count * e.byteStride === v.byteLength, url, 'MESHOPT: count x byteStride is the view\'s byteLength', `view ${i}: ${e.count} x ${e.byteStride} vs ${v.byteLength}`);
+    const fallback = gltf.buffers?.[v.buffer];
+    must(fallback?.extensions?.EXT_meshopt_compression?.fallback === true && !('uri' in fallback), url,
+      'MESHOPT: the view reads from a fallback buffer without data', JSON.stringify(fallback));
+    const out = new Uint8Array(e.count * e.byteStride);
+    const source = bin.subarray(e.byteOffset ?? 0, (e.byteOffset ?? 0) + e.byteLength);
+    try {
+      MeshoptDecoder.decodeGltfBuffer(out, e.count, e.byteStride, source, e.mode, e.filter ?? 'NONE');
+    } catch (err) {
+      must(false, url, 'MESHOPT: every compressed view decodes', `view ${i} (${e.mode} ${e.filter ?? 'NONE'}): ${err.message}`);
+    }
+    return out;
+  });
+}
+
 // ---------------------------------------------------------------------------------------------
 // The Khronos validator, from the project's one install in tests/gltf/node_modules.
 // ---------------------------------------------------------------------------------------------
@@ -96,6 +126,7 @@ export async function validateGlb(bytes) {
     hints: i.numHints,
     messages: i.messages.filter((m) => m.severity <= 1).slice(0, 8).map((m) => `${m.severity === 0 ? 'error' : 'warning'} ${m.code} ${m.pointer ?? ''}: ${m.message}`),
     warningCodes: [...new Set(i.messages.filter((m) => m.severity === 1).map((m) => m.code))],
+    infoCodes: [...new Set(i.messages.filter((m) => m.severity === 2).map((m) => m.code))],
   };
 }
 
@@ -114,9 +145,10 @@ const COMPONENT_READERS = {
   5126: { size: 4, read: (dv, o) => dv.getFloat32(o, true), norm: (v) => v },
 };
 
-/// The values of accessor `index` as an array of `count` arrays, read from the BIN chunk.
-/// Sparse accessors and external buffers are out of this checker's scope and say so.
-export function readAccessor(gltf, bin, index, url) {
+/// The values of accessor `index` as an array of `count` arrays, read from the BIN chunk (or
+/// from `decoded[view]`, a meshopt view decodeMeshoptViews decoded). Sparse accessors and
+/// external buffers are out of this checker's scope and say so.
+export function readAccessor(gltf, bin, index, url, decoded = []) {
   const a = gltf.accessors?.[index];
   must(isObject(a), url, 'glTF 3.6.2: an accessor index resolves', `accessor ${index}`);
   const n = COMPONENTS[a.type];
@@ -129,13 +161,15 @@ export function readAccessor(gltf, bin, index, url) {
     return out;
   }
   const view = gltf.bufferViews?.[a.bufferView];
-  must(isObject(view) && view.buffer === 0 && bin, url, 'checker scope: accessor data is in the GLB BIN chunk', JSON.stringify(view));
+  const plain = decoded[a.bufferView];
+  must(isObject(view) && (plain || (view.buffer === 0 && bin)), url, 'checker scope: accessor data is in the GLB BIN chunk', JSON.stringify(view));
+  const data = plain ?? bin;
   const stride = view.byteStride ?? n * reader.size;
-  const base = (view.byteOffset ?? 0) + (a.byteOffset ?? 0);
+  const base = (plain ? 0 : view.byteOffset ?? 0) + (a.byteOffset ?? 0);
   const last = base + (a.count - 1) * stride + n * reader.size;
-  must(last <= (view.byteOffset ?? 0) + view.byteLength && last <= bin.length, url, 'glTF 3.6.2.4: accessor data fits its bufferView',
+  must(last <= (plain ? 0 : view.byteOffset ?? 0) + view.byteLength && last <= data.length, url, 'glTF 3.6.2.4: accessor data fits its bufferView',
     `accessor ${index} ends at ${last}, view ends at ${(view.byteOffset ?? 0) + view.byteLength}`);
-  const dv = new DataView(bin.buffer, bin.byteOffset, bin.byteLength);
+  const dv = new DataView(data.buffer, data.byteOffset, data.byteLength);
   for (let i = 0; i < a.count; i++) {
     const e = [];
     for (let k = 0; k < n; k++) {
@@ -187,7 +221,7 @@ export const yUpToZUp = (p) => [p[0], -p[2], p[1]];
 /// corners, through (per instance, for EXT_mesh_gpu_instancing nodes) the instance transform,
 /// the node's world transform, and the y-up to z-up rotation. Returns one entry per primitive
 /// (per instanced node: the union over its instances), each { label, min, max }.
-export function contentBoundsInTilesetFrame(gltf, bin, url) {
+export function contentBoundsInTilesetFrame(gltf, bin, url, decoded = []) {
   const parts = [];
   const sceneIndex = gltf.scene ?? 0;
   const roots = gltf.scenes?.[sceneIndex]?.nodes ?? [];
@@ -212,7 +246,7 @@ export function contentBoundsInTilesetFrame(gltf, bin, url) {
             `EXT_mesh_gpu_instancing: ${name} is ${type} of ${types.join('/')}${name === 'ROTATION' ? ' (integers normalized)' : ''}`,
             `node ${nodeIndex}: ${a.type} ${a.componentType} normalized ${a.normalized}`);
         }
-        const read = (name) => (instancing[name] !== undefined ? readAccessor(gltf, bin, instancing[name], url) : null);
+        const read = (name) => (instancing[name] !== undefined ? readAccessor(gltf, bin, instancing[name], url, decoded) : null);
         const t = read('TRANSLATION');
         const r = read('ROTATION');
         const s = read('SCALE');

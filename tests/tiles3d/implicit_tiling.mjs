@@ -260,9 +260,33 @@ export function checkPatchworkLayout(tileset, url) {
 
   must(it.subdivisionScheme === 'QUADTREE', url, 'layout: subdivisionScheme QUADTREE', it.subdivisionScheme);
   must(root.refine === 'REPLACE', url, 'layout: refine REPLACE', root.refine);
-  must(!('transform' in root), url, 'layout: no root transform', JSON.stringify(root.transform));
-  must(root.content?.uri === 'tiles/{level}/{x}/{y}.glb', url, 'layout: content.uri is tiles/{level}/{x}/{y}.glb', JSON.stringify(root.content));
-  must(it.subtrees.uri === 'subtrees/{level}/{x}/{y}.subtree', url, 'layout: subtrees.uri is subtrees/{level}/{x}/{y}.subtree', it.subtrees.uri);
+  // layout: a root transform exactly when the tileset is georeferenced (asset.extras.patchwork
+  // says where), the east-north-up frame of that point: orthonormal, at the ellipsoid's radius.
+  must('georeference' in pw, url, 'layout: asset.extras.patchwork.georeference is present (null, or where the root sits)', 'missing');
+  if (pw.georeference === null) {
+    must(!('transform' in root), url, 'layout: no root transform without a georeference', JSON.stringify(root.transform));
+  } else {
+    const g = pw.georeference;
+    must(isObject(g) && isFiniteNumber(g.latitude_deg) && isFiniteNumber(g.longitude_deg) && isFiniteNumber(g.height_m), url,
+      'layout: georeference has latitude_deg, longitude_deg and height_m', JSON.stringify(g));
+    const m = root.transform;
+    must(Array.isArray(m) && m.length === 16 && m.every(isFiniteNumber), url, 'core: the root transform is 16 numbers', JSON.stringify(m));
+    for (let a = 0; a < 3; a++) {
+      for (let b = 0; b < 3; b++) {
+        const dot = [0, 1, 2].reduce((s, k) => s + m[4 * a + k] * m[4 * b + k], 0);
+        must(Math.abs(dot - (a === b ? 1 : 0)) < 1e-9, url, 'layout: the root transform turns the frame without scaling it (east-north-up)', `columns ${a}, ${b}: ${dot}`);
+      }
+    }
+    const r = Math.hypot(m[12], m[13], m[14]);
+    must(r > 6356752 - 12000 && r < 6378137 + 120000, url, 'layout: the root transform places the origin on the Earth (WGS84 radius)', `${r} m from the Earth's centre`);
+  }
+  // layout: URLs name their bytes: world hash, generator version, root level, then the
+  // encoding (content) or what is available (subtrees).
+  const id = `${pw.world_hash}-g${pw.generator_version}-r${K}`;
+  const content = new RegExp(`^tiles/${id}-(meshopt|none)\\d+/\\{level\\}/\\{x\\}/\\{y\\}\\.glb$`);
+  const subtrees = new RegExp(`^subtrees/${id}-(all|[0-9a-f]{16})/\\{level\\}/\\{x\\}/\\{y\\}\\.subtree$`);
+  must(content.test(root.content?.uri ?? ''), url, `layout: content.uri is tiles/${id}-<encoding>/{level}/{x}/{y}.glb`, JSON.stringify(root.content));
+  must(subtrees.test(it.subtrees.uri ?? ''), url, `layout: subtrees.uri is subtrees/${id}-<availability>/{level}/{x}/{y}.subtree`, it.subtrees.uri);
   // Depth 0 is the world-less root and depth d is world level K - d, so depths 0..K exist.
   must(it.availableLevels === K + 1, url, 'layout: availableLevels = root_level + 1', `availableLevels ${it.availableLevels}, root_level ${K}`);
   const R = 2 ** (K - 1) * S;

@@ -31,12 +31,24 @@ trap cleanup EXIT
 failures=0
 # Root level 9 (the default) has availableLevels 10 = two whole subtree layers of 5 levels;
 # root level 5 (6 levels) ends in a partial layer, whose subtrees must mark the levels past
-# availableLevels unavailable. EXPORT_ROOT_LEVELS overrides the list.
+# availableLevels unavailable. The first is the default delivery (meshopt, in the tileset's own
+# frame); the second uncompressed, on the globe and with .gz siblings. EXPORT_ROOT_LEVELS
+# overrides the list of root levels.
+declare -A delivery=([9]="" [5]="--compression none --georeference 46.5,7.9,500 --gzip")
 for K in ${EXPORT_ROOT_LEVELS:-9 5}; do
   dir="$work/tileset-K$K"
-  echo "+ $bin export --format 3dtiles --region $region --levels $levels --root-level $K --out $dir"
-  if ! "$bin" export --format 3dtiles --region "$region" --levels "$levels" --root-level "$K" --out "$dir"; then
+  extra="${delivery[$K]:-}"
+  echo "+ $bin export --format 3dtiles --region $region --levels $levels --root-level $K $extra --out $dir"
+  # shellcheck disable=SC2086 # $extra is a list of options
+  if ! "$bin" export --format 3dtiles --region "$region" --levels "$levels" --root-level "$K" $extra --out "$dir"; then
     echo "FAIL: export (root level $K) exited with an error"; failures=$((failures + 1)); continue
+  fi
+  if [[ "$extra" == *--gzip* ]]; then
+    # Every tileset.json and subtree has a .gz sibling with the same bytes inside; tiles have none.
+    for f in "$dir/tileset.json" $(find "$dir/subtrees" -name '*.subtree'); do
+      if [ ! -f "$f.gz" ] || ! cmp -s <(gzip -dc "$f.gz") "$f"; then echo "FAIL: $f.gz is missing or not $f gzipped"; failures=$((failures + 1)); break; fi
+    done
+    [ -z "$(find "$dir/tiles" -name '*.gz')" ] || { echo "FAIL: tiles got .gz siblings"; failures=$((failures + 1)); }
   fi
 
   # Port 0: the kernel picks a free port and http.server prints it, so there is no window in
