@@ -110,13 +110,14 @@ BENCHMARK(BM_EncodeOneThread)->Unit(benchmark::kMillisecond);
 
 // What serve adds to each tile it builds on request: the tile's binary glTF (tile_glb) as the
 // tileset writes it (skirts; Arg 0 uncompressed floats, Arg 1 quantized and meshopt-compressed),
-// over the same tiles. Compare with BM_GenerateOneThread and BM_EncodeOneThread.
+// over the same tiles, and (Arg 2, 3) over the mountains of the region -48:-17,-16:15 that
+// bench/serve_bench.sh builds uncached. Compare with BM_GenerateOneThread and BM_EncodeOneThread.
 void BM_TileGlbOneThread(benchmark::State& st) {
-    const TileRegion region{0, 15, 0, 15};
+    const TileRegion region = st.range(0) >= 2 ? TileRegion{-48, -17, -16, 15} : TileRegion{0, 15, 0, 15};
     const std::vector<Tile> tiles = build_tiles(WorldParams{}, region.coords(), 0, {false, false});
     const Terrain terrain{WorldParams{}};
     const ImplicitTileset tileset(terrain, ImplicitTileset::kDefaultRootLevel);
-    const TileCompression c = st.range(0) ? TileCompression::Meshopt : TileCompression::None;
+    const TileCompression c = st.range(0) % 2 ? TileCompression::Meshopt : TileCompression::None;
     const TileGlbOptions o = tileset.content_options(0, c);
     size_t bytes = 0;
     for (const Tile& t : tiles) bytes += tile_glb(t, o).size();
@@ -124,15 +125,15 @@ void BM_TileGlbOneThread(benchmark::State& st) {
     for (auto _ : st) benchmark::DoNotOptimize(tile_glb(tiles[k++ % tiles.size()], o));
     st.counters["bytes/tile"] = static_cast<double>(bytes) / static_cast<double>(tiles.size());
 }
-BENCHMARK(BM_TileGlbOneThread)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TileGlbOneThread)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 // A tile as serve makes it on request: built, then its GLB (Arg as BM_TileGlbOneThread): what
 // meshopt compression costs against the uncompressed form, whole.
 void BM_ServedTileOneThread(benchmark::State& st) {
-    const std::vector<TileCoord> coords = TileRegion{0, 15, 0, 15}.coords();
+    const std::vector<TileCoord> coords = (st.range(0) >= 2 ? TileRegion{-48, -17, -16, 15} : TileRegion{0, 15, 0, 15}).coords();
     const Terrain terrain{WorldParams{}};
     const ImplicitTileset tileset(terrain, ImplicitTileset::kDefaultRootLevel);
-    const TileGlbOptions o = tileset.content_options(0, st.range(0) ? TileCompression::Meshopt : TileCompression::None);
+    const TileGlbOptions o = tileset.content_options(0, st.range(0) % 2 ? TileCompression::Meshopt : TileCompression::None);
     size_t k = 0;
     for (auto _ : st) {
         BuildContext ctx;
@@ -140,7 +141,7 @@ void BM_ServedTileOneThread(benchmark::State& st) {
     }
     st.counters["tiles/s"] = benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_ServedTileOneThread)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ServedTileOneThread)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 void BM_ReadDecodeOneThread(benchmark::State& st) {
     const std::string path = temp_path("read.db");

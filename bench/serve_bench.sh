@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # patchwork serve's figures (docs/performance.md): 64 concurrent connections against the real
 # server process.
-#   1. warm: tiles baked into a cache first; then served from the cache file (SQLite read,
-#      decode, GLB) with the memory cache off, and from memory. Clients: wrk (Debian's; epoll,
+#   1. warm: tiles baked into a cache first, with their content rows (bake --content); then
+#      served from the cache file with the memory cache off (an SQLite read of the GLB per
+#      request), and from memory. Clients: wrk (Debian's; epoll,
 #      2 threads, 64 connections, 10 s, bench/serve_paths.lua), which leaves the server most of
 #      the machine, and bench/serve_load (64 blocking client threads that also check every
 #      status), which takes about two thirds of it on two cores;
@@ -22,11 +23,14 @@ pid=""
 cleanup() { [ -n "$pid" ] && kill "$pid" 2>/dev/null; wait 2>/dev/null; rm -rf "$tmp"; }
 trap cleanup EXIT
 
-# Level-0 tile paths of a region under root level 9: implicit depth 9, x = X + 256, y = 255 - Z.
+# Level-0 tile paths of a region under root level 9 (implicit depth 9, x = X + 256, y = 255 - Z),
+# under the content id the running server's tileset.json names.
 paths() {  # X0 X1 Z0 Z1 FILE
+  local tiles
+  tiles=$(curl -s "http://127.0.0.1:$port/tileset.json" | python3 -c 'import json, sys; print(json.load(sys.stdin)["root"]["content"]["uri"].split("/{level}")[0])')
   : > "$5"
   for ((z = $3; z <= $4; z++)); do for ((x = $1; x <= $2; x++)); do
-    echo "/tiles/9/$((x + 256))/$((255 - z)).glb" >> "$5"
+    echo "/$tiles/9/$((x + 256))/$((255 - z)).glb" >> "$5"
   done; done
 }
 
@@ -40,15 +44,15 @@ stop() { kill -TERM "$pid"; wait "$pid" || true; pid=""; tail -1 "$tmp/serve.log
 
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs); $threads generation threads"
 
-# 1. Warm.
-paths -16 15 -16 15 "$tmp/warm.txt"   # 1024 tiles
-bake_out=$("$patchwork" bake --region -16:15,-16:15 --cache "$tmp/cache.sqlite" --threads "$threads" --quiet)
-echo "bake (1024 tiles into the cache): $bake_out"
+# 1. Warm: a cache baked with its content rows (the GLB as served, and gzipped).
+bake_out=$("$patchwork" bake --region -16:15,-16:15 --cache "$tmp/cache.sqlite" --threads "$threads" --quiet --content)
+echo "bake --content (1024 tiles into the cache): $bake_out"
 wrk_run() {
   PATHS="$tmp/warm.txt" wrk -t2 -c64 -d10s --latency -s bench/serve_paths.lua "http://127.0.0.1:$port/" |
     grep -E 'Requests/sec|^ +(50|99)%|requests in|Socket errors|Non-2xx'
 }
 start --cache "$tmp/cache.sqlite" --memory-mb 0
+paths -16 15 -16 15 "$tmp/warm.txt"   # 1024 tiles
 echo "warm, from the cache file (memory cache off), wrk, 64 connections:"
 wrk_run
 echo "warm, from the cache file (memory cache off), serve_load, 64 clients x 1024 tiles:"
@@ -66,11 +70,11 @@ stop
 #    each and alternated (bake itself varies between runs). The server as it runs by default,
 #    keeping what it built in memory, and with the memory cache off: on this VM the first touch
 #    of each fresh page the cache fills costs 4-9 us.
-paths -48 -17 -16 15 "$tmp/cold.txt"
 for round in 1 2; do
   for memory in 256 0; do
     # Every client is 127.0.0.1: the per-client cap must allow all 64 clients' builds.
     start --queue 256 --builds-per-client 1024 --memory-mb "$memory"
+    paths -48 -17 -16 15 "$tmp/cold.txt"
     echo "uncached, memory cache ${memory} MiB, 64 clients, 1024 distinct tiles (each built on request):"
     "$load" --port "$port" --clients 64 --paths "$tmp/cold.txt" --split
     stop

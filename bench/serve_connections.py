@@ -16,6 +16,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import urllib.request
 
 
 def rss_kib(pid):
@@ -103,7 +104,9 @@ def main():
         if port is None:
             sys.exit('serve_connections: the server did not start')
         # 64 level-0 tiles near the origin under root level 9, built once: then from memory.
-        paths = [f'/tiles/9/{256 + x}/{255 - z}.glb' for x in range(-4, 4) for z in range(-4, 4)]
+        with urllib.request.urlopen(f'http://127.0.0.1:{port}/tileset.json', timeout=30) as r:
+            tiles = json.load(r)['root']['content']['uri'].split('/{level}')[0]
+        paths = [f'/{tiles}/9/{256 + x}/{255 - z}.glb' for x in range(-4, 4) for z in range(-4, 4)]
         timed_requests(port, paths, len(paths))
         timed_requests(port, paths, 500)  # warm both sides
         rss_alone = rss_kib(server.pid)

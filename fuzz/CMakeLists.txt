@@ -34,6 +34,7 @@ target_link_libraries(fuzz_png_heightmap PRIVATE fuzz_core PkgConfig::STB)
 # patchwork serve's router, over a real tileset (the default world, root level 9).
 find_package(nlohmann_json REQUIRED)
 add_executable(fuzz_request_path fuzz_request_path.cpp ${SRC}/serve/request_path.cpp ${SRC}/tiles3d/implicit_tileset.cpp
+  ${SRC}/tiles3d/georeference.cpp ${SRC}/scene/tile_compression.cpp
   ${SRC}/tile/region.cpp ${SRC}/world/noise.cpp ${SRC}/world/terrain.cpp ${SRC}/world/field_map.cpp
   ${SRC}/core/simd_level.cpp ${SRC}/world/shape_kernel.cpp)
 target_link_libraries(fuzz_request_path PRIVATE fuzz_core nlohmann_json::nlohmann_json)

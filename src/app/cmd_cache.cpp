@@ -5,6 +5,9 @@
 #include "patchwork/build_tile.hpp"
 #include "patchwork/cached_tile.hpp"
 #include "patchwork/tile_cache.hpp"
+#include "patchwork/tile_glb.hpp"
+#include "tiles3d/gzip.hpp"
+#include "tiles3d/implicit_tileset.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -13,6 +16,9 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
 #include <unistd.h>
 
 namespace patchwork::cli {
@@ -38,6 +44,13 @@ int info(const std::string& file) {
     std::printf("%s\n  world          %s (generator version %u)\n  created        %s (unix time)\n  tiles          %" PRIu64 "\n",
                 c.path().c_str(), hash_hex(c.world_hash()).c_str(), c.generator_version(), c.metadata("created").c_str(), n);
     std::printf("  tile data      %" PRIu64 " bytes (%.0f bytes per tile)\n", bytes, n ? static_cast<double>(bytes) / static_cast<double>(n) : 0.0);
+    if (const uint64_t rows = c.content_count()) {
+        std::set<std::string> encodings;
+        for (const ContentRowKey& k : c.content_keys(&bad_rows)) encodings.insert(k.encoding);
+        std::string names;
+        for (const std::string& e : encodings) names += (names.empty() ? "" : ", ") + e;
+        std::printf("  contents       %" PRIu64 " rows, %" PRIu64 " bytes (%s)\n", rows, c.content_bytes(), names.c_str());
+    }
     // Keys come sorted by level: one line per level, with its bounds in that level's tiles.
     for (size_t a = 0; a < keys.size();) {
         const int level = keys[a].level;
@@ -53,6 +66,61 @@ int info(const std::string& file) {
     if (requests.empty()) std::printf("  requested      (not recorded)\n");
     print_coverage("  requested      ", requests, keys);
     return 0;
+}
+
+struct ContentCheck {
+    uint64_t good = 0, bad = 0;
+};
+
+// Every content row: its key has a tile row, its encoding is one this version writes, its bytes
+// match their stored hash (get_contents refuses them otherwise), and a gzip row holds gzip. With
+// `regenerate`, each is also what the tile row gives now: the GLB made again, the gzip
+// unpacked to it.
+ContentCheck verify_contents(TileCache& c, const Terrain& terrain, const std::vector<TileKey>& tiles, bool regenerate) {
+    ContentCheck r;
+    std::vector<std::string> bad_rows;
+    const std::vector<ContentRowKey> keys = c.content_keys(&bad_rows);
+    for (const std::string& row : bad_rows) std::printf("bad %s\n", row.c_str());
+    r.bad += bad_rows.size();
+    const std::set<TileKey> stored(tiles.begin(), tiles.end());
+    const ImplicitTileset tileset(terrain, ImplicitTileset::kDefaultRootLevel);  // content options: the world and the level only
+    std::map<std::string, TileCompression> known;
+    for (const TileCompression k : {TileCompression::Meshopt, TileCompression::None}) known[encoding_name(k)] = k, known[encoding_name(k) + ".gz"] = k;
+    std::optional<TileKey> read;
+    std::vector<ContentRow> rows;
+    std::string unreadable;  // why the rows of `read` could not be read, if they could not
+    for (const ContentRowKey& k : keys) {
+        try {
+            if (!stored.count(k.key)) throw Error("no tile row of its own");
+            const auto kind = known.find(k.encoding);
+            if (kind == known.end()) throw Error("an encoding this version does not write (is the cache from another version?)");
+            if (read != k.key) {
+                read = k.key, unreadable.clear(), rows.clear();
+                try {
+                    rows = c.get_contents(k.key);
+                } catch (const Error& e) {
+                    unreadable = e.what();
+                }
+            }
+            if (!unreadable.empty()) throw Error("unreadable with a damaged row of its tile: " + unreadable);
+            const auto row = std::find_if(rows.begin(), rows.end(), [&](const ContentRow& x) { return x.encoding == k.encoding; });
+            if (row == rows.end()) throw Error("vanished while read");
+            const bool gz = k.encoding.size() > 3 && k.encoding.compare(k.encoding.size() - 3, 3, ".gz") == 0;
+            const std::vector<uint8_t> bytes = gz ? gzip_decompressed(row->data, 1u << 30) : row->data;
+            if (regenerate) {
+                std::string why;
+                const std::optional<std::vector<uint8_t>> tile_row = c.get(k.key);
+                const std::optional<Tile> t = tile_row ? decode_cached_tile(*tile_row, k.key, &why) : std::nullopt;
+                if (!t) throw Error("its tile row is damaged: " + why);
+                if (tile_glb(*t, tileset.content_options(k.key.level, kind->second)) != bytes) throw Error("differs from the GLB its tile gives");
+            }
+            ++r.good;
+        } catch (const Error& e) {
+            ++r.bad;
+            std::printf("bad %s content row of %s: %s\n", k.encoding.c_str(), describe(k.key).c_str(), e.what());
+        }
+    }
+    return r;
 }
 
 int verify(const std::string& file, bool regenerate) {
@@ -81,15 +149,18 @@ int verify(const std::string& file, bool regenerate) {
             std::printf("bad %s: %s\n", describe(k).c_str(), e.what());
         }
     }
+    const ContentCheck contents = verify_contents(c, terrain, keys, regenerate);
     if (c.generator_version() != kGeneratorVersion) {
         ++bad;
         std::printf("bad metadata: the cache was made by generator version %u (this is version %u): its tiles are stale\n",
                     c.generator_version(), kGeneratorVersion);
     }
     const bool complete = print_coverage("requested: ", c.requests(), keys).empty();
-    std::printf("%s: %" PRIu64 " tiles good, %" PRIu64 " bad%s%s\n", c.path().c_str(), good, bad,
+    const std::string content_line = contents.good + contents.bad == 0 ? ""
+                                     : ", " + std::to_string(contents.good) + " content rows good, " + std::to_string(contents.bad) + " bad";
+    std::printf("%s: %" PRIu64 " tiles good, %" PRIu64 " bad%s%s%s\n", c.path().c_str(), good, bad, content_line.c_str(),
                 regenerate ? " (compared with fresh builds)" : "", complete ? "" : "; tiles missing (above)");
-    return bad || !complete ? 1 : 0;
+    return bad || contents.bad || !complete ? 1 : 0;
 }
 
 // `files`: OUT, then the inputs.
@@ -146,7 +217,7 @@ int merge(const std::vector<std::string>& files, bool require_complete) {
         if (out_exists) return;
         for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(target + suffix, ec);
     };
-    uint64_t copied = 0, now = 0;
+    uint64_t copied = 0, content_rows = 0, now = 0;
     try {
         {
             TileCache out(target, inputs[0].world(), TileCache::Mode::ReadWrite);
@@ -162,6 +233,16 @@ int merge(const std::vector<std::string>& files, bool require_complete) {
                     if (batch.size() >= 256) out.put(batch), copied += batch.size(), batch.clear();
                 }
                 out.put(batch), copied += batch.size();
+                // The content rows too, checked against their hashes as they are read.
+                std::vector<StoredContent> contents;
+                std::optional<TileKey> done;
+                for (const ContentRowKey& k : inputs[i].content_keys()) {
+                    if (done == k.key) continue;
+                    done = k.key;
+                    for (ContentRow& r : inputs[i].get_contents(k.key)) contents.push_back({k.key, r.encoding, std::move(r.data)});
+                    if (contents.size() >= 256) out.put_contents(contents), content_rows += contents.size(), contents.clear();
+                }
+                out.put_contents(contents), content_rows += contents.size();
             }
             for (const BakeRequest& r : requests) out.add_request(r);
             out.commit();
@@ -173,7 +254,8 @@ int merge(const std::vector<std::string>& files, bool require_complete) {
         remove_temp();
         throw;
     }
-    std::printf("merged %" PRIu64 " tiles from %zu caches into %s (%" PRIu64 " tiles now)\n", copied, inputs.size(), out_path.c_str(), now);
+    std::printf("merged %" PRIu64 " tiles and %" PRIu64 " content rows from %zu caches into %s (%" PRIu64 " tiles now)\n", copied, content_rows,
+                inputs.size(), out_path.c_str(), now);
     return 0;
 }
 

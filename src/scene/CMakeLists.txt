@@ -4,7 +4,7 @@
 patchwork_add_library(scene
   SOURCES
     models.cpp atomic_file.cpp color_space.cpp obj.cpp image_heightfield.cpp stl.cpp scene_file.cpp
-    glb_builder.cpp glb_writer.cpp gltf_scene.cpp tile_glb.cpp
+    glb_builder.cpp glb_writer.cpp gltf_scene.cpp tile_glb.cpp tile_compression.cpp
   PUBLIC_HEADERS
     models.hpp atomic_file.hpp color_space.hpp obj.hpp stl.hpp scene_file.hpp gltf_scene.hpp tile_glb.hpp)
 target_link_libraries(patchwork_scene

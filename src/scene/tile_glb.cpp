@@ -69,16 +69,6 @@ glb::PositionGrid tile_grid(const Tile& tile, const TileGlbOptions& o) {
 
 } // namespace
 
-std::string_view to_string(TileCompression c) { return c == TileCompression::Meshopt ? "meshopt" : "none"; }
-
-std::optional<TileCompression> parse_tile_compression(std::string_view name) {
-    if (name == "meshopt") return TileCompression::Meshopt;
-    if (name == "none") return TileCompression::None;
-    return std::nullopt;
-}
-
-std::string encoding_name(TileCompression c) { return std::string(to_string(c)) + std::to_string(kTileGlbEncoding); }
-
 std::vector<uint8_t> tile_glb(const Tile& tile, const TileGlbOptions& options, TileGlbSummary* summary) {
     using namespace glb;
     VertexFormat format;

@@ -134,6 +134,14 @@ bool HttpConnection::in_head() const { return !closing_ && !input_.empty() && sl
 
 bool HttpConnection::idle() const { return !closing_ && input_.empty() && slots_.empty() && output_.empty(); }
 
+void HttpConnection::release_memory() {
+    if (!idle()) return;
+    std::string().swap(input_);
+    std::vector<Slot>().swap(slots_);
+    std::vector<OutputPiece>().swap(output_);
+    std::vector<int>().swap(refusals_);
+}
+
 void HttpConnection::drain() {
     if (closing_) return;
     closing_ = true;

@@ -95,6 +95,10 @@ public:
     /// since the last call: the server counts and logs them, as it does the requests it answers.
     std::vector<int> take_refusals() { return std::exchange(refusals_, {}); }
 
+    /// Gives back the memory an idle connection holds (what its last request grew), so that
+    /// thousands of kept-alive connections cost little.
+    void release_memory();
+
     /// Answers the request whose head is being read with 408 and closes (its deadline passed).
     void time_out();
     /// The server is stopping: no more requests are read; those read are answered, then close.

@@ -19,7 +19,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
-#include <unordered_map>
+#include <vector>
 
 namespace patchwork::serve {
 
@@ -61,11 +61,16 @@ struct HttpListener::State : std::enable_shared_from_this<State> {
     std::atomic<uint64_t> accepted{0};
     std::atomic<bool> stopping{false};
     bool accept_paused = false;  // accept_strand
+    // The open connections, linked through themselves (two pointers each, not a map node), under
+    // conns_mutex: drain() visits them.
     std::mutex conns_mutex;
-    std::unordered_map<Connection*, std::weak_ptr<Connection>> conns;
+    Connection* first_conn = nullptr;
 
     void accept();
+    void link(Connection* c);
+    void unlink(Connection* c);
     void on_closed(Connection* c);
+    std::vector<std::shared_ptr<Connection>> open_conns();
     void drain();
 };
 
@@ -78,6 +83,11 @@ public:
     Connection(std::shared_ptr<HttpListener::State> state, tcp::socket socket, std::string client)
         : st_(std::move(state)), socket_(std::move(socket)), http_(st_->opt.limits), client_(std::move(client)), timer_(socket_.get_executor()),
           started_(Clock::now()) {}
+    ~Connection() { st_->unlink(this); }  // closed or not (a loop stopped with connections open)
+
+    Connection* prev = nullptr;  // State's list of open connections (conns_mutex)
+    Connection* next = nullptr;
+    bool linked = false;
 
     void start() {
         read();
@@ -198,8 +208,14 @@ private:
         const bool in_head = http_.in_head() || (!got_request_ && http_.idle());
         if (!in_head) head_started_.reset();
         else if (!head_started_) head_started_ = got_request_ ? now : started_;
-        if (!http_.idle() || in_head) idle_since_.reset();
-        else if (!idle_since_) idle_since_ = now;
+        if (!http_.idle() || in_head) {
+            idle_since_.reset();
+        } else if (!idle_since_) {
+            // Idle from now on: the buffers of the request it answered go back.
+            idle_since_ = now;
+            http_.release_memory();
+            if (!writing_) std::vector<OutputPiece>().swap(queue_);
+        }
         Clock::time_point deadline;
         if (writing_) deadline = write_started_ + seconds(o.send_timeout_s);
         else if (lingering_) deadline = linger_started_ + seconds(o.linger_s);
@@ -246,7 +262,9 @@ void HttpListener::State::accept() {
         accept_paused = true;  // resumed by on_closed
         return;
     }
-    acceptor.async_accept(asio::make_strand(io), asio::bind_executor(accept_strand, [self = shared_from_this()](const boost::system::error_code& ec,
+    // With one loop thread every handler runs on it: a strand per connection would only cost memory.
+    const asio::any_io_executor executor = opt.threads > 1 ? asio::any_io_executor(asio::make_strand(io)) : asio::any_io_executor(io.get_executor());
+    acceptor.async_accept(executor, asio::bind_executor(accept_strand, [self = shared_from_this()](const boost::system::error_code& ec,
                                                                                                                  tcp::socket socket) {
         if (ec == asio::error::operation_aborted || self->stopping) return;
         if (ec) {
@@ -268,20 +286,39 @@ void HttpListener::State::accept() {
         ++self->open;
         ++self->accepted;
         auto c = std::make_shared<Connection>(self, std::move(socket), client);
-        {
-            std::lock_guard lock(self->conns_mutex);
-            self->conns.emplace(c.get(), c);
-        }
+        self->link(c.get());
         c->start();
         self->accept();
     }));
 }
 
+void HttpListener::State::link(Connection* c) {
+    std::lock_guard lock(conns_mutex);
+    c->next = first_conn;
+    if (first_conn) first_conn->prev = c;
+    first_conn = c;
+    c->linked = true;
+}
+
+void HttpListener::State::unlink(Connection* c) {
+    std::lock_guard lock(conns_mutex);
+    if (!c->linked) return;
+    (c->prev ? c->prev->next : first_conn) = c->next;
+    if (c->next) c->next->prev = c->prev;
+    c->prev = c->next = nullptr;
+    c->linked = false;
+}
+
+std::vector<std::shared_ptr<Connection>> HttpListener::State::open_conns() {
+    std::vector<std::shared_ptr<Connection>> all;
+    std::lock_guard lock(conns_mutex);
+    for (Connection* c = first_conn; c; c = c->next)
+        if (auto p = c->weak_from_this().lock()) all.push_back(std::move(p));
+    return all;
+}
+
 void HttpListener::State::on_closed(Connection* c) {
-    {
-        std::lock_guard lock(conns_mutex);
-        conns.erase(c);
-    }
+    unlink(c);
     // The last connection of a drain: nothing is left to wait for.
     if (--open == 0 && stopping) asio::post(accept_strand, [self = shared_from_this()] { self->drain_timer.cancel(); });
     asio::post(accept_strand, [self = shared_from_this()] {
@@ -296,12 +333,7 @@ void HttpListener::State::drain() {
     boost::system::error_code ec;
     acceptor.close(ec);
     retry_timer.cancel();
-    std::vector<std::shared_ptr<Connection>> all;
-    {
-        std::lock_guard lock(conns_mutex);
-        for (auto& [raw, weak] : conns)
-            if (auto c = weak.lock()) all.push_back(std::move(c));
-    }
+    const std::vector<std::shared_ptr<Connection>> all = open_conns();
     for (auto& c : all) c->drain();
     work.reset();
     if (all.empty()) return;
@@ -309,13 +341,7 @@ void HttpListener::State::drain() {
     drain_timer.expires_after(seconds(opt.drain_s));
     drain_timer.async_wait(asio::bind_executor(accept_strand, [self = shared_from_this()](const boost::system::error_code& e) {
         if (e) return;
-        std::vector<std::shared_ptr<Connection>> left;
-        {
-            std::lock_guard lock(self->conns_mutex);
-            for (auto& [raw, weak] : self->conns)
-                if (auto c = weak.lock()) left.push_back(std::move(c));
-        }
-        for (auto& c : left) c->close_soon();
+        for (auto& c : self->open_conns()) c->close_soon();
     }));
 }
 

@@ -260,6 +260,9 @@ void TileSource::write_later(std::optional<std::pair<TileKey, std::vector<uint8_
 void TileSource::gzip_later(const ContentKey& key, const ContentPtr& content) {
     // At most this much waits to be gzipped; past it a tile stays plain (until read again).
     constexpr size_t kMaxWaiting = 64u << 20;
+    // Kept nowhere (no memory cache, no cache file): not worth zlib's time, nor the memory the
+    // wait would hold.
+    if (options_.memory_bytes == 0 && !cache_) return;
     std::lock_guard lock(writes_mutex_);
     if (writer_stopping_ || !background_.joinable() || to_gzip_bytes_ + content->glb.size() > kMaxWaiting) return;
     to_gzip_bytes_ += content->glb.size();

@@ -4,6 +4,9 @@
 
 #include <zlib.h>
 
+#include <algorithm>
+#include <string>
+
 namespace patchwork {
 
 namespace {
@@ -28,6 +31,31 @@ std::vector<uint8_t> gzip_compressed(std::span<const uint8_t> bytes) {
     const size_t n = z.total_out;
     deflateEnd(&z);
     if (rc != Z_STREAM_END) throw Error("zlib: gzip failed");
+    out.resize(n);
+    return out;
+}
+
+std::vector<uint8_t> gzip_decompressed(std::span<const uint8_t> gz, size_t max_bytes) {
+    z_stream z{};
+    if (inflateInit2(&z, 15 + 16) != Z_OK) throw Error("zlib: cannot start gunzip");
+    std::vector<uint8_t> out(std::min<size_t>(max_bytes, 4 * gz.size() + 1024));
+    z.next_in = const_cast<Bytef*>(gz.data());
+    z.avail_in = static_cast<uInt>(gz.size());
+    int rc = Z_OK;
+    while (rc == Z_OK) {
+        if (z.total_out == out.size()) {
+            if (out.size() >= max_bytes) break;
+            out.resize(std::min(max_bytes, 2 * out.size()));
+        }
+        z.next_out = out.data() + z.total_out;
+        z.avail_out = static_cast<uInt>(out.size() - z.total_out);
+        rc = inflate(&z, Z_NO_FLUSH);
+        if (rc == Z_BUF_ERROR && z.avail_in == 0) break;  // the input ended early
+        if (rc == Z_BUF_ERROR) rc = Z_OK;                  // room to make, go on
+    }
+    const size_t n = z.total_out;
+    inflateEnd(&z);
+    if (rc != Z_STREAM_END) throw Error(rc == Z_OK ? "gzip data larger than " + std::to_string(max_bytes) + " bytes" : "damaged or truncated gzip data");
     out.resize(n);
     return out;
 }

@@ -123,6 +123,7 @@ ImplicitTileset::ImplicitTileset(const Terrain& terrain, int root_level, const T
     const double water = terrain.params().water.level_m;
     z_min_m_ = std::min(lw.height_min_m, water) - 1.0;
     z_max_m_ = std::max(lw.height_max_m, water) + kObjectHeadroomM;
+    name_urls();
 }
 
 ImplicitTileset::ImplicitTileset(const Terrain& terrain, int root_level, const TilesetCoverage& coverage, const TilesetDelivery& delivery)
@@ -137,6 +138,7 @@ ImplicitTileset::ImplicitTileset(const Terrain& terrain, int root_level, const T
                     " are not within 0:" + std::to_string(root_level - 1) + " (the levels under root level " +
                     std::to_string(root_level) + ")");
     coverage_ = coverage;
+    name_urls();
 }
 
 TileRegion ImplicitTileset::root_region_of(int root_level) {
@@ -270,17 +272,14 @@ TileGlbOptions ImplicitTileset::content_options(int level, TileCompression c) co
     return o;
 }
 
-std::string ImplicitTileset::content_id(TileCompression c) const {
-    return hash_hex(params_hash(terrain_.params())) + "-g" + std::to_string(kGeneratorVersion) + "-r" + std::to_string(root_level_) + "-" +
-           encoding_name(c);
-}
-
-std::string ImplicitTileset::subtree_id() const {
+// The ids of content_id and subtree_id, made once (a server routes every request by them).
+void ImplicitTileset::name_urls() {
+    const std::string prefix = hash_hex(params_hash(terrain_.params())) + "-g" + std::to_string(kGeneratorVersion) + "-r" + std::to_string(root_level_) + "-";
+    content_ids_ = {prefix + encoding_name(TileCompression::Meshopt), prefix + encoding_name(TileCompression::None)};
     const bool all = coverage_.region == root_region() && coverage_.level_min == 0 && coverage_.level_max == root_level_ - 1;
     const int64_t bounds[6] = {coverage_.region.x0, coverage_.region.x1, coverage_.region.z0, coverage_.region.z1, coverage_.level_min,
                                coverage_.level_max};
-    return hash_hex(params_hash(terrain_.params())) + "-g" + std::to_string(kGeneratorVersion) + "-r" + std::to_string(root_level_) + "-" +
-           (all ? std::string("all") : hash_hex(hash_bytes(bounds, sizeof bounds)));
+    subtree_id_ = prefix + (all ? std::string("all") : hash_hex(hash_bytes(bounds, sizeof bounds)));
 }
 
 namespace {

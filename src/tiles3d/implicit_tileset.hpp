@@ -144,8 +144,9 @@ public:
 
     /// The content id of compression `c` ("f7d35d52578bfc82-g2-r9-meshopt4"), and the subtree
     /// id ("f7d35d52578bfc82-g2-r9-all"): the URL segments that name the bytes.
-    std::string content_id(TileCompression c) const;
-    std::string subtree_id() const;
+    /// Made once: the router compares every request's against them.
+    const std::string& content_id(TileCompression c) const { return c == TileCompression::Meshopt ? content_ids_[0] : content_ids_[1]; }
+    const std::string& subtree_id() const { return subtree_id_; }
     /// A tile's content path and a subtree's path, relative to tileset.json
     /// ("tiles/{content id}/d/x/y.glb", "subtrees/{subtree id}/d/x/y.subtree").
     std::string content_path(ImplicitTile t, TileCompression c) const;
@@ -163,6 +164,9 @@ private:
     TilesetDelivery delivery_;
     double root_error_m_ = 0.0;
     std::array<double, kMaxLevel + 1> mesh_error_m_{};  // each level's mesh error bound (lod_world)
+    std::array<std::string, 2> content_ids_;            // meshopt, none (name_urls)
+    std::string subtree_id_;
+    void name_urls();
     double z_min_m_ = 0.0, z_max_m_ = 0.0;  // the boxes' vertical extent (world heights)
 };
 

@@ -302,3 +302,66 @@ TEST(Bake, BakeWithLevelsStoresEveryLevelAndCacheInfoCountsThem) {
     EXPECT_EQ(test::run_patchwork("bake --region 0:1,0:1 --levels 3:1 --cache '" + db + "'" + world, log), 2);
     EXPECT_NE(log.find("--levels"), std::string::npos) << log;
 }
+
+TEST(TileCache, ContentRowsAreCheckedAgainstTheirHashAndAFormatOneCacheGainsTheirTable) {
+    test::TempDir dir;
+    const std::string path = (dir.path() / "c.db").string();
+    const WorldParams p = test::small_world();
+    {
+        TileCache c(path, p, TileCache::Mode::ReadWrite);
+        c.put_contents({{TileKey{0, 1, 2}, "meshopt4", {1, 2, 3}}, {TileKey{0, 1, 2}, "meshopt4.gz", {4, 5}}});
+        const std::vector<ContentRow> rows = c.get_contents(TileKey{0, 1, 2});
+        ASSERT_EQ(rows.size(), 2u);
+        EXPECT_EQ(rows[0].encoding, "meshopt4");
+        EXPECT_EQ(rows[0].data, (std::vector<uint8_t>{1, 2, 3}));
+        EXPECT_EQ(rows[0].hash, hash_bytes(rows[0].data.data(), 3));
+        EXPECT_TRUE(c.get_contents(TileKey{0, 2, 2}).empty());
+        EXPECT_EQ(c.content_count(), 2u);
+        EXPECT_EQ(c.content_bytes(), 5u);
+    }
+    // A damaged row is refused, never returned.
+    ASSERT_EQ(std::system(("sqlite3 '" + path + "' \"UPDATE contents SET data = x'010203ff' WHERE encoding = 'meshopt4'\"").c_str()), 0);
+    {
+        TileCache c(path, p, TileCache::Mode::ReadOnly);
+        try {
+            c.get_contents(TileKey{0, 1, 2});
+            ADD_FAILURE() << "a row that does not match its hash was returned";
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find("meshopt4 content row of tile L0 (1, 2) does not match its hash"), std::string::npos) << e.what();
+        }
+    }
+    // A format-1 cache (before contents): read as one without content rows; a writer adds the table.
+    ASSERT_EQ(std::system(("sqlite3 '" + path + "' \"DROP TABLE contents; UPDATE metadata SET value = '1' WHERE name = 'format_version'\"").c_str()), 0);
+    {
+        TileCache c(path, p, TileCache::Mode::ReadOnly);
+        EXPECT_TRUE(c.get_contents(TileKey{0, 1, 2}).empty());
+        EXPECT_EQ(c.content_count(), 0u);
+        EXPECT_THROW(c.put_contents({{TileKey{0, 1, 2}, "meshopt4", {1}}}), Error);
+    }
+    {
+        TileCache c(path, p, TileCache::Mode::ReadWrite);
+        EXPECT_EQ(c.metadata("format_version"), "2");
+        c.put_contents({{TileKey{0, 1, 2}, "meshopt4", {7}}});
+        EXPECT_EQ(c.get_contents(TileKey{0, 1, 2}).size(), 1u);
+    }
+}
+
+TEST(Bake, ContentRowsBakeVerifyAndMergeWhole) {
+    test::TempDir dir;
+    const std::string a = (dir.path() / "a.db").string(), b = (dir.path() / "b.db").string(), merged = (dir.path() / "m.db").string();
+    std::string out;
+    ASSERT_EQ(test::run_patchwork("bake --quiet --content --region 0:1,0:1 --cache '" + a + "' --seed 7", out), 0) << out;
+    ASSERT_EQ(test::run_patchwork("bake --quiet --region 2:3,0:1 --cache '" + b + "' --seed 7", out), 0) << out;
+    ASSERT_EQ(test::run_patchwork("cache verify --regenerate '" + a + "'", out), 0) << out;
+    EXPECT_NE(out.find("4 tiles good, 0 bad, 8 content rows good, 0 bad"), std::string::npos) << out;
+    ASSERT_EQ(test::run_patchwork("cache info '" + a + "'", out), 0) << out;
+    EXPECT_NE(out.find("contents       8 rows"), std::string::npos) << out;
+    EXPECT_NE(out.find("(meshopt4, meshopt4.gz)"), std::string::npos) << out;
+    ASSERT_EQ(test::run_patchwork("cache merge '" + merged + "' '" + a + "' '" + b + "'", out), 0) << out;
+    EXPECT_NE(out.find("merged 8 tiles and 8 content rows"), std::string::npos) << out;
+    ASSERT_EQ(test::run_patchwork("cache verify --regenerate '" + merged + "'", out), 0) << out;
+    // A damaged content row is found, and named.
+    ASSERT_EQ(std::system(("sqlite3 '" + merged + "' \"UPDATE contents SET data = x'00', hash = 0 WHERE x = 1 AND z = 1 AND encoding = 'meshopt4'\"").c_str()), 0);
+    ASSERT_EQ(test::run_patchwork("cache verify '" + merged + "'", out), 1) << out;
+    EXPECT_NE(out.find("bad meshopt4 content row of tile L0 (1, 1)"), std::string::npos) << out;
+}
