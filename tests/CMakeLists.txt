@@ -44,7 +44,7 @@ patchwork_add_tests(clouds LINKS patchwork_clouds patchwork_test_watertight)
 patchwork_add_tests(scene LINKS patchwork_scene patchwork_test_watertight PkgConfig::STB TinyGLTF::TinyGLTF NEEDS patchwork)
 patchwork_add_tests(cache LINKS patchwork_cache NEEDS patchwork)
 patchwork_add_tests(tiles3d LINKS patchwork_tiles3d TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer)
-patchwork_add_tests(serve LINKS patchwork_serve PkgConfig::HTTPLIB nlohmann_json::nlohmann_json ZLIB::ZLIB)
+patchwork_add_tests(serve LINKS patchwork_serve PkgConfig::HTTPLIB nlohmann_json::nlohmann_json ZLIB::ZLIB NEEDS patchwork)
 patchwork_add_tests(pathtrace LINKS patchwork_pathtrace NEEDS patchwork)
 patchwork_add_tests(viewer LINKS patchwork_world PkgConfig::STB NEEDS patchwork-viewer)
 target_compile_definitions(viewer_tests PRIVATE PATCHWORK_VIEWER="$<TARGET_FILE:patchwork-viewer>")
@@ -52,10 +52,11 @@ patchwork_add_tests(app LINKS patchwork_cache patchwork_scene patchwork_tile Pkg
                     NEEDS patchwork patchwork-viewer)
 target_compile_definitions(app_tests PRIVATE PATCHWORK_VIEWER="$<TARGET_FILE:patchwork-viewer>")
 
-# docs/caches.md's Slurm recipe on a one-node cluster the test starts and stops (tests/slurm).
-add_test(NAME Slurm.TheDocumentedRecipeBakesCancelsResumesAndMerges
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_bake.sh $<TARGET_FILE:patchwork>)
-set_tests_properties(Slurm.TheDocumentedRecipeBakesCancelsResumesAndMerges PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
+# The Slurm recipes of docs/caches.md and docs/static-export.md on a one-node cluster the test
+# starts and stops (tests/slurm).
+add_test(NAME Slurm.TheDocumentedRecipesBakeAndExportCancelResumeAndMatchOneRun
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_recipes.sh $<TARGET_FILE:patchwork>)
+set_tests_properties(Slurm.TheDocumentedRecipesBakeAndExportCancelResumeAndMatchOneRun PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 
 # The web viewer in headless chromium, served live and from a static 3D Tiles export (tests/browser).
 add_test(NAME Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport
@@ -70,6 +71,10 @@ add_test(NAME Tiles3d.AStaticExportPassesTheSpecChecks
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tiles3d/run_export_checks.sh $<TARGET_FILE:patchwork>)
 set_tests_properties(Tiles3d.TheServerPassesTheSpecAbuseAndLoadChecks Tiles3d.AStaticExportPassesTheSpecChecks
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+# docs/nginx-static.conf hosting a static export on loopback: media types, gzip, CORS, caching.
+add_test(NAME Tiles3d.TheDocumentedNginxServesAStaticExportWithItsTypesGzipCorsAndCaching
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tiles3d/nginx_static.sh $<TARGET_FILE:patchwork>)
+set_tests_properties(Tiles3d.TheDocumentedNginxServesAStaticExportWithItsTypesGzipCorsAndCaching PROPERTIES TIMEOUT 120)
 
 # docs/nginx-serve.conf in front of patchwork serve on loopback: TLS, HTTP/2, the proxy cache,
 # gzip, the client's address passed on (tests/serve).

@@ -9,6 +9,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -45,6 +46,13 @@ private:
     bool finished_ = false;
     bool committed_ = false;
 };
+
+/// Writes `bytes` to `path` under the temporary name "<path><temp_suffix>" and renames it into
+/// place, so `path` holds the old bytes or the new, never part of them (a kill -9 can leave the
+/// temporary behind; a writer that reuses the same suffix writes over it). No fsync: power loss
+/// is out of scope. Throws patchwork::Error naming the file and the cause ("No space left on
+/// device"), after removing the temporary. Each writer of a directory needs its own suffix.
+void write_file_atomically(const std::filesystem::path& path, std::span<const uint8_t> bytes, const std::string& temp_suffix);
 
 /// An output directory that exists only if the command succeeds: creates whatever part of `path`
 /// is missing, and unless keep() was called, the destructor removes the directories it created

@@ -22,9 +22,10 @@ patchwork_add_executable(patchwork-serve main.cpp runners_serve.cpp cmd_serve.cp
 target_link_libraries(patchwork-serve PRIVATE patchwork_cli patchwork_serve)
 target_compile_definitions(patchwork-serve PRIVATE PATCHWORK_WEB_DIR="${PATCHWORK_WEB_DIR}")
 
-patchwork_add_executable(patchwork-scene main.cpp runners_scene.cpp cmd_export.cpp cmd_models.cpp export_3dtiles.cpp delivery_options.cpp)
+patchwork_add_executable(patchwork-scene main.cpp runners_scene.cpp cmd_export.cpp cmd_models.cpp delivery_options.cpp
+  export_plan.cpp export_record.cpp export_manifest.cpp export_3dtiles.cpp export_verify.cpp)
 target_link_libraries(patchwork-scene PRIVATE patchwork_cli patchwork_cache patchwork_tiles3d patchwork_scene patchwork_clouds
-                                              patchwork_lod ${PATCHWORK_MALLOC_PROXY})
+                                              patchwork_lod TBB::tbb nlohmann_json::nlohmann_json ${PATCHWORK_MALLOC_PROXY})
 target_compile_definitions(patchwork-scene PRIVATE PATCHWORK_WEB_DIR="${PATCHWORK_WEB_DIR}")
 if(PATCHWORK_BUILD_RENDERER)
   target_sources(patchwork-scene PRIVATE cmd_render.cpp)

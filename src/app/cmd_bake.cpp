@@ -8,11 +8,8 @@
 #include "tiles3d/gzip.hpp"
 #include "tiles3d/implicit_tileset.hpp"
 
-#include <charconv>
 #include <cinttypes>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <unistd.h>
 
 namespace patchwork::cli {
@@ -47,13 +44,7 @@ int run_bake(const std::vector<std::string>& argv) {
     if (!cl.parse(argv)) return 0;
     opt.level_min = levels.min, opt.level_max = levels.max;
     opt.shard_k = shard.k, opt.shard_n = shard.n;
-    // Under Slurm, the cores the job asked for (--cpus-per-task), not every core of the node.
-    if (!cl.given("threads"))
-        if (const char* env = std::getenv("SLURM_CPUS_PER_TASK")) {
-            int n = 0;
-            const auto r = std::from_chars(env, env + std::strlen(env), n);
-            if (r.ec == std::errc() && *r.ptr == '\0' && n >= 1 && n <= 1024) opt.threads = n;
-        }
+    if (!cl.given("threads")) opt.threads = slurm_task_threads();
     const WorldParams params = cl.world();
     const Terrain terrain(params);
     const ImplicitTileset tileset(terrain, ImplicitTileset::kDefaultRootLevel);  // content options depend on the world and the level only

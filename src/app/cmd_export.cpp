@@ -134,7 +134,7 @@ void check_export_options(const CommandLine& cl, const std::string& format, bool
         for (const char* other : {"per-tile", "view"})
             if (cl.given(other)) throw UsageError(std::string("--") + other + " does not apply to --format 3dtiles");
     } else {
-        for (const char* tileset_only : {"levels", "root-level", "no-viewer", "georeference", "gzip"})
+        for (const char* tileset_only : {"levels", "root-level", "no-viewer", "georeference", "gzip", "shard", "from-cache", "quiet"})
             if (cl.given(tileset_only)) throw UsageError(std::string("--") + tileset_only + " applies to --format 3dtiles only");
     }
     if (cl.given("view")) {
@@ -252,6 +252,19 @@ void export_obj(const std::vector<Tile>& tiles, const TileRegion& region, const 
     std::printf("wrote %zu files to %s\n", outputs.size() * 2 + 1, std::filesystem::absolute(dir).string().c_str());
 }
 
+// --verify DIR [--regenerate N|all] [--threads N]: nothing else applies.
+int verify_export(const CommandLine& cl, const std::string& dir, const std::string& regenerate, int threads) {
+    for (const char* other : {"region", "out", "format", "per-tile", "instancing", "quantize", "compression", "levels", "root-level",
+                              "no-viewer", "georeference", "gzip", "shard", "from-cache", "quiet", "view", "look-at", "fov", "size",
+                              "pixel-error", "view-distance", "world", "set", "seed"})
+        if (cl.given(other)) throw UsageError(std::string("--") + other + " does not apply to --verify (the export's record says what it is)");
+    TilesetVerify v;
+    v.dir = dir, v.threads = threads;
+    if (regenerate == "all") v.regenerate = UINT64_MAX;
+    else v.regenerate = static_cast<uint64_t>(CommandLine::parse_integer("regenerate", regenerate, 0, int64_t{1} << 40));
+    return verify_3dtiles(v);
+}
+
 } // namespace
 
 int run_export(const std::vector<std::string>& argv) {
@@ -265,19 +278,26 @@ int run_export(const std::vector<std::string>& argv) {
                    "       are indexed and ordered for the GPU's caches (meshoptimizer).\n"
                    "  3dtiles: the tileset 'patchwork serve' streams, as static files for any web server: the tiles of\n"
                    "       the levels overlapping the region, under a root centred on the origin: tileset.json,\n"
-                   "       subtrees/, tiles/ (one .glb per tile) and the web viewer (index.html). DIR must be new or\n"
-                   "       empty; it appears complete or not at all. At most 65536 tiles.\n"
+                   "       subtrees/, tiles/ (one .glb per tile, the bytes serve sends), the web viewer (index.html)\n"
+                   "       and manifests/ (what was exported and written). Any number of tiles; --shard K/N writes one\n"
+                   "       of N slices, and the N shards into one directory give the files of one run. DIR must be new,\n"
+                   "       empty, or hold this same export, which is then continued (a killed run resumes).\n"
                    "At most 4096 tiles per obj or gltf export.\n"
                    "\n"
                    "With --view: the level-of-detail cut a camera at --view looking at --look-at selects (the same\n"
                    "selection as the viewer), each tile exactly as drawn, stitched to its neighbours:\n"
                    "tile_L<level>_<x>_<z>.obj, positions in metres with x and z relative to the camera's x and z, and\n"
-                   "selection.json with the camera and every {level, x, z, triangles}.\n");
+                   "selection.json with the camera and every {level, x, z, triangles}.\n"
+                   "\n"
+                   "With --verify DIR: checks a 3dtiles export against its manifests (every file present, every\n"
+                   "hash right, nothing stray); exits 1 naming what is missing or wrong. --regenerate N also\n"
+                   "builds N tiles (or all) again and compares them.\n");
     cl.set_usage({"--region X0:X1,Z0:Z1 --out DIR [--format obj|gltf|3dtiles] [--per-tile] [--instancing gpu|nodes] "
                   "[--quantize] [--compression meshopt|none] [--levels A:B] [--root-level K] [--no-viewer] [--georeference LAT,LON[,H]] "
                   "[--gzip] [--threads N] [world options]",
                   "--view X,Y,Z --look-at X,Y,Z [--fov DEG] [--size WxH] [--pixel-error PX] [--view-distance M] --per-tile "
-                  "--out DIR [--threads N] [world options]"});
+                  "--out DIR [--threads N] [world options]",
+                  "--verify DIR [--regenerate N|all] [--threads N]"});
     TileRegion region;
     std::string dir_name, format = "obj", instancing_name = "gpu";
     bool per_tile = false, quantize = false, no_viewer = false;
@@ -294,12 +314,12 @@ int run_export(const std::vector<std::string>& argv) {
               "gltf: trees and sheep through EXT_mesh_gpu_instancing (three.js, CesiumJS, Babylon.js), or one node per "
               "instance, for clients without it (Blender)");
     cl.flag("quantize", quantize, "gltf: KHR_mesh_quantization (smaller; terrain positions in steps of 1/65535 of the region)");
-    cl.value("levels", tileset.levels, parse_levels, "A:B", "3dtiles: the levels to write", "0:0");
-    cl.integer("root-level", tileset.root_level, ImplicitTileset::kMinRootLevel, ImplicitTileset::kMaxRootLevel, "K",
+    cl.value("levels", tileset.scope.levels, parse_levels, "A:B", "3dtiles: the levels to write", "0:0");
+    cl.integer("root-level", tileset.scope.root_level, ImplicitTileset::kMinRootLevel, ImplicitTileset::kMaxRootLevel, "K",
                "3dtiles: the root is 2^K x 2^K level-0 tiles centred on the origin");
     cl.flag("no-viewer", no_viewer, "3dtiles: leave out the web viewer");
-    add_delivery_options(cl, tileset.delivery, "meshopt for 3dtiles, none for gltf");
-    cl.flag("gzip", tileset.gzip, "3dtiles: also write tileset.json.gz and each subtree's .gz, for servers that serve them (gzip_static)");
+    add_delivery_options(cl, tileset.scope.delivery, "meshopt for 3dtiles, none for gltf");
+    cl.flag("gzip", tileset.scope.gzip, "3dtiles: also write tileset.json.gz and each subtree's .gz, for servers that serve them (gzip_static)");
     cl.value("view", view.view.camera, [](const std::string& t) { return parse_vec3("view", t); }, "X,Y,Z",
              "the camera of a view export, world metres");
     cl.value("look-at", view.look_at, [](const std::string& t) { return parse_vec3("look-at", t); }, "X,Y,Z",
@@ -308,16 +328,26 @@ int run_export(const std::vector<std::string>& argv) {
     cl.value("size", view.size, parse_size, "WxH", "its viewport, pixels", "1280x720");
     cl.number("pixel-error", view.view.pixel_error, 0.0, 1000.0, "PX", "the largest error of a tile on screen, pixels");
     cl.number("view-distance", view.view.view_distance_m, 0.0, 1e7, "M", "how far the world is selected, metres");
-    cl.integer("threads", threads, 1, 1024, "N", "worker threads").default_text("one per core");
+    cl.value("shard", tileset.shard, parse_shard, "K/N", "3dtiles: write only the K-th of N slices (0 <= K < N)", "0/1");
+    cl.text("from-cache", tileset.from_cache, "FILE", "3dtiles: take tiles from this baked cache where it has them");
+    cl.flag("quiet", tileset.quiet, "3dtiles: no progress display");
+    std::string verify_dir, regenerate = "0";
+    cl.text("verify", verify_dir, "DIR", "check the 3dtiles export in DIR against its manifests");
+    cl.text("regenerate", regenerate, "N|all", "with --verify: build N tiles (spread over the export), or all, again and compare");
+    cl.integer("threads", threads, 1, 1024, "N", "worker threads").default_text("one per core ($SLURM_CPUS_PER_TASK for 3dtiles under Slurm)");
     cl.add_world_options();
     if (!cl.parse(argv)) return 0;
+
+    if (cl.given("verify")) return verify_export(cl, verify_dir, regenerate, threads);
+    if (cl.given("regenerate")) throw UsageError("--regenerate applies to --verify only");
 
     check_export_options(cl, format, per_tile);
     if (!cl.given("out")) throw UsageError("'export' needs --out");
     const std::filesystem::path dir = dir_name;
     const WorldParams params = cl.world();
     if (format == "3dtiles") {
-        tileset.region = region, tileset.dir = dir, tileset.threads = threads, tileset.viewer = !no_viewer;
+        tileset.scope.region = region, tileset.dir = dir, tileset.scope.viewer = !no_viewer;
+        tileset.threads = cl.given("threads") ? threads : slurm_task_threads();
         return export_3dtiles(tileset, params);
     }
     if (cl.given("view")) {
@@ -334,7 +364,7 @@ int run_export(const std::vector<std::string>& argv) {
     if (format == "gltf") {
         size_t triangles = 0, objects = 0;
         for (const Tile& t : tiles) triangles += t.stats.triangles, objects += t.objects.items.size();
-        const TileCompression compression = cl.given("compression") ? tileset.delivery.compression : TileCompression::None;
+        const TileCompression compression = cl.given("compression") ? tileset.scope.delivery.compression : TileCompression::None;
         export_gltf(tiles, region, dir, instancing, quantize, compression, params, triangles, objects);
         out_dir.keep();
         return 0;

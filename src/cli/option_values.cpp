@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdlib>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -112,6 +114,14 @@ LevelRange parse_levels(const std::string& text) {
     if (colon != std::string::npos) num(std::string_view(text).substr(colon + 1), level_max);
     if (level_min > level_max) throw bad();
     return range;
+}
+
+int slurm_task_threads() {
+    const char* env = std::getenv("SLURM_CPUS_PER_TASK");
+    if (!env) return 0;
+    int n = 0;
+    const auto r = std::from_chars(env, env + std::strlen(env), n);
+    return r.ec == std::errc() && *r.ptr == '\0' && n >= 1 && n <= 1024 ? n : 0;
 }
 
 } // namespace patchwork::cli

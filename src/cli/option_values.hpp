@@ -69,4 +69,8 @@ struct Shard {
 /// Parses a --shard value "K/N"; throws UsageError otherwise.
 Shard parse_shard(const std::string& text);
 
+/// Under Slurm, the cores the task asked for ($SLURM_CPUS_PER_TASK, 1..1024), not every core
+/// of the node: the default of --threads for bake and export. 0 (one per core) elsewhere.
+int slurm_task_threads();
+
 } // namespace patchwork::cli

@@ -7,9 +7,41 @@
 #include <cstring>
 #include <filesystem>
 #include <vector>
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace patchwork {
+
+void write_file_atomically(const std::filesystem::path& path, std::span<const uint8_t> bytes, const std::string& temp_suffix) {
+    const std::string temp = path.string() + temp_suffix;
+    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw Error("cannot create '" + temp + "': " + std::strerror(errno));
+    const auto fail = [&](const char* what) {
+        const int e = errno;
+        ::close(fd);
+        ::unlink(temp.c_str());
+        throw Error(std::string("cannot ") + what + " '" + path.string() + "': " + std::strerror(e));
+    };
+    for (size_t done = 0; done < bytes.size();) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            fail("write");
+        }
+        done += static_cast<size_t>(n);
+    }
+    // close() reports what a network or quota file system kept back from write().
+    if (::close(fd) != 0) {
+        const int e = errno;
+        ::unlink(temp.c_str());
+        throw Error("cannot write '" + path.string() + "': " + std::strerror(e));
+    }
+    if (::rename(temp.c_str(), path.c_str()) != 0) {
+        const int e = errno;
+        ::unlink(temp.c_str());
+        throw Error("cannot rename '" + temp + "' to '" + path.string() + "': " + std::strerror(e));
+    }
+}
 
 AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
     temp_ = path_ + ".tmp-" + std::to_string(static_cast<long>(::getpid()));

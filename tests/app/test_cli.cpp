@@ -145,7 +145,7 @@ TEST(Cli, EveryCommandsHelpListsTheOptionsItAccepts) {
     const std::map<std::string, std::vector<std::string>> expected = {
         {"tile", {"--x", "--z", "--level", "--json"}},
         {"export", {"--region", "--out", "--format", "--per-tile", "--instancing", "--quantize", "--compression", "--levels", "--root-level",
-                    "--no-viewer", "--georeference", "--gzip", "--view", "--look-at", "--fov", "--size", "--pixel-error", "--view-distance",
+                    "--no-viewer", "--georeference", "--gzip", "--shard", "--from-cache", "--quiet", "--verify", "--regenerate", "--view", "--look-at", "--fov", "--size", "--pixel-error", "--view-distance",
                     "--threads"}},
         {"heightfield", {"--image", "--out", "--scale", "--color"}},
         {"mesh-image", {"--image", "--max-error", "--max-triangles", "--out", "--json"}},

@@ -3,8 +3,8 @@
 # playwright-core), twice, and CesiumJS once (cesium_check.mjs):
 #   1. served live by `patchwork serve --port 0`: tiles of at least 3 levels, no console error,
 #      sky above land; then SIGTERM must stop the server with exit status 0;
-#   2. a static, georeferenced `export --format 3dtiles` served by `python3 -m http.server`:
-#      the same checks;
+#   2. a static, georeferenced `export --format 3dtiles` hosted by nginx with
+#      docs/nginx-static.conf: the same checks;
 #   3. CesiumJS (npm cesium) on a georeferenced live server, with no placement code: tiles of at
 #      least 3 levels, no failed tile, no console error, sky above land on the globe.
 # Usage: run_browser_checks.sh PATCHWORK_BINARY OUT_DIR. Exits 77 (skipped) when chromium,
@@ -39,15 +39,17 @@ wait "$serve_pid" || status=$?
 tail -1 "$tmp/serve.log"
 [ "$status" -eq 0 ] || { echo "FAIL: serve exited with status $status after SIGTERM"; exit 1; }
 
-echo "== 2. a static export under python3 -m http.server"
-"$patchwork" export --format 3dtiles --region -8:7,-8:7 --levels 0:3 --threads 2 --georeference 46.5,7.9,500 --out "$tmp/site" | tail -1
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-python3 -m http.server --bind 127.0.0.1 --directory "$tmp/site" "$port" > "$tmp/http.log" 2>&1 &
-pids+=("$!")
-for _ in $(seq 100); do python3 -c "import urllib.request; urllib.request.urlopen('http://127.0.0.1:$port/tileset.json')" 2>/dev/null && break; sleep 0.1; done
+echo "== 2. a static export under nginx (docs/nginx-static.conf)"
+command -v nginx >/dev/null || { echo "FAIL: nginx is missing (scripts/setup.sh)"; exit 1; }
+"$patchwork" export --format 3dtiles --region -8:7,-8:7 --levels 0:3 --threads 2 --georeference 46.5,7.9,500 --gzip --quiet --out "$tmp/site" | tail -1
+chmod -R a+rX "$tmp"
+# shellcheck source=tests/tiles3d/static_nginx.sh
+source "$here/../tiles3d/static_nginx.sh"
+start_static_nginx "$tmp/site" "$tmp/nginx"
+pids+=("$static_nginx_pid")
 # A coarser pixel error than the viewer's default, so the 4 km region shows three levels from
 # the start camera (at 2 px levels 0 and 1 cover all of it).
-node "$here/browser_check.mjs" "http://127.0.0.1:$port/?pixel-error=8" "$out/browser-export.png" --min-levels 3
+node "$here/browser_check.mjs" "$static_url/?pixel-error=8" "$out/browser-export.png" --min-levels 3
 
 echo "== 3. CesiumJS on a georeferenced live server"
 [ -f "$here/node_modules/cesium/Build/Cesium/Cesium.js" ] || { echo "FAIL: tests/browser/node_modules/cesium is missing (scripts/setup.sh)"; exit 1; }

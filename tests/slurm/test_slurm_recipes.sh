@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Checks that the Slurm recipe in docs/caches.md works as written: on a throwaway one-node
-# cluster it runs the recipe's lines (on a smaller region), cancels one task mid-bake, sees the
-# merge refuse the incomplete set of shards, resubmits the task as docs/caches.md says, merges,
-# verifies, and compares the merged cache with a single bake of the region, row for row.
+# Checks that the Slurm recipes of docs/caches.md (a sharded bake) and docs/static-export.md (a
+# sharded static export) work as written, on a throwaway one-node cluster, each on a smaller
+# region: it cancels one task midway, sees the merge (or export --verify) refuse the incomplete
+# set of shards, resubmits the task as the document says, and compares the result with one
+# single-process run, row for row (the caches) and file for file (the exports).
 #
-#   tests/slurm/test_slurm_bake.sh PATCHWORK_BINARY
+#   tests/slurm/test_slurm_recipes.sh PATCHWORK_BINARY
 #
 # Exits 0 on success, 1 on failure (with the logs), 77 (CTest's skip code) when Slurm, munge or
 # the sqlite3 CLI is missing or it is not run as root.
@@ -17,6 +18,7 @@ fi
 binary=$(realpath "$1")
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 recipe_doc=$here/../../docs/caches.md
+export_doc=$here/../../docs/static-export.md
 
 # The daemons live in sbin, which a CTest environment may leave out of PATH.
 PATH=$PATH:/usr/sbin:/sbin
@@ -38,6 +40,8 @@ done < <(compgen -e | grep -E '^(SLURM|SBATCH|SQUEUE|SINFO|SCANCEL)_' || true)
 
 # shellcheck source=tests/slurm/cluster.sh
 source "$here/cluster.sh"
+# shellcheck source=tests/slurm/recipe.sh
+source "$here/recipe.sh"
 
 # The small region the recipe runs on here, and the docs/caches.md line that gets it instead.
 region=-16:15,-16:15
@@ -58,7 +62,7 @@ step() { echo "== [$((SECONDS - test_start)) s] $*"; }
 
 show_logs() {
   local f
-  for f in "$work"/shards/bake-*.log; do
+  for f in "$work"/shards/bake-*.log "$work"/logs/export-*.log; do
     [ -e "$f" ] || continue
     echo "----- $f -----"
     cat "$f"
@@ -85,55 +89,14 @@ fail() {
   exit 1
 }
 
-# Runs one script of recipe lines in the work dir and prints the id of the job it submitted.
-submit() {
-  local out
-  out=$(cd "$work" && bash -e "$1" 2>&1) || fail "the recipe failed: $out"
-  echo "$out" >&2
-  [[ "$out" =~ Submitted\ batch\ job\ ([0-9]+) ]] || fail "no job id in sbatch's output: $out"
-  echo "${BASH_REMATCH[1]}"
-}
-
-expect_state() {
-  local state
-  state=$(slurm_task_state "$1" "$2") || fail "no state for task $2 of job $1"
-  echo "task $2: $state"
-  [ "$state" = "$3" ] || fail "task $2 of job $1 is $state, not $3"
-}
-
 step "extracting the recipe from $recipe_doc"
-[ -r "$recipe_doc" ] || fail "no docs/caches.md at $recipe_doc"
-recipe=$(awk '/^<!-- slurm-recipe:end -->/ { inside = 0 }
-              inside && !/^```/ { print }
-              /^<!-- slurm-recipe:begin -->/ { inside = 1 }' "$recipe_doc")
-[ -n "$recipe" ] || fail "no slurm-recipe block in docs/caches.md"
-region_re='^(export )?REGION='
-[ "$(grep -cE "$region_re" <<<"$recipe")" -eq 1 ] || fail "the recipe has no single REGION= line"
-doc_region_line=$(grep -E "$region_re" <<<"$recipe")
-# Replacing the values is safe only while the line assigns just these three.
-[[ "$doc_region_line" =~ ^(export\ )?REGION=[^[:space:]]+\ LEVELS=[^[:space:]]+\ SHARDS=[^[:space:]]+[[:space:]]*$ ]] ||
-  fail "the recipe's REGION line changed shape ('$doc_region_line'); update this test"
-region_line=${BASH_REMATCH[1]}$region_line
-recipe=${recipe/"$doc_region_line"/"$region_line"}
-echo "note: running the recipe of docs/caches.md with '$region_line' in place of" \
-  "'$doc_region_line' (the only change)"
-printf '%s\n' "$recipe" >"$work/recipe.sh"
-# The resubmission of task K is the same sbatch command with --array=K appended: sbatch takes the
-# last --array it is given, so put anywhere before the recipe's own it would be overridden.
-awk -v extra=" --array=$cancelled" '
-  /^sbatch / { in_sbatch = 1 }
-  { line = $0 }
-  in_sbatch && !/\\$/ { line = line extra; in_sbatch = 0; appended++ }
-  { print line }
-  END { exit appended == 1 ? 0 : 1 }' "$work/recipe.sh" >"$work/resubmit.sh" ||
-  fail "the recipe has no single sbatch command"
-sed 's/^/    /' "$work/recipe.sh"
+recipe_extract "$recipe_doc" slurm-recipe "$region_line" "$work" "$cancelled"
 
 step "starting a one-node Slurm cluster"
 slurm_start "$tmp/cluster" || fail "the cluster did not start"
 
 step "running the recipe"
-job=$(submit "$work/recipe.sh")
+job=$(recipe_submit "$work/recipe.sh")
 # Cancelled while still pending, an array task vanishes without a record in Slurm 22.05, and one
 # that squeue shows running may not have been launched yet; so wait until the bake of the shard
 # has committed tiles, then cancel: the task ends CANCELLED with its shard partly baked, and the
@@ -159,9 +122,9 @@ scancel "${job}_$cancelled"
 slurm_wait "$job" 300 || fail "job $job did not finish"
 for ((task = 0; task < shards; task++)); do
   if [ "$task" -eq "$cancelled" ]; then
-    expect_state "$job" "$task" CANCELLED
+    recipe_expect_state "$job" "$task" CANCELLED
   else
-    expect_state "$job" "$task" COMPLETED
+    recipe_expect_state "$job" "$task" COMPLETED
   fi
 done
 cd "$work"
@@ -181,9 +144,9 @@ grep -Eiq "\bshards?[[:space:]:#]*([0-9]+[,[:space:]]+)*$cancelled([^0-9]|$)" <<
 
 step "resubmitting task $cancelled as docs/caches.md says"
 sed 's/^/    /' "$work/resubmit.sh"
-job2=$(submit "$work/resubmit.sh")
+job2=$(recipe_submit "$work/resubmit.sh")
 slurm_wait "$job2" 300 || fail "job $job2 did not finish"
-expect_state "$job2" "$cancelled" COMPLETED
+recipe_expect_state "$job2" "$cancelled" COMPLETED
 grep -H . "shards/bake-$cancelled.log" || true
 
 step "merging the complete shards"
@@ -212,5 +175,54 @@ if ! cmp -s <(sqlite3 world.db "$query") <(sqlite3 single.db "$query"); then
   fail "the merged cache differs from the single bake"
 fi
 echo "identical: $rows tiles"
+
+
+step "extracting the export recipe from $export_doc"
+recipe_extract "$export_doc" slurm-export-recipe "$region_line" "$work" "$cancelled"
+step "running the export recipe"
+job3=$(recipe_submit "$work/recipe.sh")
+# As above: cancelled once its shard has written tiles (listed in its manifest).
+manifest=$work/site/manifests/shard-$cancelled-of-$shards.txt
+deadline=$((SECONDS + 120))
+until [ -e "$manifest" ] && grep -q '\.glb$' "$manifest"; do
+  if [ -z "$(squeue -h --jobs="$job3" -o %i 2>/dev/null)" ]; then
+    fail "export task $cancelled ended ($(slurm_task_state "$job3" "$cancelled" || true)) before it could be cancelled"
+  fi
+  ((SECONDS < deadline)) || fail "export task $cancelled of job $job3 wrote no tile in 120 s"
+  sleep 0.1
+done
+step "cancelling task $cancelled of job $job3 mid-export"
+scancel "${job3}_$cancelled"
+slurm_wait "$job3" 300 || fail "job $job3 did not finish"
+for ((task = 0; task < shards; task++)); do
+  if [ "$task" -eq "$cancelled" ]; then
+    recipe_expect_state "$job3" "$task" CANCELLED
+  else
+    recipe_expect_state "$job3" "$task" COMPLETED
+  fi
+done
+step "verifying the incomplete export (must fail, naming shard $cancelled)"
+verify_rc=0
+verify_out=$(build/patchwork export --verify site 2>&1) || verify_rc=$?
+echo "$verify_out" | head -12
+[ "$verify_rc" -eq 1 ] || fail "export --verify exited $verify_rc on an export with shard $cancelled cancelled"
+grep -q "shard $cancelled/$shards: .*not complete" <<<"$verify_out" || fail "export --verify does not name shard $cancelled as not complete"
+grep -Eq "(missing|not in any manifest).*\(shard $cancelled/$shards\)" <<<"$verify_out" ||
+  fail "export --verify does not name shard $cancelled's missing files"
+
+step "resubmitting export task $cancelled as docs/static-export.md says"
+sed 's/^/    /' "$work/resubmit.sh"
+job4=$(recipe_submit "$work/resubmit.sh")
+slurm_wait "$job4" 300 || fail "job $job4 did not finish"
+recipe_expect_state "$job4" "$cancelled" COMPLETED
+grep -H . "logs/export-$cancelled.log" | tail -3 || true
+step "verifying the export"
+build/patchwork export --verify site || fail "export --verify failed after the resubmission"
+step "exporting the region in one process, for comparison"
+build/patchwork export --format 3dtiles --region "$region" --levels "$levels" --out single --quiet | head -1 ||
+  fail "the single export failed"
+step "comparing the sharded export with the single one, file for file"
+diff -r -x manifests site single || fail "the sharded export differs from the single one"
+echo "identical: $(find single -type f -not -path 'single/manifests/*' | wc -l) files"
 
 echo "slurm test: passed in $((SECONDS - test_start)) s"
