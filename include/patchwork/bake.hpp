@@ -10,6 +10,7 @@
 #include "patchwork/tile_cache.hpp"
 #include "patchwork/world_params.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -37,6 +38,9 @@ struct BakeOptions {
     /// Content rows to store beside each tile (what a server sends for it), made on the worker
     /// that built it and committed with it; none when empty.
     std::function<std::vector<StoredContent>(const Tile&)> contents;
+    /// When set (by a signal handler, say), no new tile is started; what was built is still
+    /// committed, and bake returns with BakeResult::stopped. Null: run to the end.
+    const std::atomic<bool>* stop = nullptr;
 };
 
 struct BakeResult {
@@ -44,6 +48,7 @@ struct BakeResult {
     uint64_t already = 0;      ///< of those, already in the cache
     uint64_t generated = 0;    ///< built and committed by this run
     double seconds = 0.0;
+    bool stopped = false;      ///< options.stop came before every tile was made
 };
 
 /// Bakes into the cache at `path`; throws patchwork::Error (cache refused, disk full, …) after

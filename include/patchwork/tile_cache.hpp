@@ -72,6 +72,11 @@ public:
     /// Opens an existing cache whatever its world (for info, verify, merge); the world comes from
     /// its metadata, which must be valid.
     static TileCache open_existing(const std::string& path, Mode mode);
+    /// Whether a ReadWrite open of `path` could write: the file (when it exists) and its
+    /// directory (where SQLite makes its -wal and -shm files, and a new cache) are writable.
+    /// Otherwise the reason ("Read-only file system", "Permission denied"). Checked with
+    /// access(2), so a read-only mount stops root too.
+    static std::optional<std::string> why_not_writable(const std::string& path);
     ~TileCache();
     TileCache(TileCache&&) noexcept;
     TileCache& operator=(TileCache&&) = delete;

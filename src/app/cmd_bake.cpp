@@ -2,6 +2,7 @@
 #include "cli/option_values.hpp"
 #include "app/commands.hpp"
 #include "cli/progress_bar.hpp"
+#include "cli/stop_signals.hpp"
 
 #include "patchwork/bake.hpp"
 #include "patchwork/tile_glb.hpp"
@@ -20,7 +21,8 @@ int run_bake(const std::vector<std::string>& argv) {
                    "rerun resumes a killed bake. The region, levels and shard are recorded in the cache, so 'cache\n"
                    "info', 'verify' and 'merge' can say what is missing. A cache made for other world parameters or\n"
                    "another generator version is refused unless --force-new starts it afresh. Shows a progress bar\n"
-                   "on a terminal, periodic lines otherwise.\n");
+                   "on a terminal, periodic lines otherwise. SIGINT or SIGTERM stops it: the tiles built are\n"
+                   "committed and it exits 130 or 143.\n");
     BakeOptions opt;
     std::string path;
     LevelRange levels;
@@ -61,10 +63,18 @@ int run_bake(const std::vector<std::string>& argv) {
     shown.lines_off_terminal = true;  // a bake under Slurm logs a line every 5 s
     shown.quiet = quiet;
     BakeResult r;
+    StopSignals signals;
+    opt.stop = &signals.requested();
     {
         ProgressBar bar("bake", shown);
         opt.progress = [&](const BakeProgress& p) { bar.update(p.done, p.total); };
         r = bake(path, params, opt);
+    }
+    if (r.stopped) {
+        std::printf("stopped by %s: baked %" PRIu64 " tiles into %s, %" PRIu64 " of the %" PRIu64
+                    " tiles are there; the same bake again makes the rest\n",
+                    signals.name(), r.generated, path.c_str(), r.already + r.generated, r.in_region);
+        return signals.exit_status();
     }
     std::printf("baked %" PRIu64 " tiles into %s in %.2f s (%.1f tiles/s); %" PRIu64 " of the %" PRIu64
                 " tiles in this %s were already there\n",

@@ -212,6 +212,8 @@ int merge(const std::vector<std::string>& files, bool require_complete) {
 
     // A new OUT is built under a temporary name and renamed into place; an existing one takes
     // the whole merge as one transaction. Either way a failure leaves OUT as it was.
+    if (const std::optional<std::string> why = TileCache::why_not_writable(out_path))
+        throw Error("cannot write the merged cache '" + out_path + "': " + *why + "; nothing was written");
     const std::string target = out_exists ? out_path : out_path + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
     const auto remove_temp = [&] {
         if (out_exists) return;

@@ -282,6 +282,7 @@ int run_export(const std::vector<std::string>& argv) {
                    "       and manifests/ (what was exported and written). Any number of tiles; --shard K/N writes one\n"
                    "       of N slices, and the N shards into one directory give the files of one run. DIR must be new,\n"
                    "       empty, or hold this same export, which is then continued (a killed run resumes).\n"
+                   "       SIGINT or SIGTERM stops it with the tiles in flight written; it exits 130 or 143.\n"
                    "At most 4096 tiles per obj or gltf export.\n"
                    "\n"
                    "With --view: the level-of-detail cut a camera at --view looking at --look-at selects (the same\n"

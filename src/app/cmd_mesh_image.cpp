@@ -36,7 +36,7 @@ int run_mesh_image(const std::vector<std::string>& argv) {
                  const auto res = std::from_chars(t.data(), t.data() + t.size(), e);
                  if (res.ec != std::errc() || res.ptr != t.data() + t.size() || !(e >= 0.0 && e <= 1.0))
                      throw UsageError("--max-error " + t + ": expected a number in [0, 1] (pixel/65535 or pixel/255 units)");
-                 return e;
+                 return e + 0.0;  // −0 is 0: the mesher's queue keys on the bound's bits
              },
              "E", "the largest vertical error, in height units (pixel/65535 or pixel/255)", "0.001");
     cl.integer("max-triangles", max_triangles, 0, INT64_MAX, "N", "stop at N triangles").default_text("unlimited");

@@ -15,7 +15,7 @@ Georeference parse_georeference(const std::string& text) {
         double x = 0.0;
         const auto r = std::from_chars(p, end, x);
         if (r.ec != std::errc() || !std::isfinite(x)) throw bad("expected LAT,LON or LAT,LON,HEIGHT (degrees, degrees, metres)");
-        v.push_back(x);
+        v.push_back(x + 0.0);  // −0 is 0
         p = r.ptr;
         if (p == end) break;
         if (*p != ',' || v.size() == 3) throw bad("expected LAT,LON or LAT,LON,HEIGHT (degrees, degrees, metres)");

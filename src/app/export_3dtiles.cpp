@@ -13,6 +13,7 @@
 
 #include "app/export_manifest.hpp"
 #include "cli/progress_bar.hpp"
+#include "cli/stop_signals.hpp"
 
 #include "tiles3d/gzip.hpp"
 #include "patchwork/atomic_file.hpp"
@@ -128,6 +129,8 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
         return e && fs::file_size(dir / path, ec) == e->size && !ec;
     };
     ShardManifest manifest(dir, shard);
+    // SIGINT and SIGTERM stop the pipeline: the tiles in flight are written and listed.
+    const StopSignals signals;
 
     uint64_t owned = 0, already = 0;
     {
@@ -167,7 +170,7 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
         // Serial: the next tile of this shard that no manifest lists.
         const auto next_tile = [&](tbb::flow_control& fc) {
             TileJob job;
-            while (cursor.next(job.key)) {
+            while (!signals.requested() && cursor.next(job.key)) {
                 if (!ExportPlan::owns_tile(job.key, shard)) continue;
                 job.path = plan.tile_path(job.key);
                 if (!done(job.path)) return job;
@@ -221,6 +224,12 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
         });
     }
     manifest.flush();
+    if (signals.requested()) {
+        std::printf("stopped by %s: wrote %" PRIu64 " tiles; %" PRIu64 " of the %" PRIu64
+                    " tiles of this %s are there; the same export again writes the rest\n",
+                    signals.name(), written, already + written, owned, shard.n > 1 ? "shard" : "export");
+        return signals.exit_status();
+    }
 
     for (const ExportPlan::SharedFile& f : plan.shared_files()) publish(dir, f.path, f.bytes, suffix);
     manifest.complete();

@@ -39,6 +39,8 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
         throw Error("bake: the region holds " + std::to_string(total) + " tiles over levels " + std::to_string(opt.level_min) + ":" +
                     std::to_string(opt.level_max) + "; one bake makes at most " + std::to_string(kMaxBakeTiles) +
                     " (bake it in smaller regions into the same cache)");
+    if (const std::optional<std::string> why = TileCache::why_not_writable(path))
+        throw Error("cannot write to cache '" + path + "': " + *why + "; nothing was baked");
     TileCache cache(path, params, TileCache::Mode::ReadWrite, opt.force_new);
     // Recorded first, so that a bake killed before its first commit still says what is missing.
     cache.add_request({opt.region, opt.level_min, opt.level_max, opt.shard_k, opt.shard_n});
@@ -111,7 +113,7 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     tbb::task_arena arena(opt.threads > 0 ? opt.threads : tbb::task_arena::automatic);
     arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<size_t>(0, pending.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
-            for (size_t k = range.begin(); k != range.end() && !failed; ++k) {
+            for (size_t k = range.begin(); k != range.end() && !failed && !(opt.stop && opt.stop->load()); ++k) {
                 // A tile that cannot be built stops the bake with its message; the exception
                 // must not leave the worker while the writer thread runs (that terminates).
                 try {
@@ -130,6 +132,7 @@ BakeResult bake(const std::string& path, const WorldParams& params, const BakeOp
     writer.join();
     if (failed) throw Error(error);
     r.generated = committed;
+    r.stopped = r.already + r.generated < r.in_region;
     r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return r;
 }

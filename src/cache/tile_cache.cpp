@@ -4,6 +4,9 @@
 
 #include <sqlite3.h>
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
@@ -18,12 +21,18 @@ namespace {
 // 1: tiles, metadata, requests; 2: and contents (read as 1 without content rows).
 constexpr int kCacheFormatVersion = 2;
 
+// What a failed prepare says, naming the file: a damaged cache can lack a table or index.
+std::string cannot_prepare(sqlite3* db) {
+    const char* file = sqlite3_db_filename(db, "main");
+    return "cache '" + std::string(file && *file ? file : "(in memory)") + "': SQLite cannot prepare a statement: " + sqlite3_errmsg(db);
+}
+
 // A prepared statement, finalised with its owner.
 class Statement {
 public:
     Statement(sqlite3* db, const char* sql) : db_(db) {
         if (sqlite3_prepare_v2(db, sql, -1, &st_, nullptr) != SQLITE_OK)
-            throw Error(std::string("SQLite cannot prepare a statement: ") + sqlite3_errmsg(db));
+            throw Error(cannot_prepare(db));
     }
     ~Statement() { sqlite3_finalize(st_); }
     Statement(const Statement&) = delete;
@@ -125,6 +134,16 @@ void TileCache::open(const std::string& path, Mode mode) {
         throw Error("cannot open cache '" + path + "': " + msg);
     }
     sqlite3_busy_timeout(db_, 10000);
+}
+
+std::optional<std::string> TileCache::why_not_writable(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path p(path);
+    const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+    if (fs::exists(p, ec) && ::access(path.c_str(), W_OK) != 0) return std::string(std::strerror(errno));
+    if (::access(dir.c_str(), W_OK) != 0) return std::string(std::strerror(errno)) + " (its directory '" + dir.string() + "')";
+    return std::nullopt;
 }
 
 bool TileCache::has_table(const char* name) {
@@ -298,6 +317,7 @@ void TileCache::read_metadata() {
     }
     if (version != "1" && version != std::to_string(kCacheFormatVersion))
         throw Error("cache '" + path_ + "' has format version '" + version.substr(0, 40) + "', expected 1 or " + std::to_string(kCacheFormatVersion));
+    if (!has_table("tiles")) throw Error("cache '" + path_ + "' is damaged: it has no tiles table");
     has_contents_ = has_table("contents");
     if (version != "1" && !has_contents_) throw damaged("format version " + version + " without its contents table");
     uint64_t generator = 0;
@@ -325,7 +345,7 @@ namespace {
 // every use after.
 sqlite3_stmt* reuse(sqlite3* db, sqlite3_stmt*& st, const char* sql) {
     if (!st && sqlite3_prepare_v2(db, sql, -1, &st, nullptr) != SQLITE_OK)
-        throw Error(std::string("SQLite cannot prepare a statement: ") + sqlite3_errmsg(db));
+        throw Error(cannot_prepare(db));
     sqlite3_reset(st);
     sqlite3_clear_bindings(st);
     return st;

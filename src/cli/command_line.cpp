@@ -217,6 +217,7 @@ double CommandLine::parse_number(const std::string& name, const std::string& tex
     const auto res = std::from_chars(text.data(), text.data() + text.size(), out);
     if (res.ec != std::errc() || res.ptr != text.data() + text.size() || text.empty() || !std::isfinite(out))
         throw UsageError("--" + name + " " + text + ": expected a number");
+    out += 0.0;  // −0 is 0 for every option: code downstream may key on a value's bits
     if (!(out > lo && out <= hi))
         throw UsageError("--" + name + " " + text + ": out of range (" + format_number(lo) + ", " + format_number(hi) + "]");
     return out;

@@ -19,6 +19,7 @@ glm::dvec3 parse_vec3(const std::string& option, const std::string& text) {
     for (int k = 0; k < 3; ++k) {
         const auto r = std::from_chars(p, end, v[k]);
         if (r.ec != std::errc() || !std::isfinite(v[k])) throw UsageError("--" + option + " " + text + ": expected X,Y,Z in metres");
+        v[k] += 0.0;  // −0 is 0
         p = r.ptr;
         if (k < 2) {
             if (p == end || *p != ',') throw UsageError("--" + option + " " + text + ": expected X,Y,Z in metres");

@@ -21,9 +21,17 @@ TileSource::TileSource(const Terrain& terrain, const TileSourceOptions& options)
     options_.readers = std::max(1, options_.readers);
     if (options_.cache_only && options_.cache_path.empty()) throw Error("serving only what a cache holds needs a cache (--cache)");
     if (!options_.cache_path.empty()) {
-        // Serving only what a cache holds reads it and never writes: it must exist.
+        // Serving only what a cache holds reads it and never writes: it must exist. A cache that
+        // cannot be written (a read-only mount, its permissions) is served as it is, and what
+        // is built is not written back.
+        std::optional<std::string> read_only_why;
+        if (!options_.cache_only) read_only_why = TileCache::why_not_writable(options_.cache_path);
+        write_back_ = !options_.cache_only && !read_only_why;
         cache_ = std::make_unique<TileCache>(options_.cache_path, terrain.params(),
-                                             options_.cache_only ? TileCache::Mode::ReadOnly : TileCache::Mode::ReadWrite);
+                                             write_back_ ? TileCache::Mode::ReadWrite : TileCache::Mode::ReadOnly);
+        if (read_only_why)
+            std::fprintf(stderr, "serve: cache '%s' cannot be written (%s): serving what it holds, without writing new tiles back\n",
+                         options_.cache_path.c_str(), read_only_why->c_str());
         for (int k = 0; k < options_.readers; ++k) readers_.emplace_back([this] { read(); });
     }
     if (!options_.cache_only) {
@@ -250,6 +258,7 @@ void TileSource::build(const ContentKey& key) {
 }
 
 void TileSource::write_later(std::optional<std::pair<TileKey, std::vector<uint8_t>>> tile_row, std::optional<StoredContent> content_row) {
+    if (!write_back_) return;
     std::lock_guard lock(writes_mutex_);
     if (writer_stopping_) return;
     if (tile_row) writes_.push_back(std::move(*tile_row));
@@ -290,7 +299,7 @@ void TileSource::background() {
             pending = !to_gzip_.empty();
         }
         if (pending && !last && idle()) gzip_while_idle();
-        if (cache_) write_batch();
+        if (cache_ && write_back_) write_batch();
         if (last) return;
     }
 }

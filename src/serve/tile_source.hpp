@@ -152,6 +152,7 @@ private:
     const Terrain& terrain_;
     TileSourceOptions options_;
     std::unique_ptr<TileCache> cache_;
+    bool write_back_ = false;         // built tiles go into cache_ (it is writable and not cache_only)
     mutable std::mutex cache_mutex_;  // one connection: every use of cache_ holds it
 
     mutable std::mutex memory_mutex_;

@@ -45,7 +45,7 @@ public:
 
     /// Every entry's error is above `floor` (>= 0). The buckets are the caller's, emptied here
     /// and kept with their capacity.
-    CandidateQueue(float floor, Buckets& buckets) : base_(key(floor)), buckets_(buckets) {
+    CandidateQueue(float floor, Buckets& buckets) : base_(key(floor + 0.0f)), buckets_(buckets) {  // (−0's bits are not 0's)
         for (auto& b : buckets_) b.clear();
     }
 

@@ -87,6 +87,7 @@ bool parse_double(std::string_view s, double& out) {
         return true;
     }
     auto res = std::from_chars(s.data(), s.data() + s.size(), out);
+    out += 0.0;  // −0 is read as 0 (see validate)
     return res.ec == std::errc() && res.ptr == s.data() + s.size();
 }
 
@@ -102,10 +103,13 @@ void WorldParams::validate() const {
                             " is not allowed: expected " + format_range(info));
         } else {
             const double d = static_cast<double>(v);
-            // -0 compares equal to 0 but is not the same number: code that keys on a value's bits
-            // (the mesher's error queue) would treat it as a huge one.
-            if (std::isnan(d) || !(d >= info.min && d <= info.max) || (d == 0.0 && std::signbit(d) && info.min >= 0.0))
-                out_of_range(info, format_value(info, v));
+            if (std::isnan(d) || !(d >= info.min && d <= info.max)) out_of_range(info, format_value(info, v));
+            // Every reader (TOML, --set) takes −0 as 0. One set by code is refused: it equals 0
+            // but prints as "-0.0", so the canonical TOML, and with it the world's hash and
+            // every cache and URL that names the world, would differ from the same world's.
+            if (d == 0.0 && std::signbit(d))
+                throw Error("parameter " + std::string(info.key) + " is -0.0, a negative zero: set it to 0 (the world's hash would "
+                            "differ from that of the same world with 0)");
         }
     });
     if (!(biome.water_threshold < biome.mountain_threshold))

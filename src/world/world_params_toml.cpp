@@ -43,7 +43,8 @@ void apply_table(WorldParams& params, const toml::table& table, const std::strin
                 if (auto v = node.value_exact<int64_t>()) field = *v;
                 else throw Error(where(source, node) + ": " + key + " must be an integer");
             } else if constexpr (std::is_same_v<T, double>) {
-                if (auto v = node.value<double>(); v && (node.is_floating_point() || node.is_integer())) field = *v;
+                if (auto v = node.value<double>(); v && (node.is_floating_point() || node.is_integer()))
+                    field = *v + 0.0;  // −0 is read as 0 (WorldParams::validate)
                 else throw Error(where(source, node) + ": " + key + " must be a number");
             } else {
                 const auto v = node.value_exact<std::string>();

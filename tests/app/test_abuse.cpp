@@ -92,7 +92,6 @@ protected:
         write_file(d / "syntax.toml", "[noise\noctaves = 3\n");
         write_file(d / "nan.toml", "[sampling]\nmax_error = nan\n");
         write_file(d / "inf.toml", "[noise]\nlacunarity = inf\n");
-        write_file(d / "negzero.toml", "[sampling]\nmax_error = -0.0\n");
         write_file(d / "bigint.toml", "seed = 99999999999999999999\n");
         write_file(d / "binary.toml", std::string("\x00\xff\xfe\x01seed\x00=", 10));
         write_file(d / "deep.toml", std::string(5000, '[') + "\n");
@@ -137,6 +136,8 @@ protected:
             {"meta-generator", "UPDATE metadata SET value = 'abc' WHERE name = 'generator_version'"},
             {"meta-old-generator", "UPDATE metadata SET value = '1' WHERE name = 'generator_version'"},
             {"no-metadata", "DROP TABLE metadata"},
+            {"no-tiles", "DROP TABLE tiles"},
+            {"no-contents", "DROP TABLE contents"},
             {"key-text", "UPDATE tiles SET x = 'abc' WHERE x = 0"},
             {"key-level", "UPDATE tiles SET lod = 99 WHERE x = 0"},
             {"key-far", "UPDATE tiles SET x = 4611686018427387904 WHERE x = 0"},
@@ -469,7 +470,6 @@ TEST_F(Abuse, WorldFilesAndOverrides) {
         {"tile --x 0 --z 0 --world syntax.toml", 1, "syntax.toml:"},
         {"tile --x 0 --z 0 --world nan.toml", 1, "sampling.max_error"},
         {"tile --x 0 --z 0 --world inf.toml", 1, "noise.lacunarity"},
-        {"tile --x 0 --z 0 --world negzero.toml", 1, "sampling.max_error = -0.0 is out of range"},
         {"tile --x 0 --z 0 --world bigint.toml", 1, "bigint.toml"},
         {"tile --x 0 --z 0 --world binary.toml", 1, "binary.toml"},
         {"tile --x 0 --z 0 --world deep.toml", 1, "deep.toml"},
@@ -503,7 +503,6 @@ TEST_F(Abuse, WorldFilesAndOverrides) {
                 for (const char* v : {"nan", "-inf"}) values.push_back(v);
                 values.push_back(std::to_string(info.min - 1.0 - std::abs(info.min)));
                 if (info.max < 1e300) values.push_back(std::to_string(info.max * 2.0 + 1.0));
-                if (info.min == 0.0) values.push_back("-0");
             } else {
                 values.push_back("1.5");
                 values.push_back(std::to_string(static_cast<int64_t>(info.min) - 1));
@@ -575,6 +574,12 @@ TEST_F(Abuse, Caches) {
         cases.push_back({c + "meta-generator.db", 1, "generator_version 'abc'"});
         cases.push_back({c + "request-bad.db", 1, "a request row has shard 0/0"});
         cases.push_back({c + "request-text.db", 1, "a request row holds 'far'"});
+    }
+    // A cache without one of its tables names the file and the table, in every command.
+    for (const std::string c : {"cache info ", "cache verify ", "cache merge merged.db ", "bake --region 0:0,0:0 --cache ",
+                                "serve --port 0 --cache ", "export --format 3dtiles --region 0:0,0:0 --out o --from-cache "}) {
+        cases.push_back({c + "no-tiles.db", 1, "cache 'no-tiles.db' is damaged: it has no tiles table"});
+        cases.push_back({c + "no-contents.db", 1, "cache 'no-contents.db' has damaged metadata: format version 2 without its contents table"});
     }
     cases.push_back({"cache verify key-text.db", 1, "tile row (lod 0, x 'abc', z 0): its key is not three integers"});
     cases.push_back({"cache verify key-level.db", 1, "its level is outside [0, 12]"});

@@ -350,3 +350,16 @@ TEST(ImageMesher, TheMeshDoesNotDependOnTheThreadCount) {
     }
     EXPECT_GT(one.indices.size() / 3, 10000u);  // the rough part is meshed finely
 }
+
+// A bound of −0 is a bound of 0: the candidate queue is keyed on the float bits of errors above
+// the bound, where −0's bits would make every error look smaller than it (and the buckets huge).
+TEST(ImageMesher, ANegativeZeroBoundMeshesAsZero) {
+    std::vector<float> v(65 * 65);
+    for (int y = 0; y < 65; ++y)
+        for (int x = 0; x < 65; ++x) v[y * 65 + x] = static_cast<float>(0.5 + 0.3 * std::sin(x * 0.2) * std::cos(y * 0.15));
+    const GridView g{65, 65, v.data(), 65};
+    const ImageMesh zero = mesh_image(g, 0.0, 0), negative = mesh_image(g, -0.0, 0);
+    EXPECT_GT(zero.indices.size(), 3u * 100);
+    EXPECT_EQ(negative.indices, zero.indices);
+    EXPECT_EQ(negative.positions.size(), zero.positions.size());
+}

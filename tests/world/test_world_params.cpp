@@ -135,12 +135,25 @@ TEST(WorldParams, HashIsStableAndSeesEveryParameter) {
     EXPECT_EQ(changed, total);
 }
 
-// -0 passes a ">= 0" comparison but is a different number: the mesher keys its queue on the
-// bits of the error bound, so it must be refused, not passed on.
-TEST(WorldParams, NegativeZeroIsOutOfRangeForANonNegativeParameter) {
+// −0 equals 0 but prints as "-0.0": read from TOML or --set it is 0, so the world and its hash
+// are those of 0; set by code it is refused, saying why.
+TEST(WorldParams, ANegativeZeroIsReadAsZeroAndRefusedWithItsReasonWhenSetByCode) {
+    WorldParams zero;
+    zero.sampling.max_error = 0.0;
+    const WorldParams from_toml = parse_world_toml("[sampling]\nmax_error = -0.0\n", "negzero.toml");
+    EXPECT_FALSE(std::signbit(from_toml.sampling.max_error));
+    EXPECT_EQ(params_hash(from_toml), params_hash(zero));
+    WorldParams from_set;
+    apply_override(from_set, "sampling.max_error=-0");
+    EXPECT_FALSE(std::signbit(from_set.sampling.max_error));
+    EXPECT_EQ(params_hash(from_set), params_hash(zero));
     WorldParams p;
     p.sampling.max_error = -0.0;
-    EXPECT_THROW(p.validate(), Error);
-    p.sampling.max_error = 0.0;
-    EXPECT_NO_THROW(p.validate());
+    try {
+        p.validate();
+        ADD_FAILURE() << "a negative zero set by code was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("sampling.max_error is -0.0, a negative zero"), std::string::npos) << e.what();
+    }
+    EXPECT_NO_THROW(zero.validate());
 }
