@@ -58,6 +58,12 @@ add_test(NAME Slurm.TheDocumentedRecipesBakeAndExportCancelResumeAndMatchOneRun
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm_recipes.sh $<TARGET_FILE:patchwork>)
 set_tests_properties(Slurm.TheDocumentedRecipesBakeAndExportCancelResumeAndMatchOneRun PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
 
+# Real faults in a private mount namespace: a read-only cache, a full disk, kill -9 of serve,
+# SIGINT and SIGTERM during bake and export (tests/faults).
+add_test(NAME Faults.AReadOnlyCacheAFullDiskKillAndSignalsLoseNothing
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/run_fault_checks.sh $<TARGET_FILE:patchwork>)
+set_tests_properties(Faults.AReadOnlyCacheAFullDiskKillAndSignalsLoseNothing PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # The web viewer in headless chromium, served live and from a static 3D Tiles export (tests/browser).
 add_test(NAME Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_checks.sh $<TARGET_FILE:patchwork> ${CMAKE_BINARY_DIR}/test-out)

@@ -182,6 +182,7 @@ int run_serve(const std::vector<std::string>& argv) {
                 " busy, %" PRIu64 " over the client cap, %" PRIu64 " not in the cache, %" PRIu64 " failed\n",
                 received == SIGINT ? " (SIGINT)" : received == SIGTERM ? " (SIGTERM)" : "", s.requests, s.tiles, t.from_memory,
                 t.from_cache, t.generated, t.written_back, s.subtrees, s.not_modified, s.refused, s.busy, s.too_many, s.missing, s.failed);
+    if (t.not_written_back) std::printf("%" PRIu64 " rows could not be written back to the cache\n", t.not_written_back);
     return 0;
 }
 

@@ -313,6 +313,8 @@ std::string TileServer::metrics_text() const {
       << "patchwork_tile_requests_refused_total{reason=\"failed\"} " << t.failed << '\n';
     metric("patchwork_tiles_written_back_total", "counter", "Built tiles written to the cache file.");
     m << "patchwork_tiles_written_back_total " << t.written_back << '\n';
+    metric("patchwork_cache_rows_not_written_total", "counter", "Rows the cache file refused (a full disk); their tiles were served anyway.");
+    m << "patchwork_cache_rows_not_written_total " << t.not_written_back << '\n';
     metric("patchwork_generation_queue_depth", "gauge", "Tiles waiting to be read from the cache or built.");
     m << "patchwork_generation_queue_depth " << t.queued << '\n';
     metric("patchwork_open_connections", "gauge", "Connections open now.");

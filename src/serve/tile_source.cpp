@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cinttypes>
 #include <cstdio>
 
 namespace patchwork::serve {
@@ -344,9 +345,19 @@ void TileSource::write_batch() {
             throw;
         }
         written_ += rows.size() + contents.size();
+        if (unwritten_ > 0) {
+            std::fprintf(stderr, "serve: writing back to the cache again; %" PRIu64 " rows were not written meanwhile\n", unwritten_);
+            unwritten_ = 0;
+        }
     } catch (const Error& e) {
-        // Serving goes on from memory and generation; the cache keeps what it had.
-        std::fprintf(stderr, "serve: could not write %zu rows back to the cache: %s\n", rows.size() + contents.size(), e.what());
+        // Serving goes on from memory and generation; the cache keeps what it had. Said once
+        // when the write-back starts failing (a full disk fails every batch), and once when it
+        // works again.
+        if (unwritten_ == 0)
+            std::fprintf(stderr, "serve: cannot write back to the cache (%s); serving on, without writing tiles back until it can\n",
+                         e.what());
+        unwritten_ += rows.size() + contents.size();
+        not_written_ += rows.size() + contents.size();
     }
 }
 
@@ -392,7 +403,7 @@ void TileSource::stop() {
 
 TileSourceStats TileSource::stats() const {
     TileSourceStats s{from_memory_.load(), from_cache_.load(), from_cache_tile_.load(), generated_.load(), busy_.load(), too_many_.load(),
-                      missing_.load(), failed_.load(), corrupt_.load(), written_.load()};
+                      missing_.load(), failed_.load(), corrupt_.load(), written_.load(), not_written_.load()};
     {
         std::lock_guard lock(queue_mutex_);
         s.queued = waiting_.size() + reads_.size();

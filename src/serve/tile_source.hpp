@@ -98,6 +98,7 @@ struct TileSourceStats {
     uint64_t from_cache_tile = 0;   ///< a tile row decoded and written as GLB
     uint64_t generated = 0, busy = 0, too_many = 0, missing = 0, failed = 0, corrupt_rows = 0;
     uint64_t written_back = 0;      ///< tile rows and content rows
+    uint64_t not_written_back = 0;  ///< rows the cache refused (a full disk), served anyway
     size_t queued = 0;  ///< tiles waiting to be read or built now
     std::array<uint64_t, kBuildSecondsBuckets.size() + 1> build_buckets{};  ///< builds per bucket (not cumulative)
     double build_seconds = 0.0;                                              ///< the builds' total
@@ -153,6 +154,7 @@ private:
     TileSourceOptions options_;
     std::unique_ptr<TileCache> cache_;
     bool write_back_ = false;         // built tiles go into cache_ (it is writable and not cache_only)
+    uint64_t unwritten_ = 0;          // rows lost since the write-back last failed (background thread only)
     mutable std::mutex cache_mutex_;  // one connection: every use of cache_ holds it
 
     mutable std::mutex memory_mutex_;
@@ -183,7 +185,7 @@ private:
     double build_seconds_ = 0.0;
 
     std::atomic<uint64_t> from_memory_{0}, from_cache_{0}, from_cache_tile_{0}, generated_{0}, busy_{0}, too_many_{0}, missing_{0}, failed_{0},
-        corrupt_{0}, written_{0};
+        corrupt_{0}, written_{0}, not_written_{0};
 };
 
 } // namespace patchwork::serve
