@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
 # A static 3D Tiles export of the whole default root (512 x 512 level-0 tiles, 131 km across,
-# levels 0-9: 349,525 tiles) beside a `bake` of the same region and levels in the same run:
+# every level under it, 0-8: 349,524 tiles) beside a `bake` of the same region and levels in
+# the same run:
 # wall time, tiles/s, peak RSS, and the export's size per level; then, on a smaller region, two
 # shards one after the other against one unsharded run, and the shards' directory compared
-# with the single run's, file for file. Not in CI (about a quarter of an hour on two cores).
+# with the single run's, file for file. Not in CI (about 25 minutes on two cores, 15 GB of disk).
 #   bench/export_world.sh [BUILD_DIR] [THREADS] [REGION] [LEVELS]
-#   (default build, 2, -256:255,-256:255, 0:9)
+#   (default build, 2, -256:255,-256:255, 0:8)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
 threads=${2:-2}
 region=${3:--256:255,-256:255}
-levels=${4:-0:9}
+levels=${4:-0:8}
 patchwork="$build/patchwork"
 work=$(mktemp -d "${TMPDIR:-/tmp}/pw-export-bench.XXXXXX")
 trap 'rm -rf "$work"' EXIT
@@ -28,11 +29,11 @@ timed() {
 }
 
 echo "== region $region, levels $levels, $threads threads ($(nproc) cores)"
+timed export "$patchwork" export --format 3dtiles --region "$region" --levels "$levels" --threads "$threads" --quiet --out "$work/site"
+export_wall=$wall
 timed bake "$patchwork" bake --region "$region" --levels "$levels" --threads "$threads" --cache "$work/world.db" --quiet
 bake_wall=$wall
 rm -f "$work/world.db"
-timed export "$patchwork" export --format 3dtiles --region "$region" --levels "$levels" --threads "$threads" --quiet --out "$work/site"
-export_wall=$wall
 tiles=$(grep -oE '^exported [0-9]+' "$work/export.out" | grep -oE '[0-9]+')
 python3 - "$tiles" "$bake_wall" "$export_wall" <<'PY'
 import sys

@@ -38,3 +38,13 @@ add_executable(fuzz_request_path fuzz_request_path.cpp ${SRC}/serve/request_path
   ${SRC}/tile/region.cpp ${SRC}/world/noise.cpp ${SRC}/world/terrain.cpp ${SRC}/world/field_map.cpp
   ${SRC}/core/simd_level.cpp ${SRC}/world/shape_kernel.cpp)
 target_link_libraries(fuzz_request_path PRIVATE fuzz_core nlohmann_json::nlohmann_json)
+
+# patchwork serve's whole request handling in memory: HttpConnection (Beast's parser, limits,
+# pipelining) and StaticAnswers (the router and every answer but a tile's content).
+find_package(Boost REQUIRED)
+find_package(ZLIB REQUIRED)
+add_executable(fuzz_http_request fuzz_http_request.cpp ${SRC}/serve/http_connection.cpp ${SRC}/serve/http_message.cpp
+  ${SRC}/serve/request_path.cpp ${SRC}/serve/static_answers.cpp ${SRC}/tiles3d/implicit_tileset.cpp ${SRC}/tiles3d/georeference.cpp
+  ${SRC}/tiles3d/gzip.cpp ${SRC}/scene/tile_compression.cpp ${SRC}/tile/region.cpp ${SRC}/world/noise.cpp ${SRC}/world/terrain.cpp
+  ${SRC}/world/field_map.cpp ${SRC}/core/simd_level.cpp ${SRC}/world/shape_kernel.cpp)
+target_link_libraries(fuzz_http_request PRIVATE fuzz_core nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB)

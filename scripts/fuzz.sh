@@ -21,7 +21,7 @@ cmake --build build-fuzz -j2
 mkdir -p build-fuzz/artifacts
 status=0
 summary=()
-for target in tile_decoder world_toml png_heightmap request_path; do
+for target in tile_decoder world_toml png_heightmap request_path http_request; do
   corpus=build-fuzz/corpus/$target
   mkdir -p "$corpus"
   log=build-fuzz/$target.log

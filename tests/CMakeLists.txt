@@ -64,6 +64,12 @@ add_test(NAME Faults.AReadOnlyCacheAFullDiskKillAndSignalsLoseNothing
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/run_fault_checks.sh $<TARGET_FILE:patchwork>)
 set_tests_properties(Faults.AReadOnlyCacheAFullDiskKillAndSignalsLoseNothing PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
+# 64 clients asking serve for random tiles across levels for 60 s with a small memory cache
+# (bench/soak_serve.py; its 10-minute run is in docs/performance.md).
+add_test(NAME Soak.SixtyFourClientsForAMinuteGetOnly200Or503WithAStableP99AndFlatMemory
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/bench/soak_serve.py --build ${CMAKE_BINARY_DIR} --seconds 60 --memory-mb 8)
+set_tests_properties(Soak.SixtyFourClientsForAMinuteGetOnly200Or503WithAStableP99AndFlatMemory PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
 # The web viewer in headless chromium, served live and from a static 3D Tiles export (tests/browser).
 add_test(NAME Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_checks.sh $<TARGET_FILE:patchwork> ${CMAKE_BINARY_DIR}/test-out)

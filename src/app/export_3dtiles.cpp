@@ -124,9 +124,9 @@ int export_3dtiles(const TilesetExport& e, const WorldParams& params) {
     // Done: listed, and there with the listed size (a file deleted or cut short since is
     // written again; other damage is for --verify to find).
     const auto done = [&](const std::string& path) {
-        const ManifestIndex::Entry* e = listed.find(path);
+        const ManifestIndex::Entry* entry = listed.find(path);
         std::error_code ec;
-        return e && fs::file_size(dir / path, ec) == e->size && !ec;
+        return entry && fs::file_size(dir / path, ec) == entry->size && !ec;
     };
     ShardManifest manifest(dir, shard);
     // SIGINT and SIGTERM stop the pipeline: the tiles in flight are written and listed.

@@ -142,6 +142,7 @@ std::optional<std::string> TileCache::why_not_writable(const std::string& path) 
     const fs::path p(path);
     const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
     if (fs::exists(p, ec) && ::access(path.c_str(), W_OK) != 0) return std::string(std::strerror(errno));
+    if (!fs::is_directory(dir, ec)) return "its directory '" + dir.string() + "' does not exist";
     if (::access(dir.c_str(), W_OK) != 0) return std::string(std::strerror(errno)) + " (its directory '" + dir.string() + "')";
     return std::nullopt;
 }

@@ -4,5 +4,6 @@
 # event-driven listener (Boost.Asio, with Boost.Beast's parser: header-only, from Debian's
 # libboost-dev) and the server that joins them, with its access log and metrics.
 patchwork_add_library(serve
-  SOURCES request_path.cpp http_message.cpp http_connection.cpp http_listener.cpp access_log.cpp tile_source.cpp tile_server.cpp)
+  SOURCES request_path.cpp http_message.cpp http_connection.cpp http_listener.cpp access_log.cpp static_answers.cpp tile_source.cpp
+          tile_server.cpp)
 target_link_libraries(patchwork_serve PUBLIC patchwork_tiles3d patchwork_cache PRIVATE Boost::headers Threads::Threads)

@@ -1,86 +1,18 @@
 #include "serve/tile_server.hpp"
 
-#include "serve/request_path.hpp"
-#include "tiles3d/gzip.hpp"
-
 #include "patchwork/error.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 namespace patchwork::serve {
 
 namespace {
 
-// The web root is read once, at start: at most this much, so a wrong --web-root (a home
-// directory, say) is refused rather than read into memory.
-constexpr uint64_t kMaxWebBytes = 64u << 20;
-constexpr size_t kMaxWebFiles = 4096;
-constexpr const char* kImmutable = "public, max-age=31536000, immutable";
-constexpr const char* kAllow = "GET, HEAD, OPTIONS";
-
-const char* content_type(const std::filesystem::path& p) {
-    const std::string ext = p.extension().string();
-    if (ext == ".html") return "text/html; charset=utf-8";
-    if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
-    if (ext == ".css") return "text/css; charset=utf-8";
-    if (ext == ".json") return "application/json";
-    if (ext == ".png") return "image/png";
-    if (ext == ".svg") return "image/svg+xml";
-    if (ext == ".wasm") return "application/wasm";
-    if (ext == ".glb") return "model/gltf-binary";
-    return "application/octet-stream";
-}
-
-// Whether an Accept-Encoding header admits gzip: a "gzip" or "*" coding whose q is not 0.
-bool accepts_gzip(std::string_view header) {
-    const auto trim = [](std::string_view v) {
-        while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
-        while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.remove_suffix(1);
-        return v;
-    };
-    size_t start = 0;
-    while (start < header.size()) {
-        const size_t end = std::min(header.find(',', start), header.size());
-        const std::string_view item = header.substr(start, end - start);
-        start = end + 1;
-        const size_t semi = item.find(';');
-        const std::string_view coding = trim(item.substr(0, semi));
-        if (coding != "gzip" && coding != "*") continue;
-        if (semi == std::string_view::npos) return true;
-        const std::string_view param = trim(item.substr(semi + 1));
-        if (param.substr(0, 2) != "q=") return true;
-        double q = 1.0;
-        const std::string_view v = trim(param.substr(2));
-        const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), q);
-        if (ec != std::errc() || q > 0.0) return true;
-    }
-    return false;
-}
-
-// If-None-Match naming `etag` (or *): the client's copy is current.
-bool not_modified(const HttpRequest& req, const std::string& etag) {
-    const std::string_view v = req.header("If-None-Match");
-    return !v.empty() && (v == "*" || v.find(etag) != std::string_view::npos);
-}
-
 TileSourceOptions with_content_options(TileSourceOptions o, const ImplicitTileset& tileset) {
     o.content_options = [&tileset](int level, TileCompression c) { return tileset.content_options(level, c); };
     return o;
-}
-
-// An answer whose body is shared bytes.
-HttpResponse shared_body(std::shared_ptr<const void> owner, const void* data, size_t size, const char* type) {
-    HttpResponse r;
-    r.body_owner = std::move(owner);
-    r.body_data = static_cast<const uint8_t*>(data);
-    r.body_size = size;
-    r.set("Content-Type", type);
-    return r;
 }
 
 HttpResponse retry_later(int status, std::string reason) {
@@ -101,11 +33,8 @@ TileServer::TileServer(const ImplicitTileset& tileset, const Terrain& terrain, c
       listener_(
           options.network, [this](const HttpRequest& r, const std::string& peer, Respond respond) { handle(r, peer, std::move(respond)); },
           [this](const std::string& peer, int status) { count_refusal(peer, status); }),
-      counters_(std::make_unique<Counters>()) {
-    if (!options_.web_root.empty()) load_web_root(options_.web_root);
+      counters_(std::make_unique<Counters>()), answers_(tileset, options.web_root, [this] { return metrics_text(); }) {
     if (!options_.access_log.empty()) log_ = std::make_unique<AccessLog>(options_.access_log);
-    const std::string json = tileset_.tileset_json();
-    tileset_json_ = encode(std::vector<uint8_t>(json.begin(), json.end()));
 }
 
 TileServer::~TileServer() = default;
@@ -136,25 +65,11 @@ void TileServer::handle(const HttpRequest& req, const std::string& peer, Respond
         }
         respond(std::move(r));
     };
-    if (req.method == "OPTIONS") {
-        HttpResponse r;
-        r.status = 204;
-        r.set("Access-Control-Allow-Methods", kAllow);
-        r.set("Access-Control-Allow-Headers", "If-None-Match, Range");
-        return finish(std::move(r));
-    }
-    if (req.method != "GET" && req.method != "HEAD") {
-        ++counters_->refused;
-        HttpResponse r = HttpResponse::plain(405, req.method + " is not served: this server only answers GET and HEAD");
-        r.set("Allow", kAllow);
-        return finish(std::move(r));
-    }
-    std::string_view path = req.target;
-    if (const size_t q = path.find('?'); q != std::string_view::npos) path = path.substr(0, q);
-    std::optional<Route> tile;
-    HttpResponse r = answer_static(req, path, tile);
-    if (!tile) return finish(std::move(r));
-    answer_tile(req, tile->tile, tile->compression, client, std::move(finish));
+    StaticAnswers::Answer a = answers_.answer(req);
+    if (a.refused) ++counters_->refused;
+    if (a.subtree) ++counters_->subtrees;
+    if (!a.tile) return finish(std::move(a.response));
+    answer_tile(req, a.tile->tile, a.tile->compression, client, std::move(finish));
 }
 
 // A request the connection refused before it had a head (framing, limits, deadline): counted by
@@ -164,87 +79,6 @@ void TileServer::count_refusal(const std::string& peer, int status) {
     ++counters_->refused;
     if (status >= 0 && status < static_cast<int>(counters_->by_status.size())) ++counters_->by_status[static_cast<size_t>(status)];
     if (log_) log_->write(peer, "-", "-", status, 0, 0.0);
-}
-
-// Everything but a tile's content: answered at once, on the event loop.
-HttpResponse TileServer::answer_static(const HttpRequest& req, std::string_view path, std::optional<Route>& tile) {
-    if (path == "/healthz") return HttpResponse::plain(200, "ok");
-    if (path == "/metrics") {
-        HttpResponse r;
-        r.text = metrics_text();
-        r.set("Content-Type", "text/plain; version=0.0.4; charset=utf-8");
-        r.set("Cache-Control", "no-store");
-        return r;
-    }
-    const std::string decoded = percent_decoded(path);
-    const Route route = route_request(path, decoded, tileset_);
-    switch (route.kind) {
-    case RouteKind::Refused:
-        ++counters_->refused;
-        return HttpResponse::plain(route.status, route.reason);
-    case RouteKind::Tileset: return answer_encoded(req, tileset_json_, "application/json", "no-cache");
-    case RouteKind::Subtree:
-        ++counters_->subtrees;
-        return answer_encoded(req, subtree(route.tile), "application/octet-stream", kImmutable);
-    case RouteKind::Tile:
-        tile = route;
-        return {};
-    case RouteKind::WebFile: {
-        const auto it = web_.find(route.file);
-        if (it == web_.end()) {
-            ++counters_->refused;
-            return HttpResponse::plain(404, web_.empty() ? "no such file (this server has no web viewer: see --web-root)" : "no such file");
-        }
-        const WebFile& f = *it->second;
-        HttpResponse r;
-        if (not_modified(req, f.etag)) r.status = 304;
-        else r = shared_body(it->second, f.bytes.data(), f.bytes.size(), f.type.c_str());
-        r.set("Cache-Control", "no-cache");
-        r.set("ETag", f.etag);
-        return r;
-    }
-    }
-    return HttpResponse::plain(500, "unrouted request");
-}
-
-std::shared_ptr<const TileServer::Encoded> TileServer::encode(std::vector<uint8_t> bytes) {
-    auto e = std::make_shared<Encoded>();
-    e->gzip = gzip_compressed(bytes);
-    e->identity = std::move(bytes);
-    e->identity_etag = entity_tag(e->identity.data(), e->identity.size());
-    e->gzip_etag = entity_tag(e->gzip.data(), e->gzip.size());
-    return e;
-}
-
-// The gzipped bytes for a client that accepts them, else the bytes as they are; either way
-// Vary: Accept-Encoding, and each with its own ETag (they are different bytes).
-HttpResponse TileServer::answer_encoded(const HttpRequest& req, const std::shared_ptr<const Encoded>& file, const char* type,
-                                        const char* cache_control) const {
-    const bool gz = accepts_gzip(req.header("Accept-Encoding"));
-    const std::vector<uint8_t>& bytes = gz ? file->gzip : file->identity;
-    const std::string& etag = gz ? file->gzip_etag : file->identity_etag;
-    HttpResponse r;
-    if (not_modified(req, etag)) r.status = 304;
-    else r = shared_body(file, bytes.data(), bytes.size(), type);
-    if (gz) r.set("Content-Encoding", "gzip");
-    r.set("Vary", "Accept-Encoding");
-    r.set("Cache-Control", cache_control);
-    r.set("ETag", etag);
-    return r;
-}
-
-// Subtree files are made once each: for a whole-world server every one is the same few bytes.
-std::shared_ptr<const TileServer::Encoded> TileServer::subtree(ImplicitTile root) {
-    constexpr size_t kKept = 4096;
-    {
-        std::lock_guard lock(subtrees_mutex_);
-        if (const auto it = subtrees_.find(root); it != subtrees_.end()) return it->second;
-    }
-    std::shared_ptr<const Encoded> e = encode(tileset_.subtree_file(root));
-    std::lock_guard lock(subtrees_mutex_);
-    if (subtrees_.size() >= kKept) subtrees_.clear();
-    subtrees_.emplace(root, e);
-    return e;
 }
 
 void TileServer::answer_tile(const HttpRequest& req, ImplicitTile t, TileCompression compression, const std::string& client, Respond respond) {
@@ -332,34 +166,6 @@ std::string TileServer::metrics_text() const {
       << "patchwork_tile_build_seconds_sum " << t.build_seconds << '\n'
       << "patchwork_tile_build_seconds_count " << cumulative << '\n';
     return m.str();
-}
-
-void TileServer::load_web_root(const std::string& dir) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (!fs::is_directory(dir, ec)) throw Error("--web-root '" + dir + "' is not a directory");
-    uint64_t total = 0;
-    for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        if (!it->is_regular_file(ec)) continue;
-        const fs::path rel = fs::relative(it->path(), dir, ec);
-        const std::string name = rel.generic_string();
-        // Only names the router can ask for are loaded (request_path.hpp's characters).
-        if (name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._/-") != std::string::npos) continue;
-        total += it->file_size(ec);
-        if (total > kMaxWebBytes || web_.size() >= kMaxWebFiles)
-            throw Error("--web-root '" + dir + "' holds more than " + std::to_string(kMaxWebBytes >> 20) + " MiB or " +
-                        std::to_string(kMaxWebFiles) + " files: is it the web viewer's directory?");
-        std::ifstream in(it->path(), std::ios::binary);
-        std::ostringstream bytes;
-        bytes << in.rdbuf();
-        if (!in) throw Error("cannot read '" + it->path().string() + "'");
-        auto f = std::make_shared<WebFile>();
-        f->bytes = std::move(bytes).str();
-        f->type = content_type(it->path());
-        f->etag = entity_tag(f->bytes.data(), f->bytes.size());
-        web_.emplace(name, std::move(f));
-    }
-    if (ec) throw Error("cannot list --web-root '" + dir + "': " + ec.message());
 }
 
 int TileServer::bind() {

@@ -14,6 +14,7 @@
 #include "serve/http_listener.hpp"
 #include "serve/http_message.hpp"
 #include "serve/request_path.hpp"
+#include "serve/static_answers.hpp"
 #include "serve/tile_source.hpp"
 #include "tiles3d/implicit_tileset.hpp"
 
@@ -66,43 +67,24 @@ public:
 
     ServerStats stats() const;
     TileSourceStats source_stats() const { return source_.stats(); }
-    size_t web_files() const { return web_.size(); }
+    size_t web_files() const { return answers_.web_files(); }
     /// The /metrics page: Prometheus text exposition format 0.0.4.
     std::string metrics_text() const;
 
 private:
-    struct WebFile {
-        std::string bytes, type, etag;
-    };
-    void load_web_root(const std::string& dir);
     std::string client_of(const HttpRequest& request, const std::string& peer) const;
     void count_refusal(const std::string& peer, int status);
-    /// Everything but a tile's content, answered at once; for a tile, `tile` gets its route.
-    HttpResponse answer_static(const HttpRequest& request, std::string_view path, std::optional<Route>& tile);
     void answer_tile(const HttpRequest& request, ImplicitTile t, TileCompression compression, const std::string& client, Respond respond);
 
     const ImplicitTileset& tileset_;
     ServerOptions options_;
     TileSource source_;
     std::unique_ptr<AccessLog> log_;
-    std::map<std::string, std::shared_ptr<const WebFile>> web_;
-    // A file in both encodings a client may ask for: as it is, and gzipped.
-    struct Encoded {
-        std::vector<uint8_t> identity, gzip;
-        std::string identity_etag, gzip_etag;
-    };
-    static std::shared_ptr<const Encoded> encode(std::vector<uint8_t> bytes);
-    HttpResponse answer_encoded(const HttpRequest& request, const std::shared_ptr<const Encoded>& file, const char* type,
-                                const char* cache_control) const;
-    std::shared_ptr<const Encoded> subtree(ImplicitTile root);
-
-    std::shared_ptr<const Encoded> tileset_json_;
-    std::mutex subtrees_mutex_;
-    std::map<ImplicitTile, std::shared_ptr<const Encoded>> subtrees_;  // made once each (bounded)
     int port_ = 0;
     HttpListener listener_;
     struct Counters;
     std::unique_ptr<Counters> counters_;
+    StaticAnswers answers_;  // after counters_: its /metrics reads them
 };
 
 } // namespace patchwork::serve

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cinttypes>
 #include <cstdio>
+#include <filesystem>
 
 namespace patchwork::serve {
 
@@ -26,7 +27,9 @@ TileSource::TileSource(const Terrain& terrain, const TileSourceOptions& options)
         // cannot be written (a read-only mount, its permissions) is served as it is, and what
         // is built is not written back.
         std::optional<std::string> read_only_why;
-        if (!options_.cache_only) read_only_why = TileCache::why_not_writable(options_.cache_path);
+        std::error_code ec;
+        if (!options_.cache_only && std::filesystem::exists(options_.cache_path, ec))
+            read_only_why = TileCache::why_not_writable(options_.cache_path);
         write_back_ = !options_.cache_only && !read_only_why;
         cache_ = std::make_unique<TileCache>(options_.cache_path, terrain.params(),
                                              write_back_ ? TileCache::Mode::ReadWrite : TileCache::Mode::ReadOnly);

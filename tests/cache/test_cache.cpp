@@ -156,7 +156,8 @@ TEST(Bake, AFlippedByteIsReportedByVerifyAndRegeneratedOnLoad) {
 TEST(Bake, AnUnwritableTargetIsAClearError) {
     std::string out;
     EXPECT_EQ(test::run_patchwork("bake --region 0:0,0:0 --cache /nonexistent/dir/c.db", out), 1);
-    EXPECT_NE(out.find("cannot open cache '/nonexistent/dir/c.db'"), std::string::npos) << out;
+    EXPECT_NE(out.find("cannot write to cache '/nonexistent/dir/c.db': its directory '/nonexistent/dir' does not exist"), std::string::npos)
+        << out;
     EXPECT_EQ(test::run_patchwork("bake --region 0:0,0:0 --cache /tmp/x.db --shard 3/2", out), 2);
     EXPECT_NE(out.find("--shard"), std::string::npos) << out;
 }

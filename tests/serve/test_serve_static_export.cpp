@@ -1,6 +1,6 @@
 // One source, two ways: a static export's tile files are the bytes `serve` sends for those
 // tiles, at the same paths, so a site can move between live and static behind one URL.
-#include "running_server.hpp"
+#include "serve/running_server.hpp"
 
 #include "support/test_support.hpp"
 
