@@ -5,7 +5,7 @@ time, against one server with a small memory cache (so it fills early and then e
     python3 bench/soak_serve.py [--build build] [--seconds 600] [--clients 64] [--memory-mb 16]
 
 Every client keeps one keep-alive connection and asks, as fast as it is answered, for a tile
-drawn at random from the central 16 x 16 tiles of each level 0..8 (about 2,300 tiles: far more
+drawn at random from the central 16 x 16 tiles of each level 0..8 (1,620 tiles: far more
 than the memory cache holds, so tiles are built, evicted and built again the whole time). All
 clients come from one address, so the per-client build cap is raised out of the way. Every
 10 s window reports requests, 200s, 503s and the 200s' p50 and p99; the server's resident
