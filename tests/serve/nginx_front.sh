@@ -51,25 +51,10 @@ replace "listen 443 ssl http2;" "listen 127.0.0.1:$https ssl http2;"
 replace "listen 80;" "listen 127.0.0.1:$http;"
 replace "/etc/ssl/certs/tiles.example.org.pem" "$tmp/cert.pem"
 replace "/etc/ssl/private/tiles.example.org.key" "$tmp/key.pem"
-cat > "$tmp/nginx.conf" <<EOF
-user $(id -un) $(id -gn);
-worker_processes 1;
-pid $tmp/nginx.pid;
-error_log $tmp/error.log;
-events { worker_connections 256; }
-http {
-  access_log $tmp/nginx-access.log;
-  client_body_temp_path $tmp/body;
-  proxy_temp_path $tmp/proxy;
-  fastcgi_temp_path $tmp/fastcgi;
-  uwsgi_temp_path $tmp/uwsgi;
-  scgi_temp_path $tmp/scgi;
-  include $tmp/patchwork.conf;
-}
-EOF
-nginx -t -q -p "$tmp" -c "$tmp/nginx.conf" 2>"$tmp/test.log" || fail "nginx refuses the configuration: $(cat "$tmp/test.log")"
-nginx -p "$tmp" -c "$tmp/nginx.conf" -g 'daemon off;' 2>>"$tmp/error.log" &
-nginx_pid=$!
+# shellcheck source=tests/support/nginx.sh
+source "$root/tests/support/nginx.sh"
+nginx_config "$tmp" "$tmp/patchwork.conf"
+nginx_start "$tmp" || fail "nginx did not start"
 base="https://127.0.0.1:$https"
 for _ in $(seq 100); do curl -ks -o /dev/null "$base/healthz" && break; sleep 0.1; done
 

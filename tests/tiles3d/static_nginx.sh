@@ -20,25 +20,11 @@ with open(path) as f: text = f.read()
 with open(path, 'w') as f: f.write(text.replace(old, new))
 PY
   done
-  cat > "$work/nginx.conf" <<NGINX
-user $(id -un) $(id -gn);
-worker_processes 1;
-pid $work/nginx.pid;
-error_log $work/error.log;
-events { worker_connections 256; }
-http {
-  access_log $work/access.log;
-  client_body_temp_path $work/body;
-  proxy_temp_path $work/proxy;
-  fastcgi_temp_path $work/fastcgi;
-  uwsgi_temp_path $work/uwsgi;
-  scgi_temp_path $work/scgi;
-  include $conf;
-}
-NGINX
-  nginx -t -q -p "$work" -c "$work/nginx.conf" 2>"$work/test.log" || { echo "nginx refuses docs/nginx-static.conf: $(cat "$work/test.log")"; return 1; }
-  nginx -p "$work" -c "$work/nginx.conf" -g 'daemon off;' 2>>"$work/error.log" &
-  static_nginx_pid=$!
+  # shellcheck source=tests/support/nginx.sh
+  source "$root/tests/support/nginx.sh"
+  nginx_config "$work" "$conf"
+  nginx_start "$work" || return 1
+  static_nginx_pid=$nginx_pid
   static_url=http://127.0.0.1:$port
   for _ in $(seq 100); do curl -s -o /dev/null "$static_url/tileset.json" && return 0; sleep 0.1; done
   echo "nginx did not answer on $static_url: $(tail -5 "$work/error.log")"
