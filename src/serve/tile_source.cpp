@@ -348,17 +348,21 @@ void TileSource::write_batch() {
             throw;
         }
         written_ += rows.size() + contents.size();
-        if (unwritten_ > 0) {
+        if (write_failure_reported_)
             std::fprintf(stderr, "serve: writing back to the cache again; %" PRIu64 " rows were not written meanwhile\n", unwritten_);
-            unwritten_ = 0;
-        }
+        write_failure_reported_ = false;
+        unwritten_ = 0;
     } catch (const Error& e) {
-        // Serving goes on from memory and generation; the cache keeps what it had. Said once
-        // when the write-back starts failing (a full disk fails every batch), and once when it
-        // works again.
-        if (unwritten_ == 0)
+        // Serving goes on from memory and generation; the cache keeps what it had. Said when the
+        // write-back starts failing and when it works again, at most once a minute: on a nearly
+        // full disk a small batch fits now and then between failing ones.
+        const auto now = std::chrono::steady_clock::now();
+        if (!write_failure_reported_ && (!last_failure_report_ || now - *last_failure_report_ > std::chrono::minutes(1))) {
             std::fprintf(stderr, "serve: cannot write back to the cache (%s); serving on, without writing tiles back until it can\n",
                          e.what());
+            write_failure_reported_ = true;
+            last_failure_report_ = now;
+        }
         unwritten_ += rows.size() + contents.size();
         not_written_ += rows.size() + contents.size();
     }

@@ -28,6 +28,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -154,7 +155,11 @@ private:
     TileSourceOptions options_;
     std::unique_ptr<TileCache> cache_;
     bool write_back_ = false;         // built tiles go into cache_ (it is writable and not cache_only)
-    uint64_t unwritten_ = 0;          // rows lost since the write-back last failed (background thread only)
+    // The write-back's failures (background thread only): rows lost since it last worked, and
+    // whether and when that was said.
+    uint64_t unwritten_ = 0;
+    bool write_failure_reported_ = false;
+    std::optional<std::chrono::steady_clock::time_point> last_failure_report_;
     mutable std::mutex cache_mutex_;  // one connection: every use of cache_ holds it
 
     mutable std::mutex memory_mutex_;
