@@ -8,6 +8,10 @@
 #       which is how the documents say to resubmit one task);
 #   recipe_submit SCRIPT        runs SCRIPT in WORK, prints the id of the job it submitted;
 #   recipe_expect_state JOB TASK STATE
+#   recipe_cancel_midway JOB TASK TASKS CHECK
+#       waits (120 s at most) until the command CHECK succeeds while task TASK of JOB runs,
+#       cancels that task, waits for the job, and expects TASK CANCELLED and each other of the
+#       TASKS tasks COMPLETED;
 #
 # Each fails the test through `fail MESSAGE`, which the test defines.
 
@@ -55,4 +59,23 @@ recipe_expect_state() {
   state=$(slurm_task_state "$1" "$2") || fail "no state for task $2 of job $1"
   echo "task $2: $state"
   [ "$state" = "$3" ] || fail "task $2 of job $1 is $state, not $3"
+}
+
+recipe_cancel_midway() {
+  local job=$1 task=$2 tasks=$3 check=$4 deadline=$((SECONDS + 120)) t
+  until "$check"; do
+    [ -n "$(squeue -h --jobs="$job" -o %i 2>/dev/null)" ] ||
+      fail "task $task ended ($(slurm_task_state "$job" "$task" || true)) before it could be cancelled"
+    ((SECONDS < deadline)) || fail "task $task of job $job did nothing to cancel in 120 s"
+    sleep 0.1
+  done
+  scancel "${job}_$task"
+  slurm_wait "$job" 300 || fail "job $job did not finish"
+  for ((t = 0; t < tasks; t++)); do
+    if [ "$t" -eq "$task" ]; then
+      recipe_expect_state "$job" "$t" CANCELLED
+    else
+      recipe_expect_state "$job" "$t" COMPLETED
+    fi
+  done
 }

@@ -102,31 +102,14 @@ job=$(recipe_submit "$work/recipe.sh")
 # has committed tiles, then cancel: the task ends CANCELLED with its shard partly baked, and the
 # resubmission below has a bake to resume.
 shard_db=$work/shards/world-$cancelled.db
-deadline=$((SECONDS + 120))
-while :; do
-  # (Only an existing file: sqlite3 would create an empty one under the bake's feet.)
-  tiles=0
-  if [ -e "$shard_db" ]; then
-    tiles=$(sqlite3 "$shard_db" 'SELECT count(*) FROM tiles' 2>/dev/null) || tiles=0
-  fi
-  [ "${tiles:-0}" -gt 0 ] && break
-  if [ -z "$(squeue -h --jobs="$job" -o %i 2>/dev/null)" ]; then
-    fail "task $cancelled ended ($(slurm_task_state "$job" "$cancelled" || true)) before" \
-      "it could be cancelled"
-  fi
-  ((SECONDS < deadline)) || fail "task $cancelled of job $job baked nothing in 120 s"
-  sleep 0.1
-done
-step "cancelling task $cancelled of job $job mid-bake"
-scancel "${job}_$cancelled"
-slurm_wait "$job" 300 || fail "job $job did not finish"
-for ((task = 0; task < shards; task++)); do
-  if [ "$task" -eq "$cancelled" ]; then
-    recipe_expect_state "$job" "$task" CANCELLED
-  else
-    recipe_expect_state "$job" "$task" COMPLETED
-  fi
-done
+# (Only an existing file: sqlite3 would create an empty one under the bake's feet.)
+bake_committed() {
+  local tiles=0
+  [ -e "$shard_db" ] && { tiles=$(sqlite3 "$shard_db" 'SELECT count(*) FROM tiles' 2>/dev/null) || tiles=0; }
+  [ "${tiles:-0}" -gt 0 ]
+}
+step "cancelling task $cancelled of job $job mid-bake, once it has committed tiles"
+recipe_cancel_midway "$job" "$cancelled" "$shards" bake_committed
 cd "$work"
 echo "shard $cancelled holds $(sqlite3 "$shard_db" 'SELECT count(*) FROM tiles') tiles after the cancel"
 
@@ -183,24 +166,9 @@ step "running the export recipe"
 job3=$(recipe_submit "$work/recipe.sh")
 # As above: cancelled once its shard has written tiles (listed in its manifest).
 manifest=$work/site/manifests/shard-$cancelled-of-$shards.txt
-deadline=$((SECONDS + 120))
-until [ -e "$manifest" ] && grep -q '\.glb$' "$manifest"; do
-  if [ -z "$(squeue -h --jobs="$job3" -o %i 2>/dev/null)" ]; then
-    fail "export task $cancelled ended ($(slurm_task_state "$job3" "$cancelled" || true)) before it could be cancelled"
-  fi
-  ((SECONDS < deadline)) || fail "export task $cancelled of job $job3 wrote no tile in 120 s"
-  sleep 0.1
-done
-step "cancelling task $cancelled of job $job3 mid-export"
-scancel "${job3}_$cancelled"
-slurm_wait "$job3" 300 || fail "job $job3 did not finish"
-for ((task = 0; task < shards; task++)); do
-  if [ "$task" -eq "$cancelled" ]; then
-    recipe_expect_state "$job3" "$task" CANCELLED
-  else
-    recipe_expect_state "$job3" "$task" COMPLETED
-  fi
-done
+export_listed() { [ -e "$manifest" ] && grep -q '\.glb$' "$manifest"; }
+step "cancelling task $cancelled of job $job3 mid-export, once it has listed tiles"
+recipe_cancel_midway "$job3" "$cancelled" "$shards" export_listed
 step "verifying the incomplete export (must fail, naming shard $cancelled)"
 verify_rc=0
 verify_out=$(build/patchwork export --verify site 2>&1) || verify_rc=$?
