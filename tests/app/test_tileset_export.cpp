@@ -233,7 +233,9 @@ TEST(TilesetExport, AFullDiskStopsTheExportNamingTheFileLeavesNoTemporaryAndARer
                                "' -name '*.tmp-*' | wc -l | sed 's/^/temporaries=/'; mount -o remount,size=64m '" + disk.string() +
                                "' || exit 98; '" + bin + "' " + export_args(world, site, "--no-viewer") + "; echo \"second=\\$?\"; cp -r '" +
                                site + "' '" + copy.string() + "'";
-    ASSERT_EQ(test::run_command("unshare -rm sh -c \"" + script + "\"", out), 0) << out;
+    const int rc = test::run_command("unshare -rm sh -c \"" + script + "\"", out);
+    if (rc == 99) GTEST_SKIP() << "this mount namespace cannot mount a tmpfs: " << out;
+    ASSERT_EQ(rc, 0) << out;
     EXPECT_NE(out.find("first=1"), std::string::npos) << out;
     EXPECT_NE(out.find("No space left on device"), std::string::npos) << out;
     EXPECT_NE(out.find("cannot write '" + site + "/"), std::string::npos) << "the message names the file: " << out;

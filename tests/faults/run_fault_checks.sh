@@ -36,6 +36,13 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+# A namespace that may not mount (a container without the capability) cannot make the faults.
+mkdir -p "$tmp/probe"
+if ! mount -t tmpfs -o size=64k tmpfs "$tmp/probe" 2>/dev/null; then
+  echo "faults: skipped: this mount namespace cannot mount a tmpfs (a container without CAP_SYS_ADMIN?)"
+  exit 77
+fi
+umount "$tmp/probe"
 survived=0
 fail() { echo "faults: FAIL: $*"; exit 1; }
 ok() { survived=$((survived + 1)); echo "ok $survived: $*"; }
