@@ -29,6 +29,8 @@ struct BakeRequest {
 /// Shard k of n (0 <= k < n): a deterministic slice of any region, by a hash of the tile
 /// coordinate, so n machines bake disjoint sets without talking to each other.
 bool in_shard(TileKey c, uint32_t k, uint32_t n);
+/// The k for which in_shard(c, k, n) holds (0 when n <= 1).
+uint32_t shard_of(TileKey c, uint32_t n);
 
 /// The level-`level` tiles overlapping a region of level-0 tiles, as a region of that level.
 TileRegion level_region(const TileRegion& region, int level);

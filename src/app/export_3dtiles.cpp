@@ -30,7 +30,6 @@
 #include <chrono>
 #include <cinttypes>
 #include <cstdio>
-#include <fstream>
 #include <mutex>
 
 namespace patchwork::cli {
@@ -50,12 +49,6 @@ void publish(const fs::path& dir, const std::string& path, std::span<const uint8
     fs::create_directories(file.parent_path(), ec);
     if (ec) throw Error("cannot create '" + file.parent_path().string() + "': " + ec.message());
     write_file_atomically(file, bytes, suffix);
-}
-
-std::string read_text(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error("cannot read '" + path.string() + "'");
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 std::string join(const std::vector<std::string>& parts, const char* sep) {
@@ -79,7 +72,7 @@ void open_directory(const fs::path& dir, const ExportRecord& record, const std::
                         "): export into another directory, or remove this one");
     };
     if (fs::exists(record_path, ec)) {
-        refuse_other(ExportRecord::parse(read_text(record_path), record_path.string()));
+        refuse_other(ExportRecord::read(record_path));
         return;
     }
     // Empty, or holding only manifests/ (another shard started at the same moment).
@@ -92,7 +85,7 @@ void open_directory(const fs::path& dir, const ExportRecord& record, const std::
     publish(dir, "manifests/export.json", std::span(reinterpret_cast<const uint8_t*>(json.data()), json.size()), suffix);
     // Another run that raced this one with other arguments renamed its record last: one of the
     // two stops here.
-    refuse_other(ExportRecord::parse(read_text(record_path), record_path.string()));
+    refuse_other(ExportRecord::read(record_path));
 }
 
 // One tile through the pipeline.

@@ -1,5 +1,7 @@
 #include "app/export_manifest.hpp"
 
+#include "app/export_record.hpp"
+
 #include "patchwork/error.hpp"
 #include "patchwork/hash.hpp"
 
@@ -11,7 +13,6 @@
 #include <charconv>
 #include <chrono>
 #include <cstring>
-#include <fstream>
 #include <regex>
 
 namespace patchwork::cli {
@@ -43,11 +44,7 @@ ShardManifest::ShardManifest(const fs::path& dir, Shard shard) : path_(manifest_
     if (ec) throw Error("cannot create '" + path_.parent_path().string() + "': " + ec.message());
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) throw Error("cannot open the manifest '" + path_.string() + "': " + std::strerror(errno));
-    std::string text;
-    {
-        std::ifstream in(path_, std::ios::binary);
-        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    }
+    const std::string text = read_whole_file(path_).value_or(std::string());
     const size_t keep = whole_lines(text);
     std::string_view kept(text.data(), keep);
     // A rerun after the shard completed appends again: the mark is taken off, and put back
@@ -122,9 +119,9 @@ ManifestIndex ManifestIndex::read(const fs::path& dir) {
     if (ec) throw Error("cannot list '" + manifests.string() + "': " + ec.message());
     std::sort(files.begin(), files.end());
     for (const fs::path& file : files) {
-        std::ifstream in(file, std::ios::binary);
-        if (!in) throw Error("cannot read the manifest '" + file.string() + "'");
-        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::optional<std::string> read = read_whole_file(file);
+        if (!read) throw Error("cannot read the manifest '" + file.string() + "'");
+        std::string text = std::move(*read);
         text.resize(whole_lines(text));
         ShardState state;
         std::smatch m;

@@ -6,7 +6,6 @@
 #include "patchwork/hash.hpp"
 
 #include <algorithm>
-#include <fstream>
 
 #ifndef PATCHWORK_WEB_DIR
 #define PATCHWORK_WEB_DIR ""
@@ -34,10 +33,9 @@ ExportPlan::ExportPlan(const WorldParams& params, const ExportScope& scope)
     if (scope.viewer && !web.empty() && fs::is_directory(web, ec)) {
         for (auto it = fs::recursive_directory_iterator(web, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
             if (!it->is_regular_file(ec)) continue;
-            std::ifstream in(it->path(), std::ios::binary);
-            std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-            if (!in && !in.eof()) throw Error("cannot read the web viewer's '" + it->path().string() + "'");
-            shared_.push_back({fs::relative(it->path(), web).generic_string(), std::move(bytes)});
+            const std::optional<std::string> bytes = read_whole_file(it->path());
+            if (!bytes) throw Error("cannot read the web viewer's '" + it->path().string() + "'");
+            shared_.push_back({fs::relative(it->path(), web).generic_string(), std::vector<uint8_t>(bytes->begin(), bytes->end())});
         }
         if (ec) throw Error("cannot read the web viewer from '" + web.string() + "': " + ec.message());
     }
@@ -48,7 +46,7 @@ std::string ExportPlan::tile_path(TileKey key) const {
     return tileset_->content_path(tileset_->implicit_tile(key), scope_.delivery.compression);
 }
 
-bool ExportPlan::owns_tile(TileKey key, Shard shard) { return in_shard(key, shard.k, shard.n); }
+uint32_t ExportPlan::tile_owner(TileKey key, uint32_t n) { return shard_of(key, n); }
 
 ExportRecord ExportPlan::record() const {
     ExportRecord r;

@@ -4,7 +4,7 @@
 // (tileset.json, its .gz, the web viewer), and which shard of N owns each. `export` writes a
 // plan and `export --verify` checks a directory against one, so both see the same files.
 //
-// Ownership: tile (level, x, z) belongs to shard in_shard(key, K, N) — the slice a `bake
+// Ownership: tile (level, x, z) belongs to shard shard_of(key, N) — the slice a `bake
 // --shard K/N` makes, so a shard's cache feeds the same shard's export — and the i-th subtree
 // file (ascending) to shard i mod N. Each file has exactly one owner; the shared files are
 // written by every shard with the same bytes.
@@ -50,11 +50,14 @@ public:
     uint64_t tile_count() const { return tile_count_; }
     /// The path of tile `key`'s content, relative to the directory.
     std::string tile_path(TileKey key) const;
-    static bool owns_tile(TileKey key, Shard shard);
+    static bool owns_tile(TileKey key, Shard shard) { return tile_owner(key, shard.n) == shard.k; }
+    /// The shard of N that writes tile `key` (bake's slice: shard_of).
+    static uint32_t tile_owner(TileKey key, uint32_t n);
 
     /// Subtree roots, ascending; the i-th belongs to shard i mod N.
     const std::vector<ImplicitTile>& subtree_roots() const { return subtree_roots_; }
-    static bool owns_subtree(size_t index, Shard shard) { return shard.n <= 1 || index % shard.n == shard.k; }
+    static bool owns_subtree(size_t index, Shard shard) { return subtree_owner(index, shard.n) == shard.k; }
+    static uint32_t subtree_owner(size_t index, uint32_t n) { return n <= 1 ? 0 : static_cast<uint32_t>(index % n); }
 
     /// A file every shard writes: tileset.json, tileset.json.gz, the web viewer's.
     struct SharedFile {

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <charconv>
+#include <fstream>
 
 namespace patchwork::cli {
 
@@ -31,6 +32,20 @@ uint64_t parse_hex(const std::string& text, const std::string& what) {
 }
 
 } // namespace
+
+std::optional<std::string> read_whole_file(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return std::nullopt;
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) return std::nullopt;
+    return text;
+}
+
+ExportRecord ExportRecord::read(const std::filesystem::path& path) {
+    const std::optional<std::string> text = read_whole_file(path);
+    if (!text) throw Error("cannot read the export record '" + path.string() + "'");
+    return parse(*text, path.string());
+}
 
 std::string ExportRecord::json() const {
     nlohmann::json j;

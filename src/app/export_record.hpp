@@ -12,6 +12,7 @@
 #include "patchwork/region.hpp"
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,6 +26,11 @@ struct RecordedFile {
     uint64_t size = 0;
     friend bool operator==(const RecordedFile&, const RecordedFile&) = default;
 };
+
+/// The whole file at `path`, or nullopt when it cannot be opened or read. (The export's files,
+/// manifests and record are read whole: the largest, a shard's manifest, is about 100 bytes a
+/// file it lists.)
+std::optional<std::string> read_whole_file(const std::filesystem::path& path);
 
 struct ExportRecord {
     std::string world_toml;  ///< to_canonical_toml of the world
@@ -42,6 +48,8 @@ struct ExportRecord {
     std::string json() const;
     /// Reads json(); throws patchwork::Error naming `source` and what is wrong.
     static ExportRecord parse(const std::string& text, const std::string& source);
+    /// parse() of the file at `path`; throws patchwork::Error naming it when it cannot be read.
+    static ExportRecord read(const std::filesystem::path& path);
     /// What differs between this record (`here`) and `other` (`there`), one phrase each
     /// ("levels 0:2 here, 0:3 there"); empty when the records are equal.
     std::vector<std::string> differences(const ExportRecord& other) const;

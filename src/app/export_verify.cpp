@@ -18,7 +18,7 @@
 #include <algorithm>
 #include <cinttypes>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
 #include <set>
 
 namespace patchwork::cli {
@@ -29,12 +29,8 @@ namespace fs = std::filesystem;
 
 constexpr size_t kNamedProblems = 20;  // listed one by one; the rest counted
 
-std::optional<std::vector<uint8_t>> read_file(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return std::nullopt;
-    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (in.bad()) return std::nullopt;
-    return bytes;
+bool same_bytes(const std::string& a, const std::vector<uint8_t>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size()) == 0;
 }
 
 struct Problems {
@@ -48,17 +44,15 @@ struct Problems {
     uint64_t total() const { return missing + unlisted + wrong + stray + regenerated_wrong; }
 };
 
-// The shard of `shards`' numbering that owns a file, for messages ("shard 2/4"); empty when the
-// manifests use several numberings or none.
-std::string owner_text(const std::vector<ShardState>& shards, const std::function<bool(Shard)>& owns) {
+// The shard count of the manifests, for naming a file's owner ("shard 2/4"); 0 when they use
+// several numberings or there are none.
+uint32_t shard_count(const std::vector<ShardState>& shards) {
     std::set<uint32_t> counts;
     for (const ShardState& s : shards) counts.insert(s.shard.n);
-    if (counts.size() != 1) return {};
-    const uint32_t n = *counts.begin();
-    for (uint32_t k = 0; k < n; ++k)
-        if (owns(Shard{k, n})) return " (shard " + std::to_string(k) + "/" + std::to_string(n) + ")";
-    return {};
+    return counts.size() == 1 ? *counts.begin() : 0;
 }
+
+std::string owner_text(uint32_t k, uint32_t n) { return n ? " (shard " + std::to_string(k) + "/" + std::to_string(n) + ")" : std::string(); }
 
 // One file checked against the manifests: read, hashed, compared.
 struct FileCheck {
@@ -72,7 +66,7 @@ FileCheck check_file(const fs::path& dir, const ManifestIndex& index, std::strin
     FileCheck c;
     c.path = std::move(path), c.owner = std::move(owner);
     const ManifestIndex::Entry* e = index.find(c.path);
-    const std::optional<std::vector<uint8_t>> bytes = read_file(dir / c.path);
+    const std::optional<std::string> bytes = read_whole_file(dir / c.path);
     if (!bytes) {
         c.verdict = 1;
         return c;
@@ -109,12 +103,7 @@ int verify_3dtiles(const TilesetVerify& v) {
     if (!fs::is_directory(dir, ec)) throw Error("--verify '" + v.dir.string() + "': no such directory");
     if (!fs::exists(record_path, ec))
         throw Error("--verify '" + v.dir.string() + "' holds no export record (manifests/export.json): not a 3dtiles export");
-    std::string text;
-    {
-        std::ifstream in(record_path, std::ios::binary);
-        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    }
-    const ExportRecord record = ExportRecord::parse(text, record_path.string());
+    const ExportRecord record = ExportRecord::read(record_path);
     const WorldParams params = parse_world_toml(record.world_toml, record_path.string() + " (world)");
     if (params_hash(params) != record.world_hash)
         throw Error(record_path.string() + ": the world's parameters hash to " + hash_hex(params_hash(params)) + ", not the " +
@@ -133,26 +122,27 @@ int verify_3dtiles(const TilesetVerify& v) {
     const ExportPlan plan(params, scope);
     const ImplicitTileset& tileset = plan.tileset();
     const ManifestIndex index = ManifestIndex::read(dir);
+    const uint32_t shards = shard_count(index.shards());
     Problems p;
 
     // The shared files, against the record.
     std::set<std::string> shared;
     for (const RecordedFile& f : record.shared) {
         shared.insert(f.path);
-        const std::optional<std::vector<uint8_t>> bytes = read_file(dir / f.path);
+        const std::optional<std::string> bytes = read_whole_file(dir / f.path);
         if (!bytes) p.add(p.missing, "missing: " + f.path);
         else if (bytes->size() != f.size || hash_bytes(bytes->data(), bytes->size()) != f.hash)
             p.add(p.wrong, "wrong: " + f.path + ": not the bytes the record names");
         else ++p.good;
     }
     // tileset.json follows from the record: it must be this plan's.
-    if (const std::optional<std::vector<uint8_t>> t = read_file(dir / "tileset.json"); t && *t != plan.shared_files().front().bytes)
+    if (const std::optional<std::string> t = read_whole_file(dir / "tileset.json"); t && !same_bytes(*t, plan.shared_files().front().bytes))
         p.add(p.wrong, "wrong: tileset.json is not the tileset of the record's world, region and levels");
 
     // The subtrees and their .gz.
     const std::vector<ImplicitTile>& roots = plan.subtree_roots();
     for (size_t i = 0; i < roots.size(); ++i) {
-        const std::string owner = owner_text(index.shards(), [&](Shard s) { return ExportPlan::owns_subtree(i, s); });
+        const std::string owner = owner_text(ExportPlan::subtree_owner(i, shards), shards);
         const std::string path = tileset.subtree_path(roots[i]);
         tally(p, check_file(dir, index, path, owner));
         if (record.gzip) tally(p, check_file(dir, index, path + ".gz", owner));
@@ -177,13 +167,13 @@ int verify_3dtiles(const TilesetVerify& v) {
         return t;
     };
     const auto check_tile = [&](TileCheck t) {
-        const std::string owner = owner_text(index.shards(), [&](Shard s) { return ExportPlan::owns_tile(t.key, s); });
+        const std::string owner = owner_text(ExportPlan::tile_owner(t.key, shards), shards);
         t.file = check_file(dir, index, plan.tile_path(t.key), owner);
-        const std::optional<std::vector<uint8_t>> on_disk = rebuild(t.position) ? read_file(dir / t.file.path) : std::nullopt;
+        const std::optional<std::string> on_disk = rebuild(t.position) ? read_whole_file(dir / t.file.path) : std::nullopt;
         if (on_disk) {  // (a missing file is reported as such)
             BuildContext ctx;
             const std::vector<uint8_t> glb = tile_glb(build_tile(plan.terrain(), t.key, ctx), tileset.content_options(t.key.level));
-            t.rebuilt = *on_disk == glb ? 0 : 1;
+            t.rebuilt = same_bytes(*on_disk, glb) ? 0 : 1;
         }
         return t;
     };

@@ -23,12 +23,10 @@ std::string BakeRequest::problem() const {
     return {};
 }
 
-namespace {
 // Independent of the world seed, so a shard is the same slice for every world.
 uint32_t shard_of(TileKey c, uint32_t n) {
     return n > 1 ? static_cast<uint32_t>(hash_coords(0x5348415244ull, HashPurpose::InteriorSample, c.x, c.z, c.level) % n) : 0;
 }
-} // namespace
 
 bool in_shard(TileKey c, uint32_t k, uint32_t n) { return shard_of(c, n) == k || n <= 1; }
 
