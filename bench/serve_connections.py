@@ -9,14 +9,13 @@ usage: bench/serve_connections.py [--build build] [--held 5000] [--requests 4000
 """
 import argparse
 import json
-import os
 import resource
 import socket
-import subprocess
 import sys
-import tempfile
 import time
 import urllib.request
+
+from running_serve import RunningServe
 
 
 def rss_kib(pid):
@@ -88,21 +87,9 @@ def main():
         sys.exit(f'serve_connections: the open-files hard limit {hard} is below the {need} sockets this needs')
     resource.setrlimit(resource.RLIMIT_NOFILE, (hard, hard))
 
-    out = tempfile.NamedTemporaryFile('w+', suffix='.log')
-    server = subprocess.Popen([os.path.join(args.build, 'patchwork'), 'serve', '--port', '0', '--threads', '2',
-                               '--connections', str(need), '--head-timeout', '3600', '--idle-timeout', '3600'],
-                              stdout=out, stderr=subprocess.STDOUT)
-    try:
-        port = None
-        for _ in range(100):
-            out.seek(0)
-            first = out.readline()
-            if first.startswith('listening on'):
-                port = int(first.rstrip().rstrip('/').rsplit(':', 1)[1])
-                break
-            time.sleep(0.1)
-        if port is None:
-            sys.exit('serve_connections: the server did not start')
+    with RunningServe(args.build, ['--threads', '2', '--connections', str(need), '--head-timeout', '3600', '--idle-timeout', '3600'],
+                      'serve_connections') as server:
+        port = server.port
         # 64 level-0 tiles near the origin under root level 9, built once: then from memory.
         with urllib.request.urlopen(f'http://127.0.0.1:{port}/tileset.json', timeout=30) as r:
             tiles = json.load(r)['root']['content']['uri'].split('/{level}')[0]
@@ -143,9 +130,6 @@ def main():
             'rss_alone_mib': round(rss_alone / 1024, 1), 'rss_held_mib': round(rss_held / 1024, 1),
             'rss_ratio': round(rss_held / rss_alone, 2), 'connections_still_open': still_open,
         }))
-    finally:
-        server.terminate()
-        server.wait(timeout=60)
 
 
 if __name__ == '__main__':

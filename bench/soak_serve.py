@@ -22,11 +22,12 @@ import http.client
 import json
 import os
 import random
-import re
 import statistics
 import subprocess
 import sys
 import threading
+
+from running_serve import RunningServe
 import time
 
 
@@ -57,28 +58,9 @@ def main():
     ap.add_argument("--window", type=float, default=10.0)
     args = ap.parse_args()
 
-    server = subprocess.Popen(
-        [os.path.join(args.build, "patchwork"), "serve", "--port", "0", "--threads", "2", "--memory-mb", str(args.memory_mb),
-         "--builds-per-client", "100000", "--queue", "256"],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    port = None
-    head = []
-    deadline = time.time() + 30
-    while time.time() < deadline:
-        line = server.stdout.readline()
-        if not line:
-            break
-        head.append(line)
-        m = re.match(r"^listening on http://127\.0\.0\.1:(\d+)/", line)
-        if m:
-            port = int(m.group(1))
-            break
-    if port is None:
-        server.kill()
-        sys.exit("soak: serve did not start:\n" + "".join(head))
-    # The rest of its output is drained (a full pipe would stall the server).
-    threading.Thread(target=lambda: [None for _ in server.stdout], daemon=True).start()
-
+    server = RunningServe(args.build, ["--threads", "2", "--memory-mb", str(args.memory_mb), "--builds-per-client", "100000",
+                                       "--queue", "256"], "soak")
+    port = server.port
     conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
     conn.request("GET", "/tileset.json")
     tileset = json.loads(conn.getresponse().read())
@@ -140,11 +122,7 @@ def main():
     # A sanitized build loads libasan: its quarantine keeps freed memory, so RSS is not judged.
     ldd = subprocess.run(["ldd", os.path.join(args.build, "patchwork-serve")], capture_output=True, text=True).stdout
     sanitized = "libasan" in ldd
-    server.terminate()
-    try:
-        server.wait(timeout=30)
-    except subprocess.TimeoutExpired:
-        server.kill()
+    server.stop()
 
     windows = []
     w = 0.0

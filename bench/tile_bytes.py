@@ -9,13 +9,12 @@ usage: bench/tile_bytes.py [--build build] [--root-level 9]
 """
 import argparse
 import json
-import os
 import statistics
-import subprocess
 import sys
-import tempfile
 import time
 import urllib.request
+
+from running_serve import RunningServe
 
 
 def fetch(url, gzip=False):
@@ -30,20 +29,8 @@ def main():
     ap.add_argument('--root-level', type=int, default=9)
     args = ap.parse_args()
     k = args.root_level
-    out = tempfile.NamedTemporaryFile('w+', suffix='.log')
-    server = subprocess.Popen([os.path.join(args.build, 'patchwork'), 'serve', '--port', '0', '--root-level', str(k)],
-                              stdout=out, stderr=subprocess.STDOUT)
-    try:
-        base = None
-        for _ in range(100):
-            out.seek(0)
-            first = out.readline()
-            if first.startswith('listening on'):
-                base = first.split()[-1]
-                break
-            time.sleep(0.1)
-        if not base:
-            sys.exit('tile_bytes: the server did not start')
+    with RunningServe(args.build, ['--root-level', str(k)], 'tile_bytes') as server:
+        base = server.base
         tileset_bytes, _ = fetch(base + 'tileset.json')
         tileset = json.loads(tileset_bytes)
         tileset_gz, _ = fetch(base + 'tileset.json', gzip=True)
@@ -66,9 +53,6 @@ def main():
                 result[f'level{level}_{compression}_gzip_median_kib'] = round(statistics.median(gzipped) / 1024, 1)
                 result[f'level{level}_{compression}_tiles'] = len(sizes)
         print(json.dumps(result))
-    finally:
-        server.terminate()
-        server.wait(timeout=60)
 
 
 if __name__ == '__main__':
