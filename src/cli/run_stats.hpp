@@ -25,13 +25,18 @@ inline double median(std::vector<double> v) {
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-/// Peak resident set size of this process in MB (VmHWM), 0 where /proc is not available.
-inline double peak_rss_mb() {
+/// A memory line of /proc/self/status ("VmHWM", "VmRSS") in MiB, 0 where /proc is not available.
+inline double status_mib(const std::string& key) {
     std::ifstream in("/proc/self/status");
     std::string line;
     while (std::getline(in, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+        if (line.rfind(key + ":", 0) == 0) return std::stod(line.substr(key.size() + 1)) / 1024.0;
     return 0.0;
 }
+
+/// Peak resident set size of this process in MiB (VmHWM), 0 where /proc is not available.
+inline double peak_rss_mb() { return status_mib("VmHWM"); }
+/// Resident set size of this process now in MiB (VmRSS), 0 where /proc is not available.
+inline double rss_mib() { return status_mib("VmRSS"); }
 
 } // namespace patchwork::cli

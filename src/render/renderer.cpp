@@ -63,7 +63,8 @@ Renderer::Instanced Renderer::make_instanced(const Mesh& model, const std::vecto
         glVertexAttribDivisor(a, 1);
     }
     glBindVertexArray(0);
-    bytes += inst.size() * sizeof(float);
+    in.bytes = inst.size() * sizeof(float);
+    bytes += in.bytes;
     return in;
 }
 
@@ -81,7 +82,8 @@ size_t Renderer::set_sky_clouds(const std::array<std::vector<float>, kCloudShape
         glBindBuffer(GL_ARRAY_BUFFER, in.instances.id());
         glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst.size() * sizeof(float)), inst.data(), GL_STREAM_DRAW);
         glBindBuffer(GL_ARRAY_BUFFER, 0);
-        bytes += inst.size() * sizeof(float);
+        in.bytes = inst.size() * sizeof(float);
+        bytes += in.bytes;
     };
     for (uint32_t k = 0; k < kCloudShapes; ++k) {
         refill(sky_near_[k], cloud_shapes_near_[k], near[k]);
@@ -101,7 +103,8 @@ Renderer::Mesh Renderer::make_mesh(const std::vector<PackedVertex>& v, size_t& b
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(PackedVertex)), v.data(), GL_STATIC_DRAW);
     vertex_layout();
     glBindVertexArray(0);
-    bytes += v.size() * sizeof(PackedVertex);
+    out.bytes = v.size() * sizeof(PackedVertex);
+    bytes += out.bytes;
     return out;
 }
 
@@ -137,7 +140,21 @@ size_t Renderer::replace_terrain(TileKey k, const std::vector<PackedVertex>& ter
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(terrain.size() * sizeof(PackedVertex)), terrain.data(), GL_STATIC_DRAW);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
     m.vertices = static_cast<GLsizei>(terrain.size());
-    return terrain.size() * sizeof(PackedVertex);
+    m.bytes = terrain.size() * sizeof(PackedVertex);
+    return m.bytes;
+}
+
+size_t Renderer::buffer_bytes() const {
+    size_t bytes = standalone_ ? standalone_->bytes : 0;
+    for (const std::vector<Mesh>* meshes : {&models_, &cloud_shapes_near_, &cloud_shapes_far_})
+        for (const Mesh& m : *meshes) bytes += m.bytes;
+    for (const std::vector<Instanced>* sky : {&sky_near_, &sky_far_})
+        for (const Instanced& in : *sky) bytes += in.bytes;
+    for (const auto& [key, t] : tiles_) {
+        bytes += t->terrain.bytes + t->water.bytes;
+        for (const auto& [kind, in] : t->objects) bytes += in.bytes;
+    }
+    return bytes;
 }
 
 void Renderer::set_standalone(const TileMesh* mesh) {

@@ -53,6 +53,9 @@ public:
     void drop(TileKey key);
     void clear() { tiles_.clear(); }
     size_t tile_count() const { return tiles_.size(); }
+    /// Bytes of buffer storage held now (tiles, models, the sky's clouds): on a GPU, its memory;
+    /// under a software renderer such as llvmpipe, part of the process's resident memory.
+    size_t buffer_bytes() const;
 
     /// The sky's clouds (cloud_sky.hpp): per shape, near (detailed mesh) and far (coarse mesh)
     /// instances, positions relative to the camera; drawn until the next call. Returns the
@@ -77,11 +80,13 @@ private:
         GlVertexArray vao;
         GlBuffer vbo;
         GLsizei vertices = 0;
+        size_t bytes = 0;  // the buffer's storage
     };
     struct Instanced {
         GlVertexArray vao;
         GlBuffer instances;
         GLsizei count = 0;
+        size_t bytes = 0;  // the instance buffer's storage (the model's is counted once, in models_)
     };
     struct TileGpu {
         glm::dvec3 origin;

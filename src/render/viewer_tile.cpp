@@ -1,10 +1,10 @@
 #include "render/viewer_tile.hpp"
 
 #include "patchwork/cloud_model.hpp"
+#include "patchwork/scene_file.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include "patchwork/scene_file.hpp"
 
 namespace patchwork {
 
@@ -13,6 +13,16 @@ namespace {
 uint32_t pack_normal(const glm::vec3& n) {
     const auto q = [](float v) { return static_cast<uint32_t>(static_cast<int32_t>(std::lround(std::clamp(v, -1.0f, 1.0f) * 511.0f))) & 0x3ffu; };
     return q(n.x) | q(n.y) << 10 | q(n.z) << 20;
+}
+
+template <class T>
+size_t capacity_bytes(const std::vector<T>& v) {
+    return v.capacity() * sizeof(T);
+}
+
+size_t held_bytes_of(const TileMesh& m) {
+    return capacity_bytes(m.positions) + capacity_bytes(m.indices) + capacity_bytes(m.face_normals) + capacity_bytes(m.face_colors) +
+           capacity_bytes(m.vertex_colors) + capacity_bytes(m.border_coarse_heights);
 }
 
 } // namespace
@@ -37,6 +47,12 @@ size_t ViewerTile::bytes() const {
     size_t n = (terrain.size() + water.size()) * sizeof(PackedVertex);
     for (const auto& i : instances) n += i.size() * sizeof(float);
     return n;
+}
+
+size_t ViewerTile::held_bytes() const {
+    size_t n = capacity_bytes(terrain) + capacity_bytes(water) + capacity_bytes(tile.objects.items);
+    for (const auto& i : instances) n += capacity_bytes(i);
+    return n + held_bytes_of(tile.terrain) + held_bytes_of(tile.water);
 }
 
 ViewerTile pack_viewer_tile(Tile tile) {

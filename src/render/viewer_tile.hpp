@@ -34,7 +34,11 @@ struct ViewerTile {
     // Clouds are not packed here: the viewer's sky (cloud_sky.hpp) draws every cloud to the
     // horizon, the tile's own included.
 
+    /// The bytes the GPU takes (the packed arrays).
     size_t bytes() const;
+    /// The heap bytes this tile holds (every array's capacity: the packed arrays and the tile's
+    /// own meshes and objects).
+    size_t held_bytes() const;
 };
 
 /// Packs a tile for the viewer. Thread-safe.

@@ -15,8 +15,12 @@ target_compile_options(imgui_backends PRIVATE -w)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 patchwork_add_executable(patchwork-viewer viewer_main.cpp viewer_options.cpp window.cpp imgui_layer.cpp input.cpp camera.cpp
                          viewer_world.cpp panel.cpp frame_stats.cpp screenshot.cpp)
+# No tbbmalloc_proxy: under it the viewer's resident memory climbed in steps over a 10-minute
+# flight and kept each step (oneTBB's allocator seldom gives freed memory back, and the GL
+# driver's allocations went through it too); with glibc's malloc it levels off about 220 MiB
+# lower. The generator's scratch still comes from tbbmalloc itself (hence its huge-page mode).
 target_link_libraries(patchwork-viewer PRIVATE patchwork_cli patchwork_render patchwork_cache patchwork_lod patchwork_scene imgui_backends glfw
-                                               PkgConfig::STB ${PATCHWORK_MALLOC_PROXY})
+                                               PkgConfig::STB TBB::tbbmalloc)
 target_compile_definitions(patchwork-viewer PRIVATE PATCHWORK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Shaders are found next to the binary (or in the source tree, or $PATCHWORK_SHADER_DIR).
 add_custom_command(TARGET patchwork-viewer POST_BUILD

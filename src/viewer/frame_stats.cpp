@@ -41,6 +41,11 @@ void FrameStats::add_move(const glm::dvec3& before, const glm::dvec3& after) {
     distance_ += glm::length(glm::dvec2(after.x - before.x, after.z - before.z));
 }
 
+void FrameStats::add_memory_sample(double seconds, size_t buffer_bytes, size_t tile_bytes, size_t resident) {
+    constexpr double mib = 1.0 / (1 << 20);
+    memory_.push_back({seconds, cli::rss_mib(), static_cast<double>(buffer_bytes) * mib, static_cast<double>(tile_bytes) * mib, resident});
+}
+
 std::pair<double, double> FrameStats::recent_frame_ms(size_t frames) const {
     const size_t n = std::min(frame_ms_.size(), frames);
     const std::vector<double> recent(frame_ms_.end() - static_cast<std::ptrdiff_t>(n), frame_ms_.end());
@@ -74,6 +79,10 @@ void FrameStats::write_json(const std::string& path, const StreamerStats& st, do
     cli::JsonObject per_level = cli::JsonObject::object();
     for (const auto& [level, count] : tiles_per_level_) per_level[std::to_string(level)] = count;
     j["tiles_per_level"] = per_level;
+    cli::JsonObject samples = cli::JsonObject::array();
+    for (const MemorySample& m : memory_)
+        samples.push_back({{"s", m.seconds}, {"rss_mib", m.rss_mib}, {"buffer_mib", m.buffer_mib}, {"tile_mib", m.tile_mib}, {"resident", m.resident}});
+    j["memory_samples"] = samples;
     j["start"] = {start_eye_.x, start_eye_.z};
     AtomicFile out(path);
     out.stream() << cli::json_text(j) << "\n";

@@ -31,6 +31,11 @@ public:
     void add_drawn_triangles(size_t triangles) { max_triangles_drawn_ = std::max(max_triangles_drawn_, triangles); }
     /// The frame's whole time, milliseconds.
     void add_frame_ms(double ms) { frame_ms_.push_back(ms); }
+    /// Where memory stands at `seconds` since the start: the process's resident memory (read
+    /// here), the renderer's buffer bytes, the uploaded tiles' heap bytes and their count.
+    /// Taken every kMemorySampleSeconds; written as the memory_samples array.
+    void add_memory_sample(double seconds, size_t buffer_bytes, size_t tile_bytes, size_t resident);
+    static constexpr double kMemorySampleSeconds = 10.0;
 
     const std::map<int, size_t>& tiles_per_level() const { return tiles_per_level_; }
     /// Median and p99 frame times of the last `frames` frames, milliseconds.
@@ -49,6 +54,11 @@ private:
     size_t full_view_frame_ = 0;  // and at which frame: the flight's figures start there
     double view_distance_drawn_ = 0.0, distance_ = 0.0;
     std::map<int, size_t> tiles_per_level_;  // of the last frame
+    struct MemorySample {
+        double seconds, rss_mib, buffer_mib, tile_mib;
+        size_t resident;
+    };
+    std::vector<MemorySample> memory_;
 };
 
 } // namespace patchwork::viewer

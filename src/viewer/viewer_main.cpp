@@ -66,6 +66,10 @@ public:
                 write_screenshot(o_.screenshot, width_, height_, renderer_.read_pixels(width_, height_));
             window_.swap_buffers();
             stats_.add_frame_ms(std::chrono::duration<double, std::milli>(Clock::now() - now).count());
+            if (!o_.stats_json.empty() && seconds(now - start) >= next_memory_sample_s_) {
+                stats_.add_memory_sample(seconds(now - start), renderer_.buffer_bytes(), world_.uploaded_tile_bytes(), renderer_.tile_count());
+                next_memory_sample_s_ += FrameStats::kMemorySampleSeconds;
+            }
         }
         if (!o_.stats_json.empty()) stats_.write_json(o_.stats_json, world_.stats(), seconds(Clock::now() - start));
     }
@@ -141,6 +145,7 @@ private:
     Panel panel_;
     Input input_;
     FrameStats stats_;
+    double next_memory_sample_s_ = 0.0;
     int width_ = 0, height_ = 0;
 };
 

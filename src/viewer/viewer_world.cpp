@@ -105,6 +105,12 @@ std::vector<TileKey> ViewerWorld::select(const FrameRequest& r) {
     return requests;
 }
 
+size_t ViewerWorld::uploaded_tile_bytes() const {
+    size_t bytes = 0;
+    for (const auto& [key, tile] : uploaded_) bytes += tile->held_bytes();
+    return bytes;
+}
+
 // Finished tiles within the frame's budget. The budget is checked before each tile, so one tile
 // larger than it still goes. Past upload_budget_ms of GL work the frame's uploads stop (the first
 // tile always goes, so loading never stalls). While part of the view has nothing to show at all

@@ -70,6 +70,9 @@ public:
     /// Whether every tile of the last frame's cut was uploaded.
     bool cut_complete() const { return cut_complete_; }
     StreamerStats stats() { return streamer_->stats(); }
+    /// The heap bytes the uploaded tiles hold on this side (ViewerTile::held_bytes): kept for
+    /// restitching; the streamer's in-flight and recently dropped tiles are not counted.
+    size_t uploaded_tile_bytes() const;
     /// A build failure not reported yet ("tile L<level> (x, z): message"), once each.
     std::optional<std::string> new_failure();
 
