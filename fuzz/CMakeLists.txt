@@ -44,7 +44,7 @@ target_link_libraries(fuzz_request_path PRIVATE fuzz_core nlohmann_json::nlohman
 find_package(Boost REQUIRED)
 find_package(ZLIB REQUIRED)
 add_executable(fuzz_http_request fuzz_http_request.cpp ${SRC}/serve/http_connection.cpp ${SRC}/serve/http_message.cpp
-  ${SRC}/serve/request_path.cpp ${SRC}/serve/static_answers.cpp ${SRC}/tiles3d/implicit_tileset.cpp ${SRC}/tiles3d/georeference.cpp
+  ${SRC}/serve/request_path.cpp ${SRC}/serve/static_answers.cpp ${SRC}/serve/ground_heights.cpp ${SRC}/tiles3d/implicit_tileset.cpp ${SRC}/tiles3d/georeference.cpp
   ${SRC}/tiles3d/gzip.cpp ${SRC}/scene/tile_compression.cpp ${SRC}/tile/region.cpp ${SRC}/world/noise.cpp ${SRC}/world/terrain.cpp
   ${SRC}/world/field_map.cpp ${SRC}/core/simd_level.cpp ${SRC}/world/shape_kernel.cpp)
 target_link_libraries(fuzz_http_request PRIVATE fuzz_core nlohmann_json::nlohmann_json Boost::headers ZLIB::ZLIB)

@@ -70,10 +70,17 @@ add_test(NAME Soak.SixtyFourClientsForAMinuteGetOnly200Or503WithAStableP99AndFla
          COMMAND python3 ${PROJECT_SOURCE_DIR}/bench/soak_serve.py --build ${CMAKE_BINARY_DIR} --seconds 60 --memory-mb 8)
 set_tests_properties(Soak.SixtyFourClientsForAMinuteGetOnly200Or503WithAStableP99AndFlatMemory PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 
-# The web viewer in headless chromium, served live and from a static 3D Tiles export (tests/browser).
-add_test(NAME Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport
+# The web viewer's view links on their own, in Node (web/view_link.js).
+add_test(NAME Browser.AViewLinkReadsBackAsItsViewAndAMalformedOneIsNamed
+         COMMAND sh -c "command -v node >/dev/null || { echo 'skipped: node is not installed (scripts/setup.sh)'; exit 77; }; exec node \"$0\""
+                 ${CMAKE_CURRENT_SOURCE_DIR}/browser/view_link_check.mjs)
+set_tests_properties(Browser.AViewLinkReadsBackAsItsViewAndAMalformedOneIsNamed PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30)
+
+# The web viewer in headless chromium, served live and from a static 3D Tiles export: the world, the
+# ground under the eye, walking, links, level colours and touch (tests/browser).
+add_test(NAME Browser.TheWebViewerShowsTheWorldAndTheGroundHoldsItsEyeLiveAndFromAStaticExport
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_browser_checks.sh $<TARGET_FILE:patchwork> ${CMAKE_BINARY_DIR}/test-out)
-set_tests_properties(Browser.TheWebViewerShowsSkyAboveLandLiveAndFromAStaticExport PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+set_tests_properties(Browser.TheWebViewerShowsTheWorldAndTheGroundHoldsItsEyeLiveAndFromAStaticExport PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
 
 # patchwork serve and export --format 3dtiles against the 3D Tiles 1.1 rules, the glTF
 # validator, abuse and 64 concurrent clients (tests/tiles3d, Node).

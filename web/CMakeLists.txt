@@ -1,5 +1,6 @@
-# The browser viewer: index.html, viewer.js and viewer.css, plus the parts of three.js and
-# 3d-tiles-renderer they import (web/vendor_files.txt), copied from web/node_modules into one
+# The browser viewer: index.html, viewer.js (with its modules ground.js and view_link.js) and
+# viewer.css, plus the parts of three.js and 3d-tiles-renderer they import
+# (web/vendor_files.txt), copied from web/node_modules into one
 # directory that `patchwork serve --web-root` serves and `patchwork export --format 3dtiles`
 # copies next to a tileset. Nothing is compiled or bundled: index.html's import map points at
 # vendor/<package>/<path>, the same paths as under node_modules.
@@ -14,7 +15,7 @@
 set(web_root "${CMAKE_BINARY_DIR}/web-root")
 set(node_modules "${CMAKE_CURRENT_SOURCE_DIR}/node_modules")
 
-set(viewer_files index.html viewer.js viewer.css)
+set(viewer_files index.html viewer.js viewer.css ground.js view_link.js)
 
 # The vendor list: one path a line, '#' starts a comment line.
 file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/vendor_files.txt" vendor_lines)

@@ -1,14 +1,17 @@
 // Patchwork's browser viewer: the world as 3D Tiles 1.1 (see docs of `patchwork serve`), drawn
-// with three.js and 3d-tiles-renderer, flown like the native patchwork-viewer.
+// with three.js and 3d-tiles-renderer, flown and walked like the native patchwork-viewer.
 //
 // Sections:
 //   1. Settings      the page's query options and the look (sky colours, light) of the native viewer
 //   2. Scene         renderer, camera, sky dome, sun, fog
-//   3. Tiles         TilesRenderer with implicit tiling, retries on a busy server, level bookkeeping
+//   3. Tiles         TilesRenderer with implicit tiling, retries on a busy server, level bookkeeping,
+//                    the ground under the camera (ground.js)
 //   4. World extras  asset.extras.patchwork: start camera, sun, view distance, sea level
-//   5. Fly controls  WASD + mouse look, up/down, speed
-//   6. Figures       the overlay and window.patchworkViewer (what tests/browser reads)
-//   7. Frame loop    update tiles and draw only when something changed
+//   5. Controls      fly and walk: WASD + mouse look, touch, the ground holding the eye
+//   6. View modes    final colours, or tiles coloured by level
+//   7. View link     the camera in the URL's fragment (view_link.js)
+//   8. Figures       the overlay and window.patchworkViewer (what tests/browser reads)
+//   9. Frame loop    update tiles and draw only when something changed
 //
 // Frames: tiles and their glTF content arrive in the tileset frame (Z up; 3d-tiles-renderer
 // turns each glTF's Y up into it). Rotating tiles.group by -90° about X turns the whole tileset
@@ -22,6 +25,8 @@ import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { TilesRenderer } from '3d-tiles-renderer/three';
 import { ImplicitTilingPlugin } from '3d-tiles-renderer/core/plugins';
+import { Ground, implicitTileOf } from './ground.js';
+import { MAX_PITCH_DEG, formatViewLink, parseViewLink } from './view_link.js';
 
 // ---------------------------------------------------------------------------------------------
 // 1. Settings
@@ -30,6 +35,8 @@ const query = new URLSearchParams(window.location.search);
 
 /** Screen-space error target [Units: pixels], as the native viewer's --pixel-error (default 2). */
 const pixelError = clampNumber(Number(query.get('pixel-error') ?? 2), 0.2, 64, 2);
+/** ?ground=off: the camera flies free, through the ground (to measure what the ground costs). */
+const groundHolds = query.get('ground') !== 'off';
 
 // Sky colours of the native viewer (src/render/renderer.cpp kHorizon, kZenith), display sRGB.
 // The fog fades into the horizon colour, so the far edge of the world melts into the sky.
@@ -48,9 +55,30 @@ const DEFAULT_WORLD = {
 
 /** Fly speed at start [Units: m/s]: the native viewer's fly speed; Shift runs 5x faster. */
 const START_SPEED_M_S = 60;
+/** Walking speed [Units: m/s], as the native viewer's. */
+const WALK_SPEED_M_S = 6;
 const RUN_FACTOR = 5;
 const SPEED_STEP = 1.25;  // one wheel notch or one +/- press
 const MOUSE_RADIANS_PER_PIXEL = 0.0025;
+const TOUCH_RADIANS_PER_PIXEL = 0.005;
+/** A two-finger spread of this many pixels moves one second's travel [Units: pixels]. */
+const PINCH_PIXELS_PER_SECOND = 200;
+
+// The ground holds the eye as in the native viewer (src/viewer/camera.hpp): flying, at least
+// FLY_CLEARANCE_M above the ground; walking, WALK_EYE_M over it [Units: metres].
+const FLY_CLEARANCE_M = 2;
+const WALK_EYE_M = 1.7;
+// Walking, the eye's height follows the ground averaged over a footprint (the eye's point and
+// four points this far around it), with this time constant: smooth over the mesh's facet edges.
+const WALK_FOOTPRINT_M = 0.75;
+const WALK_SMOOTHING_S = 0.08;
+// Moving, the ground is also asked for where the eye will be this far ahead [Units: seconds],
+// so that its tiles arrive before the eye does.
+const LOOK_AHEAD_S = [0.4, 0.8, 1.6];
+
+// The native viewer's colours by level (src/render/renderer.cpp), display sRGB, level mod 6.
+const LEVEL_COLOURS_SRGB = [[0.90, 0.30, 0.25], [0.95, 0.70, 0.20], [0.45, 0.80, 0.30],
+                            [0.25, 0.70, 0.85], [0.35, 0.40, 0.90], [0.80, 0.40, 0.85]];
 
 function clampNumber(value, lo, hi, fallback) {
     return Number.isFinite(value) ? Math.min(hi, Math.max(lo, value)) : fallback;
@@ -159,19 +187,22 @@ tiles.setResolutionFromRenderer(camera, renderer);
  * `patchwork serve` answers 503 with `Retry-After` when its generation queue is full: that is
  * back-pressure, not a missing tile, so the request is repeated after the server's delay
  * instead of marking the tile failed (a failed tile would stay a hole until the page reloads).
- * Any other status goes to 3d-tiles-renderer unchanged.
+ * Any other status goes to the caller unchanged.
  */
+async function fetchWithRetry(url, options) {
+    const maxTries = 30;
+    for (let attempt = 1; ; attempt++) {
+        const response = await fetch(url, options);
+        if (response.status !== 503 || attempt === maxTries) return response;
+        const delaySeconds = clampNumber(Number(response.headers.get('Retry-After') ?? 1), 0.1, 10, 1);
+        await sleep(delaySeconds * 1000, options?.signal);
+    }
+}
+
+/** fetchWithRetry for 3d-tiles-renderer's own downloads. */
 function BusyServerRetryPlugin() {
     this.name = 'PATCHWORK_BUSY_SERVER_RETRY';
-    const maxTries = 30;
-    this.fetchData = async (url, options) => {
-        for (let attempt = 1; ; attempt++) {
-            const response = await fetch(url, options);
-            if (response.status !== 503 || attempt === maxTries) return response;
-            const delaySeconds = clampNumber(Number(response.headers.get('Retry-After') ?? 1), 0.1, 10, 1);
-            await sleep(delaySeconds * 1000, options?.signal);
-        }
-    };
+    this.fetchData = fetchWithRetry;
 }
 
 /**
@@ -212,24 +243,27 @@ let rootLevel = DEFAULT_WORLD.root_level;
  * depth in the tree.
  */
 function worldLevelOf(tile) {
-    const match = /(?:^|\/)tiles\/[^/]+\/(\d+)\/\d+\/\d+\.glb(?:$|[?#])/.exec(tile.content?.uri ?? '');
-    const depth = match ? Number(match[1]) : tile.internal.depth;
-    return rootLevel - depth;
+    return rootLevel - (implicitTileOf(tile.content?.uri)?.depth ?? tile.internal.depth);
 }
 
-// Tiles whose model is in memory, with their world level (kept by load/dispose events rather
-// than by walking the tree each frame).
+// Tiles whose model is in memory, with their world level and scene (kept by load/dispose events
+// rather than by walking the tree each frame).
 const loadedTiles = new Map();
+const ground = new Ground({ fetchData: fetchWithRetry, gltfLoader, onError: reportError });
 let tilesSettled = false;  // nothing queued, downloading, parsing or being expanded
 let sceneChanged = true;   // something new to draw
 let tilesNeedUpdate = true;
 
-tiles.addEventListener('load-model', ({ tile }) => {
-    loadedTiles.set(tile, worldLevelOf(tile));
+tiles.addEventListener('load-model', ({ tile, scene }) => {
+    const level = worldLevelOf(tile);
+    loadedTiles.set(tile, { level, scene });
+    ground.addLoaded(tile, scene);
+    paintTile(scene, level);
     sceneChanged = true;
 });
 tiles.addEventListener('dispose-model', ({ tile }) => {
     loadedTiles.delete(tile);
+    ground.removeLoaded(tile);
     sceneChanged = true;
 });
 tiles.addEventListener('tile-visibility-change', () => { sceneChanged = true; });
@@ -263,7 +297,9 @@ function applyWorldExtras(tileset) {
         tiles.group.updateMatrixWorld(true);
     }
     // Models that arrived before the tileset's extras were read carry the default root level.
-    for (const tile of loadedTiles.keys()) loadedTiles.set(tile, worldLevelOf(tile));
+    for (const [tile, loaded] of loadedTiles) loaded.level = worldLevelOf(tile);
+    ground.setWorld(world, tileset?.root, tilesetUrl);
+    for (const [tile, { scene }] of loadedTiles) ground.addLoaded(tile, scene);
 
     const sunDirection = new THREE.Vector3(...world.sun_direction).normalize();
     skyUniforms.u_sun.value.copy(sunDirection);
@@ -278,6 +314,8 @@ function applyWorldExtras(tileset) {
     sky.scale.setScalar(0.5 * camera.far);
 
     controls.placeAt(world.camera.position, world.camera.look_at);
+    // A link's view goes over the tileset's start camera.
+    viewLink.applyFromUrl();
     sceneChanged = true;
 }
 
@@ -298,32 +336,51 @@ function updateNearPlane() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 5. Fly controls
+// 5. Controls
 //
-// W A S D move along the view (Shift runs), Space or E rises, C or Q sinks (C as in the native
-// viewer, Q as the mirror of E), the wheel or + / - scale the speed. The mouse looks around
-// while the canvas holds the pointer lock (a click takes it, Esc gives it back) or while the
-// right button is held, as in the native viewer.
+// Fly (the start): W A S D move along the view (Shift runs), Space or E rises, C or Q sinks (C
+// as in the native viewer, Q as the mirror of E), the wheel or + / - scale the speed. Walk (F,
+// as natively, or the walk button): W A S D along the ground at walking pace, the look free,
+// the eye 1.7 m over the ground. The mouse looks around while the canvas holds the pointer lock
+// (a click takes it, Esc gives it back) or while the right button is held. Touch: one finger
+// looks, two fingers move (spread them to go forward, pinch to go back).
+//
+// The ground (ground.js) holds the eye in both modes, over land or water, at any speed. Where
+// the ground under the next position is not known yet, the camera waits (it may still look
+// around) rather than guess: that lasts the moment the ground's tile takes to arrive.
 
 const controls = (() => {
     const held = new Set();
+    const touches = new Map();  // pointerId -> last position, touch pointers only
     let yaw = 0;
     let pitch = 0;
     let speed = START_SPEED_M_S;
     let dragging = false;
+    let walking = false;
+    let pinchMetres = 0;        // asked for by two fingers, not moved yet
+    let groundState = 'free';   // free (high above it), held, waiting, none (no ground here)
+    let lastGround = null;
+    let waits = 0;              // frames the camera waited for the ground
+    const track = [];           // the eye frame by frame, for tests/browser (the last TRACK_FRAMES)
+    const TRACK_FRAMES = 4000;
 
-    const look = (dx, dy) => {
-        yaw -= dx * MOUSE_RADIANS_PER_PIXEL;
-        pitch = Math.max(-1.55, Math.min(1.55, pitch - dy * MOUSE_RADIANS_PER_PIXEL));
+    const look = (dx, dy, radiansPerPixel = MOUSE_RADIANS_PER_PIXEL) => {
+        yaw -= dx * radiansPerPixel;
+        const limit = (MAX_PITCH_DEG * Math.PI) / 180;
+        pitch = Math.max(-limit, Math.min(limit, pitch - dy * radiansPerPixel));
         sceneChanged = tilesNeedUpdate = true;
     };
     const scaleSpeed = steps => {
         speed = Math.max(1, Math.min(50000, speed * Math.pow(SPEED_STEP, steps)));
     };
+    const travelSpeed = running => (walking ? WALK_SPEED_M_S : speed) * (running ? RUN_FACTOR : 1);
 
     window.addEventListener('keydown', event => {
         if (event.code === 'Equal' || event.code === 'NumpadAdd') scaleSpeed(1);
         if (event.code === 'Minus' || event.code === 'NumpadSubtract') scaleSpeed(-1);
+        if (!event.repeat && event.code === 'KeyF') setWalking(!walking);
+        if (!event.repeat && event.code === 'Digit1') setViewMode('final');
+        if (!event.repeat && event.code === 'Digit5') setViewMode(viewMode === 'levels' ? 'final' : 'levels');
         held.add(event.code);
     });
     window.addEventListener('keyup', event => held.delete(event.code));
@@ -343,12 +400,98 @@ const controls = (() => {
         scaleSpeed(event.deltaY < 0 ? 1 : -1);
     }, { passive: false });
 
+    // Touch, through pointer events (the canvas's touch-action is none: no page scroll or zoom).
+    const spread = () => {
+        const [a, b] = [...touches.values()];
+        return Math.hypot(a.x - b.x, a.y - b.y);
+    };
+    canvas.addEventListener('pointerdown', event => {
+        if (event.pointerType !== 'touch') return;
+        touches.set(event.pointerId, { x: event.clientX, y: event.clientY });
+        canvas.setPointerCapture?.(event.pointerId);
+    });
+    canvas.addEventListener('pointermove', event => {
+        const last = touches.get(event.pointerId);
+        if (!last) return;
+        const before = touches.size === 2 ? spread() : 0;
+        const dx = event.clientX - last.x;
+        const dy = event.clientY - last.y;
+        touches.set(event.pointerId, { x: event.clientX, y: event.clientY });
+        if (touches.size === 1) look(dx, dy, TOUCH_RADIANS_PER_PIXEL);
+        else if (touches.size === 2) pinchMetres += ((spread() - before) / PINCH_PIXELS_PER_SECOND) * travelSpeed(false);
+    });
+    const lift = event => touches.delete(event.pointerId);
+    canvas.addEventListener('pointerup', lift);
+    canvas.addEventListener('pointercancel', lift);
+
+    function setWalking(on) {
+        walking = on;
+        walkButton.setAttribute('aria-pressed', String(on));
+        sceneChanged = tilesNeedUpdate = true;
+    }
+    const walkButton = document.getElementById('walk-button');
+    walkButton.addEventListener('click', () => setWalking(!walking));
+
     const forward = new THREE.Vector3();
+    const along = new THREE.Vector3();
     const right = new THREE.Vector3();
     const step = new THREE.Vector3();
+    const next = new THREE.Vector3();
+    const velocity = new THREE.Vector3();
+
+    // The walking eye's ground: the mean over the footprint of the points whose ground is known.
+    function footprintGround(x, z, centre) {
+        let sum = centre;
+        let n = 1;
+        for (const [ox, oz] of [[1, 0], [-1, 0], [0, 1], [0, -1]]) {
+            const g = ground.heightAt(x + ox * WALK_FOOTPRINT_M, z + oz * WALK_FOOTPRINT_M);
+            if (g && g.height > -Infinity) sum += g.height, n++;
+        }
+        return sum / n;
+    }
+
+    // Puts the eye at `next` as the ground allows; false while the ground there is not known.
+    function holdOverGround(dt) {
+        if (!groundHolds || (!walking && !ground.mayBeAbove(next.y - FLY_CLEARANCE_M))) {
+            groundState = 'free';
+            return true;
+        }
+        const g = ground.heightAt(next.x, next.z, next.y);
+        lastGround = g;
+        if (g === null) {
+            groundState = 'waiting';
+            return false;
+        }
+        if (g.height === -Infinity) {
+            groundState = 'none';
+            if (walking) next.y = camera.position.y;
+            return true;
+        }
+        groundState = 'held';
+        if (!walking) {
+            // A coarse tile lies within its geometric error of the surface: stay clear of that too.
+            next.y = Math.max(next.y, g.height + g.margin + FLY_CLEARANCE_M);
+            return true;
+        }
+        const target = footprintGround(next.x, next.z, g.height) + WALK_EYE_M;
+        const follow = 1 - Math.exp(-dt / WALK_SMOOTHING_S);
+        next.y = camera.position.y + (target - camera.position.y) * follow;
+        next.y = Math.max(next.y, g.height + 0.5 * WALK_EYE_M);  // never into the ground, however fast
+        return true;
+    }
 
     return {
-        get speed() { return speed; },
+        get speed() { return travelSpeed(false); },
+        get walking() { return walking; },
+        get groundState() { return groundState; },
+        get groundWaits() { return waits; },
+        /** The eye over the ground last found under it [Units: metres], or null. */
+        get clearance() {
+            return lastGround && lastGround.height > -Infinity ? camera.position.y - lastGround.height : null;
+        },
+        /** The eye, frame by frame it moved: { t (ms), x, y, z, walking, ground } for the last frames. */
+        track: () => track.slice(),
+        setWalking,
 
         placeAt(position, lookAt) {
             camera.position.fromArray(position);
@@ -360,22 +503,59 @@ const controls = (() => {
             sceneChanged = tilesNeedUpdate = true;
         },
 
-        /** Moves the camera for dt seconds of held keys; true when it moved or turned. */
-        update(dt) {
+        /** The camera as a link's view (view_link.js). */
+        view() {
+            return {
+                position: camera.position.toArray(),
+                headingDeg: (-yaw * 180) / Math.PI,
+                pitchDeg: (pitch * 180) / Math.PI,
+                mode: walking ? 'walk' : 'fly',
+            };
+        },
+        setView({ position, headingDeg, pitchDeg, mode }) {
+            camera.position.fromArray(position);
+            yaw = (-headingDeg * Math.PI) / 180;
+            pitch = (pitchDeg * Math.PI) / 180;
+            camera.rotation.set(pitch, yaw, 0);
+            camera.updateMatrixWorld();
+            setWalking(mode === 'walk');
+        },
+
+        /** Moves the camera for dt seconds of held keys and touches; true when it moved or turned. */
+        update(dt, now) {
             const turned = camera.rotation.x !== pitch || camera.rotation.y !== yaw;
             camera.rotation.set(pitch, yaw, 0);
             camera.getWorldDirection(forward);
-            right.crossVectors(forward, camera.up).normalize();
+            // Walking goes along the ground whatever the pitch; flying along the view.
+            if (walking) along.set(forward.x, 0, forward.z).normalize();
+            else along.copy(forward);
+            right.crossVectors(along, camera.up).normalize();
             step.set(0, 0, 0);
-            if (held.has('KeyW')) step.add(forward);
-            if (held.has('KeyS')) step.sub(forward);
+            if (held.has('KeyW')) step.add(along);
+            if (held.has('KeyS')) step.sub(along);
             if (held.has('KeyD')) step.add(right);
             if (held.has('KeyA')) step.sub(right);
-            if (held.has('Space') || held.has('KeyE')) step.y += 1;
-            if (held.has('KeyC') || held.has('KeyQ')) step.y -= 1;
+            if (!walking && (held.has('Space') || held.has('KeyE'))) step.y += 1;
+            if (!walking && (held.has('KeyC') || held.has('KeyQ'))) step.y -= 1;
             const running = held.has('ShiftLeft') || held.has('ShiftRight');
-            const moved = step.lengthSq() > 0;
-            if (moved) camera.position.addScaledVector(step.normalize(), speed * (running ? RUN_FACTOR : 1) * dt);
+            next.copy(camera.position);
+            if (step.lengthSq() > 0) next.addScaledVector(step.normalize(), travelSpeed(running) * dt);
+            next.addScaledVector(along, pinchMetres);
+            pinchMetres = 0;
+            if (!holdOverGround(dt)) {
+                waits++;
+                return turned;
+            }
+            velocity.subVectors(next, camera.position).divideScalar(Math.max(dt, 1e-3));
+            const moved = !next.equals(camera.position);
+            camera.position.copy(next);
+            if (moved && groundHolds && groundState !== 'free') {
+                for (const s of LOOK_AHEAD_S) ground.heightAt(next.x + velocity.x * s, next.z + velocity.z * s, next.y);
+            }
+            if (moved) {
+                track.push({ t: now, x: next.x, y: next.y, z: next.z, walking, ground: groundState });
+                if (track.length > TRACK_FRAMES) track.splice(0, track.length - TRACK_FRAMES);
+            }
             return moved || turned;
         },
     };
@@ -384,7 +564,86 @@ const controls = (() => {
 controls.placeAt(DEFAULT_WORLD.camera.position, DEFAULT_WORLD.camera.look_at);
 
 // ---------------------------------------------------------------------------------------------
-// 6. Figures
+// 6. View modes
+//
+// Final colours (1), or each tile's terrain in its level's colour (5, or the levels button), as
+// the native viewer's view modes 1 and 5; water, trees and sheep keep their colours.
+
+let viewMode = 'final';
+const levelMaterials = LEVEL_COLOURS_SRGB.map(c => new THREE.MeshLambertMaterial({
+    color: new THREE.Color().setRGB(...c, THREE.SRGBColorSpace),
+    flatShading: true,
+}));
+const levelsButton = document.getElementById('levels-button');
+levelsButton.addEventListener('click', () => setViewMode(viewMode === 'levels' ? 'final' : 'levels'));
+
+function paintTile(scene, level) {
+    scene.traverse(object => {
+        if (!object.isMesh || object.name !== 'terrain') return;
+        object.userData.finalMaterial ??= object.material;
+        object.material = viewMode === 'levels' ? levelMaterials[((level % 6) + 6) % 6] : object.userData.finalMaterial;
+    });
+}
+
+function setViewMode(mode) {
+    viewMode = mode;
+    levelsButton.setAttribute('aria-pressed', String(mode === 'levels'));
+    for (const { scene, level } of loadedTiles.values()) paintTile(scene, level);
+    sceneChanged = true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. View link
+//
+// The fragment follows the camera (at most every half second, replacing the history entry, so
+// the back button is not flooded), once the page's own view is set: a link is applied after the
+// tileset's start camera, and again when the fragment is edited. A malformed one is ignored
+// with a line in the overlay; the default view stays.
+
+const viewLink = (() => {
+    let ready = false;
+    let message = '';
+    let written = location.hash.replace(/^#/, '');  // the fragment as this page last left it
+    let synced = '';                                // the camera's view when it was written (or applied)
+    let lastWrite = 0;
+
+    function applyFromUrl() {
+        ready = true;
+        const parsed = parseViewLink(location.hash);
+        message = '';
+        written = location.hash.replace(/^#/, '');
+        if (parsed?.error) {
+            message = `link ignored: ${parsed.error}`;
+            console.warn(`patchwork viewer: ${message}`);
+        } else if (parsed) {
+            controls.setView(parsed.view);
+            sceneChanged = tilesNeedUpdate = true;
+        }
+        // The fragment stays as it was (a malformed one too) until the camera moves.
+        synced = formatViewLink(controls.view());
+    }
+    window.addEventListener('hashchange', () => {
+        if (location.hash.replace(/^#/, '') !== written) applyFromUrl();
+    });
+
+    return {
+        applyFromUrl,
+        get message() { return message; },
+        /** Writes the camera into the fragment when it moved (called every frame). */
+        update(now) {
+            if (!ready || now - lastWrite < 500) return;
+            const fragment = formatViewLink(controls.view());
+            if (fragment === synced) return;
+            lastWrite = now;
+            synced = written = fragment;
+            message = '';
+            history.replaceState(history.state, '', `#${fragment}`);
+        },
+    };
+})();
+
+// ---------------------------------------------------------------------------------------------
+// 8. Figures
 
 let firstFarViewMs = null;  // page start to the first full far view (see noteFarView)
 let framesDrawn = 0;
@@ -406,12 +665,20 @@ function stats() {
         tilesLoaded: loadedTiles.size,
         tilesVisible: visible.length,
         levelsVisible: distinctSorted(visible.map(worldLevelOf)),
-        levelsLoaded: distinctSorted([...loadedTiles.values()]),
+        levelsLoaded: distinctSorted([...loadedTiles.values()].map(t => t.level)),
         errors: [...errors],
         firstFarViewMs,
         settled: tilesSettled,
         fps,
         camera: camera.position.toArray(),
+        view: controls.view(),
+        walking: controls.walking,
+        ground: controls.groundState,
+        groundWaits: controls.groundWaits,
+        clearanceM: controls.clearance,
+        viewMode,
+        linkMessage: viewLink.message,
+        groundTiles: ground.figures(),
     };
 }
 
@@ -439,13 +706,21 @@ function updateFigures(now) {
     const levelList = [...perLevel].sort((a, b) => a[0] - b[0]).map(([l, n]) => `L${l}:${n}`).join(' ');
     const p = camera.position;
     const seaLevel = Number(world.sea_level_m ?? 0);
+    const clearance = controls.clearance;
+    const over = {
+        free: '',
+        held: clearance === null ? '' : ` · ${clearance.toFixed(1)} m over the ground`,
+        waiting: ' · waiting for the ground',
+        none: ' · no ground here',
+    }[controls.groundState];
     figuresText.textContent = [
         `tiles loaded ${loadedTiles.size}, visible ${visible.length}${tilesSettled ? '' : ' (loading)'}`,
-        `levels visible ${levelList || '–'}`,
+        `levels visible ${levelList || '–'}${viewMode === 'levels' ? ' (coloured by level)' : ''}`,
         // Frames are drawn only when something changes, so a still view reads "idle", not 0 fps.
-        `${fps > 0 ? `${fps.toFixed(0)} fps` : 'idle'} · speed ${controls.speed.toFixed(0)} m/s`,
+        `${fps > 0 ? `${fps.toFixed(0)} fps` : 'idle'} · ${controls.walking ? 'walk' : 'fly'} ${controls.speed.toFixed(0)} m/s${over}`,
         `camera ${p.x.toFixed(0)}, ${p.y.toFixed(0)}, ${p.z.toFixed(0)} m (${(p.y - seaLevel).toFixed(0)} m above sea)`,
         firstFarViewMs === null ? 'far view: loading' : `far view in ${(firstFarViewMs / 1000).toFixed(1)} s`,
+        ...(viewLink.message ? [viewLink.message] : []),
         ...errors.slice(-3).map(message => `error: ${message}`),
     ].join('\n');
 }
@@ -461,10 +736,24 @@ window.patchworkViewer = {
     camera,
     tiles,
     controls,
+    /** The ground at world point (x, z) as the viewer knows it now (ground.js), or null. */
+    groundAt: (x, z) => ground.heightAt(x, z),
+    setViewMode,
+    /** Each loaded tile's level and its terrain's colour as drawn (sRGB hex, '' for vertex colours). */
+    terrainColours: () => [...loadedTiles.values()].flatMap(({ level, scene }) => {
+        const found = [];
+        scene.traverse(object => {
+            if (object.isMesh && object.name === 'terrain') {
+                found.push({ level, colour: object.material.vertexColors ? '' : object.material.color.getHexString(THREE.SRGBColorSpace) });
+            }
+        });
+        return found;
+    }),
+    levelColours: () => LEVEL_COLOURS_SRGB.map(c => new THREE.Color().setRGB(...c, THREE.SRGBColorSpace).getHexString(THREE.SRGBColorSpace)),
 };
 
 // ---------------------------------------------------------------------------------------------
-// 7. Frame loop
+// 9. Frame loop
 //
 // Each animation frame moves the camera; tiles.update() runs only when the camera moved or
 // 3d-tiles-renderer asked for it (a load finished), and the scene is drawn only when the view
@@ -487,7 +776,8 @@ function frame(now) {
     const dt = Math.min(0.25, (now - lastFrame) / 1000);  // a stalled tab does not teleport
     lastFrame = now;
 
-    if (controls.update(dt)) sceneChanged = tilesNeedUpdate = true;
+    if (controls.update(dt, now)) sceneChanged = tilesNeedUpdate = true;
+    viewLink.update(now);
     if (tilesNeedUpdate || !tilesSettled) {
         tilesNeedUpdate = false;
         updateNearPlane();

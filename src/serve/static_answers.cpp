@@ -1,5 +1,6 @@
 #include "serve/static_answers.hpp"
 
+#include "serve/ground_heights.hpp"
 #include "tiles3d/gzip.hpp"
 
 #include "patchwork/error.hpp"
@@ -97,8 +98,8 @@ StaticAnswers::Answer StaticAnswers::answer(const HttpRequest& req) {
         a.response.set("Allow", kAllow);
         return a;
     }
-    std::string_view path = req.target;
-    if (const size_t q = path.find('?'); q != std::string_view::npos) path = path.substr(0, q);
+    std::string_view path = req.target, query;
+    if (const size_t q = path.find('?'); q != std::string_view::npos) query = path.substr(q + 1), path = path.substr(0, q);
 
     if (path == "/healthz") {
         a.response = HttpResponse::plain(200, "ok");
@@ -108,6 +109,11 @@ StaticAnswers::Answer StaticAnswers::answer(const HttpRequest& req) {
         a.response.text = metrics_ ? metrics_() : std::string();
         a.response.set("Content-Type", "text/plain; version=0.0.4; charset=utf-8");
         a.response.set("Cache-Control", "no-store");
+        return a;
+    }
+    if (path == "/height") {
+        a.response = ground_heights(tileset_.terrain(), query);
+        a.refused = a.response.status != 200;
         return a;
     }
     const std::string decoded = percent_decoded(path);

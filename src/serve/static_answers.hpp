@@ -1,8 +1,8 @@
 // StaticAnswers: everything `patchwork serve` answers without a tile's content, at once, on the
 // event loop — OPTIONS (CORS preflight), the methods it refuses (405), /healthz, /metrics,
-// tileset.json, the subtree files and the web viewer's files, each with its ETag, its
-// If-None-Match (304) and, for the tileset and subtrees, gzip for a client that takes it — and
-// the route of a tile, which the server answers from its TileSource. Apart from the server so
+// /height (ground_heights.hpp), tileset.json, the subtree files and the web viewer's files, each
+// with its ETag, its If-None-Match (304) and, for the tileset and subtrees, gzip for a client
+// that takes it — and the route of a tile, which the server answers from its TileSource. Apart from the server so
 // that the fuzz target drives the real routing in memory (fuzz/fuzz_http_request.cpp).
 #pragma once
 

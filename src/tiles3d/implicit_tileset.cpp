@@ -314,6 +314,9 @@ std::string ImplicitTileset::tileset_json() const {
     extras["root_level"] = root_level_;
     extras["level_min"] = coverage_.level_min;
     extras["level_max"] = coverage_.level_max;
+    // The level-0 tiles covered, inclusive: a viewer asks for no tile outside them.
+    const TileRegion& r = coverage_.region;
+    extras["region"] = {{"x0", r.x0}, {"x1", r.x1}, {"z0", r.z0}, {"z1", r.z1}};
     extras["tile_size_m"] = p.tile.size_m;
     extras["sea_level_m"] = p.water.level_m;
     extras["height_min_m"] = lw.height_min_m;

@@ -126,6 +126,8 @@ public:
 
     /// The geometric error clients will assign to depth d: the root's / 2^d.
     double geometric_error(int depth) const;
+    /// The world the tileset shows (outlives it, as the constructor requires).
+    const Terrain& terrain() const { return terrain_; }
     /// The implicit box (center, then the x, y and z half-axes; tileset frame) of `t`: the
     /// root's, subdivided.
     std::array<double, 12> bounding_box(ImplicitTile t) const;

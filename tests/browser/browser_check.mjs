@@ -1,6 +1,7 @@
 // Opens the web viewer in headless Chromium and checks that it really shows the world:
 //
 //   node browser_check.mjs URL SCREENSHOT.png [--min-levels N] [--timeout-s S] [--chromium PATH]
+//                          [--ground-url SERVER]
 //
 //   1. Nothing fails: no console error, no uncaught page error, no failed request and no HTTP
 //      status >= 400. Two are counted instead: a 503 is the server's documented back-pressure,
@@ -11,6 +12,19 @@
 //   3. Sky above land, on the screenshot: the top 15% of the image is the viewer's sky (each
 //      pixel near its horizon-to-zenith gradient, little variation), and the lower 40% is not
 //      (few sky-coloured pixels, a mean colour clearly away from the sky's).
+//   4. With --ground-url (a `patchwork serve` of the same world, whose /height answers the ground
+//      from the world's height function, independently of the tiles), driving real key events:
+//      a. from the start camera, Shift+W held for 10 s: the eye is at least 2 m above the ground
+//         at every frame of the path (where the tileset has ground: inside its region), and it
+//         got somewhere;
+//      b. a link with a camera in its fragment opens at that camera;
+//      c. F, then W held for 2 s: the eye is 1.7 ± 0.3 m over the ground under it;
+//      d. 5 colours every loaded tile's terrain by its level (the native viewer's palette), 1
+//         brings the final colours back;
+//      e. touch (a touch screen, events through the DevTools protocol): one finger turns the
+//         view, two fingers spreading move it forward, the walk button walks;
+//      f. a malformed fragment opens the default view, says so in the overlay, and logs no
+//         console error (check 1 holds throughout).
 //
 // Prints one JSON line with every figure, and exits 0 when every check holds, 1 with the reason
 // otherwise (2 for bad arguments). Chromium is Debian's (/usr/bin/chromium), driven through
@@ -25,12 +39,12 @@ import { writeFileSync } from 'node:fs';
 
 function usage(message) {
     console.error(`browser_check: ${message}`);
-    console.error('usage: node browser_check.mjs URL SCREENSHOT.png [--min-levels N] [--timeout-s S] [--chromium PATH]');
+    console.error('usage: node browser_check.mjs URL SCREENSHOT.png [--min-levels N] [--timeout-s S] [--chromium PATH] [--ground-url SERVER]');
     process.exit(2);
 }
 
 function parseArguments(argv) {
-    const options = { minLevels: 3, timeoutS: 90, chromium: '/usr/bin/chromium' };
+    const options = { minLevels: 3, timeoutS: 90, chromium: '/usr/bin/chromium', groundUrl: null };
     const positional = [];
     for (let i = 0; i < argv.length; i++) {
         const arg = argv[i];
@@ -41,6 +55,7 @@ function parseArguments(argv) {
         if (arg === '--min-levels') options.minLevels = Number(value());
         else if (arg === '--timeout-s') options.timeoutS = Number(value());
         else if (arg === '--chromium') options.chromium = value();
+        else if (arg === '--ground-url') options.groundUrl = value();
         else if (arg.startsWith('--')) usage(`unknown option ${arg}`);
         else positional.push(arg);
     }
@@ -118,10 +133,8 @@ function finish(reason) {
     return summary.ok ? 0 : 1;
 }
 
-async function run(browser) {
-    const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
-    const page = await context.newPage();
-
+/** Counts what `page` reports failing into `problems` (check 1). */
+function watch(page) {
     page.on('console', message => {
         if (message.type() !== 'error') return;
         // Chromium logs every non-OK response as a console error; a 503 is counted below instead.
@@ -139,6 +152,13 @@ async function run(browser) {
         if (response.status() === 503) busyResponses++;
         else if (response.status() >= 400) problems.push(`HTTP ${response.status()}: ${response.url()}`);
     });
+}
+
+async function run(browser) {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+    const page = await context.newPage();
+
+    watch(page);
 
     const deadline = startMs + options.timeoutS * 1000;
     summary.webgl = await page.evaluate(() => {
@@ -229,7 +249,199 @@ async function run(browser) {
         return finish(`the lower 40% looks like sky: ${Math.round(bottom.skyLikeFraction * 100)}% sky-coloured (mean ${bottom.mean})`);
     }
     if (bottomMeanFromSky < 40) return finish(`the lower 40%'s mean colour ${bottom.mean} is too close to the sky's`);
+    if (options.groundUrl) {
+        const failure = await groundChecks(context, page, browser);
+        if (failure) return finish(failure);
+        if (problems.length > 0) return finish(`the browser reported a failure: ${problems[0]}`);
+    }
     return finish('');
+}
+
+// ---------------------------------------------------------------------------------------------
+// The ground holds the eye (check 4)
+
+const FLY_CLEARANCE_M = 2;
+const WALK_EYE_M = 1.7;
+const WALK_TOLERANCE_M = 0.3;
+
+/** The ground under each [x, z] from the server's /height (world metres), in batches. */
+async function groundUnder(points) {
+    const heights = [];
+    for (let i = 0; i < points.length; i += 1000) {
+        const at = points.slice(i, i + 1000).map(([x, z]) => `${x.toFixed(3)},${z.toFixed(3)}`).join(';');
+        const response = await fetch(new URL(`height?at=${encodeURIComponent(at)}`, options.groundUrl));
+        if (!response.ok) throw new Error(`/height answered ${response.status}: ${await response.text()}`);
+        heights.push(...(await response.json()).ground_m);
+    }
+    return heights;
+}
+
+const viewerStats = page => page.evaluate(() => window.patchworkViewer.stats());
+
+/** Waits until `predicate(stats)` holds (polling every 100 ms), or throws after `seconds`. */
+async function waitFor(page, predicate, seconds, what) {
+    const until = Date.now() + seconds * 1000;
+    for (;;) {
+        const stats = await page.evaluate(() => window.patchworkViewer?.stats() ?? null);
+        if (stats && predicate(stats)) return stats;
+        if (Date.now() > until) throw new Error(`timed out after ${seconds} s waiting for ${what}`);
+        await new Promise(resolve => setTimeout(resolve, 100));
+    }
+}
+
+/** Holds `keys` for `seconds`, real key events; returns the eye's track over that time. */
+async function hold(page, keys, seconds) {
+    const from = await page.evaluate(() => performance.now());
+    for (const key of keys) await page.keyboard.down(key);
+    await new Promise(resolve => setTimeout(resolve, seconds * 1000));
+    for (const key of [...keys].reverse()) await page.keyboard.up(key);
+    return (await page.evaluate(() => window.patchworkViewer.controls.track())).filter(p => p.t >= from);
+}
+
+/** Check 4e on its own touch-screen page at `url`; a failure's reason, or ''. */
+async function touchChecks(browser, url, figures) {
+    const context = await browser.newContext({ viewport: { width: 1280, height: 720 }, hasTouch: true });
+    const page = await context.newPage();
+    watch(page);
+    const cdp = await context.newCDPSession(page);
+    const touch = (type, points) => cdp.send('Input.dispatchTouchEvent', { type, touchPoints: points.map(([x, y], id) => ({ x, y, id })) });
+    const frame = () => page.evaluate(() => new Promise(resolve => requestAnimationFrame(() => requestAnimationFrame(resolve))));
+    try {
+        await page.goto(url, { waitUntil: 'load' });
+        const before = (await waitFor(page, s => s.view.position[0] !== 0, 30, 'the linked view')).view;
+        // One finger, 100 px to the left: the view turns left (the heading falls).
+        await touch('touchStart', [[700, 400]]);
+        for (let k = 1; k <= 10; k++) await touch('touchMove', [[700 - 10 * k, 400]]);
+        await touch('touchEnd', []);
+        await frame();
+        const turned = (await viewerStats(page)).view;
+        const turn = ((turned.headingDeg - before.headingDeg + 540) % 360) - 180;
+        figures.touchTurnDeg = Math.round(turn * 10) / 10;
+        if (!(turn < -5)) return `a one-finger drag to the left turned the heading by ${turn.toFixed(1)}°, not to the left`;
+        // Two fingers spreading 200 px: forward, along the view.
+        await touch('touchStart', [[600, 400], [680, 400]]);
+        for (let k = 1; k <= 10; k++) await touch('touchMove', [[600 - 10 * k, 400], [680 + 10 * k, 400]]);
+        await touch('touchEnd', []);
+        await frame();
+        const moved = (await viewerStats(page)).view;
+        const h = (turned.headingDeg * Math.PI) / 180;
+        const forward = (moved.position[0] - turned.position[0]) * Math.sin(h) - (moved.position[2] - turned.position[2]) * Math.cos(h);
+        figures.touchForwardM = Math.round(forward * 10) / 10;
+        if (!(forward > 5)) return `spreading two fingers moved the camera ${forward.toFixed(1)} m forward`;
+        // The walk button.
+        await page.tap('#walk-button');
+        if (!(await viewerStats(page)).walking) return 'tapping the walk button did not walk';
+        return '';
+    } finally {
+        await context.close();
+    }
+}
+
+async function groundChecks(context, page, browser) {
+    const figures = {};
+    summary.ground = figures;
+    try {
+        const tileset = await page.evaluate(async () => (await fetch('tileset.json')).json());
+        const extras = tileset.asset.extras.patchwork;
+        const region = extras.region;
+        const tileSize = extras.tile_size_m;
+        const inRegion = ([x, z]) => !region || (x >= region.x0 * tileSize && x < (region.x1 + 1) * tileSize &&
+                                                 z >= region.z0 * tileSize && z < (region.z1 + 1) * tileSize);
+
+        // a. Hold Shift+W from the start camera, which looks down towards the sea.
+        const waitsBefore = (await viewerStats(page)).groundWaits;
+        const track = await hold(page, ['ShiftLeft', 'KeyW'], 10);
+        const waits = (await viewerStats(page)).groundWaits - waitsBefore;
+        if (track.length < 10) return `holding W moved the camera in only ${track.length} frames`;
+        const inside = track.filter(p => inRegion([p.x, p.z]));
+        const grounds = await groundUnder(inside.map(p => [p.x, p.z]));
+        const clearances = inside.map((p, i) => p.y - grounds[i]);
+        let length = 0;
+        for (let i = 1; i < track.length; i++) length += Math.hypot(track[i].x - track[i - 1].x, track[i].z - track[i - 1].z);
+        const lowest = clearances.reduce((m, c, i) => (c < m.c ? { c, i } : m), { c: Infinity, i: -1 });
+        Object.assign(figures, {
+            flyFrames: track.length, flyFramesChecked: inside.length, flyFramesWaitingForGround: waits, flyDistanceM: Math.round(length),
+            flyMinClearanceM: Math.round(lowest.c * 100) / 100,
+            flyEnd: [track.at(-1).x, track.at(-1).y, track.at(-1).z].map(v => Math.round(v)),
+        });
+        if (inside.length < track.length / 2) return `only ${inside.length} of ${track.length} frames of the flight were over the tileset's region`;
+        if (lowest.c < FLY_CLEARANCE_M) {
+            const p = inside[lowest.i];
+            return `flying, the eye came ${lowest.c.toFixed(2)} m over the ground (under ${FLY_CLEARANCE_M} m) at ` +
+                   `(${p.x.toFixed(1)}, ${p.y.toFixed(1)}, ${p.z.toFixed(1)}), ground ${grounds[lowest.i].toFixed(2)} m`;
+        }
+        if (length < 300) return `in 10 s at run speed the camera went only ${length.toFixed(0)} m (it waits while the ground is unknown)`;
+
+        // b. A link's camera: 30 m over the start point, looking south-east and down.
+        const [sx, , sz] = extras.camera.position;
+        const [startGround] = await groundUnder([[sx, sz]]);
+        const linked = { position: [sx, startGround + 30, sz], headingDeg: 124.5, pitchDeg: -10 };
+        const fragment = `x=${sx}&y=${linked.position[1].toFixed(2)}&z=${sz}&heading=${linked.headingDeg}&pitch=${linked.pitchDeg}&mode=fly`;
+        const base = page.url().replace(/#.*$/, '');
+        const linkPage = await context.newPage();
+        watch(linkPage);
+        await linkPage.goto(`${base}#${fragment}`, { waitUntil: 'load' });
+        const opened = await waitFor(linkPage, s => s.view.position[0] === sx && s.view.position[2] === sz, 30, 'the linked view');
+        const v = opened.view;
+        figures.linkOpened = { position: v.position.map(c => Math.round(c * 100) / 100), headingDeg: v.headingDeg, pitchDeg: v.pitchDeg };
+        if (Math.abs(v.position[1] - linked.position[1]) > 0.01 || Math.abs(v.headingDeg - linked.headingDeg) > 0.01 ||
+            Math.abs(v.pitchDeg - linked.pitchDeg) > 0.01 || v.mode !== 'fly') {
+            return `the link's camera ${fragment} opened as ${JSON.stringify(v)}`;
+        }
+
+        // c. Walk: F, then W for 2 s.
+        await linkPage.keyboard.press('KeyF');
+        const walk = await hold(linkPage, ['KeyW'], 2);
+        if (walk.length === 0 || !walk.at(-1).walking) return 'after F and W the camera did not walk';
+        const end = walk.at(-1);
+        const [endGround] = await groundUnder([[end.x, end.z]]);
+        const eye = end.y - endGround;
+        Object.assign(figures, { walkFrames: walk.length, walkEyeM: Math.round(eye * 100) / 100,
+                                 walkDistanceM: Math.round(Math.hypot(end.x - walk[0].x, end.z - walk[0].z) * 10) / 10 });
+        if (Math.abs(eye - WALK_EYE_M) > WALK_TOLERANCE_M) {
+            return `walking, the eye is ${eye.toFixed(2)} m over the ground after 2 s (wanted ${WALK_EYE_M} ± ${WALK_TOLERANCE_M})`;
+        }
+        const walkFragment = await linkPage.evaluate(() => location.hash);
+        if (!/mode=walk/.test(walkFragment)) return `the fragment does not follow the walking camera: ${walkFragment}`;
+
+        // d. Tiles coloured by level, and back.
+        await linkPage.keyboard.press('Digit5');
+        const levelColours = await linkPage.evaluate(() => window.patchworkViewer.levelColours());
+        const painted = await linkPage.evaluate(() => window.patchworkViewer.terrainColours());
+        const wrong = painted.filter(({ level, colour }) => colour !== levelColours[level % 6]);
+        figures.levelsTerrains = painted.length;
+        if (painted.length === 0 || wrong.length > 0) {
+            return `with 5, ${wrong.length} of ${painted.length} terrains are not their level's colour (${JSON.stringify(wrong[0])})`;
+        }
+        await linkPage.keyboard.press('Digit1');
+        const final = await linkPage.evaluate(() => window.patchworkViewer.terrainColours());
+        if (final.some(({ colour }) => colour !== '')) return 'with 1, some terrain keeps its level colour';
+        await linkPage.close();
+
+        // e. Touch.
+        const touchFailure = await touchChecks(browser, `${base}#${fragment}`, figures);
+        if (touchFailure) return touchFailure;
+
+        // f. A malformed fragment: the default view, a line in the overlay, no console error.
+        const badPage = await context.newPage();
+        watch(badPage);
+        await badPage.goto(`${base}#x=12&y=not-a-number&z=3&heading=0&pitch=0`, { waitUntil: 'load' });
+        const bad = await waitFor(badPage, s => s.linkMessage !== '', 30, 'the overlay to report the malformed link');
+        // The overlay is redrawn four times a second.
+        await badPage.waitForFunction(() => document.getElementById('figures').textContent.includes('link ignored'), null,
+                                      { timeout: 5000 }).catch(() => {});
+        const overlay = await badPage.evaluate(() => document.getElementById('figures').textContent);
+        figures.malformedLink = bad.linkMessage;
+        const start = extras.camera.position;
+        if (bad.view.position.some((c, i) => Math.abs(c - start[i]) > 1e-6)) {
+            return `with a malformed fragment the camera is at ${bad.view.position}, not the start camera ${start}`;
+        }
+        if (!overlay.includes('link ignored')) return `the overlay does not mention the malformed link: ${overlay}`;
+        await badPage.close();
+        return '';
+    } catch (error) {
+        return `the ground checks failed: ${error.message.split('\n')[0]}`;
+    }
 }
 
 let browser;

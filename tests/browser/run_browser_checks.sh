@@ -2,9 +2,11 @@
 # The web viewer in a real browser (browser_check.mjs: headless Debian chromium through
 # playwright-core), twice, and CesiumJS once (cesium_check.mjs):
 #   1. served live by `patchwork serve --port 0`: tiles of at least 3 levels, no console error,
-#      sky above land; then SIGTERM must stop the server with exit status 0;
+#      sky above land, and the ground, walking, view links, level colours and touch (measured
+#      against the server's /height);
 #   2. a static, georeferenced `export --format 3dtiles` hosted by nginx with
-#      docs/nginx-static.conf: the same checks;
+#      docs/nginx-static.conf: the same checks, the ground measured against the live server of
+#      the same world; then SIGTERM must stop that server with exit status 0;
 #   3. CesiumJS (npm cesium) on a georeferenced live server, with no placement code: tiles of at
 #      least 3 levels, no failed tile, no console error, sky above land on the globe.
 # Usage: run_browser_checks.sh PATCHWORK_BINARY OUT_DIR. Exits 77 (skipped) when chromium,
@@ -32,12 +34,7 @@ serve_pid=$!
 pids+=("$serve_pid")
 wait_for "$tmp/serve.log" '^listening on http://'
 url=$(head -1 "$tmp/serve.log" | sed 's/^listening on //')
-node "$here/browser_check.mjs" "$url" "$out/browser-serve.png" --min-levels 3
-kill -TERM "$serve_pid"
-status=0
-wait "$serve_pid" || status=$?
-tail -1 "$tmp/serve.log"
-[ "$status" -eq 0 ] || { echo "FAIL: serve exited with status $status after SIGTERM"; exit 1; }
+node "$here/browser_check.mjs" "$url" "$out/browser-serve.png" --min-levels 3 --ground-url "$url"
 
 echo "== 2. a static export under nginx (docs/nginx-static.conf)"
 command -v nginx >/dev/null || { echo "FAIL: nginx is missing (scripts/setup.sh)"; exit 1; }
@@ -49,7 +46,12 @@ start_static_nginx "$tmp/site" "$tmp/nginx"
 pids+=("$static_nginx_pid")
 # A coarser pixel error than the viewer's default, so the 4 km region shows three levels from
 # the start camera (at 2 px levels 0 and 1 cover all of it).
-node "$here/browser_check.mjs" "$static_url/?pixel-error=8" "$out/browser-export.png" --min-levels 3
+node "$here/browser_check.mjs" "$static_url/?pixel-error=8" "$out/browser-export.png" --min-levels 3 --ground-url "$url"
+kill -TERM "$serve_pid"
+status=0
+wait "$serve_pid" || status=$?
+tail -1 "$tmp/serve.log"
+[ "$status" -eq 0 ] || { echo "FAIL: serve exited with status $status after SIGTERM"; exit 1; }
 
 echo "== 3. CesiumJS on a georeferenced live server"
 [ -f "$here/node_modules/cesium/Build/Cesium/Cesium.js" ] || { echo "FAIL: tests/browser/node_modules/cesium is missing (scripts/setup.sh)"; exit 1; }

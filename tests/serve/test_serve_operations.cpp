@@ -1,11 +1,14 @@
-// What an operator runs the server with: the access log (one line a request), /healthz and
-// /metrics in the Prometheus text format.
+// What an operator runs the server with: the access log (one line a request), /healthz,
+// /metrics in the Prometheus text format, and /height, the ground under world points.
 #include "support/test_support.hpp"
+#include "serve/ground_heights.hpp"
 #include "serve/running_server.hpp"
 
 #include <gtest/gtest.h>
 #include <httplib.h>
+#include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -116,4 +119,46 @@ TEST(ServeOperations, HealthzAnswersOkAndMetricsCountRequestsTilesAndBuilds) {
             last_bucket = v;
         }
     }
+}
+
+TEST(ServeOperations, HeightAnswersTheGroundUnderEachPointAndNamesAMalformedOne) {
+    RunningServer s(test::small_world(), test::server_options());
+    httplib::Client c("127.0.0.1", s.port);
+    // Over land and over the sea (the ground there is the water surface), commas and semicolons
+    // percent-encoded as URLSearchParams writes them in the second request.
+    const std::vector<std::pair<double, double>> points = {{128.0, 128.0}, {-4000.5, 2500.25}, {15000.0, -9000.0}};
+    const double water = s.terrain.params().water.level_m;
+    for (const std::string& query : {std::string("/height?at=128,128;-4000.5,2500.25;15000,-9000"),
+                                     std::string("/height?at=128%2C128%3B-4000.5%2C2500.25%3B15000%2C-9000")}) {
+        const auto r = c.Get(query);
+        ASSERT_TRUE(r);
+        ASSERT_EQ(r->status, 200) << r->body;
+        EXPECT_EQ(r->get_header_value("Content-Type"), "application/json");
+        const nlohmann::json j = nlohmann::json::parse(r->body);
+        ASSERT_EQ(j["ground_m"].size(), points.size());
+        EXPECT_EQ(j["water_m"].get<double>(), water);
+        for (size_t k = 0; k < points.size(); ++k) {
+            const double h = s.terrain.height_at_m(points[k].first, points[k].second);
+            EXPECT_EQ(j["terrain_m"][k].get<double>(), h) << k;
+            EXPECT_EQ(j["ground_m"][k].get<double>(), std::max(h, water)) << k;
+        }
+    }
+    for (const auto& [query, reason] : std::vector<std::pair<std::string, std::string>>{
+             {"/height", "needs at=X,Z"},
+             {"/height?at=1,2;3", "point 2 '3' is not X,Z"},
+             {"/height?at=1,nan", "point 1 '1,nan' is not X,Z"},
+             {"/height?at=2e9,0", "within ±1e9"},
+             {"/height?at=1,2;", "point 2 '' is not X,Z"},
+             {"/height?at=1x,2", "point 1"}}) {
+        const auto r = c.Get(query);
+        ASSERT_TRUE(r);
+        EXPECT_EQ(r->status, 400) << query;
+        EXPECT_NE(r->body.find(reason), std::string::npos) << query << ": " << r->body;
+    }
+    std::string many = "/height?at=0,0";
+    for (size_t k = 1; k <= serve::kMaxHeightPoints; ++k) many += ";0,0";
+    const auto r = c.Get(many);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 400);
+    EXPECT_NE(r->body.find("at most 1024 points"), std::string::npos) << r->body;
 }

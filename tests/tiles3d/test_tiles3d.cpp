@@ -61,6 +61,15 @@ uint64_t morton(uint64_t x, uint64_t y) {
     return m;
 }
 
+// Level-0 tiles x -3..2, z -1..4, at levels 1..3.
+TilesetCoverage small_region_coverage() {
+    TilesetCoverage c;
+    c.region = {-3, 2, -1, 4};
+    c.level_min = 1;
+    c.level_max = 3;
+    return c;
+}
+
 } // namespace
 
 TEST(Tiles3d, ImplicitTilesAndWorldTilesMapBothWaysAndNestAlike) {
@@ -149,13 +158,22 @@ TEST(Tiles3d, TheWholeWorldsSubtreesAreConstantsButTheRootsContent) {
     EXPECT_THROW(ts.subtree_file({3, 0, 0}), patchwork::Error) << "subtrees start at multiples of 5";
 }
 
+TEST(Tiles3d, TheExtrasNameTheLevelsAndTheLevelZeroTilesCovered) {
+    // A viewer that fetches tiles of its own (the web viewer's ground) asks for none outside.
+    const Terrain terrain(test::small_world());
+    const nlohmann::json part =
+        nlohmann::json::parse(ImplicitTileset(terrain, 7, small_region_coverage()).tileset_json())["asset"]["extras"]["patchwork"];
+    EXPECT_EQ(part["level_min"], 1);
+    EXPECT_EQ(part["level_max"], 3);
+    EXPECT_EQ(part["region"], (nlohmann::json{{"x0", -3}, {"x1", 2}, {"z0", -1}, {"z1", 4}}));
+    const nlohmann::json whole = nlohmann::json::parse(ImplicitTileset(terrain, 7).tileset_json())["asset"]["extras"]["patchwork"];
+    EXPECT_EQ(whole["region"], (nlohmann::json{{"x0", -64}, {"x1", 63}, {"z0", -64}, {"z1", 63}})) << "the whole root of level 7";
+    EXPECT_EQ(whole["level_max"], 6);
+}
+
 TEST(Tiles3d, ARegionsSubtreesSayExactlyWhichTilesItHolds) {
     const Terrain terrain(test::small_world());
-    TilesetCoverage c;
-    c.region = {-3, 2, -1, 4};
-    c.level_min = 1;
-    c.level_max = 3;
-    const ImplicitTileset ts(terrain, 7, c);
+    const ImplicitTileset ts(terrain, 7, small_region_coverage());
     const std::vector<ImplicitTile> content = ts.content_tiles();
     // Level 3 (8x8 tiles): x -1..0, z -1..0; level 2: x -1..0, z -1..1; level 1: x -2..1, z -1..2.
     EXPECT_EQ(content.size(), 4u + 6u + 16u);
@@ -205,6 +223,7 @@ TEST(Tiles3d, ARegionsSubtreesSayExactlyWhichTilesItHolds) {
             for (int i = 0; i < 12; ++i) EXPECT_EQ(row[i], want[static_cast<size_t>(i)]) << describe(ts, available[k]);
         }
     }
+    TilesetCoverage c = small_region_coverage();
     c.region = {-70, 0, 0, 0};
     EXPECT_THROW(ImplicitTileset(terrain, 7, c), patchwork::Error) << "the region leaves the root";
     c.region = {0, 0, 0, 0};
