@@ -4,8 +4,14 @@
 //   2. frame time walking (the ground under the eye followed, ground.js) against moving the same
 //      way at the same speed with the ground off (?ground=off: the eye keeps its height, which
 //      is flying level at walking speed), 10 s each from the same linked view, real key events;
-//   3. the same for flying at run speed along the view (Shift+W) with and without the ground.
-// Frame time is the interval between animation frames while moving (what the user sees).
+//   3. the same for flying level at run speed 80 m over the start point (Shift+W, pitch 0: the
+//      ground is asked for every frame and never lifts the eye), with and without the ground;
+//   4. flying at run speed down towards the sea and skimming it (the browser test's flight):
+//      the ground tiles fetched and the frames that waited for one.
+// Frame time is the interval between animation frames while moving (what the user sees): the
+// mean over the run, and the median and p99 of the intervals (on SwiftShader they fall on
+// multiples of the 16.7 ms display tick, so the median jumps between them; the mean does not).
+// Each pair runs twice, alternating, to show the spread.
 //   node bench/web_walk.mjs SERVER_URL [--loads N] [--seconds S]
 // Prints one JSON object. bench/web_walk.sh starts the server and runs this.
 
@@ -59,7 +65,8 @@ async function move(browser, query, fragment, before, keys) {
     let distance = 0;
     for (let i = 1; i < track.length; i++) distance += Math.hypot(track[i].x - track[i - 1].x, track[i].z - track[i - 1].z);
     return {
-        frames: track.length, frame_ms_median: round(percentile(intervals, 0.5)), frame_ms_p99: round(percentile(intervals, 0.99)),
+        frames: track.length, frame_ms_mean: round(track.length > 1 ? (track.at(-1).t - track[0].t) / (track.length - 1) : null),
+        frame_ms_median: round(percentile(intervals, 0.5)), frame_ms_p99: round(percentile(intervals, 0.99)),
         distance_m: Math.round(distance), ground_tiles: stats.groundTiles, waits: stats.groundWaits,
     };
 }
@@ -73,22 +80,28 @@ try {
     const tileset = await (await fetch(new URL('tileset.json', server))).json();
     const [sx, , sz] = tileset.asset.extras.patchwork.camera.position;
     const ground = (await (await fetch(new URL(`height?at=${sx},${sz}`, server))).json()).ground_m[0];
-    const view = y => `x=${sx}&y=${y.toFixed(2)}&z=${sz}&heading=124.5&pitch=-10&mode=fly`;
+    const view = (y, pitch = -10) => `x=${sx}&y=${y.toFixed(2)}&z=${sz}&heading=124.5&pitch=${pitch}&mode=fly`;
 
     await farView(browser);  // warms the server: every tile of the far view built and kept
     const far = [];
     for (let k = 0; k < loads; k++) far.push(await farView(browser));
 
-    const walking = await move(browser, '', view(ground + 1.7), ['KeyF'], ['KeyW']);
-    const level = await move(browser, '?ground=off', view(ground + 1.7), ['KeyF'], ['KeyW']);
-    const fly = await move(browser, '', view(ground + 80), [], ['ShiftLeft', 'KeyW']);
-    const flyFree = await move(browser, '?ground=off', view(ground + 80), [], ['ShiftLeft', 'KeyW']);
+    // Two rounds of each pair, alternating: the ground on, then off.
+    const pair = async (keysBefore, keys, view) => {
+        const rounds = [];
+        for (let k = 0; k < 2; k++) {
+            rounds.push({ ground: await move(browser, '', view, keysBefore, keys), ground_off: await move(browser, '?ground=off', view, keysBefore, keys) });
+        }
+        return { rounds, mean_ratio: rounds.map(r => round(r.ground.frame_ms_mean / r.ground_off.frame_ms_mean * 100) / 100) };
+    };
+    const walking = await pair(['KeyF'], ['KeyW'], view(ground + 1.7));
+    const flyLevel = await pair([], ['ShiftLeft', 'KeyW'], view(ground + 80, 0));
+    const skim = await move(browser, '', view(ground + 80), [], ['ShiftLeft', 'KeyW']);
     console.log(JSON.stringify({
         far_view_ms: far, far_view_ms_median: percentile(far, 0.5),
-        walking, level_ground_off: level,
-        walking_over_level_median: round(walking.frame_ms_median / level.frame_ms_median * 100) / 100,
-        fly_run: fly, fly_run_ground_off: flyFree,
-        fly_over_free_median: round(fly.frame_ms_median / flyFree.frame_ms_median * 100) / 100,
+        walking_against_level_ground_off: walking,
+        fly_level_run_against_ground_off: flyLevel,
+        fly_down_and_skim_run: skim,
     }, null, 1));
 } finally {
     await browser.close();

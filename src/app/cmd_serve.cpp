@@ -71,8 +71,8 @@ int run_serve(const std::vector<std::string>& argv) {
                    "client (CesiumJS, three.js 3d-tiles-renderer, Cesium for Unreal/Unity), and a web viewer at /. Its\n"
                    "first line is 'listening on http://ADDR:PORT/'. Routes: /tileset.json,\n"
                    "/subtrees/{level}/{x}/{y}.subtree, /tiles/{level}/{x}/{y}.glb (binary glTF: terrain, water, trees\n"
-                   "and sheep; implicit level d is world level K-d), the viewer's files, /healthz and /metrics\n"
-                   "(Prometheus). Connections cost no thread: slow and idle ones are closed by deadlines. For the\n"
+                   "and sheep; implicit level d is world level K-d), the viewer's files, /healthz, /metrics\n"
+                   "(Prometheus) and /height?at=X,Z;X,Z (the ground under world points, JSON). Connections cost no thread: slow and idle ones are closed by deadlines. For the\n"
                    "public internet put it behind a TLS front (docs/serving.md). SIGINT or SIGTERM stops it cleanly:\n"
                    "answers in progress go out, builds in progress finish and are written back.\n");
     serve::ServerOptions opt;
