@@ -450,7 +450,8 @@ const controls = (() => {
         return sum / n;
     }
 
-    // Puts the eye at `next` as the ground allows; false while the ground there is not known.
+    // Puts the eye at `next` as the ground allows; false (stay) while the ground there is not
+    // known, unless the move is straight up.
     function holdOverGround(dt) {
         if (!groundHolds || (!walking && !ground.mayBeAbove(next.y - FLY_CLEARANCE_M))) {
             groundState = 'free';
@@ -460,7 +461,8 @@ const controls = (() => {
         lastGround = g;
         if (g === null) {
             groundState = 'waiting';
-            return false;
+            // Straight up cannot meet the ground: that much is allowed while waiting.
+            return next.x === camera.position.x && next.z === camera.position.z && next.y > camera.position.y;
         }
         if (g.height === -Infinity) {
             groundState = 'none';
