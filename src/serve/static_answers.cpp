@@ -94,7 +94,9 @@ StaticAnswers::Answer StaticAnswers::answer(const HttpRequest& req) {
     }
     if (req.method != "GET" && req.method != "HEAD") {
         a.refused = true;
-        a.response = HttpResponse::plain(405, req.method + " is not served: this server only answers GET and HEAD");
+        // The method named, but no more of it than a method needs: the client's bytes are not echoed.
+        const std::string method = req.method.size() > 32 ? req.method.substr(0, 32) + "…" : req.method;
+        a.response = HttpResponse::plain(405, method + " is not served: this server only answers GET and HEAD");
         a.response.set("Allow", kAllow);
         return a;
     }

@@ -142,6 +142,14 @@ TEST(Serve, AnswersTilesetTilesAndSubtreesWithStableETagsAndRefusesTheRest) {
     auto post = c.Post("/tileset.json", "x", "text/plain");
     ASSERT_TRUE(post);
     EXPECT_EQ(post->status, 405);
+    EXPECT_EQ(post->body, "POST is not served: this server only answers GET and HEAD\n");
+    // A long made-up method is named by its first 32 characters only.
+    test::RawConnection raw(s.port);
+    raw.send(std::string(200, 'X') + " /tileset.json HTTP/1.1\r\nHost: t\r\n\r\n");
+    const std::string answer = raw.read_response(5);
+    EXPECT_EQ(test::status_of(answer), 405) << answer;
+    EXPECT_NE(answer.find(std::string(32, 'X') + "… is not served"), std::string::npos) << answer;
+    EXPECT_EQ(answer.find(std::string(33, 'X')), std::string::npos) << answer;
 }
 
 TEST(Serve, SixtyFourClientsGetOnly200Or503AndAlwaysTheSameBytes) {
