@@ -543,11 +543,11 @@ const controls = (() => {
             next.copy(camera.position);
             if (step.lengthSq() > 0) next.addScaledVector(step.normalize(), travelSpeed(running) * dt);
             next.addScaledVector(along, pinchMetres);
-            pinchMetres = 0;
             if (!holdOverGround(dt)) {
-                waits++;
+                waits++;  // the pinch's metres wait with the camera
                 return turned;
             }
+            pinchMetres = 0;
             velocity.subVectors(next, camera.position).divideScalar(Math.max(dt, 1e-3));
             const moved = !next.equals(camera.position);
             camera.position.copy(next);
