@@ -34,19 +34,18 @@ void vertex_layout() {
 Renderer::Renderer(const std::string& dir)
     : world_(GlProgram::from_files(dir + "/world.vert", dir + "/world.frag")),
       sky_(GlProgram::from_files(dir + "/sky.vert", dir + "/sky.frag")), empty_vao_(make_vertex_array()) {
-    size_t bytes = 0;
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k)
-        models_.push_back(make_mesh(pack_flat_vertices(make_model(static_cast<ModelKind>(k))), bytes));
+        models_.push_back(make_mesh(pack_flat_vertices(make_model(static_cast<ModelKind>(k)))));
     // The cloud shapes, close-up (2 m facets) and far (6 m: a tenth of the triangles).
     for (uint32_t k = 0; k < kCloudShapes; ++k) {
-        cloud_shapes_near_.push_back(make_mesh(pack_flat_vertices(make_cloud(k, 2.0f)), bytes));
-        cloud_shapes_far_.push_back(make_mesh(pack_flat_vertices(make_cloud(k, 6.0f)), bytes));
+        cloud_shapes_near_.push_back(make_mesh(pack_flat_vertices(make_cloud(k, 2.0f))));
+        cloud_shapes_far_.push_back(make_mesh(pack_flat_vertices(make_cloud(k, 6.0f))));
     }
     sky_near_.resize(kCloudShapes);
     sky_far_.resize(kCloudShapes);
 }
 
-Renderer::Instanced Renderer::make_instanced(const Mesh& model, const std::vector<float>& inst, size_t& bytes) {
+Renderer::Instanced Renderer::make_instanced(const Mesh& model, const std::vector<float>& inst) {
     Instanced in;
     in.count = static_cast<GLsizei>(inst.size() / 8);
     if (inst.empty() || model.vertices == 0) return in;
@@ -64,7 +63,6 @@ Renderer::Instanced Renderer::make_instanced(const Mesh& model, const std::vecto
     }
     glBindVertexArray(0);
     in.bytes = inst.size() * sizeof(float);
-    bytes += in.bytes;
     return in;
 }
 
@@ -74,15 +72,16 @@ size_t Renderer::set_sky_clouds(const std::array<std::vector<float>, kCloudShape
     size_t bytes = 0;
     const auto refill = [&](Instanced& in, const Mesh& shape, const std::vector<float>& inst) {
         if (in.vao.id() == 0) {
-            if (!inst.empty()) in = make_instanced(shape, inst, bytes);
-            return;
+            if (inst.empty()) return;
+            in = make_instanced(shape, inst);
+        } else {
+            in.count = static_cast<GLsizei>(inst.size() / 8);
+            if (inst.empty()) return;
+            glBindBuffer(GL_ARRAY_BUFFER, in.instances.id());
+            glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst.size() * sizeof(float)), inst.data(), GL_STREAM_DRAW);
+            glBindBuffer(GL_ARRAY_BUFFER, 0);
+            in.bytes = inst.size() * sizeof(float);
         }
-        in.count = static_cast<GLsizei>(inst.size() / 8);
-        if (inst.empty()) return;
-        glBindBuffer(GL_ARRAY_BUFFER, in.instances.id());
-        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst.size() * sizeof(float)), inst.data(), GL_STREAM_DRAW);
-        glBindBuffer(GL_ARRAY_BUFFER, 0);
-        in.bytes = inst.size() * sizeof(float);
         bytes += in.bytes;
     };
     for (uint32_t k = 0; k < kCloudShapes; ++k) {
@@ -92,7 +91,7 @@ size_t Renderer::set_sky_clouds(const std::array<std::vector<float>, kCloudShape
     return bytes;
 }
 
-Renderer::Mesh Renderer::make_mesh(const std::vector<PackedVertex>& v, size_t& bytes) {
+Renderer::Mesh Renderer::make_mesh(const std::vector<PackedVertex>& v) {
     Mesh out;
     out.vertices = static_cast<GLsizei>(v.size());
     if (v.empty()) return out;
@@ -104,7 +103,6 @@ Renderer::Mesh Renderer::make_mesh(const std::vector<PackedVertex>& v, size_t& b
     vertex_layout();
     glBindVertexArray(0);
     out.bytes = v.size() * sizeof(PackedVertex);
-    bytes += out.bytes;
     return out;
 }
 
@@ -112,13 +110,14 @@ size_t Renderer::upload(const ViewerTile& vt) {
     const Tile& t = vt.tile;
     auto gpu = std::make_unique<TileGpu>();
     gpu->origin = glm::dvec3(static_cast<double>(t.key.x) * t.size_m, 0.0, static_cast<double>(t.key.z) * t.size_m);
-    size_t bytes = 0;
-    gpu->terrain = make_mesh(vt.terrain, bytes);
-    gpu->water = make_mesh(vt.water, bytes);
+    gpu->terrain = make_mesh(vt.terrain);
+    gpu->water = make_mesh(vt.water);
+    size_t bytes = gpu->terrain.bytes + gpu->water.bytes;
     for (int k = 0; k < static_cast<int>(ModelKind::Cloud); ++k) {
         const std::vector<float>& inst = vt.instances[static_cast<size_t>(k)];
         if (inst.empty() || models_[k].vertices == 0) continue;
-        gpu->objects.emplace_back(static_cast<ModelKind>(k), make_instanced(models_[k], inst, bytes));
+        gpu->objects.emplace_back(static_cast<ModelKind>(k), make_instanced(models_[k], inst));
+        bytes += gpu->objects.back().second.bytes;
     }
     tiles_[t.key] = std::move(gpu);
     return bytes;
@@ -131,9 +130,8 @@ size_t Renderer::replace_terrain(TileKey k, const std::vector<PackedVertex>& ter
     if (it == tiles_.end()) return 0;
     Mesh& m = it->second->terrain;
     if (m.vertices == 0 || terrain.empty()) {
-        size_t bytes = 0;
-        m = make_mesh(terrain, bytes);
-        return bytes;
+        m = make_mesh(terrain);
+        return m.bytes;
     }
     // Refill the tile's own buffer (its vertex array keeps pointing at it): no new GL objects.
     glBindBuffer(GL_ARRAY_BUFFER, m.vbo.id());
@@ -162,8 +160,7 @@ void Renderer::set_standalone(const TileMesh* mesh) {
         standalone_.reset();
         return;
     }
-    size_t bytes = 0;
-    standalone_ = std::make_unique<Mesh>(make_mesh(pack_flat_vertices(*mesh), bytes));
+    standalone_ = std::make_unique<Mesh>(make_mesh(pack_flat_vertices(*mesh)));
 }
 
 size_t Renderer::draw(const View& v, const std::vector<TileKey>* drawn) {

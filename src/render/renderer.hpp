@@ -94,9 +94,9 @@ private:
         std::vector<std::pair<ModelKind, Instanced>> objects;
     };
 
-    Mesh make_mesh(const std::vector<PackedVertex>& flat_vertices, size_t& bytes);
+    Mesh make_mesh(const std::vector<PackedVertex>& flat_vertices);
     // An instanced draw of `model` (its vertex buffer) with per-instance data (8 floats each).
-    Instanced make_instanced(const Mesh& model, const std::vector<float>& instances, size_t& bytes);
+    Instanced make_instanced(const Mesh& model, const std::vector<float>& instances);
 
     GlProgram world_, sky_;
     GlVertexArray empty_vao_;

@@ -17,7 +17,7 @@ patchwork_add_executable(patchwork-viewer viewer_main.cpp viewer_options.cpp win
                          viewer_world.cpp panel.cpp frame_stats.cpp screenshot.cpp)
 # No tbbmalloc_proxy: under it the viewer's resident memory climbed in steps over a 10-minute
 # flight and kept each step (oneTBB's allocator seldom gives freed memory back, and the GL
-# driver's allocations went through it too); with glibc's malloc it levels off about 220 MiB
+# driver's allocations went through it too); with glibc's malloc it levels off about 200 MiB
 # lower. The generator's scratch still comes from tbbmalloc itself (hence its huge-page mode).
 target_link_libraries(patchwork-viewer PRIVATE patchwork_cli patchwork_render patchwork_cache patchwork_lod patchwork_scene imgui_backends glfw
                                                PkgConfig::STB TBB::tbbmalloc)
