@@ -59,6 +59,10 @@ export class Ground {
      * `tilesetUrl` where tileset.json was read (content URIs are relative to it).
      */
     setWorld(extras, root, tilesetUrl) {
+        // Whatever was known belongs to the layout before: the caller adds the loaded tiles again.
+        this.loaded.clear();
+        this.fetched.clear();
+        this.missing.clear();
         const K = Number(extras?.root_level);
         const S = Number(extras?.tile_size_m);
         const uri = root?.content?.uri;
@@ -80,7 +84,6 @@ export class Ground {
             rootError,
             heightMax: Number(extras.height_max_m ?? 0),
         };
-        for (const entry of this.loaded.values()) entry.grid = null;
     }
 
     /** A tile 3d-tiles-renderer loaded (its load-model event). */

@@ -491,9 +491,8 @@ const controls = (() => {
         get clearance() {
             return lastGround && lastGround.height > -Infinity ? camera.position.y - lastGround.height : null;
         },
-        /** The eye, frame by frame it moved: { t (ms), x, y, z, walking, ground } for the last frames. */
+        /** The eye, frame by frame it moved: { t (ms), x, y, z, walking } for the last frames. */
         track: () => track.slice(),
-        setWalking,
 
         placeAt(position, lookAt) {
             camera.position.fromArray(position);
@@ -555,7 +554,7 @@ const controls = (() => {
                 for (const s of LOOK_AHEAD_S) ground.heightAt(next.x + velocity.x * s, next.z + velocity.z * s, next.y);
             }
             if (moved) {
-                track.push({ t: now, x: next.x, y: next.y, z: next.z, walking, ground: groundState });
+                track.push({ t: now, x: next.x, y: next.y, z: next.z, walking });
                 if (track.length > TRACK_FRAMES) track.splice(0, track.length - TRACK_FRAMES);
             }
             return moved || turned;
@@ -738,8 +737,6 @@ window.patchworkViewer = {
     camera,
     tiles,
     controls,
-    /** The ground at world point (x, z) as the viewer knows it now (ground.js), or null. */
-    groundAt: (x, z) => ground.heightAt(x, z),
     setViewMode,
     /** Each loaded tile's level and its terrain's colour as drawn (sRGB hex, '' for vertex colours). */
     terrainColours: () => [...loadedTiles.values()].flatMap(({ level, scene }) => {
