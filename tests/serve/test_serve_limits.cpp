@@ -127,8 +127,19 @@ TEST(ServeLimits, XForwardedForCountsOnlyFromATrustedProxy) {
     o.source.threads = 1;
     o.source.builds_per_client = 1;
     RunningServer s(test::small_world(), o);  // no trusted proxy: the header is the client's say-so
+    // Eight tiles, each claiming another client, pipelined: read at once, so the first is being
+    // built while the others are routed. (With two, a loop descheduled for the millisecond a
+    // tile takes could see the first build done before the second request.)
+    std::string claims;
+    for (int x = 0; x < 8; ++x) claims += get(tile_path(s, x, 12), "X-Forwarded-For: 192.0.2." + std::to_string(x + 1) + "\r\n");
     RawConnection a(s.port);
-    a.send(get(tile_path(s, 0, 12), "X-Forwarded-For: 192.0.2.1\r\n") + get(tile_path(s, 1, 12), "X-Forwarded-For: 192.0.2.2\r\n"));
-    EXPECT_EQ(test::status_of(a.read_response(60)), 200);
-    EXPECT_EQ(test::status_of(a.read_response(60)), 429) << "both are 127.0.0.1, whatever they claim";
+    a.send(claims);
+    int ok = 0, too_many = 0;
+    for (int k = 0; k < 8; ++k) {
+        const int status = test::status_of(a.read_response(60));
+        ok += status == 200, too_many += status == 429;
+    }
+    EXPECT_GE(ok, 1);
+    EXPECT_GE(too_many, 6) << "all are 127.0.0.1, whatever they claim: one build at a time";
+    EXPECT_EQ(ok + too_many, 8);
 }
